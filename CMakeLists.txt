@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.22)
+project(texgraph VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TEXGRAPH_WERROR "Treat compiler warnings as errors" OFF)
+option(TEXGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TEXGRAPH_BUILD_TESTS "Build the tests" ON)
+option(TEXGRAPH_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/dependencies.cmake)
+
+# Warnings and sanitizers apply to texgraph's own targets only.
+add_library(texgraph_options INTERFACE)
+target_compile_options(texgraph_options INTERFACE -Wall -Wextra)
+if(TEXGRAPH_WERROR)
+  target_compile_options(texgraph_options INTERFACE -Werror)
+endif()
+if(TEXGRAPH_SANITIZE)
+  target_compile_options(texgraph_options INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(texgraph_options INTERFACE -fsanitize=address,undefined)
+endif()
+# The repository root and lib/ are the include roots: "noise/perlin.hpp", "graph/graph.hpp".
+target_include_directories(texgraph_options INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)
+
+add_subdirectory(noise)
+add_subdirectory(lib)
+add_subdirectory(cli)
+
+if(TEXGRAPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(python-free-tests)
+endif()

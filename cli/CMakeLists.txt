@@ -1,0 +1,10 @@
+add_executable(texgraph
+  main.cpp
+  common.cpp
+  cmd_bake.cpp
+  cmd_validate.cpp
+  cmd_nodes.cpp
+)
+target_link_libraries(texgraph PRIVATE texgraph_bake CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The binary lands at build/texgraph, as README.md says.
+set_target_properties(texgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

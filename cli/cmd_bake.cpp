@@ -1,0 +1,224 @@
+// texgraph bake GRAPH.json --size 1024 -o marble.png: evaluate a graph into image files.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <set>
+
+#include "bake/bake.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "image/image_io.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxSide = 65536;
+
+struct BakeArgs {
+    std::string graph;
+    std::string size = "512";
+    std::string output_path;
+    std::string bit_depth;
+    std::vector<std::string> outputs;
+    int threads = 0;
+    int tile_size = 64;
+    bool quiet = false;
+};
+
+bool parse_size(const std::string& s, int& w, int& h) {
+    auto parse_int = [](const std::string& t, int& v) {
+        if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+        v = std::stoi(t);
+        return v >= 1 && v <= kMaxSide;
+    };
+    const size_t x = s.find('x');
+    if (x == std::string::npos) {
+        if (!parse_int(s, w)) return false;
+        h = w;
+        return true;
+    }
+    return parse_int(s.substr(0, x), w) && parse_int(s.substr(x + 1), h);
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+    return s;
+}
+
+size_t physical_memory() {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
+}
+
+class ProgressBar {
+public:
+    explicit ProgressBar(bool enabled) : m_enabled(enabled) {}
+    void update(size_t done, size_t total) {
+        if (!m_enabled || total == 0) return;
+        const int percent = static_cast<int>(100 * done / total);
+        if (percent == m_last) return;
+        m_last = percent;
+        constexpr int kWidth = 40;
+        const int filled = percent * kWidth / 100;
+        std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################",
+                     kWidth - filled, "", percent);
+        if (done == total) std::fputc('\n', stderr);
+        std::fflush(stderr);
+    }
+
+private:
+    bool m_enabled;
+    int m_last = -1;
+};
+
+int run_bake(const BakeArgs& a) {
+    int w = 0, h = 0;
+    if (!parse_size(a.size, w, h)) {
+        print_error("--size: expected W or WxH with sides in [1, " + std::to_string(kMaxSide) +
+                    "] (e.g. 1024 or 2048x1024), got '" + a.size + "'");
+        return kExitBadInput;
+    }
+    const auto program = load_graph(a.graph);
+    if (!program) return kExitBadInput;
+
+    std::vector<const ProgramOutput*> selected;
+    for (const auto& name : a.outputs) {
+        const ProgramOutput* o = program->output(name);
+        if (!o) {
+            std::string names;
+            for (const auto& p : program->outputs()) names += (names.empty() ? "" : ", ") + p.name;
+            print_error("--output: the graph has no output '" + name + "' (it has: " + names + ")");
+            return kExitBadInput;
+        }
+        selected.push_back(o);
+    }
+    if (selected.empty())
+        for (const auto& o : program->outputs()) selected.push_back(&o);
+    if (selected.size() > 1 && a.output_path.find("{output}") == std::string::npos) {
+        std::string names;
+        for (const auto* o : selected) names += (names.empty() ? "" : ", ") + o->name;
+        print_error("the graph has " + std::to_string(selected.size()) + " outputs (" + names +
+                    "): put {output} in -o (e.g. -o out/{output}.png) or pick one with --output NAME");
+        return kExitBadInput;
+    }
+    std::optional<BitDepth> depth;
+    if (!a.bit_depth.empty()) {
+        depth = parse_bit_depth(a.bit_depth);
+        if (!depth) {
+            print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
+            return kExitBadInput;
+        }
+    }
+
+    struct Job {
+        const ProgramOutput* output;
+        std::string path;
+        WriteOptions write;
+    };
+    std::vector<Job> jobs;
+    std::set<std::string> paths;
+    size_t bytes = 0;
+    for (const auto* o : selected) {
+        Job j{o, replace_all(a.output_path, "{output}", o->name), {}};
+        const auto format = format_for_path(j.path);
+        if (!format) {
+            print_error(j.path + ": unsupported image format (use .png, .tif, .exr, .jpg, .tga or .hdr)");
+            return kExitBadInput;
+        }
+        const bool srgb = o->color_space == ColorSpace::Srgb;
+        j.write.depth = depth.value_or(format->default_depth(srgb));
+        j.write.srgb = srgb;
+        if (!format->supports(j.write.depth)) {
+            print_error(j.path + ": " + format->name + " cannot store --bit-depth " + bit_depth_name(j.write.depth));
+            return kExitBadInput;
+        }
+        if (!paths.insert(fs::absolute(j.path).lexically_normal().string()).second) {
+            print_error(j.path + ": two outputs would write the same file");
+            return kExitBadInput;
+        }
+        if (fs::absolute(j.path).lexically_normal() == fs::absolute(a.graph).lexically_normal()) {
+            print_error(j.path + ": refusing to overwrite the graph file");
+            return kExitBadInput;
+        }
+        j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
+        j.write.metadata["texgraph:output"] = o->name;
+        bytes += Image::bytes_for(w, h, channel_count(o->type)) * 2;  // float image + encoded copy
+        jobs.push_back(std::move(j));
+    }
+    const size_t limit = physical_memory() / 2;
+    if (bytes > limit) {
+        print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " + std::to_string(jobs.size()) +
+                    " output(s) needs about " + std::to_string(bytes >> 20) + " MiB, more than half of this machine's memory (" +
+                    std::to_string(limit >> 20) + " MiB)");
+        return kExitBadInput;
+    }
+
+    BakeOptions opts;
+    opts.width = w;
+    opts.height = h;
+    opts.threads = a.threads;
+    opts.tile_size = a.tile_size;
+    for (const auto* o : selected) opts.outputs.push_back(o->name);
+    ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
+    opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto images = bake_2d(*program, opts);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    for (size_t i = 0; i < jobs.size(); ++i) {
+        const Job& j = jobs[i];
+        const fs::path parent = fs::path(j.path).parent_path();
+        std::error_code ec;
+        if (!parent.empty()) fs::create_directories(parent, ec);
+        if (ec) {
+            print_error(parent.string() + ": cannot create the output folder: " + ec.message());
+            return kExitFailure;
+        }
+        std::string error;
+        if (!write_image(images[i].image, j.path, j.write, error)) {
+            print_error(error);
+            return kExitFailure;
+        }
+        if (!a.quiet)
+            std::cout << "wrote " << j.path << " (" << w << "x" << h << ", " << images[i].image.channels()
+                      << (images[i].image.channels() == 1 ? " channel, " : " channels, ")
+                      << bit_depth_name(j.write.depth)
+                      << (j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16 ? "-bit " : " ")
+                      << (j.write.srgb && (j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16) ? "sRGB" : "linear")
+                      << ")\n";
+    }
+    if (!a.quiet) std::cout << "baked in " << seconds << " s\n";
+    return kExitOk;
+}
+
+}  // namespace
+
+Run add_bake_command(CLI::App& app) {
+    auto args = std::make_shared<BakeArgs>();
+    auto* cmd = app.add_subcommand("bake", "Bake a graph's outputs into image files");
+    cmd->add_option("graph", args->graph, "Graph file (JSON)")->required();
+    cmd->add_option("--size", args->size, "Image size: W or WxH (default 512)");
+    cmd->add_option("-o,--output-path", args->output_path,
+                    "Output file; {output} is replaced by each output's name. The extension picks the "
+                    "format (.png, .tif, .exr, .jpg, .tga, .hdr)")
+        ->required();
+    cmd->add_option("--bit-depth", args->bit_depth,
+                    "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
+                    "half in EXR)");
+    cmd->add_option("--output", args->outputs, "Bake only this output (repeatable)");
+    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
+        ->check(CLI::Range(1, 4096));
+    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
+    return [args] { return run_bake(*args); };
+}
+
+}  // namespace texgraph::cli

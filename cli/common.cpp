@@ -1,0 +1,33 @@
+#include "common.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "nodes/nodes.hpp"
+
+namespace texgraph::cli {
+
+void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
+
+std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        print_error(path + ": cannot open the graph file");
+        return nullptr;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) {
+        print_error(path + ": cannot read the graph file");
+        return nullptr;
+    }
+    Diagnostics diags(path);
+    auto program = compile_text(text.str(), path, builtin_nodes(), diags);
+    for (const auto& d : diags.items())
+        if (d.severity == Severity::Error || print_warnings) std::cerr << diags.format(d) << "\n";
+    if (!program && !diags.has_errors()) print_error(path + ": the graph did not compile");
+    return program;
+}
+
+}  // namespace texgraph::cli

@@ -1,0 +1,31 @@
+# Every dependency comes from Debian's packages (see docs/building.md).
+# The order and the fix-ups below are the traps recorded in shared/DEPENDENCIES.md.
+
+find_package(TBB CONFIG REQUIRED)            # before OpenVDB, or its export set clashes
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(hwy CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+
+# OpenImageIO's imported target names /usr/include/opencv4 even when OpenCV is absent;
+# CMake refuses to generate with a missing include directory, so drop the missing ones.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    set(kept "")
+    foreach(dir IN LISTS dirs)
+      if(EXISTS "${dir}" OR dir MATCHES "^\\$<")
+        list(APPEND kept "${dir}")
+      endif()
+    endforeach()
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${kept}")
+  endif()
+endforeach()
+
+if(TEXGRAPH_BUILD_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+endif()
+if(TEXGRAPH_BUILD_BENCH)
+  find_package(benchmark CONFIG REQUIRED)
+endif()

@@ -1,0 +1,26 @@
+# texgraph's library: graph, nodes, images, bakes. lib/ never prints and never exits.
+add_library(texgraph_graph STATIC
+  graph/diagnostics.cpp
+  graph/json.cpp
+  graph/node_type.cpp
+  graph/eval.cpp
+  graph/program.cpp
+  nodes/nodes.cpp
+  nodes/noise.cpp
+  nodes/fractal.cpp
+  nodes/math.cpp
+  nodes/color.cpp
+  nodes/coords.cpp
+)
+target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise)
+
+add_library(texgraph_image STATIC
+  image/color_space.cpp
+  image/image_io.cpp
+)
+target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)
+
+add_library(texgraph_bake STATIC
+  bake/bake.cpp
+)
+target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image TBB::tbb)

@@ -1,0 +1,41 @@
+#pragma once
+// 2D bakes: a Program evaluated at pixel centres, in parallel over tiles.
+//
+// Pixel (i, j) — i to the right, j downward, row 0 at the top — is evaluated at
+// u = (i + 0.5) / W, v = (j + 0.5) / H, z = 0. Every pixel is a pure function of its
+// coordinates, so the images are bit-identical for any thread count, tile size and block
+// size.
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "graph/program.hpp"
+#include "image/image.hpp"
+
+namespace texgraph {
+
+struct BakeOptions {
+    int width = 256;
+    int height = 256;
+    int threads = 0;        // 0: all cores
+    int tile_size = 64;     // pixels per tile side; tiles are the unit of parallel work
+    size_t block_size = kMaxBlock;  // points per evaluation block (rounded to the SIMD granule)
+    /// Names of the outputs to bake, empty for all of them.
+    std::vector<std::string> outputs;
+    /// Called after each finished tile with (tiles done, tiles in all), from worker threads
+    /// but never concurrently.
+    std::function<void(size_t, size_t)> progress;
+};
+
+struct BakedImage {
+    const ProgramOutput* output = nullptr;
+    Image image;  // 1 channel for floats, 3 for colours; linear
+};
+
+/// Bakes the requested outputs. Throws std::invalid_argument for a size or output name
+/// that is not valid (callers check these first to report them well).
+std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options);
+
+}  // namespace texgraph

@@ -1,0 +1,138 @@
+#include "graph/node_type.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace texgraph {
+
+const char* field_kind_name(FieldKind k) {
+    switch (k) {
+        case FieldKind::Input: return "input";
+        case FieldKind::Number: return "number";
+        case FieldKind::Integer: return "integer";
+        case FieldKind::Bool: return "bool";
+        case FieldKind::Enum: return "enum";
+        case FieldKind::Vector: return "vector";
+        case FieldKind::Stops: return "stops";
+    }
+    return "?";
+}
+
+const char* input_type_name(InputType t) {
+    switch (t) {
+        case InputType::Float: return "float";
+        case InputType::Color: return "color";
+        case InputType::Any: return "any";
+    }
+    return "?";
+}
+
+const char* value_type_name(ValueType t) { return t == ValueType::Color ? "color" : "float"; }
+
+std::string format_field_number(double v) {
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
+}
+
+const FieldSpec* NodeType::field(const std::string& n) const {
+    for (const auto& f : fields)
+        if (f.name == n) return &f;
+    return nullptr;
+}
+
+void NodeRegistry::add(NodeType type) {
+    const std::string name = type.name;
+    if (!m_types.emplace(name, std::move(type)).second)
+        throw std::logic_error("node type registered twice: " + name);
+}
+
+const NodeType* NodeRegistry::find(const std::string& name) const {
+    const auto it = m_types.find(name);
+    return it == m_types.end() ? nullptr : &it->second;
+}
+
+std::vector<const NodeType*> NodeRegistry::all() const {
+    std::vector<const NodeType*> v;
+    for (const auto& [name, t] : m_types) v.push_back(&t);
+    std::stable_sort(v.begin(), v.end(), [](const NodeType* a, const NodeType* b) {
+        return a->group != b->group ? a->group < b->group : a->name < b->name;
+    });
+    return v;
+}
+
+FieldSpec input_field(std::string name, InputType type, double default_value, std::string doc) {
+    FieldSpec f;
+    f.name = std::move(name);
+    f.kind = FieldKind::Input;
+    f.input_type = type;
+    f.default_value = {default_value, default_value, default_value};
+    f.default_channels = 1;
+    f.doc = std::move(doc);
+    return f;
+}
+
+FieldSpec color_input_field(std::string name, std::array<double, 3> default_value, std::string doc) {
+    FieldSpec f = input_field(std::move(name), InputType::Color, 0.0, std::move(doc));
+    f.default_value = default_value;
+    f.default_channels = 3;
+    return f;
+}
+
+FieldSpec required_input(std::string name, InputType type, std::string doc) {
+    FieldSpec f = input_field(std::move(name), type, 0.0, std::move(doc));
+    f.required = true;
+    return f;
+}
+
+FieldSpec number_field(std::string name, double default_value, double min, double max, std::string doc) {
+    FieldSpec f;
+    f.name = std::move(name);
+    f.kind = FieldKind::Number;
+    f.default_value = {default_value, default_value, default_value};
+    f.min = min;
+    f.max = max;
+    f.doc = std::move(doc);
+    return f;
+}
+
+FieldSpec integer_field(std::string name, int default_value, int min, int max, std::string doc) {
+    FieldSpec f = number_field(std::move(name), default_value, min, max, std::move(doc));
+    f.kind = FieldKind::Integer;
+    return f;
+}
+
+FieldSpec bool_field(std::string name, bool default_value, std::string doc) {
+    FieldSpec f = number_field(std::move(name), default_value ? 1.0 : 0.0, 0, 1, std::move(doc));
+    f.kind = FieldKind::Bool;
+    return f;
+}
+
+FieldSpec enum_field(std::string name, std::string default_choice, std::vector<std::string> choices,
+                     std::string doc) {
+    FieldSpec f;
+    f.name = std::move(name);
+    f.kind = FieldKind::Enum;
+    f.default_choice = std::move(default_choice);
+    f.choices = std::move(choices);
+    f.doc = std::move(doc);
+    return f;
+}
+
+FieldSpec vector_field(std::string name, std::array<double, 3> default_value, double min, double max,
+                       std::string doc) {
+    FieldSpec f = number_field(std::move(name), 0.0, min, max, std::move(doc));
+    f.kind = FieldKind::Vector;
+    f.default_value = default_value;
+    return f;
+}
+
+FieldSpec seed_field() {
+    return integer_field("seed", 0, 0, 2147483647,
+                         "Random seed. 0 is Perlin's own permutation; other seeds shuffle it.");
+}
+
+}  // namespace texgraph

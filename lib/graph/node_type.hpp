@@ -1,0 +1,146 @@
+#pragma once
+// Node metadata: the single source of truth for the parser, validation, `texgraph nodes`,
+// docs/nodes.md and the conformance tests.
+//
+// A node type is declared once, in its family's file in lib/nodes/, with its name, group,
+// description, fields (kind, default, range, doc) and a factory for its block kernel.
+
+#include <array>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graph/diagnostics.hpp"
+#include "graph/eval.hpp"
+
+namespace texgraph {
+
+enum class FieldKind {
+    Input,    // a constant (number or [r, g, b]) or the id of another node
+    Number,   // a real parameter
+    Integer,  // an integer parameter
+    Bool,
+    Enum,     // one of `choices`
+    Vector,   // a number (applied to x, y and z) or [x, y, z]
+    Stops,    // colour ramp stops: [[position, value-or-[r, g, b]], ...]
+};
+const char* field_kind_name(FieldKind k);
+
+/// What an Input field accepts.
+enum class InputType { Float, Color, Any };
+const char* input_type_name(InputType t);
+
+struct RampStop {
+    float position = 0.0f;
+    std::array<float, 3> color{};
+};
+
+struct FieldSpec {
+    std::string name;
+    FieldKind kind = FieldKind::Number;
+    std::string doc;
+    InputType input_type = InputType::Any;  // Input fields
+    bool required = false;                  // Input fields without a default
+    std::array<double, 3> default_value{};  // Number, Integer, Bool (0/1), Vector, Input
+    int default_channels = 1;               // Input: 1 = float default, 3 = colour default
+    std::string default_choice;             // Enum
+    std::vector<std::string> choices;       // Enum
+    std::vector<RampStop> default_stops;    // Stops
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+};
+
+/// Field values of one node after validation, given to the kernel factory.
+class NodeArgs {
+public:
+    double number(const std::string& name) const { return m_numbers.at(name)[0]; }
+    int integer(const std::string& name) const { return static_cast<int>(m_numbers.at(name)[0]); }
+    bool flag(const std::string& name) const { return m_numbers.at(name)[0] != 0.0; }
+    std::array<double, 3> vector(const std::string& name) const { return m_numbers.at(name); }
+    const std::string& choice(const std::string& name) const { return m_choices.at(name); }
+    const std::vector<RampStop>& stops(const std::string& name) const { return m_stops.at(name); }
+    const InputRef& input(const std::string& name) const { return m_inputs.at(name); }
+
+    bool tileable = true;  // the graph's "tileable"
+    std::string node_id;
+
+    // Filled by the compiler.
+    std::map<std::string, std::array<double, 3>> m_numbers;
+    std::map<std::string, std::string> m_choices;
+    std::map<std::string, std::vector<RampStop>> m_stops;
+    std::map<std::string, InputRef> m_inputs;
+};
+
+/// A compiled node: immutable after construction and shared by all threads.
+class NodeImpl {
+public:
+    virtual ~NodeImpl() = default;
+    /// Writes the node's value at every point of `block` into `out` (block.n floats per
+    /// plane, out.channels() planes).
+    virtual void eval(EvalContext& ctx, const Block& block, const Value& out) const = 0;
+};
+
+/// Reports a problem with one field of the node being compiled (used by factories and
+/// checks for conditions the field ranges cannot express).
+class NodeReporter {
+public:
+    virtual ~NodeReporter() = default;
+    virtual void error(const std::string& field, const std::string& message) = 0;
+    virtual void warning(const std::string& field, const std::string& message) = 0;
+};
+
+struct NodeType {
+    std::string name;
+    std::string group;
+    std::string description;
+    std::vector<FieldSpec> fields;
+    /// The output type from the validated arguments (for nodes whose type depends on a
+    /// field). When empty: `fixed_output` unless it is Any, in which case the widest of
+    /// the Any-typed inputs (colour if any of them is a colour).
+    std::function<ValueType(const NodeArgs&)> output_type;
+    InputType fixed_output = InputType::Float;
+    /// False for nodes that cannot tile at all. Nodes that tile only for some field values
+    /// warn from `check` instead.
+    bool tileable = true;
+    /// A pure function of its inputs (no coordinates, no seed): foldable when all inputs
+    /// are constants.
+    bool coordinate_free = false;
+    /// Extra validation: runs after field checks, may warn or fail.
+    std::function<void(const NodeArgs&, NodeReporter&)> check;
+    std::function<std::unique_ptr<NodeImpl>(const NodeArgs&)> create;
+
+    const FieldSpec* field(const std::string& n) const;
+};
+
+class NodeRegistry {
+public:
+    /// Adds a type; throws std::logic_error on a duplicate name (a programming error).
+    void add(NodeType type);
+    const NodeType* find(const std::string& name) const;
+    /// Sorted by group, then name.
+    std::vector<const NodeType*> all() const;
+
+private:
+    std::map<std::string, NodeType> m_types;
+};
+
+// Field builders, for concise declarations in lib/nodes/.
+FieldSpec input_field(std::string name, InputType type, double default_value, std::string doc);
+FieldSpec color_input_field(std::string name, std::array<double, 3> default_value, std::string doc);
+FieldSpec required_input(std::string name, InputType type, std::string doc);
+FieldSpec number_field(std::string name, double default_value, double min, double max, std::string doc);
+FieldSpec integer_field(std::string name, int default_value, int min, int max, std::string doc);
+FieldSpec bool_field(std::string name, bool default_value, std::string doc);
+FieldSpec enum_field(std::string name, std::string default_choice, std::vector<std::string> choices,
+                     std::string doc);
+FieldSpec vector_field(std::string name, std::array<double, 3> default_value, double min, double max,
+                       std::string doc);
+FieldSpec seed_field();
+
+/// A number as messages print it: shortest form up to 10 significant digits.
+std::string format_field_number(double v);
+
+}  // namespace texgraph

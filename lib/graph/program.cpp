@@ -1,0 +1,703 @@
+#include "graph/program.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <set>
+
+namespace texgraph {
+
+const char* color_space_name(ColorSpace c) { return c == ColorSpace::Srgb ? "srgb" : "linear"; }
+
+const ProgramOutput* Program::output(std::string_view name) const {
+    for (const auto& o : m_outputs)
+        if (o.name == name) return &o;
+    return nullptr;
+}
+
+std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Diagnostics& diags) {
+    JsonError err;
+    auto root = parse_json(text, err);
+    if (!root) {
+        diags.error(err.loc, err.message);
+        return std::nullopt;
+    }
+    return GraphFile{std::move(path), std::move(*root)};
+}
+
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j)
+            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+/// " (did you mean 'x'?)" for the closest candidate within a small edit distance.
+std::string suggest(const std::string& word, const std::vector<std::string>& candidates) {
+    const std::string* best = nullptr;
+    size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
+    for (const auto& c : candidates) {
+        const size_t d = edit_distance(word, c);
+        if (d < best_d) {
+            best_d = d;
+            best = &c;
+        }
+    }
+    return best ? " (did you mean '" + *best + "'?)" : "";
+}
+
+std::string range_text(const FieldSpec& f) {
+    const bool lo = std::isfinite(f.min), hi = std::isfinite(f.max);
+    if (lo && hi) return " in [" + format_field_number(f.min) + ", " + format_field_number(f.max) + "]";
+    if (lo) return " >= " + format_field_number(f.min);
+    if (hi) return " <= " + format_field_number(f.max);
+    return "";
+}
+
+bool valid_name(const std::string& s) {
+    if (s.empty() || s.size() > 128) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+            return false;
+    return true;
+}
+
+// One node of the file while compiling.
+struct PendingNode {
+    std::string id;
+    SourceLoc loc;
+    const NodeType* type = nullptr;  // null if unknown: connections to it are not re-reported
+    NodeArgs args;
+    struct Connection {
+        std::string field;
+        std::string target;
+        SourceLoc loc;
+        InputType expects;
+    };
+    std::vector<Connection> connections;
+    std::map<std::string, SourceLoc> field_locs;
+    bool ok = true;  // fields valid
+    ValueType output = ValueType::Float;
+    bool typed = false;
+    int program_index = -1;
+};
+
+}  // namespace
+
+class Compiler {
+public:
+    Compiler(const GraphFile& file, const NodeRegistry& registry, Diagnostics& diags,
+             const CompileOptions& options)
+        : m_file(file), m_registry(registry), m_diags(diags), m_options(options) {}
+
+    std::unique_ptr<Program> run();
+
+private:
+    const GraphFile& m_file;
+    const NodeRegistry& m_registry;
+    Diagnostics& m_diags;
+    const CompileOptions& m_options;
+    bool m_tileable = true;
+    std::vector<PendingNode> m_nodes;
+    std::map<std::string, int> m_index;
+    std::unique_ptr<Program> m_program = std::make_unique<Program>();
+
+    void error(SourceLoc loc, const PendingNode* n, const std::string& field, std::string message,
+               Severity sev = Severity::Error) {
+        Diagnostic d;
+        d.severity = sev;
+        d.loc = loc;
+        if (n) {
+            d.node = n->id;
+            if (n->type) d.node_type = n->type->name;
+        }
+        d.field = field;
+        d.message = std::move(message);
+        m_diags.add(std::move(d));
+    }
+
+    void read_top_level();
+    void read_node(const JsonValue::Member& m);
+    void read_field(PendingNode& n, const FieldSpec& spec, const JsonValue& v);
+    void set_default(PendingNode& n, const FieldSpec& spec);
+    bool resolve_connections();
+    std::vector<int> topological_order();
+    void infer_types(const std::vector<int>& order);
+    void read_outputs(const JsonValue& outputs);
+    void build(const std::vector<int>& order);
+    const float* constant_block(const std::array<float, 3>& v);
+    struct OutputSpec {
+        std::string name;
+        std::string node;
+        SourceLoc loc;
+        std::optional<ColorSpace> color_space;
+    };
+    std::vector<OutputSpec> m_output_specs;
+};
+
+void Compiler::read_top_level() {
+    const JsonValue& root = m_file.root;
+    if (!root.is_object()) {
+        error(root.loc, nullptr, "", "a graph file must be a JSON object, got " + root.describe());
+        return;
+    }
+    static const std::vector<std::string> kKeys = {"texgraph", "tileable", "nodes", "outputs",
+                                                   "name",     "description"};
+    for (const auto& m : root.members)
+        if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
+            error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
+
+    const auto* version = root.find("texgraph");
+    if (!version)
+        error(root.loc, nullptr, "", "missing \"texgraph\": 1 (the file format version)");
+    else if (!version->value.is_number() || version->value.number != 1.0)
+        error(version->value.loc, nullptr, "",
+              "unsupported file format version " + version->value.describe() + " (expected 1)");
+
+    if (const auto* t = root.find("tileable")) {
+        if (!t->value.is_bool())
+            error(t->value.loc, nullptr, "", "\"tileable\" must be true or false, got " + t->value.describe());
+        else
+            m_tileable = t->value.boolean;
+    }
+    for (const char* key : {"name", "description"})
+        if (const auto* s = root.find(key); s && !s->value.is_string())
+            error(s->value.loc, nullptr, "", std::string("\"") + key + "\" must be a string, got " +
+                                                 s->value.describe());
+
+    const auto* nodes = root.find("nodes");
+    if (!nodes) {
+        error(root.loc, nullptr, "", "missing \"nodes\"");
+    } else if (!nodes->value.is_object()) {
+        error(nodes->value.loc, nullptr, "", "\"nodes\" must be an object of node id -> node, got " +
+                                                 nodes->value.describe());
+    } else {
+        if (static_cast<int>(nodes->value.members.size()) > m_options.max_nodes)
+            error(nodes->value.loc, nullptr, "",
+                  "too many nodes: " + std::to_string(nodes->value.members.size()) + " (at most " +
+                      std::to_string(m_options.max_nodes) + ")");
+        else
+            for (const auto& m : nodes->value.members) read_node(m);
+    }
+}
+
+void Compiler::read_node(const JsonValue::Member& m) {
+    PendingNode n;
+    n.id = m.key;
+    n.loc = m.key_loc;
+    n.args.node_id = m.key;
+    n.args.tileable = m_tileable;
+    m_index[n.id] = static_cast<int>(m_nodes.size());
+    if (!valid_name(n.id)) {
+        error(m.key_loc, nullptr, "",
+              "invalid node id \"" + n.id + "\": use letters, digits, '_', '-' and '.'");
+        n.ok = false;
+    }
+    const JsonValue& v = m.value;
+    if (!v.is_object()) {
+        error(v.loc, &n, "", "must be an object with a \"type\", got " + v.describe());
+        n.ok = false;
+        m_nodes.push_back(std::move(n));
+        return;
+    }
+    const auto* type = v.find("type");
+    if (!type) {
+        error(v.loc, &n, "", "has no \"type\"");
+        n.ok = false;
+    } else if (!type->value.is_string()) {
+        error(type->value.loc, &n, "", "\"type\" must be a string, got " + type->value.describe());
+        n.ok = false;
+    } else if (!(n.type = m_registry.find(type->value.string))) {
+        std::vector<std::string> names;
+        for (const auto* t : m_registry.all()) names.push_back(t->name);
+        error(type->value.loc, &n, "",
+              "unknown node type '" + type->value.string + "'" + suggest(type->value.string, names));
+        n.ok = false;
+    }
+    if (!n.type) {
+        m_nodes.push_back(std::move(n));
+        return;
+    }
+    std::set<std::string> seen;
+    for (const auto& f : v.members) {
+        if (f.key == "type") continue;
+        const FieldSpec* spec = n.type->field(f.key);
+        if (!spec) {
+            std::vector<std::string> names;
+            for (const auto& fs : n.type->fields) names.push_back(fs.name);
+            error(f.key_loc, &n, f.key, "is not a field of '" + n.type->name + "'" + suggest(f.key, names));
+            n.ok = false;
+            continue;
+        }
+        seen.insert(f.key);
+        n.field_locs[f.key] = f.value.loc;
+        read_field(n, *spec, f.value);
+    }
+    for (const auto& spec : n.type->fields) {
+        if (seen.count(spec.name)) continue;
+        if (spec.required) {
+            error(v.loc, &n, spec.name, "is required (connect a node or give a constant)");
+            n.ok = false;
+            continue;
+        }
+        set_default(n, spec);
+    }
+    m_nodes.push_back(std::move(n));
+}
+
+void Compiler::set_default(PendingNode& n, const FieldSpec& spec) {
+    switch (spec.kind) {
+        case FieldKind::Input: {
+            InputRef in;
+            in.type = spec.default_channels == 3 ? ValueType::Color : ValueType::Float;
+            for (int c = 0; c < 3; ++c) in.constant[c] = static_cast<float>(spec.default_value[c]);
+            n.args.m_inputs[spec.name] = in;
+            break;
+        }
+        case FieldKind::Enum: n.args.m_choices[spec.name] = spec.default_choice; break;
+        case FieldKind::Stops: n.args.m_stops[spec.name] = spec.default_stops; break;
+        default: n.args.m_numbers[spec.name] = spec.default_value; break;
+    }
+}
+
+void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue& v) {
+    auto bad = [&](const std::string& msg) {
+        error(v.loc, &n, spec.name, msg);
+        n.ok = false;
+    };
+    auto in_range = [&](double x) { return x >= spec.min && x <= spec.max; };
+    switch (spec.kind) {
+        case FieldKind::Input: {
+            InputRef in;
+            if (v.is_string()) {
+                n.connections.push_back({spec.name, v.string, v.loc, spec.input_type});
+                in.node = 0;  // resolved later
+                n.args.m_inputs[spec.name] = in;
+                return;
+            }
+            if (v.is_number()) {
+                in.type = ValueType::Float;
+                in.constant = {static_cast<float>(v.number), static_cast<float>(v.number),
+                               static_cast<float>(v.number)};
+            } else if (v.is_array() && v.items.size() == 3 &&
+                       std::all_of(v.items.begin(), v.items.end(),
+                                   [](const JsonValue& i) { return i.is_number(); })) {
+                if (spec.input_type == InputType::Float)
+                    return bad("expects a float (a number or a node id), got a colour [r, g, b]");
+                in.type = ValueType::Color;
+                for (int c = 0; c < 3; ++c) in.constant[c] = static_cast<float>(v.items[c].number);
+            } else {
+                const char* what = spec.input_type == InputType::Float ? "a number" : "a number, [r, g, b]";
+                return bad(std::string("must be ") + what + " or the id of a node, got " + v.describe());
+            }
+            n.args.m_inputs[spec.name] = in;
+            return;
+        }
+        case FieldKind::Number:
+        case FieldKind::Integer: {
+            const bool integer = spec.kind == FieldKind::Integer;
+            const std::string what = integer ? "an integer" : "a number";
+            if (v.is_string())
+                return bad("must be " + what + range_text(spec) + " (it is a parameter, not an input: it cannot be connected to a node), got " + v.describe());
+            if (!v.is_number() || (integer && v.number != std::floor(v.number)) || !in_range(v.number))
+                return bad("must be " + what + range_text(spec) + ", got " + v.describe());
+            n.args.m_numbers[spec.name] = {v.number, v.number, v.number};
+            return;
+        }
+        case FieldKind::Bool:
+            if (!v.is_bool()) return bad("must be true or false, got " + v.describe());
+            n.args.m_numbers[spec.name] = {v.boolean ? 1.0 : 0.0, 0, 0};
+            return;
+        case FieldKind::Enum: {
+            if (!v.is_string() ||
+                std::find(spec.choices.begin(), spec.choices.end(), v.string) == spec.choices.end()) {
+                std::string list;
+                for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
+                return bad("must be one of " + list + ", got " + v.describe() +
+                           (v.is_string() ? suggest(v.string, spec.choices) : ""));
+            }
+            n.args.m_choices[spec.name] = v.string;
+            return;
+        }
+        case FieldKind::Vector: {
+            std::array<double, 3> a{};
+            if (v.is_number()) {
+                a = {v.number, v.number, v.number};
+            } else if (v.is_array() && v.items.size() == 3 &&
+                       std::all_of(v.items.begin(), v.items.end(),
+                                   [](const JsonValue& i) { return i.is_number(); })) {
+                for (int c = 0; c < 3; ++c) a[c] = v.items[c].number;
+            } else {
+                return bad("must be a number or [x, y, z]" + range_text(spec) + ", got " + v.describe());
+            }
+            for (double x : a)
+                if (!in_range(x)) return bad("must have components" + range_text(spec) + ", got " + format_field_number(x));
+            n.args.m_numbers[spec.name] = a;
+            return;
+        }
+        case FieldKind::Stops: {
+            if (!v.is_array() || v.items.empty())
+                return bad("must be a non-empty array of [position, value or [r, g, b]], got " + v.describe());
+            std::vector<RampStop> stops;
+            for (const auto& item : v.items) {
+                RampStop s;
+                const bool shape = item.is_array() && item.items.size() == 2 && item.items[0].is_number();
+                bool value_ok = false;
+                if (shape) {
+                    const JsonValue& c = item.items[1];
+                    if (c.is_number()) {
+                        s.color = {static_cast<float>(c.number), static_cast<float>(c.number),
+                                   static_cast<float>(c.number)};
+                        value_ok = true;
+                    } else if (c.is_array() && c.items.size() == 3 &&
+                               std::all_of(c.items.begin(), c.items.end(),
+                                           [](const JsonValue& i) { return i.is_number(); })) {
+                        for (int k = 0; k < 3; ++k) s.color[k] = static_cast<float>(c.items[k].number);
+                        value_ok = true;
+                    }
+                }
+                if (!value_ok) {
+                    error(item.loc, &n, spec.name,
+                          "each stop must be [position, value or [r, g, b]], got " + item.describe());
+                    n.ok = false;
+                    return;
+                }
+                const double pos = item.items[0].number;
+                if (pos < 0.0 || pos > 1.0) {
+                    error(item.items[0].loc, &n, spec.name,
+                          "stop positions must be in [0, 1], got " + format_field_number(pos));
+                    n.ok = false;
+                    return;
+                }
+                s.position = static_cast<float>(pos);
+                stops.push_back(s);
+            }
+            std::stable_sort(stops.begin(), stops.end(),
+                             [](const RampStop& a, const RampStop& b) { return a.position < b.position; });
+            n.args.m_stops[spec.name] = std::move(stops);
+            return;
+        }
+    }
+}
+
+bool Compiler::resolve_connections() {
+    bool ok = true;
+    std::vector<std::string> ids;
+    for (const auto& n : m_nodes) ids.push_back(n.id);
+    for (auto& n : m_nodes) {
+        for (const auto& c : n.connections) {
+            if (!m_index.count(c.target)) {
+                error(c.loc, &n, c.field, "refers to unknown node '" + c.target + "'" + suggest(c.target, ids));
+                n.ok = false;
+                ok = false;
+            }
+        }
+    }
+    return ok;
+}
+
+std::vector<int> Compiler::topological_order() {
+    // Depth-first; a back edge is a cycle, reported once with its path.
+    enum Mark { White, Grey, Black };
+    std::vector<Mark> mark(m_nodes.size(), White);
+    std::vector<int> order, stack_nodes;
+    std::vector<int> depth(m_nodes.size(), 0);
+    bool cycle = false;
+    std::function<void(int)> visit = [&](int i) {
+        mark[i] = Grey;
+        stack_nodes.push_back(i);
+        for (const auto& c : m_nodes[i].connections) {
+            const auto it = m_index.find(c.target);
+            if (it == m_index.end()) continue;
+            const int j = it->second;
+            if (mark[j] == Grey) {
+                std::string path;
+                const auto from = std::find(stack_nodes.begin(), stack_nodes.end(), j);
+                for (auto k = from; k != stack_nodes.end(); ++k) path += m_nodes[*k].id + " -> ";
+                path += m_nodes[j].id;
+                error(c.loc, &m_nodes[i], c.field, "makes a cycle: " + path);
+                m_nodes[i].ok = false;
+                cycle = true;
+            } else if (mark[j] == White) {
+                if (static_cast<int>(stack_nodes.size()) >= m_options.max_depth) {
+                    error(c.loc, &m_nodes[i], c.field,
+                          "connects a chain deeper than " + std::to_string(m_options.max_depth) + " nodes");
+                    m_nodes[i].ok = false;
+                    cycle = true;
+                    continue;
+                }
+                visit(j);
+            }
+        }
+        stack_nodes.pop_back();
+        mark[i] = Black;
+        order.push_back(i);
+    };
+    for (size_t i = 0; i < m_nodes.size(); ++i)
+        if (mark[i] == White) visit(static_cast<int>(i));
+    if (cycle) order.clear();
+    return order;
+}
+
+void Compiler::infer_types(const std::vector<int>& order) {
+    for (int i : order) {
+        PendingNode& n = m_nodes[i];
+        if (!n.type) continue;
+        bool inputs_typed = true;
+        for (auto& c : n.connections) {
+            const PendingNode& src = m_nodes[m_index[c.target]];
+            if (!src.typed) {
+                inputs_typed = false;
+                continue;
+            }
+            InputRef& in = n.args.m_inputs[c.field];
+            in.type = src.output;
+            if (c.expects == InputType::Float && src.output == ValueType::Color) {
+                error(c.loc, &n, c.field,
+                      "expects a float, but node '" + src.id + "' (" + src.type->name +
+                          ") gives a color; convert it with a 'luminance' node");
+                n.ok = false;
+            }
+        }
+        if (!inputs_typed || !n.ok) continue;
+        if (n.type->output_type) {
+            n.output = n.type->output_type(n.args);
+        } else if (n.type->fixed_output == InputType::Any) {
+            n.output = ValueType::Float;
+            for (const auto& f : n.type->fields)
+                if (f.kind == FieldKind::Input && f.input_type == InputType::Any &&
+                    n.args.m_inputs[f.name].type == ValueType::Color)
+                    n.output = ValueType::Color;
+        } else {
+            n.output = n.type->fixed_output == InputType::Color ? ValueType::Color : ValueType::Float;
+        }
+        n.typed = true;
+    }
+}
+
+void Compiler::read_outputs(const JsonValue& root) {
+    const auto* outputs = root.find("outputs");
+    if (!outputs) {
+        error(root.loc, nullptr, "", "missing \"outputs\" (which nodes to bake)");
+        return;
+    }
+    const JsonValue& o = outputs->value;
+    if (!o.is_object() || o.members.empty()) {
+        error(o.loc, nullptr, "", "\"outputs\" must be a non-empty object of output name -> node, got " +
+                                      o.describe());
+        return;
+    }
+    std::vector<std::string> ids;
+    for (const auto& n : m_nodes) ids.push_back(n.id);
+    for (const auto& m : o.members) {
+        OutputSpec spec;
+        spec.name = m.key;
+        if (!valid_name(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "invalid output name \"" + m.key + "\": use letters, digits, '_', '-' and '.'");
+            continue;
+        }
+        const JsonValue* node = nullptr;
+        if (m.value.is_string()) {
+            node = &m.value;
+        } else if (m.value.is_object()) {
+            for (const auto& f : m.value.members) {
+                if (f.key == "node") {
+                    node = &f.value;
+                } else if (f.key == "color_space") {
+                    if (f.value.is_string() && f.value.string == "srgb") spec.color_space = ColorSpace::Srgb;
+                    else if (f.value.is_string() && f.value.string == "linear") spec.color_space = ColorSpace::Linear;
+                    else
+                        error(f.value.loc, nullptr, "",
+                              "output '" + m.key + "': \"color_space\" must be \"srgb\" or \"linear\", got " +
+                                  f.value.describe());
+                } else {
+                    error(f.key_loc, nullptr, "",
+                          "output '" + m.key + "': unknown key \"" + f.key + "\"" +
+                              suggest(f.key, {"node", "color_space"}));
+                }
+            }
+            if (!node) {
+                error(m.value.loc, nullptr, "", "output '" + m.key + "' has no \"node\"");
+                continue;
+            }
+        } else {
+            error(m.value.loc, nullptr, "",
+                  "output '" + m.key + "' must be a node id or {\"node\": id, \"color_space\": ...}, got " +
+                      m.value.describe());
+            continue;
+        }
+        if (!node->is_string()) {
+            error(node->loc, nullptr, "", "output '" + m.key + "': \"node\" must be a node id, got " + node->describe());
+            continue;
+        }
+        if (!m_index.count(node->string)) {
+            error(node->loc, nullptr, "",
+                  "output '" + m.key + "' refers to unknown node '" + node->string + "'" + suggest(node->string, ids));
+            continue;
+        }
+        spec.node = node->string;
+        spec.loc = node->loc;
+        m_output_specs.push_back(spec);
+    }
+}
+
+const float* Compiler::constant_block(const std::array<float, 3>& v) {
+    auto block = std::make_unique<float[]>(3 * kMaxBlock);
+    for (int c = 0; c < 3; ++c) std::fill_n(block.get() + c * kMaxBlock, kMaxBlock, v[c]);
+    const float* p = block.get();
+    m_program->m_constants.push_back(std::move(block));
+    return p;
+}
+
+namespace {
+// Reports from NodeType::check into the diagnostics, with the node's location.
+class PendingReporter : public NodeReporter {
+public:
+    PendingReporter(PendingNode& n, Diagnostics& d) : m_node(n), m_diags(d) {}
+    void error(const std::string& field, const std::string& message) override { add(Severity::Error, field, message); }
+    void warning(const std::string& field, const std::string& message) override {
+        add(Severity::Warning, field, message);
+    }
+    bool failed = false;
+
+private:
+    void add(Severity s, const std::string& field, const std::string& message) {
+        Diagnostic d;
+        d.severity = s;
+        const auto it = m_node.field_locs.find(field);
+        d.loc = it != m_node.field_locs.end() ? it->second : m_node.loc;
+        d.node = m_node.id;
+        d.node_type = m_node.type->name;
+        d.field = field;
+        d.message = message;
+        m_diags.add(std::move(d));
+        if (s == Severity::Error) failed = true;
+    }
+    PendingNode& m_node;
+    Diagnostics& m_diags;
+};
+}  // namespace
+
+void Compiler::build(const std::vector<int>& order) {
+    // Only nodes that some output reaches are compiled; the others are reported as unused.
+    std::vector<bool> used(m_nodes.size(), false);
+    std::vector<int> work;
+    for (const auto& o : m_output_specs) work.push_back(m_index[o.node]);
+    while (!work.empty()) {
+        const int i = work.back();
+        work.pop_back();
+        if (used[i]) continue;
+        used[i] = true;
+        for (const auto& c : m_nodes[i].connections) work.push_back(m_index[c.target]);
+    }
+    for (size_t i = 0; i < m_nodes.size(); ++i)
+        if (!used[i])
+            error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
+
+    auto& nodes = m_program->m_nodes;
+    std::vector<std::optional<std::array<float, 3>>> folded(m_nodes.size());
+    for (int i : order) {
+        if (!used[i]) continue;
+        PendingNode& n = m_nodes[i];
+        // Resolve connections to program indices, or to the constants they folded into.
+        bool all_constant = true;
+        for (const auto& c : n.connections) {
+            const int src = m_index[c.target];
+            InputRef& in = n.args.m_inputs[c.field];
+            in.type = m_nodes[src].output;
+            if (folded[src]) {
+                in.node = -1;
+                in.constant = *folded[src];
+            } else {
+                in.node = m_nodes[src].program_index;
+                all_constant = false;
+            }
+        }
+        for (auto& [name, in] : n.args.m_inputs)
+            if (in.is_constant()) in.constant_planes = constant_block(in.constant);
+
+        ProgramNode pn;
+        pn.id = n.id;
+        pn.type = n.type;
+        pn.output = n.output;
+        pn.impl = n.type->create(n.args);
+        n.program_index = static_cast<int>(nodes.size());
+        nodes.push_back(std::move(pn));
+
+        if (n.type->coordinate_free && all_constant) {
+            // Evaluate once on a dummy block: the value is the same at every point.
+            EvalContext ctx(*m_program);
+            alignas(64) float zero[kMaxBlock] = {};
+            Block b;
+            b.x = b.y = b.z = zero;
+            b.n = 16;
+            b.id = ctx.new_block_id();
+            const Value v = ctx.eval(n.program_index, b);
+            std::array<float, 3> c{};
+            for (int k = 0; k < 3; ++k) c[k] = v.plane(k)[0];
+            folded[i] = c;
+        }
+    }
+    for (const auto& o : m_output_specs) {
+        const PendingNode& n = m_nodes[m_index[o.node]];
+        ProgramOutput out;
+        out.name = o.name;
+        out.type = n.output;
+        out.color_space = o.color_space.value_or(n.output == ValueType::Color ? ColorSpace::Srgb : ColorSpace::Linear);
+        out.source.type = n.output;
+        if (folded[m_index[o.node]]) {
+            out.source.constant = *folded[m_index[o.node]];
+            out.source.constant_planes = constant_block(out.source.constant);
+        } else {
+            out.source.node = n.program_index;
+        }
+        m_program->m_outputs.push_back(out);
+    }
+}
+
+std::unique_ptr<Program> Compiler::run() {
+    m_program->m_path = m_file.path;
+    read_top_level();
+    if (!m_file.root.is_object()) return nullptr;
+    resolve_connections();
+    const std::vector<int> order = topological_order();
+    infer_types(order);
+    read_outputs(m_file.root);
+    for (auto& n : m_nodes) {
+        if (!n.ok || !n.type || !n.typed || !n.type->check) continue;
+        PendingReporter r(n, m_diags);
+        n.type->check(n.args, r);
+        if (r.failed) n.ok = false;
+    }
+    if (m_diags.has_errors()) return nullptr;
+    m_program->m_tileable = m_tileable;
+    build(order);
+    return std::move(m_program);
+}
+
+std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry,
+                                 Diagnostics& diags, const CompileOptions& options) {
+    Compiler c(file, registry, diags, options);
+    return c.run();
+}
+
+std::unique_ptr<Program> compile_text(std::string_view text, std::string path,
+                                      const NodeRegistry& registry, Diagnostics& diags,
+                                      const CompileOptions& options) {
+    auto file = parse_graph(text, path, diags);
+    if (!file) return nullptr;
+    return compile(*file, registry, diags, options);
+}
+
+}  // namespace texgraph

@@ -1,0 +1,82 @@
+#pragma once
+// Graph files and their compilation into a Program.
+//
+// parse_graph() reads the JSON text into a GraphFile that keeps every location;
+// compile() validates it against a NodeRegistry, reporting every problem it finds, and
+// produces a Program: nodes typed, in topological order, constant sub-graphs folded.
+// A Program is immutable and may be evaluated by any number of threads at once, each with
+// its own EvalContext.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "graph/diagnostics.hpp"
+#include "graph/eval.hpp"
+#include "graph/json.hpp"
+#include "graph/node_type.hpp"
+
+namespace texgraph {
+
+enum class ColorSpace { Srgb, Linear };
+const char* color_space_name(ColorSpace c);
+
+/// The parsed file, before validation against the registry.
+struct GraphFile {
+    std::string path;  // as given, for messages
+    JsonValue root;
+};
+
+/// Parses text; a syntax error is added to diags and yields nullopt.
+std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Diagnostics& diags);
+
+struct CompileOptions {
+    int max_nodes = 4096;
+    int max_depth = 256;  // longest chain of connections
+};
+
+struct ProgramNode {
+    std::string id;
+    const NodeType* type = nullptr;
+    ValueType output = ValueType::Float;
+    std::unique_ptr<NodeImpl> impl;
+};
+
+struct ProgramOutput {
+    std::string name;
+    InputRef source;
+    ColorSpace color_space = ColorSpace::Linear;
+    ValueType type = ValueType::Float;
+};
+
+class Program {
+public:
+    const std::vector<ProgramNode>& nodes() const { return m_nodes; }
+    const std::vector<ProgramOutput>& outputs() const { return m_outputs; }
+    const ProgramOutput* output(std::string_view name) const;
+    bool tileable() const { return m_tileable; }
+    /// The graph file's path, as given to compile().
+    const std::string& path() const { return m_path; }
+
+private:
+    friend class Compiler;
+    std::string m_path;
+    bool m_tileable = true;
+    std::vector<ProgramNode> m_nodes;
+    std::vector<ProgramOutput> m_outputs;
+    std::vector<std::unique_ptr<float[]>> m_constants;
+};
+
+/// Validates and compiles. Returns null when diags has errors (every error found is in
+/// diags); warnings do not stop compilation.
+std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry,
+                                 Diagnostics& diags, const CompileOptions& options = {});
+
+/// parse_graph + compile.
+std::unique_ptr<Program> compile_text(std::string_view text, std::string path,
+                                      const NodeRegistry& registry, Diagnostics& diags,
+                                      const CompileOptions& options = {});
+
+}  // namespace texgraph

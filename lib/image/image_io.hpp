@@ -1,0 +1,45 @@
+#pragma once
+// Image files through OpenImageIO: the only files of texgraph that include it.
+//
+// Writes are atomic: the file is written under a temporary name in the same folder and
+// renamed over the destination when complete, so a failed write leaves no partial file and
+// an existing file stays intact.
+
+#include <map>
+#include <optional>
+#include <string>
+
+#include "image/image.hpp"
+
+namespace texgraph {
+
+enum class BitDepth { U8, U16, Half, Float };
+const char* bit_depth_name(BitDepth d);  // "8", "16", "half", "float"
+std::optional<BitDepth> parse_bit_depth(const std::string& s);
+
+/// What a file format can hold, by the path's extension (lower-cased): "png", "tif", ...
+struct FormatInfo {
+    std::string name;      // e.g. "PNG"
+    bool u8 = false, u16 = false, half = false, f32 = false;
+    bool supports(BitDepth d) const;
+    /// The depth used when the user names none: sRGB data -> 8-bit; linear -> 16-bit, or
+    /// half for float formats.
+    BitDepth default_depth(bool srgb) const;
+};
+/// nullopt when the extension is not a supported image format.
+std::optional<FormatInfo> format_for_path(const std::string& path);
+
+struct WriteOptions {
+    BitDepth depth = BitDepth::U8;
+    bool srgb = false;  // encode with the sRGB curve (integer depths only; float files stay linear)
+    std::map<std::string, std::string> metadata;
+};
+
+/// Writes img to path. Returns false and sets error (naming the path) on failure.
+bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
+
+/// Reads a whole image as linear float (sRGB-tagged 8/16-bit files are decoded when
+/// `decode_srgb`). Returns nullopt and sets error on failure.
+std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb = false);
+
+}  // namespace texgraph

@@ -1,0 +1,193 @@
+// Fractal family: sums of an input evaluated at octaves of the coordinates.
+//
+// Octave i evaluates the input at lacunarity^i * p (optionally rotated by i * rotation about
+// the z axis) and weights it by gain^i. With a tileable graph the lacunarity is rounded to an
+// integer, so every octave of a tiling input tiles too.
+
+#include <algorithm>
+#include <cmath>
+
+#include "nodes/nodes.hpp"
+
+namespace texgraph {
+
+namespace {
+
+enum class FractalMode { Fbm, Turbulence, Ridged };
+
+struct FractalParams {
+    FractalMode mode = FractalMode::Fbm;
+    InputRef input;
+    int octaves = 6;
+    double lacunarity = 2.0;
+    double gain = 0.5;
+    double rotation = 0.0;  // radians per octave
+    bool normalize = false;
+    float ridge_offset = 1.0f;
+    float sharpness = 2.0f;
+};
+
+double effective_lacunarity(const NodeArgs& a) {
+    const double l = a.number("lacunarity");
+    return a.tileable ? std::max(1.0, std::round(l)) : l;
+}
+
+class FractalNode final : public NodeImpl {
+public:
+    explicit FractalNode(const FractalParams& p) : m_p(p) {
+        double scale = 1.0, amp = 1.0, total = 0.0;
+        for (int i = 0; i < p.octaves; ++i) {
+            Octave o;
+            o.scale = static_cast<float>(scale);
+            o.amplitude = static_cast<float>(amp);
+            o.cos = static_cast<float>(std::cos(i * p.rotation));
+            o.sin = static_cast<float>(std::sin(i * p.rotation));
+            o.rotated = p.rotation != 0.0 && i > 0;
+            m_octaves.push_back(o);
+            total += amp;
+            scale *= p.lacunarity;
+            amp *= p.gain;
+        }
+        if (p.mode == FractalMode::Ridged) total *= static_cast<double>(p.ridge_offset) * p.ridge_offset;
+        m_norm = p.normalize && total > 0.0 ? static_cast<float>(1.0 / total) : 1.0f;
+    }
+
+    void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
+        const size_t n = b.n;
+        const int channels = out.channels();
+        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
+        Value weight;
+        if (m_p.mode == FractalMode::Ridged) {
+            weight = ctx.alloc(channels);
+            for (int c = 0; c < channels; ++c) std::fill_n(weight.mutable_plane(c), n, 1.0f);
+        }
+        for (size_t i = 0; i < m_octaves.size(); ++i) {
+            const Octave& o = m_octaves[i];
+            Block scaled;
+            const Block* at = &b;
+            if (o.scale != 1.0f || o.rotated) {
+                scaled = ctx.derive(b, b.z_const, b.z_value * o.scale);
+                float* x = scaled.storage.mutable_plane(0);
+                float* y = scaled.storage.mutable_plane(1);
+                float* z = scaled.storage.mutable_plane(2);
+                const float s = o.scale, cs = o.cos * s, sn = o.sin * s;
+                for (size_t k = 0; k < n; ++k) {
+                    const float bx = b.x[k], by = b.y[k];
+                    x[k] = o.rotated ? cs * bx - sn * by : s * bx;
+                    y[k] = o.rotated ? sn * bx + cs * by : s * by;
+                    z[k] = s * b.z[k];
+                }
+                at = &scaled;
+            }
+            const Value v = ctx.input(m_p.input, *at);
+            const float amp = o.amplitude;
+            for (int c = 0; c < channels; ++c) {
+                const float* in = v.plane(c);
+                float* acc = out.mutable_plane(c);
+                switch (m_p.mode) {
+                    case FractalMode::Fbm:
+                        for (size_t k = 0; k < n; ++k) acc[k] += amp * in[k];
+                        break;
+                    case FractalMode::Turbulence:
+                        for (size_t k = 0; k < n; ++k) acc[k] += amp * std::fabs(in[k]);
+                        break;
+                    case FractalMode::Ridged: {
+                        // Musgrave's ridged multifractal: each octave's ridge is weighted by
+                        // the previous octave's, so ridges get detail and valleys stay smooth.
+                        float* w = weight.mutable_plane(c);
+                        const float off = m_p.ridge_offset, sharp = m_p.sharpness;
+                        for (size_t k = 0; k < n; ++k) {
+                            float s = off - std::fabs(in[k]);
+                            s = s * s * w[k];
+                            acc[k] += amp * s;
+                            w[k] = std::clamp(s * sharp, 0.0f, 1.0f);
+                        }
+                        break;
+                    }
+                }
+            }
+        }
+        if (m_norm != 1.0f)
+            for (int c = 0; c < channels; ++c) {
+                float* acc = out.mutable_plane(c);
+                for (size_t k = 0; k < n; ++k) acc[k] *= m_norm;
+            }
+    }
+
+private:
+    struct Octave {
+        float scale, amplitude, cos, sin;
+        bool rotated;
+    };
+    FractalParams m_p;
+    std::vector<Octave> m_octaves;
+    float m_norm = 1.0f;
+};
+
+void check_fractal(const NodeArgs& a, NodeReporter& r) {
+    if (!a.tileable) return;
+    const double l = a.number("lacunarity");
+    if (l != std::round(l))
+        r.warning("lacunarity", "is rounded to " + format_field_number(effective_lacunarity(a)) +
+                                    " so that every octave tiles (set \"tileable\": false to keep it)");
+    const double rot = a.number("rotation");
+    if (std::fmod(std::fabs(rot), 90.0) != 0.0)
+        r.warning("rotation", "of " + format_field_number(rot) +
+                                  " degrees per octave makes the texture stop tiling (only multiples of 90 tile)");
+}
+
+NodeType fractal_type(const char* name, FractalMode mode, const char* description) {
+    NodeType t;
+    t.name = name;
+    t.group = "fractal";
+    t.description = description;
+    t.fields = {
+        required_input("input", InputType::Any, "The signal summed over octaves (usually a noise)."),
+        integer_field("octaves", 6, 1, 16, "Number of octaves."),
+        number_field("lacunarity", 2.0, 1.0, 16.0,
+                     "Frequency ratio between octaves (rounded to an integer in a tileable graph)."),
+        number_field("gain", 0.5, 0.0, 1.0, "Amplitude ratio between octaves: octave i weighs gain^i."),
+        number_field("rotation", 0.0, -360.0, 360.0,
+                     "Opt-in rotation of each octave about z, in degrees per octave (breaks tiling "
+                     "unless a multiple of 90)."),
+        bool_field("normalize", false, "Divide by the sum of the octave weights."),
+    };
+    if (mode == FractalMode::Ridged) {
+        t.fields.push_back(number_field("offset", 1.0, 0.0, 2.0, "Ridge height: each octave is (offset - |input|)^2."));
+        t.fields.push_back(number_field("sharpness", 2.0, 0.0, 8.0,
+                                        "How strongly each octave's ridges gate the next octave's detail."));
+    }
+    t.fixed_output = InputType::Any;
+    t.check = check_fractal;
+    t.create = [mode](const NodeArgs& a) {
+        FractalParams p;
+        p.mode = mode;
+        p.input = a.input("input");
+        p.octaves = a.integer("octaves");
+        p.lacunarity = effective_lacunarity(a);
+        p.gain = a.number("gain");
+        p.rotation = a.number("rotation") * M_PI / 180.0;
+        p.normalize = a.flag("normalize");
+        if (mode == FractalMode::Ridged) {
+            p.ridge_offset = static_cast<float>(a.number("offset"));
+            p.sharpness = static_cast<float>(a.number("sharpness"));
+        }
+        return std::make_unique<FractalNode>(p);
+    };
+    return t;
+}
+
+}  // namespace
+
+void register_fractal_nodes(NodeRegistry& registry) {
+    registry.add(fractal_type("fbm", FractalMode::Fbm,
+                              "Fractional Brownian motion: sum of gain^i * input(lacunarity^i * p)."));
+    registry.add(fractal_type("turbulence", FractalMode::Turbulence,
+                              "Perlin's turbulence: sum of gain^i * |input(lacunarity^i * p)|."));
+    registry.add(fractal_type("ridged", FractalMode::Ridged,
+                              "Musgrave's ridged multifractal: octave i adds gain^i * w_i * (offset - "
+                              "|input(lacunarity^i * p)|)^2, where the weight w_i is the previous "
+                              "octave's value times sharpness, clamped to [0, 1] (w_0 = 1)."));
+}
+
+}  // namespace texgraph

@@ -1,0 +1,18 @@
+#include "nodes/nodes.hpp"
+
+namespace texgraph {
+
+const NodeRegistry& builtin_nodes() {
+    static const NodeRegistry registry = [] {
+        NodeRegistry r;
+        register_noise_nodes(r);
+        register_fractal_nodes(r);
+        register_math_nodes(r);
+        register_color_nodes(r);
+        register_coords_nodes(r);
+        return r;
+    }();
+    return registry;
+}
+
+}  // namespace texgraph

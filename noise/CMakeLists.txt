@@ -1,0 +1,9 @@
+# texgraph::noise — pure kernels, no graph and no I/O.
+add_library(texgraph_noise STATIC
+  hash.cpp
+  perlin.cpp
+  perlin_simd.cpp
+)
+# Compile every attainable Highway target (scalar included) so that tests can run each one.
+target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)
+target_link_libraries(texgraph_noise PUBLIC texgraph_options hwy::hwy glm::glm)
