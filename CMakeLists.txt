@@ -24,6 +24,12 @@ include(cmake/dependencies.cmake)
 # Warnings and sanitizers apply to texgraph's own targets only.
 add_library(texgraph_options INTERFACE)
 target_compile_options(texgraph_options INTERFACE -Wall -Wextra)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++'s own string concatenation (a known false
+# positive, GCC bug 105329); texgraph code does not overlap buffers, so silence that one.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(texgraph_options INTERFACE -Wno-restrict)
+endif()
 if(TEXGRAPH_WERROR)
   target_compile_options(texgraph_options INTERFACE -Werror)
 endif()

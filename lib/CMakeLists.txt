@@ -11,6 +11,7 @@ add_library(texgraph_graph STATIC
   nodes/math.cpp
   nodes/color.cpp
   nodes/coords.cpp
+  nodes/solid.cpp
 )
 target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise)
 

@@ -3,7 +3,7 @@
 //
 // Common promises of this header:
 // - Values lie in [-1, 1]. (The 12-edge gradient set bounds |noise| by 1; in practice the
-//   extremes are about ±0.97 in 3D and the standard deviation is about 0.19 in 3D.)
+//   extremes are about ±0.97 and the standard deviation about 0.27 in 3D.)
 // - Seed 0 uses Perlin's own permutation table, so improved_noise() reproduces his
 //   published reference implementation: improved_noise(3.14, 42, 7) = 0.13691995878400012.
 //   Any other seed uses a Fisher-Yates shuffle of 0..255 driven by SplitMix64(seed).

@@ -206,12 +206,13 @@ private:
         out = 0;
         for (int i = 0; i < 4; ++i) {
             if (at_end()) return fail("unterminated \\u escape"), false;
-            const char c = m_text[m_pos++];
+            const char c = m_text[m_pos];
             out <<= 4;
             if (c >= '0' && c <= '9') out |= static_cast<uint32_t>(c - '0');
             else if (c >= 'a' && c <= 'f') out |= static_cast<uint32_t>(c - 'a' + 10);
             else if (c >= 'A' && c <= 'F') out |= static_cast<uint32_t>(c - 'A' + 10);
-            else return fail("invalid hex digit in \\u escape"), false;
+            else return fail("invalid hex digit in \\u escape"), false;  // at the digit
+            ++m_pos;
         }
         return true;
     }
@@ -235,6 +236,7 @@ private:
                 ++m_pos;
                 continue;
             }
+            const SourceLoc escape = here();  // escape errors point at the backslash
             ++m_pos;
             if (at_end()) return fail_at(start, "unterminated string"), false;
             const char e = m_text[m_pos++];
@@ -252,18 +254,20 @@ private:
                     if (!hex4(cp)) return false;
                     if (cp >= 0xd800 && cp < 0xdc00) {
                         uint32_t lo = 0;
-                        if (m_text.substr(m_pos, 2) != "\\u") return fail("unpaired surrogate in \\u escape"), false;
+                        if (m_text.substr(m_pos, 2) != "\\u")
+                            return fail_at(escape, "unpaired surrogate in \\u escape"), false;
                         m_pos += 2;
                         if (!hex4(lo)) return false;
-                        if (lo < 0xdc00 || lo >= 0xe000) return fail("unpaired surrogate in \\u escape"), false;
+                        if (lo < 0xdc00 || lo >= 0xe000)
+                            return fail_at(escape, "unpaired surrogate in \\u escape"), false;
                         cp = 0x10000 + ((cp - 0xd800) << 10) + (lo - 0xdc00);
                     } else if (cp >= 0xdc00 && cp < 0xe000) {
-                        return fail("unpaired surrogate in \\u escape"), false;
+                        return fail_at(escape, "unpaired surrogate in \\u escape"), false;
                     }
                     append_utf8(out, cp);
                     break;
                 }
-                default: return fail(std::string("invalid escape '\\") + e + "'"), false;
+                default: return fail_at(escape, std::string("invalid escape '\\") + e + "'"), false;
             }
         }
     }

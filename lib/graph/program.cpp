@@ -42,13 +42,14 @@ size_t edit_distance(const std::string& a, const std::string& b) {
     return prev[b.size()];
 }
 
-/// " (did you mean 'x'?)" for the closest candidate within a small edit distance.
+/// " (did you mean 'x'?)" for the closest candidate within a small edit distance. A
+/// candidate that shares no letter with the word ('q' -> 'a') is no suggestion.
 std::string suggest(const std::string& word, const std::vector<std::string>& candidates) {
     const std::string* best = nullptr;
     size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
     for (const auto& c : candidates) {
         const size_t d = edit_distance(word, c);
-        if (d < best_d) {
+        if (d < best_d && d < std::max(word.size(), c.size())) {
             best_d = d;
             best = &c;
         }
@@ -300,6 +301,16 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 const char* what = spec.input_type == InputType::Float ? "a number" : "a number, [r, g, b]";
                 return bad(std::string("must be ") + what + " or the id of a node, got " + v.describe());
             }
+            // Constants are evaluated in float: a larger magnitude would silently become infinity.
+            for (int c = 0; c < 3; ++c) {
+                if (std::isfinite(in.constant[c])) continue;
+                const JsonValue& x = v.is_number() ? v : v.items[c];
+                error(x.loc, &n, spec.name,
+                      "must be within the float range (magnitude at most 3.4e+38), got " +
+                          format_field_number(x.number));
+                n.ok = false;
+                return;
+            }
             n.args.m_inputs[spec.name] = in;
             return;
         }
@@ -333,12 +344,22 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             std::array<double, 3> a{};
             if (v.is_number()) {
                 a = {v.number, v.number, v.number};
-            } else if (v.is_array() && v.items.size() == 3 &&
-                       std::all_of(v.items.begin(), v.items.end(),
-                                   [](const JsonValue& i) { return i.is_number(); })) {
-                for (int c = 0; c < 3; ++c) a[c] = v.items[c].number;
+            } else if (v.is_array() && v.items.size() == 3) {
+                // A bad component is reported where it stands, not as "got an array".
+                for (int c = 0; c < 3; ++c) {
+                    const JsonValue& item = v.items[c];
+                    if (!item.is_number() || !in_range(item.number)) {
+                        error(item.loc, &n, spec.name,
+                              std::string("component ") + "xyz"[c] + " must be a number" + range_text(spec) +
+                                  ", got " + (item.is_number() ? format_field_number(item.number) : item.describe()));
+                        n.ok = false;
+                        return;
+                    }
+                    a[c] = item.number;
+                }
             } else {
-                return bad("must be a number or [x, y, z]" + range_text(spec) + ", got " + v.describe());
+                return bad("must be a number or [x, y, z]" + range_text(spec) + ", got " +
+                           (v.is_array() ? "an array of " + std::to_string(v.items.size()) + " elements" : v.describe()));
             }
             for (double x : a)
                 if (!in_range(x)) return bad("must have components" + range_text(spec) + ", got " + format_field_number(x));
@@ -347,7 +368,8 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
         }
         case FieldKind::Stops: {
             if (!v.is_array() || v.items.empty())
-                return bad("must be a non-empty array of [position, value or [r, g, b]], got " + v.describe());
+                return bad("must be a non-empty array of [position, value or [r, g, b]], got " +
+                           (v.is_array() ? "an empty array" : v.describe()));
             std::vector<RampStop> stops;
             for (const auto& item : v.items) {
                 RampStop s;
@@ -369,6 +391,12 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 if (!value_ok) {
                     error(item.loc, &n, spec.name,
                           "each stop must be [position, value or [r, g, b]], got " + item.describe());
+                    n.ok = false;
+                    return;
+                }
+                if (!std::all_of(s.color.begin(), s.color.end(), [](float x) { return std::isfinite(x); })) {
+                    error(item.items[1].loc, &n, spec.name,
+                          "stop values must be within the float range (magnitude at most 3.4e+38)");
                     n.ok = false;
                     return;
                 }
@@ -407,12 +435,13 @@ bool Compiler::resolve_connections() {
 }
 
 std::vector<int> Compiler::topological_order() {
-    // Depth-first; a back edge is a cycle, reported once with its path.
+    // Depth-first; a back edge is a cycle, reported once with its path. The nodes on a cycle
+    // then never get typed (one of their inputs is always untyped), so the order is still
+    // used to type and check the rest of the graph: its errors are reported too.
     enum Mark { White, Grey, Black };
     std::vector<Mark> mark(m_nodes.size(), White);
     std::vector<int> order, stack_nodes;
     std::vector<int> depth(m_nodes.size(), 0);
-    bool cycle = false;
     std::function<void(int)> visit = [&](int i) {
         mark[i] = Grey;
         stack_nodes.push_back(i);
@@ -427,13 +456,11 @@ std::vector<int> Compiler::topological_order() {
                 path += m_nodes[j].id;
                 error(c.loc, &m_nodes[i], c.field, "makes a cycle: " + path);
                 m_nodes[i].ok = false;
-                cycle = true;
             } else if (mark[j] == White) {
                 if (static_cast<int>(stack_nodes.size()) >= m_options.max_depth) {
                     error(c.loc, &m_nodes[i], c.field,
                           "connects a chain deeper than " + std::to_string(m_options.max_depth) + " nodes");
                     m_nodes[i].ok = false;
-                    cycle = true;
                     continue;
                 }
                 visit(j);
@@ -445,7 +472,6 @@ std::vector<int> Compiler::topological_order() {
     };
     for (size_t i = 0; i < m_nodes.size(); ++i)
         if (mark[i] == White) visit(static_cast<int>(i));
-    if (cycle) order.clear();
     return order;
 }
 
@@ -455,7 +481,14 @@ void Compiler::infer_types(const std::vector<int>& order) {
         if (!n.type) continue;
         bool inputs_typed = true;
         for (auto& c : n.connections) {
-            const PendingNode& src = m_nodes[m_index[c.target]];
+            // A dangling connection is reported by resolve_connections; look it up without
+            // inserting, or it would alias node 0 and hide an output naming the same id.
+            const auto it = m_index.find(c.target);
+            if (it == m_index.end()) {
+                inputs_typed = false;
+                continue;
+            }
+            const PendingNode& src = m_nodes[it->second];
             if (!src.typed) {
                 inputs_typed = false;
                 continue;
@@ -494,7 +527,7 @@ void Compiler::read_outputs(const JsonValue& root) {
     const JsonValue& o = outputs->value;
     if (!o.is_object() || o.members.empty()) {
         error(o.loc, nullptr, "", "\"outputs\" must be a non-empty object of output name -> node, got " +
-                                      o.describe());
+                                      (o.is_object() ? "an empty object" : o.describe()));
         return;
     }
     std::vector<std::string> ids;
@@ -675,7 +708,11 @@ std::unique_ptr<Program> Compiler::run() {
     infer_types(order);
     read_outputs(m_file.root);
     for (auto& n : m_nodes) {
-        if (!n.ok || !n.type || !n.typed || !n.type->check) continue;
+        if (!n.ok || !n.type || !n.typed) continue;
+        if (m_tileable && !n.type->tileable)
+            error(n.loc, &n, "", "does not tile, so the texture may not tile either (set \"tileable\": false to silence this)",
+                  Severity::Warning);
+        if (!n.type->check) continue;
         PendingReporter r(n, m_diags);
         n.type->check(n.args, r);
         if (r.failed) n.ok = false;

@@ -111,8 +111,8 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
         return false;
     }
     if (!format->supports(options.depth)) {
-        error = path + ": " + format->name + " cannot store " + bit_depth_name(options.depth) +
-                (options.depth == BitDepth::Half || options.depth == BitDepth::Float ? "-float" : "-bit") +
+        static const char* kDescription[] = {"8-bit", "16-bit", "half-float", "float"};
+        error = path + ": " + format->name + " cannot store " + kDescription[static_cast<int>(options.depth)] +
                 " data";
         return false;
     }

@@ -146,9 +146,11 @@ void register_coords_nodes(NodeRegistry& r) {
         t.group = "coords";
         t.description =
             "The point being evaluated: (u, v, 0) in a 2D bake, (x, y, z) in a 3D bake. 'xyz' "
-            "gives a colour, 'x', 'y' or 'z' a float.";
+            "gives a colour, 'x', 'y' or 'z' a float. The coordinates themselves do not wrap, so "
+            "this node does not tile (periodic functions of it, like 'bands', do).";
         t.fields = {enum_field("axis", "xyz", {"xyz", "x", "y", "z"}, "Which coordinates.")};
         t.output_type = [](const NodeArgs& a) { return position_axis(a) < 0 ? ValueType::Color : ValueType::Float; };
+        t.tileable = false;
         t.create = [](const NodeArgs& a) { return std::make_unique<PositionNode>(position_axis(a)); };
         r.add(std::move(t));
     }

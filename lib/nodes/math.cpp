@@ -80,9 +80,9 @@ void register_math_nodes(NodeRegistry& r) {
         t.create = [](const NodeArgs& a) { return pointwise<1>({a.input("value")}, [](float v) { return v; }); };
         r.add(std::move(t));
     }
-    add_binary(r, "add", "a + b.", 0.0, 0.0, [](float a, float b) { return a + b; });
-    add_binary(r, "subtract", "a - b.", 0.0, 0.0, [](float a, float b) { return a - b; });
-    add_binary(r, "multiply", "a * b.", 1.0, 1.0, [](float a, float b) { return a * b; });
+    add_binary(r, "add", "Sum a + b, per channel.", 0.0, 0.0, [](float a, float b) { return a + b; });
+    add_binary(r, "subtract", "Difference a - b, per channel.", 0.0, 0.0, [](float a, float b) { return a - b; });
+    add_binary(r, "multiply", "Product a * b, per channel.", 1.0, 1.0, [](float a, float b) { return a * b; });
     add_binary(r, "divide", "a / b, and 0 where b is 0 (never infinity or NaN).", 1.0, 1.0,
                [](float a, float b) { return b == 0.0f ? 0.0f : a / b; });
     {
@@ -136,7 +136,7 @@ void register_math_nodes(NodeRegistry& r) {
         r.add(std::move(t));
     }
     {
-        NodeType t = math_type("abs", "|input|.", {required_input("input", InputType::Any, "The value.")});
+        NodeType t = math_type("abs", "Absolute value |input|, per channel.", {required_input("input", InputType::Any, "The value.")});
         t.create = [](const NodeArgs& a) {
             return pointwise<1>({a.input("input")}, [](float v) { return std::fabs(v); });
         };

@@ -10,6 +10,7 @@ const NodeRegistry& builtin_nodes() {
         register_math_nodes(r);
         register_color_nodes(r);
         register_coords_nodes(r);
+        register_solid_nodes(r);
         return r;
     }();
     return registry;

@@ -1,0 +1,66 @@
+// Solid (volumetric) texture family: functions of the 3D point, such as marble's bands.
+
+#include <cmath>
+
+#include "nodes/nodes.hpp"
+
+namespace texgraph {
+
+namespace {
+
+class BandsNode final : public NodeImpl {
+public:
+    explicit BandsNode(const NodeArgs& a)
+        : m_distortion_input(a.input("distortion")), m_strength(static_cast<float>(a.number("strength"))),
+          m_phase(static_cast<float>(a.number("phase"))) {
+        const auto w = a.vector("waves");
+        for (int k = 0; k < 3; ++k) m_waves[k] = static_cast<float>(a.tileable ? std::round(w[k]) : w[k]);
+    }
+
+    void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
+        const Value d = ctx.input(m_distortion_input, b);
+        const float* dist = d.plane(0);
+        float* o = out.mutable_plane(0);
+        for (size_t i = 0; i < b.n; ++i) {
+            float ph = m_waves[0] * b.x[i] + m_waves[1] * b.y[i] + m_waves[2] * b.z[i] + m_strength * dist[i] + m_phase;
+            ph -= std::floor(ph);  // keeps sin's argument small, hence accurate
+            o[i] = 0.5f + 0.5f * std::sin(6.28318530717958647692f * ph);
+        }
+    }
+
+private:
+    InputRef m_distortion_input;
+    float m_strength, m_phase;
+    float m_waves[3];
+};
+
+}  // namespace
+
+void register_solid_nodes(NodeRegistry& r) {
+    NodeType t;
+    t.name = "bands";
+    t.group = "solid";
+    t.description =
+        "Parallel sine bands, the base of marble: 0.5 + 0.5 sin(2 pi (waves . p + strength * "
+        "distortion + phase)), in [0, 1]. With a tileable graph the wave counts are rounded to "
+        "integers, so the bands tile whenever the distortion does.";
+    t.fields = {
+        vector_field("waves", {4, 0, 0}, -4096, 4096, "Number of bands per unit along x, y and z."),
+        input_field("distortion", InputType::Float, 0.0, "Shifts the bands, e.g. a turbulence for marble veins."),
+        number_field("strength", 1.0, -1e4, 1e4, "Distortion amount, in band periods per unit of distortion."),
+        number_field("phase", 0.0, -1e4, 1e4, "Phase offset, in band periods."),
+    };
+    t.fixed_output = InputType::Float;
+    t.check = [](const NodeArgs& a, NodeReporter& rep) {
+        if (!a.tileable) return;
+        for (double w : a.vector("waves"))
+            if (w != std::round(w)) {
+                rep.warning("waves", "is rounded to whole bands so that the texture tiles");
+                return;
+            }
+    };
+    t.create = [](const NodeArgs& a) { return std::make_unique<BandsNode>(a); };
+    r.add(std::move(t));
+}
+
+}  // namespace texgraph

@@ -1,0 +1,27 @@
+# GoogleTest suites, mirroring the source tree. One binary; ctest sees every TEST.
+include(GoogleTest)
+
+add_executable(texgraph_tests
+  test_util.cpp
+  noise/perlin_test.cpp
+  graph/json_test.cpp
+  graph/eval_test.cpp
+  nodes/conformance_test.cpp
+  nodes/fractal_test.cpp
+  bake/bake_test.cpp
+  image/image_io_test.cpp
+  # validation rules and the command line (tests of the CLI run build/texgraph)
+  graph/validate_test.cpp
+  cli/cli_test.cpp
+)
+target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main)
+target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(texgraph_tests PRIVATE
+  TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TEXGRAPH_BINARY="$<TARGET_FILE:texgraph>")
+add_dependencies(texgraph_tests texgraph)
+gtest_discover_tests(texgraph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+if(TEXGRAPH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

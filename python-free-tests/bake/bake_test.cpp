@@ -1,0 +1,132 @@
+// 2D bakes: pixel-centre convention, determinism, tiling across the image edges.
+
+#include "bake/bake.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "test_util.hpp"
+
+namespace texgraph {
+namespace {
+
+const char* kMarble = R"({"texgraph": 1, "nodes": {
+    "base": {"type": "perlin", "frequency": 6, "seed": 7},
+    "turb": {"type": "turbulence", "input": "base", "octaves": 6},
+    "veins": {"type": "bands", "waves": [3, 1, 0], "distortion": "turb", "strength": 1.5},
+    "albedo": {"type": "ramp", "input": "veins", "stops": [[0, [0.1, 0.1, 0.1]], [1, [0.9, 0.9, 0.85]]]}},
+    "outputs": {"albedo": "albedo", "height": "turb"}})";
+
+std::vector<BakedImage> bake(const Program& p, int w, int h, int threads = 0, int tile = 64, size_t block = kMaxBlock) {
+    BakeOptions o;
+    o.width = w;
+    o.height = h;
+    o.threads = threads;
+    o.tile_size = tile;
+    o.block_size = block;
+    return bake_2d(p, o);
+}
+
+TEST(Bake, EvaluatesAtPixelCentresWithRowZeroAtTheTop) {
+    auto p = test::compile_ok(R"({"texgraph": 1, "tileable": false, "nodes": {"p": {"type": "position"}},
+                                  "outputs": {"p": "p"}})");
+    ASSERT_TRUE(p);
+    const auto r = bake(*p, 5, 3);
+    const Image& img = r.at(0).image;
+    ASSERT_EQ(img.channels(), 3);
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 5; ++i) {
+            EXPECT_FLOAT_EQ(img.pixel(i, j)[0], (i + 0.5f) / 5);
+            EXPECT_FLOAT_EQ(img.pixel(i, j)[1], (j + 0.5f) / 3);
+            EXPECT_FLOAT_EQ(img.pixel(i, j)[2], 0.0f);
+        }
+}
+
+TEST(Bake, BitIdenticalForAnyThreadCountTileAndBlockSize) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    const auto a = bake(*p, 200, 130, 1, 64, kMaxBlock);
+    for (auto [threads, tile, block] : {std::tuple{2, 64, kMaxBlock}, std::tuple{2, 7, size_t{16}},
+                                        std::tuple{1, 200, size_t{128}}, std::tuple{2, 1, size_t{32}}}) {
+        const auto b = bake(*p, 200, 130, threads, tile, block);
+        ASSERT_EQ(a.size(), b.size());
+        for (size_t k = 0; k < a.size(); ++k)
+            EXPECT_EQ(std::memcmp(a[k].image.data(), b[k].image.data(), a[k].image.size() * sizeof(float)), 0)
+                << "threads " << threads << " tile " << tile << " block " << block << " output " << k;
+    }
+}
+
+TEST(Bake, TileableBakeMatchesAcrossItsEdges) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    const int W = 256, H = 256;
+    const auto baked = bake(*p, W, H);
+    const Image& img = baked[1].image;  // height: turbulence
+    // The step across the wrap (last column to first) is no larger than steps inside.
+    double inside = 0, wrap_u = 0, wrap_v = 0;
+    for (int j = 0; j < H; ++j) {
+        for (int i = 0; i + 1 < W; ++i) inside = std::max(inside, double(std::fabs(img.pixel(i + 1, j)[0] - img.pixel(i, j)[0])));
+        wrap_u = std::max(wrap_u, double(std::fabs(img.pixel(0, j)[0] - img.pixel(W - 1, j)[0])));
+    }
+    for (int i = 0; i < W; ++i) wrap_v = std::max(wrap_v, double(std::fabs(img.pixel(i, 0)[0] - img.pixel(i, H - 1)[0])));
+    EXPECT_GT(inside, 0.01);
+    EXPECT_LE(wrap_u, inside);
+    EXPECT_LE(wrap_v, inside);
+}
+
+TEST(Bake, NonTileableBakeDoesNotWrap) {
+    // The same noise with tiling off: the edges are unrelated (guards the test above).
+    auto p = test::compile_ok(R"({"texgraph": 1, "tileable": false, "nodes": {
+        "n": {"type": "perlin", "frequency": 6.5}}, "outputs": {"n": "n"}})");
+    ASSERT_TRUE(p);
+    const auto baked = bake(*p, 128, 128);
+    const Image& img = baked[0].image;
+    double wrap = 0, inside = 0;
+    for (int j = 0; j < 128; ++j) {
+        wrap = std::max(wrap, double(std::fabs(img.pixel(0, j)[0] - img.pixel(127, j)[0])));
+        inside = std::max(inside, double(std::fabs(img.pixel(1, j)[0] - img.pixel(0, j)[0])));
+    }
+    EXPECT_GT(wrap, 2 * inside);
+}
+
+TEST(Bake, ImageIsTheZeroSliceOfTheVolume) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    const auto baked = bake(*p, 64, 64);
+    const Image& img = baked[1].image;
+    // Evaluate the same points as a 3D block (z given per point, no planar path).
+    EvalContext ctx(*p);
+    alignas(64) float x[64], y[64], z[64] = {};
+    for (int j = 0; j < 64; ++j) {
+        for (int i = 0; i < 64; ++i) {
+            x[i] = (i + 0.5f) / 64;
+            y[i] = (j + 0.5f) / 64;
+        }
+        Block b;
+        b.x = x;
+        b.y = y;
+        b.z = z;
+        b.n = 64;
+        b.id = ctx.new_block_id();
+        const Value v = ctx.input(p->outputs()[1].source, b);
+        for (int i = 0; i < 64; ++i) ASSERT_NEAR(v.plane(0)[i], img.pixel(i, j)[0], 1e-5);
+    }
+}
+
+TEST(Bake, SelectsOutputsByName) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    BakeOptions o;
+    o.width = o.height = 16;
+    o.outputs = {"height"};
+    const auto r = bake_2d(*p, o);
+    ASSERT_EQ(r.size(), 1u);
+    EXPECT_EQ(r[0].output->name, "height");
+    o.outputs = {"nope"};
+    EXPECT_THROW(bake_2d(*p, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace texgraph

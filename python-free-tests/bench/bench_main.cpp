@@ -1,0 +1,193 @@
+// texgraph benchmarks. Names are stable so scripts can read them:
+//   BM_Kernel_*: the noise kernel alone on the grid;
+//   BM_Graph_*:  a graph file through the compiler, evaluator and bake, one thread;
+//   BM_Bake_*:   whole sample bakes on every core;
+//   BM_libnoise_*: libnoise (a peer) on the same grid, when CMake found it.
+// Grids: 1024^2 samples for 2D, 128^3 for 3D, frequency 0.02 per sample, lacunarity 2,
+// gain 0.5. Items per second are samples per second.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "bake/bake.hpp"
+#include "noise/perlin.hpp"
+#include "nodes/nodes.hpp"
+
+#ifdef TEXGRAPH_HAVE_LIBNOISE
+#include <noise.h>
+#endif
+
+namespace texgraph {
+namespace {
+
+constexpr int k2D = 1024;
+constexpr int k3D = 128;
+constexpr float kFreq = 0.02f;
+
+std::unique_ptr<Program> compile_or_die(const std::string& text) {
+    Diagnostics d("bench.json");
+    auto p = compile_text(text, "bench.json", builtin_nodes(), d);
+    if (!p) {
+        std::fprintf(stderr, "%s", d.format().c_str());
+        std::abort();
+    }
+    return p;
+}
+
+std::string perlin_graph(double freq, bool tileable, int octaves) {
+    std::string nodes = R"("n": {"type": "perlin", "frequency": )" + std::to_string(freq) + "}";
+    std::string out = "n";
+    if (octaves > 0) {
+        nodes += R"(, "f": {"type": "fbm", "input": "n", "octaves": )" + std::to_string(octaves) + "}";
+        out = "f";
+    }
+    return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") + R"(, "nodes": {)" +
+           nodes + R"(}, "outputs": {"out": ")" + out + R"("}})";
+}
+
+void BM_Kernel_Perlin2D(benchmark::State& state) {
+    noise::PerlinParams prm;
+    const noise::PerlinLattice lat(0, prm);
+    std::vector<float> x(k2D), y(k2D), out(k2D);
+    for (int i = 0; i < k2D; ++i) x[i] = i * kFreq;
+    for (auto _ : state) {
+        for (int j = 0; j < k2D; ++j) {
+            std::fill(y.begin(), y.end(), j * kFreq);
+            for (int i = 0; i < k2D; i += kMaxBlock)
+                noise::perlin_block_planar(lat, x.data() + i, y.data() + i, 0.0f, kMaxBlock, out.data() + i);
+            benchmark::DoNotOptimize(out.data());
+        }
+    }
+    state.SetItemsProcessed(state.iterations() * k2D * k2D);
+    state.SetLabel(noise::simd_target_active());
+}
+
+void BM_Kernel_Perlin3D(benchmark::State& state) {
+    noise::PerlinParams prm;
+    const noise::PerlinLattice lat(0, prm);
+    std::vector<float> x(k3D), y(k3D), z(k3D), out(k3D);
+    for (int i = 0; i < k3D; ++i) x[i] = i * kFreq;
+    for (auto _ : state) {
+        for (int k = 0; k < k3D; ++k)
+            for (int j = 0; j < k3D; ++j) {
+                std::fill(y.begin(), y.end(), j * kFreq);
+                std::fill(z.begin(), z.end(), k * kFreq);
+                noise::perlin_block(lat, x.data(), y.data(), z.data(), k3D, out.data());
+                benchmark::DoNotOptimize(out.data());
+            }
+    }
+    state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
+    state.SetLabel(noise::simd_target_active());
+}
+
+// A graph over the 1024^2 grid through bake_2d on one thread. In uv units the frequency
+// 0.02 per sample is 20.48; tileable graphs use 20 (an integer period).
+void graph_2d(benchmark::State& state, bool tileable, int octaves) {
+    const auto p = compile_or_die(perlin_graph(tileable ? 20.0 : kFreq * k2D, tileable, octaves));
+    BakeOptions o;
+    o.width = o.height = k2D;
+    o.threads = 1;
+    for (auto _ : state) {
+        auto images = bake_2d(*p, o);
+        benchmark::DoNotOptimize(images[0].image.data());
+    }
+    state.SetItemsProcessed(state.iterations() * k2D * k2D);
+    state.SetLabel(noise::simd_target_active());
+}
+
+// A graph over the 128^3 grid of voxel centres, evaluated block by block on one thread.
+void graph_3d(benchmark::State& state, bool tileable, int octaves) {
+    const double f = tileable ? 3.0 : kFreq * k3D;  // 2.56 cells across the box
+    const auto p = compile_or_die(perlin_graph(f, tileable, octaves));
+    EvalContext ctx(*p);
+    std::vector<float> x(k3D), y(k3D), z(k3D);
+    for (int i = 0; i < k3D; ++i) x[i] = (i + 0.5f) / k3D;
+    double sink = 0;
+    for (auto _ : state) {
+        for (int k = 0; k < k3D; ++k)
+            for (int j = 0; j < k3D; ++j) {
+                std::fill(y.begin(), y.end(), (j + 0.5f) / k3D);
+                std::fill(z.begin(), z.end(), (k + 0.5f) / k3D);
+                Block b;
+                b.x = x.data();
+                b.y = y.data();
+                b.z = z.data();
+                b.n = k3D;
+                b.id = ctx.new_block_id();
+                const Value v = ctx.input(p->outputs()[0].source, b);
+                sink += v.plane(0)[0];
+            }
+    }
+    benchmark::DoNotOptimize(sink);
+    state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
+    state.SetLabel(noise::simd_target_active());
+}
+
+void BM_Graph_Perlin2D(benchmark::State& s) { graph_2d(s, false, 0); }
+void BM_Graph_Perlin2D_Tileable(benchmark::State& s) { graph_2d(s, true, 0); }
+void BM_Graph_Fbm2D_6(benchmark::State& s) { graph_2d(s, false, 6); }
+void BM_Graph_Fbm2D_6_Tileable(benchmark::State& s) { graph_2d(s, true, 6); }
+void BM_Graph_Perlin3D(benchmark::State& s) { graph_3d(s, false, 0); }
+void BM_Graph_Perlin3D_Tileable(benchmark::State& s) { graph_3d(s, true, 0); }
+void BM_Graph_Fbm3D_6(benchmark::State& s) { graph_3d(s, false, 6); }
+void BM_Graph_Fbm3D_6_Tileable(benchmark::State& s) { graph_3d(s, true, 6); }
+
+BENCHMARK(BM_Kernel_Perlin2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Kernel_Perlin3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Perlin2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Perlin2D_Tileable)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Perlin3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Perlin3D_Tileable)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Fbm2D_6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Fbm2D_6_Tileable)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Fbm3D_6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Fbm3D_6_Tileable)->Unit(benchmark::kMillisecond);
+
+// Whole sample bakes (2048^2, every core unless --threads is given by the range).
+void BM_Bake_Sample(benchmark::State& state, const char* sample) {
+    std::ifstream in(std::string(TEXGRAPH_SOURCE_DIR) + "/samples/" + sample);
+    std::stringstream text;
+    text << in.rdbuf();
+    const auto p = compile_or_die(text.str());
+    BakeOptions o;
+    o.width = o.height = 2048;
+    o.threads = static_cast<int>(state.range(0));
+    for (auto _ : state) {
+        auto images = bake_2d(*p, o);
+        benchmark::DoNotOptimize(images[0].image.data());
+    }
+    state.SetItemsProcessed(state.iterations() * 2048 * 2048);
+}
+BENCHMARK_CAPTURE(BM_Bake_Sample, marble, "marble.json")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bake_Sample, clouds, "clouds.json")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#ifdef TEXGRAPH_HAVE_LIBNOISE
+void libnoise_3d(benchmark::State& state, int octaves) {
+    ::noise::module::Perlin m;
+    m.SetOctaveCount(octaves);
+    m.SetFrequency(1.0);
+    m.SetLacunarity(2.0);
+    m.SetPersistence(0.5);
+    m.SetNoiseQuality(::noise::QUALITY_STD);
+    double sink = 0;
+    for (auto _ : state) {
+        for (int k = 0; k < k3D; ++k)
+            for (int j = 0; j < k3D; ++j)
+                for (int i = 0; i < k3D; ++i) sink += m.GetValue(i * kFreq, j * kFreq, k * kFreq);
+    }
+    benchmark::DoNotOptimize(sink);
+    state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
+}
+void BM_libnoise_Perlin3D(benchmark::State& s) { libnoise_3d(s, 1); }
+void BM_libnoise_Fbm3D_6(benchmark::State& s) { libnoise_3d(s, 6); }
+BENCHMARK(BM_libnoise_Perlin3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_libnoise_Fbm3D_6)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+}  // namespace texgraph
+
+BENCHMARK_MAIN();

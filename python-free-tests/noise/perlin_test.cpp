@@ -1,0 +1,216 @@
+// Improved Perlin noise: reference values, permutations, periodicity, and every SIMD
+// target of the block kernels against the double-precision reference.
+
+#include "noise/perlin.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <set>
+
+namespace texgraph::noise {
+namespace {
+
+TEST(PerlinPermutation, SeedZeroIsPerlinsTable) {
+    const Permutation p = make_permutation(0);
+    // The first and last entries of Perlin's published table.
+    EXPECT_EQ(p.p[0], 151);
+    EXPECT_EQ(p.p[1], 160);
+    EXPECT_EQ(p.p[2], 137);
+    EXPECT_EQ(p.p[255], 180);
+    // Doubled: p[i + 256] == p[i].
+    for (int i = 0; i < 256; ++i) EXPECT_EQ(p.p[i], p.p[i + 256]);
+}
+
+TEST(PerlinPermutation, EverySeedGivesAPermutation) {
+    for (uint32_t seed : {0u, 1u, 2u, 7u, 12345u, 2147483647u}) {
+        const Permutation p = make_permutation(seed);
+        std::set<int> values(p.p.begin(), p.p.begin() + 256);
+        EXPECT_EQ(values.size(), 256u) << "seed " << seed;
+    }
+}
+
+TEST(PerlinPermutation, SeedsAreReproducibleAndDistinct) {
+    EXPECT_EQ(make_permutation(7).p, make_permutation(7).p);
+    EXPECT_NE(make_permutation(7).p, make_permutation(8).p);
+    EXPECT_NE(make_permutation(1).p, make_permutation(0).p);
+}
+
+TEST(PerlinReference, MatchesPerlinsPublishedValue) {
+    // From Ken Perlin's reference Java implementation of improved noise.
+    EXPECT_DOUBLE_EQ(improved_noise(3.14, 42, 7), 0.13691995878400012);
+}
+
+TEST(PerlinReference, IsZeroAtLatticePoints) {
+    for (int x = -3; x < 3; ++x)
+        for (int y = -3; y < 3; ++y) EXPECT_EQ(improved_noise(x, y, 5), 0.0);
+}
+
+TEST(PerlinReference, SeededFormWithFullPeriodEqualsPlainNoise) {
+    const Permutation p = make_permutation(0);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> d(-300.0, 300.0);
+    for (int i = 0; i < 1000; ++i) {
+        const double x = d(rng), y = d(rng), z = d(rng);
+        EXPECT_NEAR(improved_noise(p, x, y, z), improved_noise(x, y, z), 1e-12);
+    }
+}
+
+TEST(PerlinReference, PeriodicNoiseRepeatsWithItsPeriod) {
+    const Permutation p = make_permutation(3);
+    const std::array<int, 3> period = {5, 7, 3};
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> d(-20.0, 20.0);
+    for (int i = 0; i < 1000; ++i) {
+        const double x = d(rng), y = d(rng), z = d(rng);
+        const double v = improved_noise(p, x, y, z, period);
+        EXPECT_NEAR(improved_noise(p, x + 5, y, z, period), v, 1e-9);
+        EXPECT_NEAR(improved_noise(p, x, y - 7, z, period), v, 1e-9);
+        EXPECT_NEAR(improved_noise(p, x, y, z + 6, period), v, 1e-9);
+    }
+    // ... and is not periodic with a shorter shift.
+    EXPECT_GT(std::fabs(improved_noise(p, 0.3, 0.4, 0.5, period) - improved_noise(p, 1.3, 0.4, 0.5, period)), 1e-4);
+}
+
+TEST(PerlinReference, StatisticsOfTheDistribution) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> d(0.0, 256.0);
+    double sum = 0, sum2 = 0, lo = 0, hi = 0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        const double v = improved_noise(d(rng), d(rng), d(rng));
+        sum += v;
+        sum2 += v * v;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+    EXPECT_NEAR(mean, 0.0, 0.005);
+    EXPECT_GT(sd, 0.2);
+    EXPECT_LT(sd, 0.32);
+    EXPECT_GE(lo, -1.0);
+    EXPECT_LE(hi, 1.0);
+}
+
+// Runs a test body on every instruction set that the kernels were compiled for and that
+// this CPU runs, restoring the automatic choice afterwards.
+template <class F>
+void for_each_target(F f) {
+    const auto targets = simd_targets_available();
+    ASSERT_FALSE(targets.empty());
+    for (size_t t = 0; t < targets.size(); ++t) {
+        simd_force_target(static_cast<int>(t));
+        SCOPED_TRACE(targets[t]);
+        EXPECT_STREQ(simd_target_active(), targets[t]);
+        f();
+    }
+    simd_force_target(-1);
+}
+
+struct Points {
+    std::vector<float> x, y, z;
+};
+
+Points random_points(size_t n, float lo, float hi, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(lo, hi);
+    Points p;
+    for (size_t i = 0; i < n; ++i) {
+        p.x.push_back(d(rng));
+        p.y.push_back(d(rng));
+        p.z.push_back(d(rng));
+    }
+    return p;
+}
+
+TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
+    const size_t n = 4096;
+    const Points pts = random_points(n, -40.0f, 40.0f, 4);
+    for (uint32_t seed : {0u, 9u}) {
+        for (const std::array<int, 3> period : {std::array<int, 3>{256, 256, 256}, std::array<int, 3>{4, 6, 3}}) {
+            PerlinParams prm;
+            prm.frequency = {1.7f, 0.9f, 1.3f};
+            prm.offset = {0.25f, -3.0f, 11.5f};
+            prm.period = period;
+            const PerlinLattice lat(seed, prm);
+            for_each_target([&] {
+                std::vector<float> out(n);
+                perlin_block(lat, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
+                double worst = 0;
+                for (size_t i = 0; i < n; ++i) {
+                    const double ref = improved_noise(
+                        lat.permutation(), double(prm.frequency[0] * pts.x[i] + prm.offset[0]),
+                        double(prm.frequency[1] * pts.y[i] + prm.offset[1]),
+                        double(prm.frequency[2] * pts.z[i] + prm.offset[2]), period);
+                    worst = std::max(worst, std::fabs(ref - out[i]));
+                }
+                EXPECT_LT(worst, 1e-5) << "seed " << seed << " period " << period[0];
+            });
+        }
+    }
+}
+
+TEST(PerlinBlock, EveryTargetReproducesPerlinsValue) {
+    PerlinParams prm;  // frequency 1, offset 0, plain lattice
+    const PerlinLattice lat(0, prm);
+    for_each_target([&] {
+        std::vector<float> x(16, 3.14f), y(16, 42.0f), z(16, 7.0f), out(16);
+        perlin_block(lat, x.data(), y.data(), z.data(), 16, out.data());
+        for (float v : out) EXPECT_NEAR(v, 0.13691995878400012, 1e-5);
+    });
+}
+
+TEST(PerlinBlock, PlanarPathEqualsTheVolumeSliceOnEveryTarget) {
+    const size_t n = 2048;
+    const Points pts = random_points(n, 0.0f, 1.0f, 5);
+    const std::vector<float> zero(n, 0.0f);
+    for (const std::array<int, 3> period : {std::array<int, 3>{256, 256, 256}, std::array<int, 3>{8, 8, 8}}) {
+        PerlinParams prm;
+        prm.frequency = {8.0f, 8.0f, 8.0f};
+        prm.period = period;
+        const PerlinLattice lat(5, prm);
+        ASSERT_TRUE(lat.planar_fast_path(0.0f));
+        for_each_target([&] {
+            std::vector<float> planar(n), volume(n);
+            perlin_block_planar(lat, pts.x.data(), pts.y.data(), 0.0f, n, planar.data());
+            perlin_block(lat, pts.x.data(), pts.y.data(), zero.data(), n, volume.data());
+            for (size_t i = 0; i < n; ++i) ASSERT_NEAR(planar[i], volume[i], 1e-6) << i;
+        });
+    }
+}
+
+TEST(PerlinBlock, PlanarOffTheLatticePlaneUsesBothFaces) {
+    PerlinParams prm;
+    prm.offset = {0.0f, 0.0f, 0.5f};
+    const PerlinLattice lat(0, prm);
+    EXPECT_FALSE(lat.planar_fast_path(0.0f));
+    std::vector<float> x(32), y(32), out(32);
+    for (int i = 0; i < 32; ++i) {
+        x[i] = 0.37f * i;
+        y[i] = 0.11f * i;
+    }
+    perlin_block_planar(lat, x.data(), y.data(), 0.0f, 32, out.data());
+    for (int i = 0; i < 32; ++i) EXPECT_NEAR(out[i], improved_noise(x[i], y[i], 0.5), 1e-5);
+}
+
+TEST(PerlinBlock, ResultOfAPointDoesNotDependOnItsPositionInTheBlock) {
+    const size_t n = 256;
+    const Points pts = random_points(n, -10.0f, 10.0f, 6);
+    PerlinParams prm;
+    const PerlinLattice lat(1, prm);
+    std::vector<float> out(n), shifted(n + 16);
+    perlin_block(lat, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
+    // The same points, 16 places later in longer arrays.
+    std::vector<float> x(16, 0.5f), y(16, 0.5f), z(16, 0.5f);
+    x.insert(x.end(), pts.x.begin(), pts.x.end());
+    y.insert(y.end(), pts.y.begin(), pts.y.end());
+    z.insert(z.end(), pts.z.begin(), pts.z.end());
+    perlin_block(lat, x.data(), y.data(), z.data(), n + 16, shifted.data());
+    EXPECT_EQ(std::memcmp(out.data(), shifted.data() + 16, n * sizeof(float)), 0);
+}
+
+}  // namespace
+}  // namespace texgraph::noise

@@ -1,0 +1,51 @@
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+
+#include "nodes/nodes.hpp"
+
+namespace texgraph::test {
+
+std::unique_ptr<Program> compile_ok(const std::string& text) {
+    Diagnostics diags("test.json");
+    auto p = compile_text(text, "test.json", builtin_nodes(), diags);
+    EXPECT_TRUE(p != nullptr) << diags.format();
+    return p;
+}
+
+Diagnostics compile_diags(const std::string& text, const std::string& path) {
+    Diagnostics diags(path);
+    compile_text(text, path, builtin_nodes(), diags);
+    return diags;
+}
+
+std::string temp_dir() {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "texgraph";
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("texgraph-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir.string();
+}
+
+int run_command(const std::string& command, std::string* output) {
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    if (!pipe) return -1;
+    std::array<char, 4096> buf{};
+    std::string out;
+    size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+    const int status = ::pclose(pipe);
+    if (output) *output = out;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace texgraph::test
