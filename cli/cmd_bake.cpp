@@ -213,7 +213,8 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--bit-depth", args->bit_depth,
                     "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
                     "half in EXR)");
-    cmd->add_option("--output", args->outputs, "Bake only this output (repeatable)");
+    cmd->add_option("--output", args->outputs, "Bake only this output (repeatable: --output a --output b)")
+        ->allow_extra_args(false);
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));

@@ -152,7 +152,8 @@ void print_text(std::ostream& os) {
     for (const auto* t : builtin_nodes().all()) {
         os << t->name << " (" << t->group << ") -> " << output_text(*t) << "\n  " << t->description << "\n";
         for (const auto& f : t->fields) {
-            os << "    " << f.name << ": " << kind_text(f) << ", default " << default_text(f);
+            os << "    " << f.name << ": " << kind_text(f)
+               << (f.kind == FieldKind::Input && f.required ? ", required" : ", default " + default_text(f));
             const std::string r = range_text(f);
             if (!r.empty()) os << ", " << (f.kind == FieldKind::Enum ? "one of " : "range ") << r;
             os << "\n      " << f.doc << "\n";

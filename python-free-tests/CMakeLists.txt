@@ -1,6 +1,4 @@
 # GoogleTest suites, mirroring the source tree. One binary; ctest sees every TEST.
-include(GoogleTest)
-
 add_executable(texgraph_tests
   test_util.cpp
   noise/perlin_test.cpp
@@ -20,7 +18,14 @@ target_compile_definitions(texgraph_tests PRIVATE
   TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TEXGRAPH_BINARY="$<TARGET_FILE:texgraph>")
 add_dependencies(texgraph_tests texgraph)
-gtest_discover_tests(texgraph_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# One CTest test per suite (see cmake/list_gtest_suites.cmake), listed after each build.
+set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/texgraph_tests_suites.cmake)
+add_custom_command(TARGET texgraph_tests POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:texgraph_tests> -DOUT=${suites_file}
+          -P ${PROJECT_SOURCE_DIR}/cmake/list_gtest_suites.cmake
+  BYPRODUCTS ${suites_file}
+  COMMENT "Listing test suites for CTest")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites_file})
 
 if(TEXGRAPH_BUILD_BENCH)
   add_subdirectory(bench)

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
@@ -25,6 +26,24 @@ Diagnostics compile_diags(const std::string& text, const std::string& path) {
     return diags;
 }
 
+namespace {
+// Removes the directories temp_dir() made once all tests have run (kept on failure, for
+// inspection).
+class TempDirCleanup : public ::testing::Environment {
+public:
+    void TearDown() override {
+        if (::testing::UnitTest::GetInstance()->Failed()) return;
+        std::error_code ec;
+        for (const auto& d : dirs()) std::filesystem::remove_all(d, ec);
+    }
+    static std::vector<std::filesystem::path>& dirs() {
+        static std::vector<std::filesystem::path> d;
+        return d;
+    }
+};
+const auto* const g_cleanup = ::testing::AddGlobalTestEnvironment(new TempDirCleanup);
+}  // namespace
+
 std::string temp_dir() {
     static std::atomic<int> counter{0};
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -33,6 +52,7 @@ std::string temp_dir() {
                      ("texgraph-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
+    TempDirCleanup::dirs().push_back(dir);
     return dir.string();
 }
 

@@ -98,7 +98,7 @@ Value EvalContext::input(const InputRef& in, const Block& block) {
     return v;
 }
 
-Block EvalContext::derive(const Block& base, bool z_const, float z_value) {
+Block EvalContext::derive(const Block& base, bool z_const, float z_value, const Period& period) {
     Block b;
     b.storage = alloc(3);
     b.x = b.storage.plane(0);
@@ -108,6 +108,7 @@ Block EvalContext::derive(const Block& base, bool z_const, float z_value) {
     b.id = new_block_id();
     b.z_const = z_const;
     b.z_value = z_value;
+    b.period = period;
     return b;
 }
 

@@ -54,8 +54,14 @@ private:
     std::array<const float*, 3> m_planes{};
 };
 
+/// The tiling period of the domain, per axis, in a block's own coordinates: (1, 1, 1) for
+/// a bake of the unit square or box; an fBm octave at lacunarity^i sees lacunarity^i.
+using Period = std::array<double, 3>;
+
 /// Points to evaluate. `id` identifies the coordinate set for result sharing; `z_const`
 /// says every z equals z_value (true for 2D bakes), which lets noise take its 2D path.
+/// `period` is the domain's tiling period in these coordinates (used by tileable graphs:
+/// a lattice noise makes its lattice repeat with it).
 struct Block {
     const float* x = nullptr;
     const float* y = nullptr;
@@ -64,6 +70,7 @@ struct Block {
     uint64_t id = 0;
     bool z_const = false;
     float z_value = 0.0f;
+    Period period{1.0, 1.0, 1.0};
     Value storage;  // keeps derived coordinates alive
 };
 
@@ -92,8 +99,8 @@ public:
     Value alloc(int channels);
 
     /// A new block of base.n points whose coordinates the caller writes into the returned
-    /// block's x, y, z (via Block::storage.mutable_plane 0, 1, 2).
-    Block derive(const Block& base, bool z_const, float z_value);
+    /// block's x, y, z (via Block::storage.mutable_plane 0, 1, 2), with the given period.
+    Block derive(const Block& base, bool z_const, float z_value, const Period& period);
     /// A fresh block id for coordinates the caller owns.
     uint64_t new_block_id() { return ++m_last_id; }
 

@@ -39,6 +39,8 @@ public:
         : m_text(text), m_err(err), m_max_depth(max_depth) {}
 
     std::optional<JsonValue> document() {
+        // A UTF-8 byte order mark (as some Windows editors write) is not part of the text.
+        if (m_text.substr(0, 3) == "\xEF\xBB\xBF") m_pos = m_line_start = 3;
         skip_space();
         JsonValue v;
         if (!value(v, 0)) return std::nullopt;
@@ -282,6 +284,7 @@ private:
         if (peek() == '-') ++m_pos;
         if (peek() == '0') {
             ++m_pos;
+            if (peek() >= '0' && peek() <= '9') return fail_at(v.loc, "invalid number: leading zeros are not allowed"), false;
         } else if (!digits()) {
             return fail("invalid number"), false;
         }

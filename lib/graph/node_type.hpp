@@ -66,6 +66,9 @@ public:
 
     bool tileable = true;  // the graph's "tileable"
     std::string node_id;
+    /// Every domain period at which this node will be evaluated (tileable graphs; see
+    /// NodeType::input_periods). Lattice noises build their tables for each.
+    std::vector<Period> periods;
 
     // Filled by the compiler.
     std::map<std::string, std::array<double, 3>> m_numbers;
@@ -108,6 +111,10 @@ struct NodeType {
     /// A pure function of its inputs (no coordinates, no seed): foldable when all inputs
     /// are constants.
     bool coordinate_free = false;
+    /// For nodes that move coordinates: the domain periods their inputs see when this node
+    /// is evaluated at domain period `own` (an fBm octave i sees own * lacunarity^i). Must
+    /// agree with the periods of the blocks the kernel derives. Empty: inputs see `own`.
+    std::function<std::vector<Period>(const NodeArgs&, const Period& own)> input_periods;
     /// Extra validation: runs after field checks, may warn or fail.
     std::function<void(const NodeArgs&, NodeReporter&)> check;
     std::function<std::unique_ptr<NodeImpl>(const NodeArgs&)> create;

@@ -135,7 +135,9 @@ private:
     std::vector<int> topological_order();
     void infer_types(const std::vector<int>& order);
     void read_outputs(const JsonValue& outputs);
-    void build(const std::vector<int>& order);
+    std::vector<bool> used_nodes();
+    void analyse_periods(const std::vector<int>& order, const std::vector<bool>& used);
+    void build(const std::vector<int>& order, const std::vector<bool>& used);
     const float* constant_block(const std::array<float, 3>& v);
     struct OutputSpec {
         std::string name;
@@ -457,13 +459,7 @@ std::vector<int> Compiler::topological_order() {
                 error(c.loc, &m_nodes[i], c.field, "makes a cycle: " + path);
                 m_nodes[i].ok = false;
             } else if (mark[j] == White) {
-                if (static_cast<int>(stack_nodes.size()) >= m_options.max_depth) {
-                    error(c.loc, &m_nodes[i], c.field,
-                          "connects a chain deeper than " + std::to_string(m_options.max_depth) + " nodes");
-                    m_nodes[i].ok = false;
-                    continue;
-                }
-                visit(j);
+                visit(j);  // at most max_nodes deep
             }
         }
         stack_nodes.pop_back();
@@ -472,6 +468,22 @@ std::vector<int> Compiler::topological_order() {
     };
     for (size_t i = 0; i < m_nodes.size(); ++i)
         if (mark[i] == White) visit(static_cast<int>(i));
+
+    // Evaluation recurses along connections: bound the longest chain. Producers come first
+    // in `order`, so each node's inputs have their chain length already.
+    std::vector<int> chain(m_nodes.size(), 0);
+    for (int i : order) {
+        int longest = 0;
+        for (const auto& c : m_nodes[i].connections) {
+            const auto it = m_index.find(c.target);
+            if (it != m_index.end()) longest = std::max(longest, chain[it->second]);
+        }
+        chain[i] = longest + 1;
+        if (chain[i] == m_options.max_depth + 1)
+            error(m_nodes[i].loc, &m_nodes[i], "",
+                  "ends a chain of more than " + std::to_string(m_options.max_depth) + " connected nodes");
+        if (chain[i] > m_options.max_depth) m_nodes[i].ok = false;
+    }
     return order;
 }
 
@@ -622,7 +634,7 @@ private:
 };
 }  // namespace
 
-void Compiler::build(const std::vector<int>& order) {
+std::vector<bool> Compiler::used_nodes() {
     // Only nodes that some output reaches are compiled; the others are reported as unused.
     std::vector<bool> used(m_nodes.size(), false);
     std::vector<int> work;
@@ -637,7 +649,43 @@ void Compiler::build(const std::vector<int>& order) {
     for (size_t i = 0; i < m_nodes.size(); ++i)
         if (!used[i])
             error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
+    return used;
+}
 
+void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<bool>& used) {
+    // Which domain periods each node is evaluated at: outputs see the unit domain, and
+    // coordinate-moving nodes say what their inputs see. Consumers come before producers
+    // in reverse topological order, so each node's set is complete when it is visited.
+    if (!m_tileable) return;
+    constexpr size_t kMaxPeriods = 64;
+    auto add = [](std::vector<Period>& set, const Period& p) {
+        for (const auto& q : set)
+            if (std::fabs(q[0] - p[0]) <= 1e-9 * q[0] && std::fabs(q[1] - p[1]) <= 1e-9 * q[1] &&
+                std::fabs(q[2] - p[2]) <= 1e-9 * q[2])
+                return;
+        set.push_back(p);
+    };
+    for (const auto& o : m_output_specs) add(m_nodes[m_index[o.node]].args.periods, Period{1.0, 1.0, 1.0});
+    for (auto it = order.rbegin(); it != order.rend(); ++it) {
+        PendingNode& n = m_nodes[*it];
+        if (!used[*it]) continue;
+        if (n.args.periods.size() > kMaxPeriods) {
+            error(n.loc, &n, "",
+                  "is evaluated at " + std::to_string(n.args.periods.size()) +
+                      " different tiling periods (at most " + std::to_string(kMaxPeriods) +
+                      "): nest fewer fractals above it, or set \"tileable\": false");
+            n.args.periods.resize(kMaxPeriods);
+        }
+        for (const Period& own : n.args.periods) {
+            const std::vector<Period> inner =
+                n.type->input_periods ? n.type->input_periods(n.args, own) : std::vector<Period>{own};
+            for (const auto& c : n.connections)
+                for (const Period& p : inner) add(m_nodes[m_index[c.target]].args.periods, p);
+        }
+    }
+}
+
+void Compiler::build(const std::vector<int>& order, const std::vector<bool>& used) {
     auto& nodes = m_program->m_nodes;
     std::vector<std::optional<std::array<float, 3>>> folded(m_nodes.size());
     for (int i : order) {
@@ -718,8 +766,11 @@ std::unique_ptr<Program> Compiler::run() {
         if (r.failed) n.ok = false;
     }
     if (m_diags.has_errors()) return nullptr;
+    const std::vector<bool> used = used_nodes();
+    analyse_periods(order, used);
+    if (m_diags.has_errors()) return nullptr;
     m_program->m_tileable = m_tileable;
-    build(order);
+    build(order, used);
     return std::move(m_program);
 }
 

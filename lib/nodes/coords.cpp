@@ -58,11 +58,29 @@ public:
             m_off[i] = static_cast<float>(off[i]);
         }
         m_keeps_z_const = m_m[2][0] == 0.0f && m_m[2][1] == 0.0f;
+        m_inv = inv;
+    }
+
+    /// The domain period the input sees: each input axis takes the period of the output axis
+    /// it comes from, divided by the scale. (Exact for quarter turns; other rotations do not
+    /// tile, and validation says so.)
+    Period input_period(const Period& own) const {
+        Period p{};
+        for (int i = 0; i < 3; ++i) {
+            int from = -1, nonzero = 0;
+            for (int j = 0; j < 3; ++j)
+                if (m_inv[i][j] != 0.0) {
+                    from = j;
+                    ++nonzero;
+                }
+            p[i] = nonzero == 1 ? own[from] * std::fabs(m_inv[i][from]) : own[i];
+        }
+        return p;
     }
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         const float zc = m_m[2][2] * b.z_value + m_off[2];
-        Block moved = ctx.derive(b, b.z_const && m_keeps_z_const, zc);
+        Block moved = ctx.derive(b, b.z_const && m_keeps_z_const, zc, input_period(b.period));
         float* x = moved.storage.mutable_plane(0);
         float* y = moved.storage.mutable_plane(1);
         float* z = moved.storage.mutable_plane(2);
@@ -81,6 +99,7 @@ private:
     float m_m[3][3];
     float m_off[3];
     bool m_keeps_z_const = true;
+    Mat3 m_inv{};
 };
 
 bool is_integer(double v) { return v == std::round(v); }
@@ -136,6 +155,9 @@ void register_coords_nodes(NodeRegistry& r) {
                 rep.warning("rotate", "makes the texture stop tiling (only quarter turns about z tile)");
             if (!is_integer(1.0 / s[0]) || !is_integer(1.0 / s[1]))
                 rep.warning("scale", "makes the texture stop tiling (only scales 1/n tile)");
+        };
+        t.input_periods = [](const NodeArgs& a, const Period& own) {
+            return std::vector<Period>{TransformNode(a).input_period(own)};
         };
         t.create = [](const NodeArgs& a) { return std::make_unique<TransformNode>(a); };
         r.add(std::move(t));

@@ -27,6 +27,14 @@ struct FractalParams {
     float sharpness = 2.0f;
 };
 
+/// The domain period octave i sees: the own period times lacunarity^i, with x and y
+/// swapped after an odd number of quarter turns.
+Period octave_period(const Period& own, double scale, double angle_rad) {
+    const double quarters = angle_rad / (M_PI / 2);
+    const bool swap = std::fabs(quarters - std::round(quarters)) < 1e-9 && (std::llround(quarters) & 1) != 0;
+    return {own[swap ? 1 : 0] * scale, own[swap ? 0 : 1] * scale, own[2] * scale};
+}
+
 double effective_lacunarity(const NodeArgs& a) {
     const double l = a.number("lacunarity");
     return a.tileable ? std::max(1.0, std::round(l)) : l;
@@ -38,6 +46,8 @@ public:
         double scale = 1.0, amp = 1.0, total = 0.0;
         for (int i = 0; i < p.octaves; ++i) {
             Octave o;
+            o.scale_d = scale;
+            o.angle = i * p.rotation;
             o.scale = static_cast<float>(scale);
             o.amplitude = static_cast<float>(amp);
             o.cos = static_cast<float>(std::cos(i * p.rotation));
@@ -66,7 +76,7 @@ public:
             Block scaled;
             const Block* at = &b;
             if (o.scale != 1.0f || o.rotated) {
-                scaled = ctx.derive(b, b.z_const, b.z_value * o.scale);
+                scaled = ctx.derive(b, b.z_const, b.z_value * o.scale, octave_period(b.period, o.scale_d, o.angle));
                 float* x = scaled.storage.mutable_plane(0);
                 float* y = scaled.storage.mutable_plane(1);
                 float* z = scaled.storage.mutable_plane(2);
@@ -116,6 +126,7 @@ public:
 
 private:
     struct Octave {
+        double scale_d, angle;
         float scale, amplitude, cos, sin;
         bool rotated;
     };
@@ -159,6 +170,13 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
     }
     t.fixed_output = InputType::Any;
     t.check = check_fractal;
+    t.input_periods = [](const NodeArgs& a, const Period& own) {
+        std::vector<Period> v;
+        const double l = effective_lacunarity(a), rot = a.number("rotation") * M_PI / 180.0;
+        double scale = 1.0;
+        for (int i = 0; i < a.integer("octaves"); ++i, scale *= l) v.push_back(octave_period(own, scale, i * rot));
+        return v;
+    };
     t.create = [mode](const NodeArgs& a) {
         FractalParams p;
         p.mode = mode;

@@ -17,33 +17,77 @@ double tiling_frequency(double f) {
     return std::copysign(std::max(1.0, std::round(std::fabs(f))), f);
 }
 
-noise::PerlinParams perlin_params(const NodeArgs& a) {
+/// The lattice period for `cells` lattice cells across the domain period: the largest
+/// divisor of the (rounded) cell count that the 256-entry tables can hold. Any divisor
+/// keeps the noise periodic with the domain; the largest keeps repetition out of sight
+/// (an octave with 384 cells across the tile repeats every 192 cells).
+int lattice_period(double cells) {
+    const long c = std::max(1L, std::lround(std::fabs(cells)));
+    if (c <= noise::kMaxPeriod) return static_cast<int>(c);
+    for (long d = noise::kMaxPeriod; d > 1; --d)
+        if (c % d == 0) return static_cast<int>(d);
+    return 1;
+}
+
+noise::PerlinParams perlin_params(const NodeArgs& a, const Period& domain) {
     noise::PerlinParams p;
     const auto f = a.vector("frequency"), o = a.vector("offset");
     for (int k = 0; k < 3; ++k) {
         const double fk = a.tileable ? tiling_frequency(f[k]) : f[k];
-        // Tiling: the lattice period is the frequency; otherwise Perlin's own 256.
-        p.period[k] = a.tileable ? std::max(1, static_cast<int>(std::fabs(fk))) : noise::kMaxPeriod;
+        // Tiling: the lattice repeats with the domain period; otherwise Perlin's own 256.
+        p.period[k] = a.tileable ? lattice_period(fk * domain[k]) : noise::kMaxPeriod;
         p.frequency[k] = static_cast<float>(fk);
         p.offset[k] = static_cast<float>(o[k]);
     }
     return p;
 }
 
+bool same_period(const Period& a, const Period& b) {
+    for (int k = 0; k < 3; ++k)
+        if (std::fabs(a[k] - b[k]) > 1e-6 * std::fabs(a[k])) return false;
+    return true;
+}
+
 class PerlinNode final : public NodeImpl {
 public:
-    explicit PerlinNode(const NodeArgs& a)
-        : m_lattice(static_cast<uint32_t>(a.integer("seed")), perlin_params(a)) {}
+    explicit PerlinNode(const NodeArgs& a) {
+        const auto seed = static_cast<uint32_t>(a.integer("seed"));
+        std::vector<Period> periods = a.periods;
+        if (periods.empty()) periods.push_back({1.0, 1.0, 1.0});
+        // One lattice per distinct lattice period; many domain periods share one (every
+        // octave past 256 cells, for example).
+        for (const Period& d : periods) {
+            const noise::PerlinParams prm = perlin_params(a, d);
+            size_t index = m_lattices.size();
+            for (size_t i = 0; i < m_lattices.size(); ++i)
+                if (m_lattices[i]->params().period == prm.period) index = i;
+            if (index == m_lattices.size()) m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
+            m_by_period.push_back({d, index});
+        }
+        m_tileable = a.tileable;
+    }
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
+        const noise::PerlinLattice& lat = lattice_for(b.period);
         if (b.z_const)
-            noise::perlin_block_planar(m_lattice, b.x, b.y, b.z_value, b.n, out.mutable_plane(0));
+            noise::perlin_block_planar(lat, b.x, b.y, b.z_value, b.n, out.mutable_plane(0));
         else
-            noise::perlin_block(m_lattice, b.x, b.y, b.z, b.n, out.mutable_plane(0));
+            noise::perlin_block(lat, b.x, b.y, b.z, b.n, out.mutable_plane(0));
     }
 
 private:
-    noise::PerlinLattice m_lattice;
+    const noise::PerlinLattice& lattice_for(const Period& p) const {
+        if (m_tileable)
+            for (const auto& [period, index] : m_by_period)
+                if (same_period(period, p)) return *m_lattices[index];
+        // Not tileable, or a period the analysis did not announce (not reached by the
+        // compiler's graphs): the unit-domain lattice.
+        return *m_lattices[m_by_period.front().second];
+    }
+
+    std::vector<std::unique_ptr<noise::PerlinLattice>> m_lattices;
+    std::vector<std::pair<Period, size_t>> m_by_period;
+    bool m_tileable = true;
 };
 
 void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {

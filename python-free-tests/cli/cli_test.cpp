@@ -1,1 +1,627 @@
+// End to end through the real `texgraph` binary: every sample bakes, every bad input gets
+// its message and exit code, no partial file is left behind, bakes do not depend on the
+// thread count or tile size.
+
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "graph/program.hpp"
+#include "image/image_io.hpp"
+#include "nodes/nodes.hpp"
+#include "test_util.hpp"
+
+namespace texgraph {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kBadDir = kSourceDir / "python-free-tests" / "data" / "bad";
+
+/// Exit codes of the command line (cli/common.hpp).
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+
+std::string quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string read_file(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    ASSERT_TRUE(out.good()) << path;
+}
+
+struct CliResult {
+    int status = -1;
+    std::string out;  // stdout
+    std::string err;  // stderr
+};
+
+/// Runs `texgraph ARGS` (ARGS already quoted), capturing stdout and stderr apart.
+CliResult texgraph(const std::string& args) {
+    static std::atomic<int> counter{0};
+    const fs::path out_file = fs::temp_directory_path() /
+                              ("texgraph-cli-stdout-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    CliResult r;
+    // run_command adds 2>&1 after the parentheses: stderr is captured, stdout goes to the file.
+    r.status =
+        test::run_command("(" + quote(TEXGRAPH_BINARY) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
+    r.out = read_file(out_file);
+    fs::remove(out_file);
+    return r;
+}
+
+/// Every entry of a directory, hidden ones included, sorted.
+std::vector<std::string> list_dir(const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+    return haystack.find(needle) != std::string::npos;
+}
+
+/// Two outputs: a colour (srgb) and a float (linear). Uses coordinate-moving nodes
+/// (fractal octaves, transform) so that tile edges and thread splits would show.
+const char* const kMaterialGraph = R"({
+  "texgraph": 1,
+  "nodes": {
+    "base":   {"type": "perlin", "frequency": 5, "seed": 3},
+    "fbm":    {"type": "fbm", "input": "base", "octaves": 5},
+    "moved":  {"type": "transform", "input": "fbm", "translate": [0.25, 0.125, 0], "scale": 0.5},
+    "height": {"type": "remap", "input": "moved", "from_min": -1, "from_max": 1, "to_min": 0, "to_max": 1},
+    "albedo": {"type": "ramp", "input": "height",
+               "stops": [[0.0, [0.1, 0.2, 0.3]], [0.6, [0.8, 0.5, 0.2]], [1.0, [1, 1, 1]]]}
+  },
+  "outputs": {"albedo": {"node": "albedo", "color_space": "srgb"}, "height": "height"}
+})";
+
+/// Writes kMaterialGraph into dir and returns its path.
+std::string material_graph(const fs::path& dir) {
+    const fs::path p = dir / "material.json";
+    write_file(p, kMaterialGraph);
+    return p.string();
+}
+
+Image read_ok(const fs::path& path) {
+    std::string error;
+    auto img = read_image(path.string(), error);
+    EXPECT_TRUE(img.has_value()) << error;
+    return img ? *img : Image();
+}
+
+/// Same size, channels and bit-identical floats.
+::testing::AssertionResult identical(const Image& a, const Image& b) {
+    if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
+        return ::testing::AssertionFailure() << a.width() << "x" << a.height() << "x" << a.channels() << " vs "
+                                             << b.width() << "x" << b.height() << "x" << b.channels();
+    if (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) != 0) {
+        size_t i = 0;
+        while (i < a.size() && std::memcmp(a.data() + i, b.data() + i, sizeof(float)) == 0) ++i;
+        return ::testing::AssertionFailure()
+               << (a.empty() ? "empty images" : "first difference at value " + std::to_string(i));
+    }
+    return ::testing::AssertionSuccess();
+}
+
+// --- The bad-input corpus -----------------------------------------------------------------
+
+struct BadInput {
+    std::string file;  // in python-free-tests/data/bad/
+    int exit_code;
+    std::string message;  // a substring of stderr, from the file name on: "name.json:L:C: error: ..."
+};
+
+// One entry per file of the corpus; CorpusHasAnEntryForEveryFile keeps the two in step.
+const std::vector<BadInput>& bad_inputs() {
+    static const std::vector<BadInput> table = {
+        {"empty.json", 2, "empty.json:1:1: error: expected a value, got the end of the file"},
+        {"whitespace_only.json", 2, "whitespace_only.json:4:1: error: expected a value, got the end of the file"},
+        {"binary.json", 2, "binary.json:1:1: error: expected a value, got byte 0x89"},
+        {"not_an_object.json", 2, "not_an_object.json:1:1: error: a graph file must be a JSON object, got an array"},
+        {"truncated.json", 2, "truncated.json:5:45: error: unterminated string"},
+        {"truncated_object.json", 2,
+         "truncated_object.json:4:1: error: expected a string key, got the end of the file"},
+        {"missing_comma.json", 2,
+         "missing_comma.json:4:31: error: expected ',' or '}' after an object member, got '\"'"},
+        {"trailing_comma.json", 2, "trailing_comma.json:5:3: error: expected a string key, got '}'"},
+        {"trailing_garbage.json", 2, "trailing_garbage.json:8:1: error: unexpected text after the JSON document"},
+        {"duplicate_node.json", 2, "duplicate_node.json:5:5: error: duplicate key \"base\""},
+        {"deep_nesting.json", 2, "deep_nesting.json:4:106: error: nesting deeper than 64 levels"},
+        {"huge_number.json", 2, "huge_number.json:4:45: error: number out of range: 1e999"},
+        {"invalid_number.json", 2,
+         "invalid_number.json:4:45: error: invalid number: leading zeros are not allowed"},
+        {"huge_constant.json", 2,
+         "huge_constant.json:4:49: error: node 'base' (constant): field 'value' must be within the float range "
+         "(magnitude at most 3.4e+38), got 1e+300"},
+        {"control_character.json", 2, "control_character.json:4:26: error: control character inside a string"},
+        {"bad_escape.json", 2, "bad_escape.json:4:29: error: invalid escape '\\q'"},
+        {"wrong_version.json", 2, "wrong_version.json:2:15: error: unsupported file format version 2 (expected 1)"},
+        {"missing_version.json", 2,
+         "missing_version.json:1:1: error: missing \"texgraph\": 1 (the file format version)"},
+        {"unknown_top_level_key.json", 2,
+         "unknown_top_level_key.json:6:3: error: unknown top-level key \"output\" (did you mean 'outputs'?)"},
+        {"nodes_not_object.json", 2,
+         "nodes_not_object.json:3:12: error: \"nodes\" must be an object of node id -> node, got an array"},
+        {"node_not_object.json", 2,
+         "node_not_object.json:4:13: error: node 'base': must be an object with a \"type\", got \"perlin\""},
+        {"missing_type.json", 2, "missing_type.json:4:13: error: node 'base': has no \"type\""},
+        {"unknown_node_type.json", 2,
+         "unknown_node_type.json:4:22: error: node 'base': unknown node type 'perlim' (did you mean 'perlin'?)"},
+        {"unknown_field.json", 2,
+         "unknown_field.json:5:53: error: node 'turb' (turbulence): field 'octave' is not a field of 'turbulence' "
+         "(did you mean 'octaves'?)"},
+        {"string_for_number.json", 2,
+         "string_for_number.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, "
+         "16] (it is a parameter, not an input: it cannot be connected to a node), got \"six\""},
+        {"colour_for_float_input.json", 2,
+         "colour_for_float_input.json:4:39: error: node 'base' (mix): field 'factor' expects a float (a number or "
+         "a node id), got a colour [r, g, b]"},
+        {"number_for_enum.json", 2,
+         "number_for_enum.json:4:42: error: node 'base' (position): field 'axis' must be one of \"xyz\", \"x\", "
+         "\"y\", \"z\", got 2"},
+        {"non_integer.json", 2,
+         "non_integer.json:4:40: error: node 'base' (perlin): field 'seed' must be an integer in [0, 2147483647], "
+         "got 1.5"},
+        {"out_of_range.json", 2,
+         "out_of_range.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], "
+         "got 40"},
+        {"bad_vector.json", 2,
+         "bad_vector.json:4:49: error: node 'base' (perlin): field 'frequency' component y must be a number in "
+         "[-4096, 4096], got \"eight\""},
+        {"bad_ramp_stops.json", 2,
+         "bad_ramp_stops.json:5:65: error: node 'map' (ramp): field 'stops' stop positions must be in [0, 1], got 2"},
+        {"dangling_connection.json", 2,
+         "dangling_connection.json:5:45: error: node 'turb' (turbulence): field 'input' refers to unknown node "
+         "'bsae' (did you mean 'base'?)"},
+        {"cycle.json", 2, "cycle.json:5:35: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a"},
+        {"self_loop.json", 2, "self_loop.json:4:36: error: node 'a' (multiply): field 'a' makes a cycle: a -> a"},
+        {"type_mismatch.json", 2,
+         "type_mismatch.json:5:38: error: node 'map' (ramp): field 'input' expects a float, but node 'tint' "
+         "(constant) gives a color; convert it with a 'luminance' node"},
+        {"missing_required_input.json", 2,
+         "missing_required_input.json:4:13: error: node 'base' (turbulence): field 'input' is required (connect a "
+         "node or give a constant)"},
+        {"missing_outputs.json", 2, "missing_outputs.json:1:1: error: missing \"outputs\" (which nodes to bake)"},
+        {"empty_outputs.json", 2,
+         "empty_outputs.json:6:14: error: \"outputs\" must be a non-empty object of output name -> node, got an "
+         "empty object"},
+        {"unknown_output_node.json", 2,
+         "unknown_output_node.json:6:25: error: output 'height' refers to unknown node 'bas' (did you mean "
+         "'base'?)"},
+        {"bad_color_space.json", 2,
+         "bad_color_space.json:6:57: error: output 'height': \"color_space\" must be \"srgb\" or \"linear\", got "
+         "\"sRGB\""},
+        {"invalid_node_id.json", 2,
+         "invalid_node_id.json:4:5: error: invalid node id \"base/1\": use letters, digits, '_', '-' and '.'"},
+        {"clamp_min_above_max.json", 2,
+         "clamp_min_above_max.json:5:64: error: node 'lim' (clamp): field 'max' must be at least 'min'"},
+        {"zero_scale.json", 2,
+         "zero_scale.json:5:60: error: node 'big' (transform): field 'scale' must not have a zero component"},
+        {"tileable_frequency.json", 2,
+         "tileable_frequency.json:4:45: error: node 'base' (perlin): field 'frequency' must be in [-256, 256] in a "
+         "tileable graph (the lattice repeats every 256 cells), got 300"},
+    };
+    return table;
+}
+
+TEST(CliCorpus, CorpusHasAnEntryForEveryFile) {
+    ASSERT_TRUE(fs::is_directory(kBadDir)) << kBadDir;
+    std::set<std::string> in_table;
+    for (const auto& b : bad_inputs()) EXPECT_TRUE(in_table.insert(b.file).second) << "listed twice: " << b.file;
+    std::set<std::string> on_disk;
+    for (const auto& e : fs::directory_iterator(kBadDir)) {
+        const std::string name = e.path().filename().string();
+        on_disk.insert(name);
+        EXPECT_TRUE(in_table.count(name))
+            << name << " is in " << kBadDir << " but has no entry in bad_inputs() (expected exit code and message)";
+    }
+    for (const auto& name : in_table) EXPECT_TRUE(on_disk.count(name)) << name << " is listed but missing";
+    EXPECT_GE(on_disk.size(), 40u);
+}
+
+TEST(CliCorpus, BakeRejectsEveryBadInputWithItsMessageAndWritesNothing) {
+    const fs::path root = test::temp_dir();
+    const fs::path out = root / "out";
+    fs::create_directories(out);
+    for (const auto& b : bad_inputs()) {
+        SCOPED_TRACE(b.file);
+        const fs::path graph = kBadDir / b.file;
+        const auto r = texgraph("bake " + quote(graph.string()) + " --size 16 -o " +
+                                quote((out / "sub" / "{output}.png").string()));
+        EXPECT_EQ(r.status, b.exit_code) << r.err;
+        EXPECT_TRUE(contains(r.err, b.message)) << "stderr:\n" << r.err;
+        // The path is printed as given, so editors can jump to it.
+        EXPECT_TRUE(contains(r.err, graph.string() + ":")) << r.err;
+        EXPECT_EQ(r.out, "");
+        EXPECT_EQ(list_dir(out), std::vector<std::string>{}) << "a failed bake left files behind";
+    }
+}
+
+TEST(CliCorpus, ValidateRejectsEveryBadInputWithItsMessage) {
+    // One process for the whole corpus (each start costs ~0.6 s here): validate takes many
+    // files, reports each one's problems, and exits 2 if any file has an error. The exit
+    // code per file is checked by the bake test above.
+    std::string files;
+    for (const auto& b : bad_inputs()) files += " " + quote((kBadDir / b.file).string());
+    const auto r = texgraph("validate" + files);
+    EXPECT_EQ(r.status, kExitBadInput);
+    for (const auto& b : bad_inputs()) EXPECT_TRUE(contains(r.err, b.message)) << b.file << ": stderr:\n" << r.err;
+    EXPECT_EQ(r.out, "");
+}
+
+TEST(Cli, ValidateOfSeveralFilesReportsEachAndFailsIfAnyFails) {
+    const fs::path good = kSourceDir / "samples" / "marble.json";
+    const fs::path bom = kSourceDir / "python-free-tests" / "data" / "good" / "byte_order_mark.json";
+    const auto ok = texgraph("validate " + quote(good.string()) + " " + quote(bom.string()));
+    EXPECT_EQ(ok.status, kExitOk) << ok.err;
+    EXPECT_TRUE(contains(ok.out, good.string() + ": ok")) << ok.out;
+    EXPECT_TRUE(contains(ok.out, bom.string() + ": ok")) << ok.out;
+    const fs::path bad = kBadDir / "cycle.json";
+    const auto mixed = texgraph("validate " + quote(good.string()) + " " + quote(bad.string()));
+    EXPECT_EQ(mixed.status, kExitBadInput);
+    EXPECT_TRUE(contains(mixed.out, good.string() + ": ok")) << mixed.out;
+    EXPECT_TRUE(contains(mixed.err, bad.string() + ":")) << mixed.err;
+}
+
+// --- Samples ------------------------------------------------------------------------------
+
+TEST(Cli, EverySampleBakesToPng) {
+    const fs::path samples = kSourceDir / "samples";
+    std::vector<fs::path> graphs;
+    if (fs::is_directory(samples))
+        for (const auto& e : fs::directory_iterator(samples))
+            if (e.path().extension() == ".json") graphs.push_back(e.path());
+    std::sort(graphs.begin(), graphs.end());
+    if (graphs.empty()) GTEST_SKIP() << "no samples/*.json yet";
+
+    for (const auto& graph : graphs) {
+        SCOPED_TRACE(graph.filename().string());
+        // The outputs the bake must write, from the graph itself.
+        Diagnostics diags(graph.string());
+        const auto program = compile_text(read_file(graph), graph.string(), builtin_nodes(), diags);
+        ASSERT_NE(program, nullptr) << diags.format();
+
+        const fs::path out = fs::path(test::temp_dir()) / "out";
+        const auto r =
+            texgraph("bake " + quote(graph.string()) + " --size 64 -q -o " + quote((out / "{output}.png").string()));
+        ASSERT_EQ(r.status, kExitOk) << r.err;
+        std::vector<std::string> expected;
+        for (const auto& o : program->outputs()) {
+            expected.push_back(o.name + ".png");
+            const Image img = read_ok(out / (o.name + ".png"));
+            EXPECT_EQ(img.width(), 64);
+            EXPECT_EQ(img.height(), 64);
+            EXPECT_EQ(img.channels(), o.type == ValueType::Color ? 3 : 1) << o.name;
+        }
+        std::sort(expected.begin(), expected.end());
+        EXPECT_EQ(list_dir(out), expected) << "exactly one file per output, no temporary files";
+    }
+}
+
+// --- Baking -------------------------------------------------------------------------------
+
+TEST(Cli, BakeWritesEveryOutputOfAMultiOutputGraph) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const auto r =
+        texgraph("bake " + quote(graph) + " --size 32x16 -o " + quote((dir / "maps" / "{output}.exr").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_TRUE(contains(r.out, "albedo.exr")) << r.out;
+    EXPECT_TRUE(contains(r.out, "height.exr")) << r.out;
+    EXPECT_EQ(list_dir(dir / "maps"), (std::vector<std::string>{"albedo.exr", "height.exr"}));
+    const Image albedo = read_ok(dir / "maps" / "albedo.exr");
+    const Image height = read_ok(dir / "maps" / "height.exr");
+    EXPECT_EQ(albedo.width(), 32);
+    EXPECT_EQ(albedo.height(), 16);
+    EXPECT_EQ(albedo.channels(), 3);
+    EXPECT_EQ(height.width(), 32);
+    EXPECT_EQ(height.height(), 16);
+    EXPECT_EQ(height.channels(), 1);
+}
+
+TEST(Cli, BakeOfOneNamedOutputWritesOnlyIt) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const auto r =
+        texgraph("bake " + quote(graph) + " --size 16 -q --output height -o " + quote((out / "h.exr").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{"h.exr"});
+    EXPECT_EQ(read_ok(out / "h.exr").channels(), 1);
+
+    const auto bad =
+        texgraph("bake " + quote(graph) + " --size 16 --output heigth -o " + quote((out / "x.exr").string()));
+    EXPECT_EQ(bad.status, kExitBadInput);
+    EXPECT_TRUE(contains(bad.err, "the graph has no output 'heigth' (it has: albedo, height)")) << bad.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{"h.exr"});
+}
+
+TEST(Cli, BakeOfSeveralOutputsNeedsOutputPlaceholder) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "material.exr").string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, "the graph has 2 outputs (albedo, height): put {output} in -o")) << r.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+}
+
+TEST(Cli, BakeRejectsBitDepthTheFormatCannotStore) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const auto r =
+        texgraph("bake " + quote(graph) + " --size 16 --bit-depth float -o " + quote((out / "{output}.png").string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, "PNG cannot store --bit-depth float")) << r.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+
+    const auto unknown =
+        texgraph("bake " + quote(graph) + " --size 16 --bit-depth 12 -o " + quote((out / "{output}.png").string()));
+    EXPECT_EQ(unknown.status, kExitBadInput);
+    EXPECT_TRUE(contains(unknown.err, "--bit-depth: expected 8, 16, half or float, got '12'")) << unknown.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+}
+
+TEST(Cli, BakeRejectsBadSizes) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    for (const std::string size : {"0", "abc", "10x", "x10", "70000", "65537x1", "-4", "1.5", "16x0", ""}) {
+        SCOPED_TRACE("--size '" + size + "'");
+        const auto r = texgraph("bake " + quote(graph) + " --size " + quote(size) + " -o " +
+                                quote((out / "{output}.png").string()));
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_TRUE(contains(r.err, "--size: expected W or WxH with sides in [1, 65536]") ||
+                    (size.empty() && !r.err.empty()))
+            << r.err;
+        EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+    }
+}
+
+TEST(Cli, BakeRejectsUnknownImageFormat) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "{output}.webq").string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, "unsupported image format")) << r.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+}
+
+TEST(Cli, BakeIsIdenticalForAnyThreadCountAndTileSize) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    // A size that no tile size divides, so edge tiles are partial.
+    const std::map<std::string, std::string> runs = {
+        {"t1", "--threads 1"},
+        {"t2", "--threads 2"},
+        {"tile7", "--tile-size 7"},
+        {"tile7_t2", "--tile-size 7 --threads 2"},
+    };
+    for (const auto& [name, flags] : runs) {
+        const auto r = texgraph("bake " + quote(graph) + " --size 67x45 --bit-depth float -q " + flags + " -o " +
+                                quote((dir / name / "{output}.exr").string()));
+        ASSERT_EQ(r.status, kExitOk) << flags << "\n" << r.err;
+    }
+    for (const std::string output : {"albedo", "height"}) {
+        SCOPED_TRACE(output);
+        const Image reference = read_ok(dir / "t1" / (output + ".exr"));
+        EXPECT_EQ(reference.width(), 67);
+        EXPECT_EQ(reference.height(), 45);
+        // Not a constant image, or the comparison would prove nothing.
+        ASSERT_FALSE(reference.empty());
+        EXPECT_FALSE(std::all_of(reference.data(), reference.data() + reference.size(),
+                                 [&](float v) { return v == reference.data()[0]; }));
+        for (const auto& [name, flags] : runs) {
+            if (name == "t1") continue;
+            EXPECT_TRUE(identical(reference, read_ok(dir / name / (output + ".exr")))) << flags;
+        }
+    }
+}
+
+TEST(Cli, FailedBakeLeavesExistingOutputIntact) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const std::string previous = "previous contents, not an image";
+    write_file(out / "albedo.png", previous);
+    write_file(out / "height.png", previous);
+    const std::string target = quote((out / "{output}.png").string());
+
+    const std::vector<std::string> failing = {
+        "bake " + quote((kBadDir / "out_of_range.json").string()) + " --size 16 -o " +
+            quote((out / "height.png").string()),
+        "bake " + quote((kBadDir / "truncated.json").string()) + " --size 16 -o " + target,
+        "bake " + quote(graph) + " --size 0 -o " + target,
+        "bake " + quote(graph) + " --size 16 --bit-depth float -o " + target,
+        "bake " + quote(graph) + " --size 16 --output nope -o " + target,
+    };
+    for (const auto& args : failing) {
+        SCOPED_TRACE(args);
+        const auto r = texgraph(args);
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_EQ(read_file(out / "albedo.png"), previous);
+        EXPECT_EQ(read_file(out / "height.png"), previous);
+        EXPECT_EQ(list_dir(out), (std::vector<std::string>{"albedo.png", "height.png"}));
+    }
+}
+
+TEST(Cli, BakeRefusesToOverwriteTheGraphFile) {
+    const fs::path dir = test::temp_dir();
+    const fs::path graph = dir / "g.png";
+    const std::string text = R"({"texgraph": 1, "nodes": {"a": {"type": "perlin"}}, "outputs": {"a": "a"}})";
+    write_file(graph, text);
+    const auto r = texgraph("bake " + quote(graph.string()) + " --size 16 -o " + quote(graph.string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, "refusing to overwrite the graph file")) << r.err;
+    EXPECT_EQ(read_file(graph), text);
+}
+
+TEST(Cli, BakeOfMissingGraphFileExits2) {
+    const fs::path dir = test::temp_dir();
+    const auto r =
+        texgraph("bake " + quote((dir / "nope.json").string()) + " --size 16 -o " + quote((dir / "x.png").string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, "nope.json: cannot open the graph file")) << r.err;
+    EXPECT_EQ(list_dir(dir), std::vector<std::string>{});
+}
+
+// --- validate -----------------------------------------------------------------------------
+
+TEST(Cli, ValidatePrintsEveryErrorWithLocation) {
+    const fs::path dir = test::temp_dir();
+    const fs::path graph = dir / "two_errors.json";
+    write_file(graph, R"({
+  "texgraph": 1,
+  "nodes": {
+    "base": {"type": "perlin", "sed": 7},
+    "turb": {"type": "turbulence", "input": "base", "octaves": 40}
+  },
+  "outputs": {"height": "turb"}
+}
+)");
+    const auto r = texgraph("validate " + quote(graph.string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_EQ(r.err, graph.string() +
+                         ":4:32: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' (did you mean "
+                         "'seed'?)\n" +
+                         graph.string() +
+                         ":5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got "
+                         "40\n");
+    EXPECT_EQ(r.out, "");
+}
+
+TEST(Cli, ValidateAcceptsGoodGraph) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const auto r = texgraph("validate " + quote(graph));
+    EXPECT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_EQ(r.out, graph + ": ok (5 nodes, 2 outputs, tileable)\n");
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(list_dir(dir), std::vector<std::string>{"material.json"}) << "validate writes nothing";
+
+    const auto quiet = texgraph("validate -q " + quote(graph));
+    EXPECT_EQ(quiet.status, kExitOk);
+    EXPECT_EQ(quiet.out, "");
+}
+
+TEST(Cli, ValidatePrintsWarningsButSucceeds) {
+    const fs::path dir = test::temp_dir();
+    const fs::path graph = dir / "warn.json";
+    write_file(graph,
+               R"({"texgraph": 1, "nodes": {"a": {"type": "perlin", "frequency": 4.5}}, "outputs": {"a": "a"}})");
+    const auto r = texgraph("validate " + quote(graph.string()));
+    EXPECT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_TRUE(
+        contains(r.err, graph.string() + ":1:64: warning: node 'a' (perlin): field 'frequency' is rounded to 5"))
+        << r.err;
+}
+
+// --- nodes --------------------------------------------------------------------------------
+
+TEST(Cli, NodesListsEveryRegisteredNode) {
+    const auto r = texgraph("nodes");
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    for (const auto* t : builtin_nodes().all())
+        EXPECT_TRUE(contains(r.out, t->name + " (" + t->group + ")")) << t->name;
+}
+
+TEST(Cli, NodesJsonDescribesEveryNodeAndField) {
+    const auto r = texgraph("nodes --json");
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    nlohmann::json doc;
+    ASSERT_NO_THROW(doc = nlohmann::json::parse(r.out)) << r.out;
+    EXPECT_EQ(doc.value("texgraph", 0), 1);
+    ASSERT_TRUE(doc.contains("nodes") && doc["nodes"].is_array());
+    std::set<std::string> listed;
+    for (const auto& n : doc["nodes"]) {
+        ASSERT_TRUE(n.contains("name") && n["name"].is_string()) << n.dump();
+        const std::string name = n["name"];
+        SCOPED_TRACE(name);
+        EXPECT_TRUE(n.contains("group") && n["group"].is_string() && !n["group"].get<std::string>().empty());
+        EXPECT_TRUE(n.contains("description") && n["description"].is_string());
+        ASSERT_TRUE(n.contains("fields") && n["fields"].is_array());
+        for (const auto& f : n["fields"]) {
+            EXPECT_TRUE(f.contains("name") && f["name"].is_string()) << f.dump();
+            EXPECT_TRUE(f.contains("kind") && f["kind"].is_string()) << f.dump();
+        }
+        listed.insert(name);
+        const NodeType* type = builtin_nodes().find(name);
+        ASSERT_NE(type, nullptr) << "listed but not registered";
+        EXPECT_EQ(n["fields"].size(), type->fields.size());
+    }
+    EXPECT_EQ(listed.size(), builtin_nodes().all().size());
+}
+
+TEST(Cli, NodesMarkdownHasASectionPerNode) {
+    const auto r = texgraph("nodes --markdown");
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_EQ(r.out.rfind("# Node reference\n", 0), 0u) << r.out.substr(0, 200);
+    for (const auto* t : builtin_nodes().all()) EXPECT_TRUE(contains(r.out, "\n## " + t->name + "\n")) << t->name;
+
+    EXPECT_EQ(texgraph("nodes --json --markdown").status, kExitBadInput);
+}
+
+// --- Usage errors -------------------------------------------------------------------------
+
+TEST(Cli, UsageErrorsExit2) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const std::string png = quote((dir / "x.png").string());
+    for (const std::string& args :
+         {std::string(""), std::string("frobnicate"), std::string("bake"), std::string("validate"),
+          "bake " + quote(graph), "bake " + quote(graph) + " -o " + png + " --threads -1",
+          "bake " + quote(graph) + " -o " + png + " --tile-size 0",
+          "bake " + quote(graph) + " -o " + png + " --no-such-flag", "validate " + quote(graph) + " --no-such-flag",
+          std::string("nodes --xml"), std::string("nodes --json --markdown")}) {
+        SCOPED_TRACE("texgraph " + args);
+        const auto r = texgraph(args);
+        EXPECT_EQ(r.status, kExitBadInput) << r.out << r.err;
+        EXPECT_FALSE(r.err.empty());
+    }
+    EXPECT_EQ(list_dir(dir), std::vector<std::string>{"material.json"});
+}
+
+TEST(Cli, HelpAndVersionExit0) {
+    const auto help = texgraph("--help");
+    EXPECT_EQ(help.status, kExitOk) << help.err;
+    EXPECT_TRUE(contains(help.out, "bake")) << help.out;
+    const auto version = texgraph("--version");
+    EXPECT_EQ(version.status, kExitOk) << version.err;
+    EXPECT_TRUE(contains(version.out, "texgraph")) << version.out;
+}
+
+}  // namespace
+}  // namespace texgraph

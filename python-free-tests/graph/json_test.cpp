@@ -49,6 +49,14 @@ TEST(Json, KeepsMemberOrder) {
     EXPECT_EQ(v.members[2].key, "m");
 }
 
+TEST(Json, SkipsAUtf8ByteOrderMark) {
+    JsonError err;
+    const auto v = parse_json("\xEF\xBB\xBF{\"a\": 1}", err);
+    ASSERT_TRUE(v) << err.message;
+    EXPECT_EQ(v->find("a")->value.loc.column, 7);
+    EXPECT_EQ(parse_fail("\xEF\xBB\xBF{\"a\" 1}").loc.column, 6);
+}
+
 TEST(Json, DecodesSurrogatePairs) {
     EXPECT_EQ(parse_ok(R"("\ud83d\ude00")").string, "\xf0\x9f\x98\x80");
 }
@@ -87,7 +95,8 @@ TEST(Json, BoundsNestingDepth) {
 }
 
 TEST(Json, RejectsInvalidNumbers) {
-    EXPECT_EQ(parse_fail("[01]").message, "expected ',' or ']' after an array element, got '1'");
+    EXPECT_EQ(parse_fail("[01]").message, "invalid number: leading zeros are not allowed");
+    EXPECT_EQ(parse_fail("[01]").loc.column, 2);
     EXPECT_EQ(parse_fail("[1.]").message, "invalid number: expected digits after '.'");
     EXPECT_EQ(parse_fail("[1e999]").message, "number out of range: 1e999");
     EXPECT_EQ(parse_fail("[nan]").message, "expected a value, got 'n'");

@@ -57,13 +57,12 @@ struct Expected {
 ::testing::AssertionResult matches(const Diagnostic& d, const Expected& e) {
     auto fail = [&] {
         return ::testing::AssertionFailure()
-               << "\n  actual:   " << d.loc.line << ":" << d.loc.column << " node '" << d.node << "' ("
-               << d.node_type << ") field '" << d.field << "': " << d.message << "\n  expected: " << e.loc.line
-               << ":" << e.loc.column << " node '" << e.node << "' (" << e.node_type << ") field '" << e.field
-               << "': " << e.message;
+               << "\n  actual:   " << d.loc.line << ":" << d.loc.column << " node '" << d.node << "' (" << d.node_type
+               << ") field '" << d.field << "': " << d.message << "\n  expected: " << e.loc.line << ":" << e.loc.column
+               << " node '" << e.node << "' (" << e.node_type << ") field '" << e.field << "': " << e.message;
     };
-    if (d.loc.line != e.loc.line || d.loc.column != e.loc.column || d.node != e.node ||
-        d.node_type != e.node_type || d.field != e.field || d.message != e.message)
+    if (d.loc.line != e.loc.line || d.loc.column != e.loc.column || d.node != e.node || d.node_type != e.node_type ||
+        d.field != e.field || d.message != e.message)
         return fail();
     return ::testing::AssertionSuccess();
 }
@@ -191,8 +190,9 @@ TEST(GraphValidation, ReportsInvalidNumbersAtTheNumber) {
     };
     for (const auto& c : cases) {
         SCOPED_TRACE(c.number);
-        const std::string text = "{\"texgraph\": 1, \"nodes\": {\"a\": {\"type\": \"perlin\", \"frequency\": " +
-                                 c.number + "}}, \"outputs\": {\"o\": \"a\"}}";
+        const std::string text =
+            "{\"texgraph\": 1, \"nodes\": {\"a\": {\"type\": \"perlin\", \"frequency\": " + c.number +
+            "}}, \"outputs\": {\"o\": \"a\"}}";
         const Diagnostics diags = compile_diags(text);
         ASSERT_EQ(diags.items().size(), 1u) << diags.format();
         SourceLoc expected = loc_of(text, c.number + "}");
@@ -231,8 +231,8 @@ TEST(GraphValidation, ReportsUnsupportedVersionAtTheValue) {
             "{\"texgraph\": " + version + ", \"nodes\": {\"a\": {\"type\": \"perlin\"}}, \"outputs\": {\"o\": \"a\"}}";
         const Diagnostics diags = compile_diags(text);
         ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-        EXPECT_TRUE(matches(diags.items()[0], {{1, 14}, "", "", "",
-                                               "unsupported file format version " + version + " (expected 1)"}));
+        EXPECT_TRUE(matches(diags.items()[0],
+                            {{1, 14}, "", "", "", "unsupported file format version " + version + " (expected 1)"}));
     }
 }
 
@@ -248,7 +248,8 @@ TEST(GraphValidation, ReportsUnknownTopLevelKeyWithSuggestion) {
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"descripton\""), "", "", "",
                                            "unknown top-level key \"descripton\" (did you mean 'description'?)"}));
-    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"colour\""), "", "", "", "unknown top-level key \"colour\""}));
+    EXPECT_TRUE(
+        matches(diags.items()[1], {loc_of(text, "\"colour\""), "", "", "", "unknown top-level key \"colour\""}));
 }
 
 TEST(GraphValidation, ReportsWronglyTypedTopLevelValues) {
@@ -256,8 +257,8 @@ TEST(GraphValidation, ReportsWronglyTypedTopLevelValues) {
  "nodes": {"a": {"type": "perlin"}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"yes\""), "", "", "",
-                                           "\"tileable\" must be true or false, got \"yes\""}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"yes\""), "", "", "", "\"tileable\" must be true or false, got \"yes\""}));
     EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "3,"), "", "", "", "\"name\" must be a string, got 3"}));
 }
 
@@ -266,8 +267,8 @@ TEST(GraphValidation, ReportsNodesThatIsNotAnObject) {
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
     ASSERT_EQ(errors.size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(errors[0], {loc_of(text, "[{"), "", "", "",
-                                    "\"nodes\" must be an object of node id -> node, got an array"}));
+    EXPECT_TRUE(matches(
+        errors[0], {loc_of(text, "[{"), "", "", "", "\"nodes\" must be an object of node id -> node, got an array"}));
     // With no nodes read, the output's node is unknown too.
     EXPECT_TRUE(matches(errors[1], {loc_of(text, "\"a\""), "", "", "", "output 'o' refers to unknown node 'a'"}));
 }
@@ -337,7 +338,8 @@ TEST(GraphValidation, ReportsUnknownNodeTypeWithSuggestion) {
 }
 
 TEST(GraphValidation, ReportsInvalidNodeId) {
-    const std::string text = R"({"texgraph": 1, "nodes": {"my node": {"type": "perlin"}}, "outputs": {"o": "my node"}})";
+    const std::string text =
+        R"({"texgraph": 1, "nodes": {"my node": {"type": "perlin"}}, "outputs": {"o": "my node"}})";
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
     ASSERT_EQ(errors.size(), 1u) << diags.format();
@@ -434,7 +436,8 @@ TEST(GraphValidation, ReportsNonBoolForBoolField) {
 }, "outputs": {"o": "f"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "1}"), "f", "fbm", "normalize", "must be true or false, got 1"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "1}"), "f", "fbm", "normalize", "must be true or false, got 1"}));
 }
 
 TEST(GraphValidation, ReportsFractionForIntegerField) {
@@ -461,8 +464,9 @@ TEST(GraphValidation, ReportsOutOfRangeIntegerAtTheValue) {
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "40"), "turb", "turbulence", "octaves",
                                            "must be an integer in [1, 16], got 40"}));
-    EXPECT_EQ(diags.format(),
-              "test.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got 40\n");
+    EXPECT_EQ(
+        diags.format(),
+        "test.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got 40\n");
     EXPECT_EQ(diags.error_count(), 1u);
 }
 
@@ -490,9 +494,9 @@ TEST(GraphValidation, ReportsBadVectorComponentWhereItStands) {
                                            "component y must be a number in [-4096, 4096], got \"x\""}));
     EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "9999"), "b", "perlin", "frequency",
                                            "component z must be a number in [-4096, 4096], got 9999"}));
-    EXPECT_TRUE(matches(diags.items()[2],
-                        {loc_of(text, "[4, 4]"), "c", "perlin", "frequency",
-                         "must be a number or [x, y, z] in [-4096, 4096], got an array of 2 elements"}));
+    EXPECT_TRUE(
+        matches(diags.items()[2], {loc_of(text, "[4, 4]"), "c", "perlin", "frequency",
+                                   "must be a number or [x, y, z] in [-4096, 4096], got an array of 2 elements"}));
     EXPECT_TRUE(matches(diags.items()[3], {loc_of(text, "1e7"), "d", "perlin", "offset",
                                            "must have components in [-1000000, 1000000], got 10000000"}));
 }
@@ -508,12 +512,12 @@ TEST(GraphValidation, ReportsBadRampStops) {
 }, "outputs": {"a": "a", "b": "b", "c": "c", "d": "d", "e": "e"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 5u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "[]"), "a", "ramp", "stops",
-                         "must be a non-empty array of [position, value or [r, g, b]], got an empty array"}));
-    EXPECT_TRUE(matches(diags.items()[1],
-                        {loc_of(text, "{\"0\""), "b", "ramp", "stops",
-                         "must be a non-empty array of [position, value or [r, g, b]], got an object"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "[]"), "a", "ramp", "stops",
+                                   "must be a non-empty array of [position, value or [r, g, b]], got an empty array"}));
+    EXPECT_TRUE(
+        matches(diags.items()[1], {loc_of(text, "{\"0\""), "b", "ramp", "stops",
+                                   "must be a non-empty array of [position, value or [r, g, b]], got an object"}));
     EXPECT_TRUE(matches(diags.items()[2], {loc_of(text, "[1, [1, 1]]"), "c", "ramp", "stops",
                                            "each stop must be [position, value or [r, g, b]], got an array"}));
     EXPECT_TRUE(matches(diags.items()[3],
@@ -555,7 +559,8 @@ TEST(GraphValidation, ReportsDanglingConnectionWithoutInventingOtherErrors) {
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"q\""), "r", "ramp", "input", "refers to unknown node 'q'"}));
-    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"q\"", 2), "", "", "", "output 'q' refers to unknown node 'q'"}));
+    EXPECT_TRUE(
+        matches(diags.items()[1], {loc_of(text, "\"q\"", 2), "", "", "", "output 'q' refers to unknown node 'q'"}));
 }
 
 TEST(GraphValidation, ReportsTwoNodeCycleWithItsPath) {
@@ -569,8 +574,7 @@ TEST(GraphValidation, ReportsTwoNodeCycleWithItsPath) {
 })";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> b -> a"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> b -> a"}));
     EXPECT_EQ(diags.format(), "test.json:5:35: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n");
 }
 
@@ -592,8 +596,8 @@ TEST(GraphValidation, ReportsLongerCycleOnce) {
 }, "outputs": {"o": "c"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> c -> b -> a"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> c -> b -> a"}));
 }
 
 TEST(GraphValidation, ReportsColourNodeIntoFloatOnlyInput) {
@@ -603,9 +607,10 @@ TEST(GraphValidation, ReportsColourNodeIntoFloatOnlyInput) {
 }, "outputs": {"o": "map"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\"tint\"}"), "map", "ramp", "input",
-                         "expects a float, but node 'tint' (constant) gives a color; convert it with a 'luminance' node"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0],
+                {loc_of(text, "\"tint\"}"), "map", "ramp", "input",
+                 "expects a float, but node 'tint' (constant) gives a color; convert it with a 'luminance' node"}));
 }
 
 TEST(GraphValidation, AcceptsColourNodeThroughLuminance) {
@@ -634,8 +639,9 @@ TEST(GraphValidation, ReportsEmptyOrNonObjectOutputs) {
         const Diagnostics diags = compile_diags(text);
         ASSERT_EQ(diags.items().size(), 1u) << diags.format();
         const std::string got = outputs == "{}" ? "an empty object" : outputs == "\"a\"" ? "\"a\"" : "an array";
-        EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, outputs + "}"), "", "", "",
-                                               "\"outputs\" must be a non-empty object of output name -> node, got " + got}));
+        EXPECT_TRUE(
+            matches(diags.items()[0], {loc_of(text, outputs + "}"), "", "", "",
+                                       "\"outputs\" must be a non-empty object of output name -> node, got " + got}));
     }
 }
 
@@ -660,17 +666,18 @@ TEST(GraphValidation, ReportsMalformedOutputEntries) {
 }})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 6u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"rgb\""), "", "", "",
-                                           "output 'cs': \"color_space\" must be \"srgb\" or \"linear\", got \"rgb\""}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "\"rgb\""), "", "", "",
+                                   "output 'cs': \"color_space\" must be \"srgb\" or \"linear\", got \"rgb\""}));
     EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"nod\""), "", "", "",
                                            "output 'key': unknown key \"nod\" (did you mean 'node'?)"}));
     EXPECT_TRUE(matches(diags.items()[2],
                         {loc_of(text, "{\"color_space\": \"srgb\"}"), "", "", "", "output 'none' has no \"node\""}));
-    EXPECT_TRUE(matches(diags.items()[3],
-                        {loc_of(text, "3,"), "", "", "",
-                         "output 'num' must be a node id or {\"node\": id, \"color_space\": ...}, got 3"}));
-    EXPECT_TRUE(matches(diags.items()[4],
-                        {loc_of(text, "4}"), "", "", "", "output 'nid': \"node\" must be a node id, got 4"}));
+    EXPECT_TRUE(
+        matches(diags.items()[3], {loc_of(text, "3,"), "", "", "",
+                                   "output 'num' must be a node id or {\"node\": id, \"color_space\": ...}, got 3"}));
+    EXPECT_TRUE(
+        matches(diags.items()[4], {loc_of(text, "4}"), "", "", "", "output 'nid': \"node\" must be a node id, got 4"}));
     EXPECT_TRUE(matches(diags.items()[5], {loc_of(text, "\"bad name\""), "", "", "",
                                            "invalid output name \"bad name\": use letters, digits, '_', '-' and '.'"}));
 }
@@ -708,9 +715,9 @@ TEST(GraphValidation, WarnsWhenTileableFrequencyIsRounded) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(warnings[0],
-                        {loc_of(text, "4.5"), "p", "perlin", "frequency",
-                         "is rounded to 5 so that the texture tiles (set \"tileable\": false to keep it)"}));
+    EXPECT_TRUE(
+        matches(warnings[0], {loc_of(text, "4.5"), "p", "perlin", "frequency",
+                              "is rounded to 5 so that the texture tiles (set \"tileable\": false to keep it)"}));
     EXPECT_EQ(diags.format(),
               "test.json:2:40: warning: node 'p' (perlin): field 'frequency' is rounded to 5 so that the texture "
               "tiles (set \"tileable\": false to keep it)\n");
@@ -756,9 +763,9 @@ TEST(GraphValidation, WarnsWhenLacunarityIsRounded) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(warnings[0],
-                        {loc_of(text, "2.5"), "f", "fbm", "lacunarity",
-                         "is rounded to 3 so that every octave tiles (set \"tileable\": false to keep it)"}));
+    EXPECT_TRUE(
+        matches(warnings[0], {loc_of(text, "2.5"), "f", "fbm", "lacunarity",
+                              "is rounded to 3 so that every octave tiles (set \"tileable\": false to keep it)"}));
 }
 
 // --- Unused nodes -------------------------------------------------------------------------
@@ -772,7 +779,8 @@ TEST(GraphValidation, WarnsAboutUnusedNodeAtItsKey) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(warnings[0], {loc_of(text, "\"unused\""), "unused", "perlin", "", "is not used by any output"}));
+    EXPECT_TRUE(
+        matches(warnings[0], {loc_of(text, "\"unused\""), "unused", "perlin", "", "is not used by any output"}));
     EXPECT_EQ(diags.format(), "test.json:3:3: warning: node 'unused' (perlin): is not used by any output\n");
     EXPECT_NE(test::compile_ok(text), nullptr);
 }
@@ -799,25 +807,30 @@ TEST(GraphValidation, ReportsEveryIndependentError) {
     const Diagnostics diags = compile_diags(text);
     const std::string all = diags.format();
     EXPECT_EQ(diags.error_count(), 8u) << all;
-    EXPECT_TRUE(contains(all, "test.json:4:49: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' "
-                              "(did you mean 'seed'?)\n"))
+    EXPECT_TRUE(contains(all,
+                         "test.json:4:49: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' "
+                         "(did you mean 'seed'?)\n"))
         << all;
-    EXPECT_TRUE(contains(all, "test.json:5:65: error: node 'turb' (turbulence): field 'octaves' must be an integer "
-                              "in [1, 16], got 40\n"))
+    EXPECT_TRUE(contains(all,
+                         "test.json:5:65: error: node 'turb' (turbulence): field 'octaves' must be an integer "
+                         "in [1, 16], got 40\n"))
         << all;
     EXPECT_TRUE(contains(all, "test.json:6:23: error: node 'odd': unknown node type 'voronoi'\n")) << all;
-    EXPECT_TRUE(contains(all, "test.json:7:39: error: node 'loose' (abs): field 'input' refers to unknown node "
-                              "'nowhere'\n"))
+    EXPECT_TRUE(contains(all,
+                         "test.json:7:39: error: node 'loose' (abs): field 'input' refers to unknown node "
+                         "'nowhere'\n"))
         << all;
     EXPECT_TRUE(contains(all, "test.json:9:39: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n"))
         << all;
-    EXPECT_TRUE(contains(all, "test.json:11:40: error: node 'map' (ramp): field 'input' expects a float, but node "
-                              "'tint' (constant) gives a color; convert it with a 'luminance' node\n"))
+    EXPECT_TRUE(contains(all,
+                         "test.json:11:40: error: node 'map' (ramp): field 'input' expects a float, but node "
+                         "'tint' (constant) gives a color; convert it with a 'luminance' node\n"))
         << all;
     EXPECT_TRUE(contains(all, "test.json:12:63: error: node 'lim' (clamp): field 'max' must be at least 'min'\n"))
         << all;
-    EXPECT_TRUE(contains(all, "test.json:15:53: error: output 'odd': \"color_space\" must be \"srgb\" or \"linear\", "
-                              "got \"sRGB\"\n"))
+    EXPECT_TRUE(contains(all,
+                         "test.json:15:53: error: output 'odd': \"color_space\" must be \"srgb\" or \"linear\", "
+                         "got \"sRGB\"\n"))
         << all;
 }
 
@@ -825,17 +838,39 @@ TEST(GraphValidation, ReportsErrorsInEveryNodeOfTheSameKind) {
     // Ten independent range errors give ten diagnostics, in file order.
     std::string text = R"({"texgraph": 1, "nodes": {"p": {"type": "perlin"})";
     for (int i = 0; i < 10; ++i)
-        text += ",\n\"t" + std::to_string(i) + "\": {\"type\": \"turbulence\", \"input\": \"p\", \"octaves\": " +
-                std::to_string(20 + i) + "}";
+        text += ",\n\"t" + std::to_string(i) +
+                "\": {\"type\": \"turbulence\", \"input\": \"p\", \"octaves\": " + std::to_string(20 + i) + "}";
     text += R"(}, "outputs": {"o": "p"}})";
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
     ASSERT_EQ(errors.size(), 10u) << diags.format();
     for (int i = 0; i < 10; ++i) {
         const std::string value = std::to_string(20 + i);
-        EXPECT_TRUE(matches(errors[i], {{i + 2, 55}, "t" + std::to_string(i), "turbulence", "octaves",
+        EXPECT_TRUE(matches(errors[i], {{i + 2, 55},
+                                        "t" + std::to_string(i),
+                                        "turbulence",
+                                        "octaves",
                                         "must be an integer in [1, 16], got " + value}));
     }
+}
+
+TEST(GraphValidation, BoundsTheLongestChainOfConnections) {
+    // A chain of 300 abs nodes, listed consumer first: the 257th node of the chain is the
+    // first one too deep, whatever the order of the file.
+    std::string nodes = R"("n0": {"type": "perlin"})";
+    for (int i = 1; i < 300; ++i)
+        nodes = "\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) + "\"},\n" + nodes;
+    const std::string text = "{\"texgraph\": 1, \"nodes\": {" + nodes + "}, \"outputs\": {\"out\": \"n299\"}}";
+    const Diagnostics d = compile_diags(text);
+    const auto errors = errors_of(d);
+    ASSERT_EQ(errors.size(), 1u) << d.format();
+    EXPECT_TRUE(matches(errors[0], {loc_of(text, "\"n256\": {"), "n256", "abs", "",
+                                    "ends a chain of more than 256 connected nodes"}));
+    // 256 nodes are fine.
+    std::string ok = R"("n0": {"type": "perlin"})";
+    for (int i = 1; i < 256; ++i)
+        ok += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) + "\"}";
+    EXPECT_FALSE(compile_diags("{\"texgraph\": 1, \"nodes\": {" + ok + "}, \"outputs\": {\"out\": \"n255\"}}").has_errors());
 }
 
 }  // namespace

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Rebakes docs/gallery/ from samples/: each sample's first colour output at 256x256, and a
+# contact sheet docs/gallery/samples.png. Needs build/texgraph and oiiotool.
+# Usage: docs/make_gallery.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=docs/gallery
+mkdir -p "$out"
+sheet=()
+for graph in samples/*.json; do
+  name=$(basename "$graph" .json)
+  # The first output whose node gives a colour: bake every output, keep the sRGB PNGs.
+  tmp=$(mktemp -d)
+  build/texgraph bake "$graph" --size 256 -o "$tmp/{output}.png" --quiet
+  first=""
+  for f in "$tmp"/*.png; do
+    channels=$(oiiotool --info -v "$f" | grep -c "channel list: R, G, B" || true)
+    if [ "$channels" -gt 0 ]; then first=$f; break; fi
+  done
+  [ -n "$first" ] || first=$(ls "$tmp"/*.png | head -n 1)
+  cp "$first" "$out/$name.png"
+  rm -rf "$tmp"
+  sheet+=("$out/$name.png")
+  echo "gallery: $out/$name.png"
+done
+oiiotool "${sheet[@]}" --mosaic "${#sheet[@]}x1" -o "$out/samples.png"
+echo "gallery: $out/samples.png"
