@@ -37,6 +37,11 @@ if(TEXGRAPH_SANITIZE)
   target_compile_options(texgraph_options INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(texgraph_options INTERFACE -fsanitize=address,undefined)
+  # GCC's flow analysis reports false -Wmaybe-uninitialized inside libstdc++ (std::regex,
+  # std::function) once ASan instruments the code; the normal build keeps the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(texgraph_options INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()
 # The repository root and lib/ are the include roots: "noise/perlin.hpp", "graph/graph.hpp".
 target_include_directories(texgraph_options INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)

@@ -122,37 +122,37 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
     const auto& p = m_perm.p;
     auto t2 = [&](int X, int Y) { return static_cast<uint32_t>(p[p[X] + Y]); };
 
-    m_xy_quad.resize(static_cast<size_t>(px) * py);
-    for (int Y = 0; Y < py; ++Y) {
-        const int Y1 = (Y + 1) % py;
-        for (int X = 0; X < px; ++X) {
-            const int X1 = (X + 1) % px;
-            m_xy_quad[static_cast<size_t>(Y) * px + X] =
+    // Rows and columns run over 0..period inclusive; entry `period` repeats entry 0.
+    const int rx = px + 1;
+    m_xy_quad.resize(static_cast<size_t>(rx) * (py + 1));
+    for (int Yc = 0; Yc <= py; ++Yc) {
+        const int Y = Yc % py, Y1 = (Y + 1) % py;
+        for (int Xc = 0; Xc <= px; ++Xc) {
+            const int X = Xc % px, X1 = (X + 1) % px;
+            m_xy_quad[static_cast<size_t>(Yc) * rx + Xc] =
                 t2(X, Y) | (t2(X1, Y) << 8) | (t2(X, Y1) << 16) | (t2(X1, Y1) << 24);
         }
     }
 
-    m_z_pair.resize(static_cast<size_t>(256) * pz);
-    for (int t = 0; t < 256; ++t) {
-        for (int Z = 0; Z < pz; ++Z) {
-            const int Z1 = (Z + 1) % pz;
-            m_z_pair[static_cast<size_t>(t) * pz + Z] =
+    m_z_pair.resize(static_cast<size_t>(256) * (pz + 1));
+    for (int Zc = 0; Zc <= pz; ++Zc) {
+        const int Z = Zc % pz, Z1 = (Z + 1) % pz;
+        for (int t = 0; t < 256; ++t)
+            m_z_pair[static_cast<size_t>(Zc) * 256 + t] =
                 static_cast<uint32_t>(p[t + Z] & 15) | (static_cast<uint32_t>(p[t + Z1] & 15) << 4);
-        }
     }
 
     // The face used by 2D bakes: the lattice plane z = offset.z when that is an integer.
     const float oz = m_params.offset[2];
     m_face_z = std::floor(oz);
     const int Zf = wrap(static_cast<int>(m_face_z), pz);
-    m_face.resize(static_cast<size_t>(px) * py);
-    for (int Y = 0; Y < py; ++Y) {
-        const int Y1 = (Y + 1) % py;
-        for (int X = 0; X < px; ++X) {
-            const int X1 = (X + 1) % px;
+    m_face.resize(static_cast<size_t>(rx) * (py + 1));
+    for (int Yc = 0; Yc <= py; ++Yc) {
+        const int Y = Yc % py, Y1 = (Y + 1) % py;
+        for (int Xc = 0; Xc <= px; ++Xc) {
+            const int X = Xc % px, X1 = (X + 1) % px;
             auto g = [&](int a, int b) { return static_cast<uint32_t>(p[p[p[a] + b] + Zf] & 15); };
-            m_face[static_cast<size_t>(Y) * px + X] =
-                g(X, Y) | (g(X1, Y) << 4) | (g(X, Y1) << 8) | (g(X1, Y1) << 12);
+            m_face[static_cast<size_t>(Yc) * rx + Xc] = g(X, Y) | (g(X1, Y) << 4) | (g(X, Y1) << 8) | (g(X1, Y1) << 12);
         }
     }
 }

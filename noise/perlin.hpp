@@ -53,11 +53,12 @@ struct PerlinParams {
 /// microseconds), then read-only and shared between threads.
 ///
 /// The lattice hash p[p[p[X]+Y]+Z] is precomputed per cell so that a vector of samples
-/// needs one gather in 2D and five in 3D:
-/// - xy_quad[Y * period_x + X]: bytes p[p[X']+Y'] for the four corners (X,Y), (X+1,Y),
+/// needs one gather in 2D and five in 3D. Cells are indexed 0..period inclusive (cell
+/// `period` repeats cell 0), which lets the kernels wrap coordinates without fix-ups:
+/// - xy_quad[Y * row() + X]: bytes p[p[X']+Y'] for the four corners (X,Y), (X+1,Y),
 ///   (X,Y+1), (X+1,Y+1), with X+1 and Y+1 taken modulo the period;
-/// - z_pair[t * period_z + Z]: the gradient numbers p[t+Z] & 15 and p[t+Z+1] & 15;
-/// - face[Y * period_x + X]: for the plane z = face_z, the four corners' gradient numbers
+/// - z_pair[Z * 256 + t]: the gradient numbers p[t+Z] & 15 and (p[t+Z+1] & 15) << 4;
+/// - face[Y * row() + X]: for the plane z = face_z, the four corners' gradient numbers
 ///   as nibbles (the fast path of 2D bakes, where only one z face contributes).
 class PerlinLattice {
 public:
@@ -70,6 +71,8 @@ public:
     /// True when frequency.z * z_value + offset.z is the integer plane the face table holds.
     bool planar_fast_path(float z_value) const;
 
+    /// Entries per table row: period_x + 1.
+    int row() const { return m_params.period[0] + 1; }
     const uint32_t* xy_quad() const { return m_xy_quad.data(); }
     const uint32_t* z_pair() const { return m_z_pair.data(); }
     const uint32_t* face() const { return m_face.data(); }
@@ -85,17 +88,20 @@ private:
 };
 
 /// Evaluates noise at n points given in structure-of-arrays form: out[i] = noise at
-/// (x[i], y[i], z[i]) under lattice.params(). Uses the widest instruction set of this CPU
-/// (chosen once at run time). n must be a multiple of kBlockGranule; the arrays need no
-/// alignment. Each output depends only on its own point: the result of a point never
-/// depends on n, on its position in the arrays or on the thread.
+/// scale * (x[i], y[i], z[i]) under lattice.params(), that is at lattice coordinates
+/// frequency * scale * p + offset. Uses the widest instruction set of this CPU (chosen once
+/// at run time). n must be a multiple of kBlockGranule; the arrays need no alignment. Each
+/// output depends only on its own point: the result of a point never depends on n, on its
+/// position in the arrays or on the thread. Any input is safe (NaN, huge values); precision
+/// is that of float lattice coordinates (exact wrapping up to about 4 million cells).
 void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, const float* z,
-                  size_t n, float* out);
+                  size_t n, float* out, float scale = 1.0f);
 
 /// The same where every z equals z_value: uses the one-face 2D path when
-/// lattice.planar_fast_path(z_value), and gives the same values as perlin_block otherwise.
+/// lattice.planar_fast_path(scale * z_value), and gives the same values as perlin_block
+/// otherwise.
 void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y,
-                         float z_value, size_t n, float* out);
+                         float z_value, size_t n, float* out, float scale = 1.0f);
 
 /// Block lengths passed to the block kernels are multiples of this (the widest vector).
 inline constexpr size_t kBlockGranule = 16;

@@ -11,6 +11,7 @@ add_executable(texgraph_tests
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   cli/cli_test.cpp
+  cli/docs_test.cpp
 )
 target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

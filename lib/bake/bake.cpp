@@ -15,6 +15,12 @@
 namespace texgraph {
 
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options) {
+    std::vector<BakedImage> result;
+    bake_2d(program, options, result);
+    return result;
+}
+
+void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& result) {
     const int W = options.width, H = options.height;
     if (W <= 0 || H <= 0) throw std::invalid_argument("bake size must be positive");
     const int tile = std::max(1, options.tile_size);
@@ -23,15 +29,21 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
     size_t block = std::clamp<size_t>(options.block_size, granule, kMaxBlock);
     block -= block % granule;
 
-    std::vector<BakedImage> result;
-    for (const auto& o : program.outputs()) {
-        if (!options.outputs.empty() &&
-            std::find(options.outputs.begin(), options.outputs.end(), o.name) == options.outputs.end())
-            continue;
-        result.push_back({&o, Image(W, H, channel_count(o.type))});
-    }
     for (const auto& name : options.outputs)
         if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
+    std::vector<const ProgramOutput*> wanted;
+    for (const auto& o : program.outputs())
+        if (options.outputs.empty() ||
+            std::find(options.outputs.begin(), options.outputs.end(), o.name) != options.outputs.end())
+            wanted.push_back(&o);
+    bool reusable = result.size() == wanted.size();
+    for (size_t k = 0; reusable && k < wanted.size(); ++k)
+        reusable = result[k].output == wanted[k] && result[k].image.width() == W && result[k].image.height() == H &&
+                   result[k].image.channels() == channel_count(wanted[k]->type);
+    if (!reusable) {
+        result.clear();
+        for (const auto* o : wanted) result.push_back({o, Image(W, H, channel_count(o->type))});
+    }
 
     const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
     const size_t tile_count = static_cast<size_t>(tiles_x) * tiles_y;
@@ -44,28 +56,30 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
         alignas(64) float x[kMaxBlock];
         alignas(64) float y[kMaxBlock];
         alignas(64) float z[kMaxBlock] = {};
-        int px[kMaxBlock];
-        int py[kMaxBlock];
+        std::vector<float> u;
     };
     tbb::enumerable_thread_specific<std::unique_ptr<ThreadState>> states(
-        [&] { return std::make_unique<ThreadState>(program); });
+        [&] {
+            auto s = std::make_unique<ThreadState>(program);
+            s->u.resize(static_cast<size_t>(tile));
+            return s;
+        });
+
+    // A block holds whole runs of tile rows: `Run` says where each run's pixels go.
+    struct Run {
+        int row, x0, len;
+        size_t offset;  // first point of the run in the block
+    };
 
     auto bake_tile = [&](size_t t) {
         ThreadState& s = *states.local();
         const int x0 = static_cast<int>(t % tiles_x) * tile, y0 = static_cast<int>(t / tiles_x) * tile;
         const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
-        const size_t tw = static_cast<size_t>(x1 - x0);
-        const size_t points = tw * static_cast<size_t>(y1 - y0);
-        for (size_t first = 0; first < points; first += block) {
-            const size_t n = std::min(block, points - first);
-            for (size_t k = 0; k < n; ++k) {
-                const int i = x0 + static_cast<int>((first + k) % tw);
-                const int j = y0 + static_cast<int>((first + k) / tw);
-                s.px[k] = i;
-                s.py[k] = j;
-                s.x[k] = (static_cast<float>(i) + 0.5f) / static_cast<float>(W);
-                s.y[k] = (static_cast<float>(j) + 0.5f) / static_cast<float>(H);
-            }
+        Run runs[kMaxBlock];
+        size_t nruns = 0, n = 0;
+
+        auto flush = [&] {
+            if (n == 0) return;
             // Pad to the granule by repeating the last point; padded results are dropped.
             const size_t padded = (n + granule - 1) / granule * granule;
             for (size_t k = n; k < padded; ++k) {
@@ -83,12 +97,34 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.image.channels();
-                for (int c = 0; c < nc; ++c) {
-                    const float* src = v.plane(c);
-                    for (size_t k = 0; k < n; ++k) r.image.pixel(s.px[k], s.py[k])[c] = src[k];
+                for (size_t k = 0; k < nruns; ++k) {
+                    const Run& run = runs[k];
+                    float* dst = r.image.pixel(run.x0, run.row);
+                    for (int c = 0; c < nc; ++c) {
+                        const float* src = v.plane(c) + run.offset;
+                        for (int i = 0; i < run.len; ++i) dst[static_cast<size_t>(i) * nc + c] = src[i];
+                    }
                 }
             }
+            n = 0;
+            nruns = 0;
+        };
+
+        // u of each column of the tile, computed once per tile.
+        for (int i = x0; i < x1; ++i) s.u[i - x0] = (static_cast<float>(i) + 0.5f) / static_cast<float>(W);
+        for (int j = y0; j < y1; ++j) {
+            const float v = (static_cast<float>(j) + 0.5f) / static_cast<float>(H);
+            for (int i = x0; i < x1;) {
+                if (n == block) flush();
+                const int len = static_cast<int>(std::min<size_t>(static_cast<size_t>(x1 - i), block - n));
+                runs[nruns++] = {j, i, len, n};
+                std::copy_n(s.u.data() + (i - x0), len, s.x + n);
+                std::fill_n(s.y + n, len, v);
+                n += static_cast<size_t>(len);
+                i += len;
+            }
         }
+        flush();
         const size_t finished = ++done;
         if (options.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
@@ -103,7 +139,106 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
             for (size_t t = r.begin(); t != r.end(); ++t) bake_tile(t);
         });
     });
-    return result;
+}
+
+void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vector<BakedVolume>& result) {
+    const int W = options.width, H = options.height, D = options.depth;
+    if (W <= 0 || H <= 0 || D <= 0) throw std::invalid_argument("volume size must be positive");
+    const size_t granule = noise::kBlockGranule;
+    size_t block = std::clamp<size_t>(options.block_size, granule, kMaxBlock);
+    block -= block % granule;
+    for (const auto& name : options.outputs)
+        if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
+    std::vector<const ProgramOutput*> wanted;
+    for (const auto& o : program.outputs())
+        if (options.outputs.empty() ||
+            std::find(options.outputs.begin(), options.outputs.end(), o.name) != options.outputs.end())
+            wanted.push_back(&o);
+    bool reusable = result.size() == wanted.size();
+    for (size_t k = 0; reusable && k < wanted.size(); ++k) {
+        const Volume& v = result[k].volume;
+        reusable = result[k].output == wanted[k] && v.width() == W && v.height() == H && v.depth() == D &&
+                   v.channels() == channel_count(wanted[k]->type);
+    }
+    if (!reusable) {
+        result.clear();
+        for (const auto* o : wanted) result.push_back({o, Volume(W, H, D, channel_count(o->type))});
+    }
+
+    // Voxel centre -> bounds, per axis: lo + (i + 0.5) / n * (hi - lo).
+    const auto& bd = options.bounds;
+    auto centre = [](int i, int n, double lo, double hi) {
+        return static_cast<float>(lo + (static_cast<double>(i) + 0.5) / n * (hi - lo));
+    };
+    std::vector<float> xs(static_cast<size_t>(W)), ys(static_cast<size_t>(H));
+    for (int i = 0; i < W; ++i) xs[i] = centre(i, W, bd[0], bd[3]);
+    for (int j = 0; j < H; ++j) ys[j] = centre(j, H, bd[1], bd[4]);
+
+    struct ThreadState {
+        explicit ThreadState(const Program& p) : ctx(p) {}
+        EvalContext ctx;
+        alignas(64) float x[kMaxBlock];
+        alignas(64) float y[kMaxBlock];
+        alignas(64) float z[kMaxBlock];
+    };
+    tbb::enumerable_thread_specific<std::unique_ptr<ThreadState>> states(
+        [&] { return std::make_unique<ThreadState>(program); });
+    std::atomic<size_t> done{0};
+    std::mutex progress_mutex;
+
+    auto bake_slice = [&](int k) {
+        ThreadState& s = *states.local();
+        const float zk = centre(k, D, bd[2], bd[5]);
+        const size_t points = static_cast<size_t>(W) * H;
+        for (size_t first = 0; first < points; first += block) {
+            const size_t n = std::min(block, points - first);
+            for (size_t p = 0; p < n;) {
+                // Runs along x: the block is whole or partial rows of the slice.
+                const size_t idx = first + p;
+                const int j = static_cast<int>(idx / W), i = static_cast<int>(idx % W);
+                const size_t len = std::min<size_t>(static_cast<size_t>(W - i), n - p);
+                std::copy_n(xs.data() + i, len, s.x + p);
+                std::fill_n(s.y + p, len, ys[j]);
+                p += len;
+            }
+            std::fill_n(s.z, kMaxBlock, zk);
+            const size_t padded = (n + granule - 1) / granule * granule;
+            for (size_t q = n; q < padded; ++q) {
+                s.x[q] = s.x[n - 1];
+                s.y[q] = s.y[n - 1];
+            }
+            Block b;
+            b.x = s.x;
+            b.y = s.y;
+            b.z = s.z;
+            b.n = padded;
+            b.id = s.ctx.new_block_id();
+            b.z_const = true;  // a slice: every point has z = zk
+            b.z_value = zk;
+            for (auto& r : result) {
+                const Value v = s.ctx.input(r.output->source, b);
+                const int nc = r.volume.channels();
+                float* dst = r.volume.data() + (static_cast<size_t>(k) * points + first) * nc;
+                for (int c = 0; c < nc; ++c) {
+                    const float* src = v.plane(c);
+                    for (size_t q = 0; q < n; ++q) dst[q * nc + c] = src[q];
+                }
+            }
+        }
+        const size_t finished = ++done;
+        if (options.progress) {
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            options.progress(finished, static_cast<size_t>(D));
+        }
+    };
+
+    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, D, 1), [&](const tbb::blocked_range<int>& r) {
+            for (int k = r.begin(); k != r.end(); ++k) bake_slice(k);
+        });
+    });
 }
 
 }  // namespace texgraph

@@ -6,6 +6,7 @@
 // coordinates, so the images are bit-identical for any thread count, tile size and block
 // size.
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "graph/program.hpp"
 #include "image/image.hpp"
+#include "image/volume.hpp"
 
 namespace texgraph {
 
@@ -37,5 +39,32 @@ struct BakedImage {
 /// Bakes the requested outputs. Throws std::invalid_argument for a size or output name
 /// that is not valid (callers check these first to report them well).
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options);
+
+/// The same into `dst`, reusing its images when their outputs and sizes already match
+/// (repeated bakes then allocate nothing).
+void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& dst);
+
+/// 3D bakes: voxel (i, j, k) of W x H x D is evaluated at its centre
+/// ((i + 0.5) / W, (j + 0.5) / H, (k + 0.5) / D) mapped into `bounds`
+/// (x0, y0, z0, x1, y1, z1). Parallel over z slices; bit-identical for any thread count.
+struct VolumeBakeOptions {
+    int width = 64;
+    int height = 64;
+    int depth = 64;
+    std::array<double, 6> bounds{0, 0, 0, 1, 1, 1};
+    int threads = 0;
+    size_t block_size = kMaxBlock;
+    std::vector<std::string> outputs;
+    std::function<void(size_t, size_t)> progress;  // slices done, slices in all
+};
+
+struct BakedVolume {
+    const ProgramOutput* output = nullptr;
+    Volume volume;
+};
+
+/// Bakes the requested outputs into volumes, reusing `dst`'s when their outputs and sizes
+/// match. Throws std::invalid_argument for a size or output name that is not valid.
+void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vector<BakedVolume>& dst);
 
 }  // namespace texgraph

@@ -1,5 +1,6 @@
 #include "graph/eval.hpp"
 
+#include "graph/node_type.hpp"
 #include "graph/program.hpp"
 
 namespace texgraph {
@@ -96,6 +97,28 @@ Value EvalContext::input(const InputRef& in, const Block& block) {
     v.m_planes = {in.constant_planes, in.constant_planes + kMaxBlock,
                   in.constant_planes + 2 * kMaxBlock};
     return v;
+}
+
+Value EvalContext::input_scaled(const InputRef& in, const Block& block, float scale, const Period& period) {
+    if (in.is_constant()) return input(in, block);
+    const ProgramNode& node = m_program.nodes()[in.node];
+    Value out = alloc(channel_count(node.output));
+    node.impl->eval_scaled(*this, block, scale, period, out);
+    return out;
+}
+
+void NodeImpl::eval_scaled(EvalContext& ctx, const Block& b, float scale, const Period& period,
+                           const Value& out) const {
+    Block scaled = ctx.derive(b, b.z_const, b.z_value * scale, period);
+    float* x = scaled.storage.mutable_plane(0);
+    float* y = scaled.storage.mutable_plane(1);
+    float* z = scaled.storage.mutable_plane(2);
+    for (size_t k = 0; k < b.n; ++k) {
+        x[k] = scale * b.x[k];
+        y[k] = scale * b.y[k];
+        z[k] = scale * b.z[k];
+    }
+    eval(ctx, scaled, out);
 }
 
 Block EvalContext::derive(const Block& base, bool z_const, float z_value, const Period& period) {

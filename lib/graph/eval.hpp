@@ -17,7 +17,7 @@
 
 namespace texgraph {
 
-inline constexpr size_t kMaxBlock = 256;
+inline constexpr size_t kMaxBlock = 1024;
 
 enum class ValueType { Float, Color };
 inline int channel_count(ValueType t) { return t == ValueType::Color ? 3 : 1; }
@@ -95,6 +95,9 @@ public:
     Value eval(int index, const Block& block);
     /// An input's value at `block` (a constant costs nothing).
     Value input(const InputRef& in, const Block& block);
+    /// An input's value at scale * the block's coordinates (domain period `period`), not
+    /// shared: see NodeImpl::eval_scaled.
+    Value input_scaled(const InputRef& in, const Block& block, float scale, const Period& period);
     /// A writable scratch value of 1 or 3 planes of kMaxBlock floats.
     Value alloc(int channels);
 

@@ -84,6 +84,12 @@ public:
     /// Writes the node's value at every point of `block` into `out` (block.n floats per
     /// plane, out.channels() planes).
     virtual void eval(EvalContext& ctx, const Block& block, const Value& out) const = 0;
+    /// The same at `scale` times the block's coordinates, whose domain period is `period`.
+    /// The default writes the scaled coordinates into a new block and calls eval(); nodes
+    /// that can fold the scale into their own arithmetic (lattice noises) override it and
+    /// skip that pass. Fractal octaves use it.
+    virtual void eval_scaled(EvalContext& ctx, const Block& block, float scale, const Period& period,
+                             const Value& out) const;
 };
 
 /// Reports a problem with one field of the node being compiled (used by factories and

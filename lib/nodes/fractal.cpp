@@ -73,23 +73,25 @@ public:
         }
         for (size_t i = 0; i < m_octaves.size(); ++i) {
             const Octave& o = m_octaves[i];
-            Block scaled;
-            const Block* at = &b;
-            if (o.scale != 1.0f || o.rotated) {
-                scaled = ctx.derive(b, b.z_const, b.z_value * o.scale, octave_period(b.period, o.scale_d, o.angle));
-                float* x = scaled.storage.mutable_plane(0);
-                float* y = scaled.storage.mutable_plane(1);
-                float* z = scaled.storage.mutable_plane(2);
+            const Period period = octave_period(b.period, o.scale_d, o.angle);
+            Value v;
+            if (o.rotated) {
+                Block turned = ctx.derive(b, b.z_const, b.z_value * o.scale, period);
+                float* x = turned.storage.mutable_plane(0);
+                float* y = turned.storage.mutable_plane(1);
+                float* z = turned.storage.mutable_plane(2);
                 const float s = o.scale, cs = o.cos * s, sn = o.sin * s;
                 for (size_t k = 0; k < n; ++k) {
-                    const float bx = b.x[k], by = b.y[k];
-                    x[k] = o.rotated ? cs * bx - sn * by : s * bx;
-                    y[k] = o.rotated ? sn * bx + cs * by : s * by;
+                    x[k] = cs * b.x[k] - sn * b.y[k];
+                    y[k] = sn * b.x[k] + cs * b.y[k];
                     z[k] = s * b.z[k];
                 }
-                at = &scaled;
+                v = ctx.input(m_p.input, turned);
+            } else if (o.scale != 1.0f) {
+                v = ctx.input_scaled(m_p.input, b, o.scale, period);
+            } else {
+                v = ctx.input(m_p.input, b);  // octave 0: shared with other consumers
             }
-            const Value v = ctx.input(m_p.input, *at);
             const float amp = o.amplitude;
             for (int c = 0; c < channels; ++c) {
                 const float* in = v.plane(c);

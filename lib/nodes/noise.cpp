@@ -75,6 +75,15 @@ public:
             noise::perlin_block(lat, b.x, b.y, b.z, b.n, out.mutable_plane(0));
     }
 
+    void eval_scaled(EvalContext&, const Block& b, float scale, const Period& period,
+                     const Value& out) const override {
+        const noise::PerlinLattice& lat = lattice_for(period);
+        if (b.z_const)
+            noise::perlin_block_planar(lat, b.x, b.y, b.z_value, b.n, out.mutable_plane(0), scale);
+        else
+            noise::perlin_block(lat, b.x, b.y, b.z, b.n, out.mutable_plane(0), scale);
+    }
+
 private:
     const noise::PerlinLattice& lattice_for(const Period& p) const {
         if (m_tileable)

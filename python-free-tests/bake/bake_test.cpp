@@ -128,5 +128,71 @@ TEST(Bake, SelectsOutputsByName) {
     EXPECT_THROW(bake_2d(*p, o), std::invalid_argument);
 }
 
+TEST(Bake3D, VoxelsAreTheGraphAtTheirCentresInTheBounds) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = 7;
+    o.height = 5;
+    o.depth = 3;
+    o.bounds = {-1, 0, 2, 1, 0.5, 5};
+    o.outputs = {"height"};
+    std::vector<BakedVolume> v;
+    bake_3d(*p, o, v);
+    ASSERT_EQ(v.size(), 1u);
+    EvalContext ctx(*p);
+    alignas(64) float x[16], y[16], z[16];
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 5; ++j)
+            for (int i = 0; i < 7; ++i) {
+                std::fill_n(x, 16, float(-1 + (i + 0.5) / 7 * 2));
+                std::fill_n(y, 16, float(0 + (j + 0.5) / 5 * 0.5));
+                std::fill_n(z, 16, float(2 + (k + 0.5) / 3 * 3));
+                Block b;
+                b.x = x;
+                b.y = y;
+                b.z = z;
+                b.n = 16;
+                b.id = ctx.new_block_id();
+                const Value val = ctx.input(p->outputs()[1].source, b);
+                ASSERT_NEAR(v[0].volume.voxel(i, j, k)[0], val.plane(0)[0], 1e-5) << i << " " << j << " " << k;
+            }
+}
+
+TEST(Bake3D, BitIdenticalForAnyThreadCountAndBlockSize) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = 37;
+    o.height = 21;
+    o.depth = 9;
+    o.threads = 1;
+    std::vector<BakedVolume> a, b;
+    bake_3d(*p, o, a);
+    o.threads = 2;
+    o.block_size = 48;
+    bake_3d(*p, o, b);
+    ASSERT_EQ(a.size(), 2u);
+    for (size_t k = 0; k < a.size(); ++k)
+        EXPECT_EQ(std::memcmp(a[k].volume.data(), b[k].volume.data(), a[k].volume.size() * sizeof(float)), 0);
+}
+
+TEST(Bake3D, TheZeroSliceOfTheUnitBoxIsThe2DBakeOfThatSlice) {
+    // A 2D bake is the z = 0 slice; a volume's first slice sits at z = 0.5 / D. Baking a
+    // volume over bounds whose first voxel centre is at z = 0 gives the 2D image.
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = o.height = 32;
+    o.depth = 1;
+    o.bounds = {0, 0, -0.5, 1, 1, 0.5};
+    std::vector<BakedVolume> v;
+    bake_3d(*p, o, v);
+    const auto img = bake(*p, 32, 32);
+    for (size_t k = 0; k < img.size(); ++k)
+        for (size_t i = 0; i < img[k].image.size(); ++i)
+            ASSERT_NEAR(v[k].volume.data()[i], img[k].image.data()[i], 1e-5);
+}
+
 }  // namespace
 }  // namespace texgraph

@@ -51,15 +51,15 @@ std::string perlin_graph(double freq, bool tileable, int octaves) {
 void BM_Kernel_Perlin2D(benchmark::State& state) {
     noise::PerlinParams prm;
     const noise::PerlinLattice lat(0, prm);
-    std::vector<float> x(k2D), y(k2D), out(k2D);
+    // The kernel writes the whole grid, as the graph's bake does.
+    std::vector<float> x(k2D), y(k2D), out(size_t{k2D} * k2D);
     for (int i = 0; i < k2D; ++i) x[i] = i * kFreq;
     for (auto _ : state) {
         for (int j = 0; j < k2D; ++j) {
             std::fill(y.begin(), y.end(), j * kFreq);
-            for (int i = 0; i < k2D; i += kMaxBlock)
-                noise::perlin_block_planar(lat, x.data() + i, y.data() + i, 0.0f, kMaxBlock, out.data() + i);
-            benchmark::DoNotOptimize(out.data());
+            noise::perlin_block_planar(lat, x.data(), y.data(), 0.0f, k2D, out.data() + size_t{k2D} * j);
         }
+        benchmark::DoNotOptimize(out.data());
     }
     state.SetItemsProcessed(state.iterations() * k2D * k2D);
     state.SetLabel(noise::simd_target_active());
@@ -68,16 +68,17 @@ void BM_Kernel_Perlin2D(benchmark::State& state) {
 void BM_Kernel_Perlin3D(benchmark::State& state) {
     noise::PerlinParams prm;
     const noise::PerlinLattice lat(0, prm);
-    std::vector<float> x(k3D), y(k3D), z(k3D), out(k3D);
+    std::vector<float> x(k3D), y(k3D), z(k3D), out(size_t{k3D} * k3D * k3D);
     for (int i = 0; i < k3D; ++i) x[i] = i * kFreq;
     for (auto _ : state) {
         for (int k = 0; k < k3D; ++k)
             for (int j = 0; j < k3D; ++j) {
                 std::fill(y.begin(), y.end(), j * kFreq);
                 std::fill(z.begin(), z.end(), k * kFreq);
-                noise::perlin_block(lat, x.data(), y.data(), z.data(), k3D, out.data());
-                benchmark::DoNotOptimize(out.data());
+                noise::perlin_block(lat, x.data(), y.data(), z.data(), k3D,
+                                    out.data() + (size_t{k3D} * k + j) * k3D);
             }
+        benchmark::DoNotOptimize(out.data());
     }
     state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
     state.SetLabel(noise::simd_target_active());
@@ -90,38 +91,29 @@ void graph_2d(benchmark::State& state, bool tileable, int octaves) {
     BakeOptions o;
     o.width = o.height = k2D;
     o.threads = 1;
+    std::vector<BakedImage> images;
+    bake_2d(*p, o, images);  // allocate (and fault in) the image once
     for (auto _ : state) {
-        auto images = bake_2d(*p, o);
+        bake_2d(*p, o, images);
         benchmark::DoNotOptimize(images[0].image.data());
     }
     state.SetItemsProcessed(state.iterations() * k2D * k2D);
     state.SetLabel(noise::simd_target_active());
 }
 
-// A graph over the 128^3 grid of voxel centres, evaluated block by block on one thread.
+// A graph over the 128^3 grid of voxel centres through bake_3d on one thread.
 void graph_3d(benchmark::State& state, bool tileable, int octaves) {
     const double f = tileable ? 3.0 : kFreq * k3D;  // 2.56 cells across the box
     const auto p = compile_or_die(perlin_graph(f, tileable, octaves));
-    EvalContext ctx(*p);
-    std::vector<float> x(k3D), y(k3D), z(k3D);
-    for (int i = 0; i < k3D; ++i) x[i] = (i + 0.5f) / k3D;
-    double sink = 0;
+    VolumeBakeOptions o;
+    o.width = o.height = o.depth = k3D;
+    o.threads = 1;
+    std::vector<BakedVolume> volumes;
+    bake_3d(*p, o, volumes);
     for (auto _ : state) {
-        for (int k = 0; k < k3D; ++k)
-            for (int j = 0; j < k3D; ++j) {
-                std::fill(y.begin(), y.end(), (j + 0.5f) / k3D);
-                std::fill(z.begin(), z.end(), (k + 0.5f) / k3D);
-                Block b;
-                b.x = x.data();
-                b.y = y.data();
-                b.z = z.data();
-                b.n = k3D;
-                b.id = ctx.new_block_id();
-                const Value v = ctx.input(p->outputs()[0].source, b);
-                sink += v.plane(0)[0];
-            }
+        bake_3d(*p, o, volumes);
+        benchmark::DoNotOptimize(volumes[0].volume.data());
     }
-    benchmark::DoNotOptimize(sink);
     state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
     state.SetLabel(noise::simd_target_active());
 }

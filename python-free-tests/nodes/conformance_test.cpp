@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <regex>
 
 #include "bake/bake.hpp"
 #include "nodes/nodes.hpp"
@@ -61,6 +60,13 @@ bool same_bits(const Image& a, const Image& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
+bool is_snake_case(const std::string& s) {
+    if (s.empty() || !(s[0] >= 'a' && s[0] <= 'z')) return false;
+    for (char c : s)
+        if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+    return true;
+}
+
 class NodeConformance : public ::testing::TestWithParam<std::string> {
 protected:
     const NodeType& type() const { return *builtin_nodes().find(GetParam()); }
@@ -68,14 +74,13 @@ protected:
 
 TEST_P(NodeConformance, MetadataIsComplete) {
     const NodeType& t = type();
-    const std::regex snake("[a-z][a-z0-9_]*");
-    EXPECT_TRUE(std::regex_match(t.name, snake)) << t.name;
-    EXPECT_TRUE(std::regex_match(t.group, snake)) << t.group;
+    EXPECT_TRUE(is_snake_case(t.name)) << t.name;
+    EXPECT_TRUE(is_snake_case(t.group)) << t.group;
     EXPECT_GT(t.description.size(), 10u);
     EXPECT_TRUE(t.create != nullptr);
     for (const auto& f : t.fields) {
         SCOPED_TRACE(f.name);
-        EXPECT_TRUE(std::regex_match(f.name, snake));
+        EXPECT_TRUE(is_snake_case(f.name));
         EXPECT_FALSE(f.doc.empty());
         EXPECT_NE(f.name, "type");
         switch (f.kind) {
