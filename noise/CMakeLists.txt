@@ -6,4 +6,7 @@ add_library(texgraph_noise STATIC
 )
 # Compile every attainable Highway target (scalar included) so that tests can run each one.
 target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)
+# AVX3_DL (AVX-512 with VBMI, e.g. Ice Lake and Zen 4/5) is opt-in in Highway; its kernels
+# look the permutation up in registers instead of gathering from tables.
+target_compile_definitions(texgraph_noise PRIVATE HWY_WANT_AVX3_DL)
 target_link_libraries(texgraph_noise PUBLIC texgraph_options hwy::hwy glm::glm)

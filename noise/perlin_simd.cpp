@@ -119,6 +119,74 @@ HWY_INLINE Consts make_consts(DF df, const PerlinLattice& lat, float scale) {
     return c;
 }
 
+#if HWY_TARGET == HWY_AVX3_DL
+// AVX-512 VBMI: Perlin's 256-byte permutation fits in four registers, and vpermi2b looks
+// up 64 bytes at once, so the hash p[p[p[X]+Y]+Z] of all corners needs no memory gather.
+// (Highway 1.0 has no full-width byte table lookup, hence the two intrinsics below; every
+// other target uses the gather path.)
+using DU8 = hn::Repartition<uint8_t, DI>;
+using VU8 = hn::Vec<DU8>;
+
+struct PermRegs {
+    __m512i q0, q1, q2, q3;  // p[0..63], p[64..127], p[128..191], p[192..255]
+};
+
+HWY_INLINE PermRegs load_perm(const Permutation& perm) {
+    return {_mm512_loadu_si512(perm.p.data()), _mm512_loadu_si512(perm.p.data() + 64),
+            _mm512_loadu_si512(perm.p.data() + 128), _mm512_loadu_si512(perm.p.data() + 192)};
+}
+
+// p[b] for every byte b of v.
+HWY_INLINE VI perm_bytes(const PermRegs& t, VI v) {
+    const __m512i idx = v.raw;
+    const __m512i low = _mm512_permutex2var_epi8(t.q0, idx, t.q1);   // entries 0..127
+    const __m512i high = _mm512_permutex2var_epi8(t.q2, idx, t.q3);  // entries 128..255
+    return VI{_mm512_mask_blend_epi8(_mm512_movepi8_mask(idx), low, high)};
+}
+
+// Byte shuffles within each 32-bit lane (the same control in every 128-bit block).
+alignas(64) constexpr uint8_t kSplat0[64] = {0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12};
+alignas(64) constexpr uint8_t kPairs02[64] = {0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
+                                              0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
+                                              0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
+                                              0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14};
+alignas(64) constexpr uint8_t kRepeat01[64] = {0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
+                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
+                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
+                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13};
+
+HWY_INLINE VI shuffle(DI di, VI v, const uint8_t* control) {
+    const DU8 d8;
+    return hn::BitCast(di, hn::TableLookupBytes(hn::BitCast(d8, v), hn::Load(d8, control)));
+}
+
+HWY_INLINE VI add_bytes(DI di, VI a, VI b) {
+    const DU8 d8;
+    return hn::BitCast(di, hn::Add(hn::BitCast(d8, a), hn::BitCast(d8, b)));
+}
+
+// The wrapped lattice cells c and c + 1 (mod period) from a cell in [0, period].
+HWY_INLINE void cells(DF df, DI di, VF cell, VI period, VI& c0, VI& c1) {
+    const hn::RebindToUnsigned<DI> du;
+    auto wrap = [&](VI c) {  // c == period -> 0, as unsigned min(c, c - period)
+        return hn::BitCast(di, hn::Min(hn::BitCast(du, c), hn::BitCast(du, hn::Sub(c, period))));
+    };
+    c0 = wrap(to_index(df, di, cell));
+    c1 = wrap(hn::Add(c0, hn::Set(di, 1)));
+}
+
+// Bytes [t(X0,Y0), t(X1,Y0), t(X0,Y1), t(X1,Y1)] of t = p[p[X] + Y], per lane.
+HWY_INLINE VI hash_xy(DI di, const PermRegs& t, VI x0, VI x1, VI y0, VI y1) {
+    const VI px = perm_bytes(t, hn::Or(x0, hn::ShiftLeft<8>(x1)));  // [p[X0], p[X1], ., .]
+    const VI pxx = shuffle(di, px, kRepeat01);                     // [p[X0], p[X1], p[X0], p[X1]]
+    const VI yy = shuffle(di, hn::Or(y0, hn::ShiftLeft<16>(y1)), kPairs02);  // [Y0, Y0, Y1, Y1]
+    return perm_bytes(t, add_bytes(di, pxx, yy));
+}
+#endif
+
 void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
              const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
              float* HWY_RESTRICT out, float scale) {
@@ -126,10 +194,41 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
+    const VI m15 = hn::Set(di, 15);
+    const VF one = hn::Set(df, 1.0f);
+#if HWY_TARGET == HWY_AVX3_DL
+    const PermRegs perm = load_perm(lat.permutation());
+    const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]),
+             pz = hn::Set(di, lat.params().period[2]);
+    for (size_t i = 0; i < n; i += N) {
+        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
+        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
+        const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
+        VI x0, x1, y0, y1, z0, z1;
+        cells(df, di, ax.cell, px, x0, x1);
+        cells(df, di, ay.cell, py, y0, y1);
+        cells(df, di, az.cell, pz, z0, z1);
+        const VI txy = hash_xy(di, perm, x0, x1, y0, y1);
+        // Byte k of h0 / h1: the hash of xy corner k on the z0 / z1 plane.
+        const VI h0 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z0, kSplat0)));
+        const VI h1 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z1, kSplat0)));
+        const VF x = ax.frac, y = ay.frac, z = az.frac;
+        const VF x1f = hn::Sub(x, one), y1f = hn::Sub(y, one), z1f = hn::Sub(z, one);
+        const VF u = fade(df, x), v = fade(df, y), w = fade(df, z);
+        const VF a0 = lerp(u, grad(df, di, hn::And(h0, m15), x, y, z),
+                           grad(df, di, hn::And(hn::ShiftRight<8>(h0), m15), x1f, y, z));
+        const VF b0 = lerp(u, grad(df, di, hn::And(hn::ShiftRight<16>(h0), m15), x, y1f, z),
+                           grad(df, di, hn::And(hn::ShiftRight<24>(h0), m15), x1f, y1f, z));
+        const VF a1 = lerp(u, grad(df, di, hn::And(h1, m15), x, y, z1f),
+                           grad(df, di, hn::And(hn::ShiftRight<8>(h1), m15), x1f, y, z1f));
+        const VF b1 = lerp(u, grad(df, di, hn::And(hn::ShiftRight<16>(h1), m15), x, y1f, z1f),
+                           grad(df, di, hn::And(hn::ShiftRight<24>(h1), m15), x1f, y1f, z1f));
+        hn::StoreU(lerp(w, lerp(v, a0, b0), lerp(v, a1, b1)), df, out + i);
+    }
+#else
     const auto* quad = reinterpret_cast<const int32_t*>(lat.xy_quad());
     const auto* zpair = reinterpret_cast<const int32_t*>(lat.z_pair());
-    const VI m255 = hn::Set(di, 255), m15 = hn::Set(di, 15);
-    const VF one = hn::Set(df, 1.0f);
+    const VI m255 = hn::Set(di, 255);
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
@@ -154,6 +253,7 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
                            grad(df, di, hn::ShiftRight<4>(p11), x1, y1, z1));
         hn::StoreU(lerp(w, lerp(v, a0, b0), lerp(v, a1, b1)), df, out + i);
     }
+#endif
 }
 
 void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
@@ -162,9 +262,33 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
-    const auto* face = reinterpret_cast<const int32_t*>(lat.face());
     const VI m15 = hn::Set(di, 15);
     const VF one = hn::Set(df, 1.0f);
+#if HWY_TARGET == HWY_AVX3_DL
+    const PermRegs perm = load_perm(lat.permutation());
+    const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]);
+    // The face plane's wrapped cell, in every byte.
+    const int pzp = lat.params().period[2];
+    const int zf = ((static_cast<int>(lat.face_z()) % pzp) + pzp) % pzp;
+    const VI zb = hn::Set(di, zf * 0x01010101);
+    for (size_t i = 0; i < n; i += N) {
+        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
+        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
+        VI x0, x1, y0, y1;
+        cells(df, di, ax.cell, px, x0, x1);
+        cells(df, di, ay.cell, py, y0, y1);
+        const VI q = perm_bytes(perm, add_bytes(di, hash_xy(di, perm, x0, x1, y0, y1), zb));
+        const VF x = ax.frac, y = ay.frac;
+        const VF x1f = hn::Sub(x, one), y1f = hn::Sub(y, one);
+        const VF u = fade(df, x), v = fade(df, y);
+        const VF a = lerp(u, grad_z0(df, di, hn::And(q, m15), x, y),
+                          grad_z0(df, di, hn::And(hn::ShiftRight<8>(q), m15), x1f, y));
+        const VF b = lerp(u, grad_z0(df, di, hn::And(hn::ShiftRight<16>(q), m15), x, y1f),
+                          grad_z0(df, di, hn::And(hn::ShiftRight<24>(q), m15), x1f, y1f));
+        hn::StoreU(lerp(v, a, b), df, out + i);
+    }
+#else
+    const auto* face = reinterpret_cast<const int32_t*>(lat.face());
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
@@ -178,6 +302,7 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
                           grad_z0(df, di, hn::And(hn::ShiftRight<12>(q), m15), x1, y1));
         hn::StoreU(lerp(v, a, b), df, out + i);
     }
+#endif
 }
 
 }  // namespace HWY_NAMESPACE

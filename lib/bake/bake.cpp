@@ -14,6 +14,28 @@
 
 namespace texgraph {
 
+namespace {
+/// Writes points [first, first + n) of v's planes into interleaved pixels:
+/// dst[i * nc + c] = plane c [first + i].
+void interleave(const Value& v, size_t first, int nc, size_t n, float* dst) {
+    if (nc == 1) {
+        std::copy_n(v.plane(0) + first, n, dst);
+        return;
+    }
+    if (nc == 3) {
+        const float *r = v.plane(0) + first, *g = v.plane(1) + first, *b = v.plane(2) + first;
+        for (size_t i = 0; i < n; ++i) {
+            dst[3 * i] = r[i];
+            dst[3 * i + 1] = g[i];
+            dst[3 * i + 2] = b[i];
+        }
+        return;
+    }
+    for (int c = 0; c < nc; ++c)
+        for (size_t i = 0; i < n; ++i) dst[i * nc + c] = v.plane(c)[first + i];
+}
+}  // namespace
+
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options) {
     std::vector<BakedImage> result;
     bake_2d(program, options, result);
@@ -42,7 +64,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
                    result[k].image.channels() == channel_count(wanted[k]->type);
     if (!reusable) {
         result.clear();
-        for (const auto* o : wanted) result.push_back({o, Image(W, H, channel_count(o->type))});
+        for (const auto* o : wanted) result.push_back({o, Image::uninitialized(W, H, channel_count(o->type))});
     }
 
     const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
@@ -99,11 +121,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
                 const int nc = r.image.channels();
                 for (size_t k = 0; k < nruns; ++k) {
                     const Run& run = runs[k];
-                    float* dst = r.image.pixel(run.x0, run.row);
-                    for (int c = 0; c < nc; ++c) {
-                        const float* src = v.plane(c) + run.offset;
-                        for (int i = 0; i < run.len; ++i) dst[static_cast<size_t>(i) * nc + c] = src[i];
-                    }
+                    interleave(v, run.offset, nc, static_cast<size_t>(run.len), r.image.pixel(run.x0, run.row));
                 }
             }
             n = 0;
@@ -218,11 +236,7 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.volume.channels();
-                float* dst = r.volume.data() + (static_cast<size_t>(k) * points + first) * nc;
-                for (int c = 0; c < nc; ++c) {
-                    const float* src = v.plane(c);
-                    for (size_t q = 0; q < n; ++q) dst[q * nc + c] = src[q];
-                }
+                interleave(v, 0, nc, n, r.volume.data() + (static_cast<size_t>(k) * points + first) * nc);
             }
         }
         const size_t finished = ++done;

@@ -1,30 +1,53 @@
 #pragma once
 // Image: linear float pixels, interleaved channels, row 0 at the top.
 
+#include <algorithm>
 #include <cstddef>
-#include <vector>
+#include <memory>
 
 namespace texgraph {
 
 class Image {
 public:
     Image() = default;
-    Image(int width, int height, int channels)
-        : m_width(width), m_height(height), m_channels(channels),
-          m_data(static_cast<size_t>(width) * height * channels, 0.0f) {}
+    /// A zero-filled image.
+    Image(int width, int height, int channels) : Image(uninitialized(width, height, channels)) {
+        std::fill_n(m_data.get(), m_size, 0.0f);
+    }
+    /// An image whose pixels are not initialised: for writers that fill every pixel (the
+    /// bake), so that memory is first touched by the threads that fill it.
+    static Image uninitialized(int width, int height, int channels) {
+        Image img;
+        img.m_width = width;
+        img.m_height = height;
+        img.m_channels = channels;
+        img.m_size = static_cast<size_t>(width) * height * channels;
+        img.m_data.reset(new float[img.m_size]);
+        return img;
+    }
+
+    Image(const Image& o) : Image(uninitialized(o.m_width, o.m_height, o.m_channels)) {
+        std::copy_n(o.m_data.get(), m_size, m_data.get());
+    }
+    Image& operator=(const Image& o) {
+        if (this != &o) *this = Image(o);
+        return *this;
+    }
+    Image(Image&&) noexcept = default;
+    Image& operator=(Image&&) noexcept = default;
 
     int width() const { return m_width; }
     int height() const { return m_height; }
     int channels() const { return m_channels; }
-    bool empty() const { return m_data.empty(); }
+    bool empty() const { return m_size == 0; }
 
-    float* data() { return m_data.data(); }
-    const float* data() const { return m_data.data(); }
-    size_t size() const { return m_data.size(); }
+    float* data() { return m_data.get(); }
+    const float* data() const { return m_data.get(); }
+    size_t size() const { return m_size; }
 
-    float* pixel(int x, int y) { return m_data.data() + (static_cast<size_t>(y) * m_width + x) * m_channels; }
+    float* pixel(int x, int y) { return m_data.get() + (static_cast<size_t>(y) * m_width + x) * m_channels; }
     const float* pixel(int x, int y) const {
-        return m_data.data() + (static_cast<size_t>(y) * m_width + x) * m_channels;
+        return m_data.get() + (static_cast<size_t>(y) * m_width + x) * m_channels;
     }
 
     /// Bytes a width x height x channels float image needs.
@@ -36,7 +59,8 @@ private:
     int m_width = 0;
     int m_height = 0;
     int m_channels = 0;
-    std::vector<float> m_data;
+    size_t m_size = 0;
+    std::unique_ptr<float[]> m_data;
 };
 
 }  // namespace texgraph

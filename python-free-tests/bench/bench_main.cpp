@@ -138,7 +138,26 @@ BENCHMARK(BM_Graph_Fbm2D_6_Tileable)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Fbm3D_6)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Fbm3D_6_Tileable)->Unit(benchmark::kMillisecond);
 
-// Whole sample bakes (2048^2, every core unless --threads is given by the range).
+// Thread scaling: a 2048^2 bake of 6-octave fBm into a reused image, 1 and 2 threads
+// (arguments: threads, tile size).
+void BM_Bake_Fbm2D_6_2048(benchmark::State& state) {
+    const auto p = compile_or_die(perlin_graph(20.0, true, 6));
+    BakeOptions o;
+    o.width = o.height = 2048;
+    o.threads = static_cast<int>(state.range(0));
+    o.tile_size = static_cast<int>(state.range(1));
+    std::vector<BakedImage> images;
+    bake_2d(*p, o, images);
+    for (auto _ : state) {
+        bake_2d(*p, o, images);
+        benchmark::DoNotOptimize(images[0].image.data());
+    }
+    state.SetItemsProcessed(state.iterations() * 2048 * 2048);
+}
+BENCHMARK(BM_Bake_Fbm2D_6_2048)->Args({1, 64})->Args({2, 64})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Whole sample bakes (2048^2, every core unless --threads is given by the range), each
+// into new images as `texgraph bake` does.
 void BM_Bake_Sample(benchmark::State& state, const char* sample) {
     std::ifstream in(std::string(TEXGRAPH_SOURCE_DIR) + "/samples/" + sample);
     std::stringstream text;
