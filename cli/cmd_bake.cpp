@@ -100,14 +100,25 @@ int run_bake(const BakeArgs& a) {
         }
         selected.push_back(o);
     }
-    if (selected.empty())
-        for (const auto& o : program->outputs()) selected.push_back(&o);
-    if (selected.size() > 1 && a.output_path.find("{output}") == std::string::npos) {
-        std::string names;
-        for (const auto* o : selected) names += (names.empty() ? "" : ", ") + o->name;
-        print_error("the graph has " + std::to_string(selected.size()) + " outputs (" + names +
-                    "): put {output} in -o (e.g. -o out/{output}.png) or pick one with --output NAME");
+    const bool placeholder = a.output_path.find("{output}") != std::string::npos;
+    if (selected.size() > 1 && !placeholder) {
+        print_error("--output names " + std::to_string(selected.size()) +
+                    " outputs but -o has no {output} to tell their files apart (e.g. -o out/{output}.png)");
         return kExitBadInput;
+    }
+    if (selected.empty()) {
+        if (placeholder || program->outputs().size() == 1) {
+            for (const auto& o : program->outputs()) selected.push_back(&o);
+        } else {
+            // One file and several outputs: the first output is the graph's main one.
+            selected.push_back(&program->outputs().front());
+            std::string others;
+            for (size_t k = 1; k < program->outputs().size(); ++k)
+                others += (others.empty() ? "'" : ", '") + program->outputs()[k].name + "'";
+            if (!a.quiet)
+                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name << "' only; put {output} in -o "
+                          << "(e.g. -o out/{output}.png) to bake " << others << " too\n";
+        }
     }
     std::optional<BitDepth> depth;
     if (!a.bit_depth.empty()) {

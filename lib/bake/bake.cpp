@@ -34,6 +34,25 @@ void interleave(const Value& v, size_t first, int nc, size_t n, float* dst) {
     for (int c = 0; c < nc; ++c)
         for (size_t i = 0; i < n; ++i) dst[i * nc + c] = v.plane(c)[first + i];
 }
+/// The program outputs named in `names` (all of them when empty), in program order.
+/// Throws std::invalid_argument for a name the program does not have.
+std::vector<const ProgramOutput*> wanted_outputs(const Program& program, const std::vector<std::string>& names) {
+    for (const auto& name : names)
+        if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
+    std::vector<const ProgramOutput*> wanted;
+    for (const auto& o : program.outputs())
+        if (names.empty() || std::find(names.begin(), names.end(), o.name) != names.end()) wanted.push_back(&o);
+    return wanted;
+}
+
+/// The evaluation block length: the requested one within [granule, kMaxBlock], rounded
+/// down to the SIMD granule so kernels never run a scalar tail.
+size_t block_length(size_t requested) {
+    const size_t granule = noise::kBlockGranule;
+    const size_t block = std::clamp<size_t>(requested, granule, kMaxBlock);
+    return block - block % granule;
+}
+
 }  // namespace
 
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options) {
@@ -46,18 +65,9 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     const int W = options.width, H = options.height;
     if (W <= 0 || H <= 0) throw std::invalid_argument("bake size must be positive");
     const int tile = std::max(1, options.tile_size);
-    // Blocks are multiples of the SIMD granule so kernels never run a scalar tail.
     const size_t granule = noise::kBlockGranule;
-    size_t block = std::clamp<size_t>(options.block_size, granule, kMaxBlock);
-    block -= block % granule;
-
-    for (const auto& name : options.outputs)
-        if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
-    std::vector<const ProgramOutput*> wanted;
-    for (const auto& o : program.outputs())
-        if (options.outputs.empty() ||
-            std::find(options.outputs.begin(), options.outputs.end(), o.name) != options.outputs.end())
-            wanted.push_back(&o);
+    const size_t block = block_length(options.block_size);
+    const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
     for (size_t k = 0; reusable && k < wanted.size(); ++k)
         reusable = result[k].output == wanted[k] && result[k].image.width() == W && result[k].image.height() == H &&
@@ -163,15 +173,8 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     const int W = options.width, H = options.height, D = options.depth;
     if (W <= 0 || H <= 0 || D <= 0) throw std::invalid_argument("volume size must be positive");
     const size_t granule = noise::kBlockGranule;
-    size_t block = std::clamp<size_t>(options.block_size, granule, kMaxBlock);
-    block -= block % granule;
-    for (const auto& name : options.outputs)
-        if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
-    std::vector<const ProgramOutput*> wanted;
-    for (const auto& o : program.outputs())
-        if (options.outputs.empty() ||
-            std::find(options.outputs.begin(), options.outputs.end(), o.name) != options.outputs.end())
-            wanted.push_back(&o);
+    const size_t block = block_length(options.block_size);
+    const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
     for (size_t k = 0; reusable && k < wanted.size(); ++k) {
         const Volume& v = result[k].volume;

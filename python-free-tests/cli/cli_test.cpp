@@ -362,14 +362,28 @@ TEST(Cli, BakeOfOneNamedOutputWritesOnlyIt) {
     EXPECT_EQ(list_dir(out), std::vector<std::string>{"h.exr"});
 }
 
-TEST(Cli, BakeOfSeveralOutputsNeedsOutputPlaceholder) {
+TEST(Cli, BakeToOneFileOfAMultiOutputGraphWritesItsFirstOutput) {
     const fs::path dir = test::temp_dir();
     const std::string graph = material_graph(dir);
     const fs::path out = dir / "out";
     fs::create_directories(out);
     const auto r = texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "material.exr").string()));
+    EXPECT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_TRUE(contains(r.err, "note: baking the first output 'albedo' only; put {output} in -o")) << r.err;
+    EXPECT_TRUE(contains(r.err, "to bake 'height' too")) << r.err;
+    EXPECT_EQ(list_dir(out), std::vector<std::string>{"material.exr"});
+    EXPECT_EQ(read_ok(out / "material.exr").channels(), 3);  // albedo is the colour output
+}
+
+TEST(Cli, BakeOfSeveralNamedOutputsNeedsOutputPlaceholder) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 --output albedo --output height -o " +
+                            quote((out / "material.exr").string()));
     EXPECT_EQ(r.status, kExitBadInput);
-    EXPECT_TRUE(contains(r.err, "the graph has 2 outputs (albedo, height): put {output} in -o")) << r.err;
+    EXPECT_TRUE(contains(r.err, "--output names 2 outputs but -o has no {output}")) << r.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{});
 }
 
