@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -184,8 +185,15 @@ int run_bake(const BakeArgs& a) {
     const auto images = bake_2d(*program, opts);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    for (size_t i = 0; i < jobs.size(); ++i) {
-        const Job& j = jobs[i];
+    // Every file is written under a temporary name first; all are renamed into place only
+    // when all were written, so a failure leaves no new file and every old one intact.
+    WriteTransaction files;
+    std::vector<std::string> summary;
+    for (const Job& j : jobs) {
+        // The baked image of this job's output (bake_2d keeps the graph's order).
+        const auto it = std::find_if(images.begin(), images.end(),
+                                     [&](const BakedImage& b) { return b.output == j.output; });
+        const Image& img = it->image;
         const fs::path parent = fs::path(j.path).parent_path();
         std::error_code ec;
         if (!parent.empty()) fs::create_directories(parent, ec);
@@ -194,19 +202,25 @@ int run_bake(const BakeArgs& a) {
             return kExitFailure;
         }
         std::string error;
-        if (!write_image(images[i].image, j.path, j.write, error)) {
+        if (!files.write(img, j.path, j.write, error)) {
             print_error(error);
             return kExitFailure;
         }
-        if (!a.quiet)
-            std::cout << "wrote " << j.path << " (" << w << "x" << h << ", " << images[i].image.channels()
-                      << (images[i].image.channels() == 1 ? " channel, " : " channels, ")
-                      << bit_depth_name(j.write.depth)
-                      << (j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16 ? "-bit " : " ")
-                      << (j.write.srgb && (j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16) ? "sRGB" : "linear")
-                      << ")\n";
+        const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
+        summary.push_back("wrote " + j.path + " (" + std::to_string(w) + "x" + std::to_string(h) + ", " +
+                          std::to_string(img.channels()) + (img.channels() == 1 ? " channel, " : " channels, ") +
+                          bit_depth_name(j.write.depth) + (integer ? "-bit " : " ") +
+                          (j.write.srgb && integer ? "sRGB" : "linear") + ")");
     }
-    if (!a.quiet) std::cout << "baked in " << seconds << " s\n";
+    std::string error;
+    if (!files.commit(error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    if (!a.quiet) {
+        for (const auto& line : summary) std::cout << line << "\n";
+        std::cout << "baked in " << seconds << " s\n";
+    }
     return kExitOk;
 }
 

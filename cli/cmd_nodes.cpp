@@ -55,11 +55,7 @@ std::string range_text(const FieldSpec& f) {
         return s;
     }
     if (f.kind == FieldKind::Input || f.kind == FieldKind::Bool || f.kind == FieldKind::Stops) return "";
-    const bool lo = std::isfinite(f.min), hi = std::isfinite(f.max);
-    if (lo && hi) return "[" + format_field_number(f.min) + ", " + format_field_number(f.max) + "]";
-    if (lo) return ">= " + format_field_number(f.min);
-    if (hi) return "<= " + format_field_number(f.max);
-    return "";
+    return field_range_text(f);
 }
 
 std::string output_text(const NodeType& t) {

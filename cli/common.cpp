@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -11,6 +12,21 @@ namespace texgraph::cli {
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
 
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings) {
+    constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::exists(status)) {
+        print_error(path + ": cannot open the graph file: no such file");
+        return nullptr;
+    }
+    if (!std::filesystem::is_regular_file(status)) {
+        print_error(path + ": not a regular file");
+        return nullptr;
+    }
+    if (std::filesystem::file_size(path, ec) > kMaxGraphBytes) {
+        print_error(path + ": graph files are at most 16 MiB");
+        return nullptr;
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         print_error(path + ": cannot open the graph file");

@@ -67,6 +67,7 @@ double perlin_grad(int hash, double x, double y, double z) {
 double improved_noise(double x, double y, double z) {
     static const Permutation perm = make_permutation(0);
     const auto& p = perm.p;
+    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9)) return 0.0;  // NaN, inf, int overflow
     const int X = static_cast<int>(std::floor(x)) & 255;
     const int Y = static_cast<int>(std::floor(y)) & 255;
     const int Z = static_cast<int>(std::floor(z)) & 255;
@@ -90,6 +91,7 @@ double improved_noise(double x, double y, double z) {
 double improved_noise(const Permutation& perm, double x, double y, double z,
                       const std::array<int, 3>& period) {
     const auto& p = perm.p;
+    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9)) return 0.0;  // NaN, inf, int overflow
     const int px = clamp_period(period[0]), py = clamp_period(period[1]),
               pz = clamp_period(period[2]);
     const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
@@ -144,8 +146,10 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
 
     // The face used by 2D bakes: the lattice plane z = offset.z when that is an integer.
     const float oz = m_params.offset[2];
-    m_face_z = std::floor(oz);
+    m_has_face = std::isfinite(oz) && std::fabs(oz) < 1073741824.0f;
+    m_face_z = m_has_face ? std::floor(oz) : 0.0f;
     const int Zf = wrap(static_cast<int>(m_face_z), pz);
+    m_face_cell = Zf;
     m_face.resize(static_cast<size_t>(rx) * (py + 1));
     for (int Yc = 0; Yc <= py; ++Yc) {
         const int Y = Yc % py, Y1 = (Y + 1) % py;
@@ -159,7 +163,14 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
 
 bool PerlinLattice::planar_fast_path(float z_value) const {
     const float lattice_z = m_params.frequency[2] * z_value + m_params.offset[2];
-    return lattice_z == m_face_z;
+    return m_has_face && lattice_z == m_face_z;
+}
+
+size_t PerlinLattice::table_bytes(const std::array<int, 3>& period) {
+    const size_t px = static_cast<size_t>(clamp_period(period[0])), py = static_cast<size_t>(clamp_period(period[1])),
+                 pz = static_cast<size_t>(clamp_period(period[2]));
+    // xy_quad and face: (px + 1)(py + 1) each; z_pair: 256 (pz + 1); 4 bytes an entry.
+    return 4 * (2 * (px + 1) * (py + 1) + 256 * (pz + 1));
 }
 
 }  // namespace texgraph::noise

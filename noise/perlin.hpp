@@ -6,7 +6,7 @@
 //   extremes are about ±0.97 and the standard deviation about 0.27 in 3D.)
 // - Seed 0 uses Perlin's own permutation table, so improved_noise() reproduces his
 //   published reference implementation: improved_noise(3.14, 42, 7) = 0.13691995878400012.
-//   Any other seed uses a Fisher-Yates shuffle of 0..255 driven by SplitMix64(seed).
+//   Any other seed uses a Fisher-Yates shuffle of 0..255 driven by SplitMix64(mix64(seed)).
 // - The lattice repeats every 256 cells on each axis (as Perlin's does). A periodic variant
 //   repeats every `period` cells instead, for integer periods in [1, 256].
 // - Everything is a pure function of its arguments and thread-safe.
@@ -26,7 +26,8 @@ struct Permutation {
     std::array<uint8_t, 512> p;
 };
 
-/// Perlin's table for seed 0; a seeded shuffle otherwise.
+/// Perlin's table for seed 0; otherwise a Fisher-Yates shuffle of 0..255 drawn from
+/// SplitMix64 seeded with mix64(seed) (noise/hash.hpp).
 Permutation make_permutation(uint32_t seed);
 
 /// Perlin's reference improved noise, in double, seed 0. Bit-for-bit his Java code.
@@ -62,7 +63,12 @@ struct PerlinParams {
 ///   as nibbles (the fast path of 2D bakes, where only one z face contributes).
 class PerlinLattice {
 public:
+    /// Periods outside [1, 256] are clamped; a non-finite or huge offset.z (beyond 2^30
+    /// cells) disables the 2D fast path.
     PerlinLattice(uint32_t seed, const PerlinParams& params);
+
+    /// Bytes of tables a lattice with these periods holds.
+    static size_t table_bytes(const std::array<int, 3>& period);
 
     const PerlinParams& params() const { return m_params; }
     const Permutation& permutation() const { return m_perm; }
@@ -77,6 +83,8 @@ public:
     const uint32_t* z_pair() const { return m_z_pair.data(); }
     const uint32_t* face() const { return m_face.data(); }
     float face_z() const { return m_face_z; }
+    /// The face plane's cell, wrapped into [0, period_z).
+    int face_cell() const { return m_face_cell; }
 
 private:
     PerlinParams m_params;
@@ -85,6 +93,8 @@ private:
     std::vector<uint32_t> m_z_pair;
     std::vector<uint32_t> m_face;
     float m_face_z = 0.0f;
+    bool m_has_face = false;
+    int m_face_cell = 0;
 };
 
 /// Evaluates noise at n points given in structure-of-arrays form: out[i] = noise at

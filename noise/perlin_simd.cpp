@@ -44,6 +44,13 @@ HWY_INLINE VI to_index(DF df, DI di, VF v) {
     return hn::Sub(hn::BitCast(di, hn::Add(v, magic)), hn::BitCast(di, magic));
 }
 
+// An index for a gather from a table of `size` entries, never outside it, whatever the
+// float was (NaN included: the unsigned minimum catches any bit pattern).
+HWY_INLINE VI table_index(DF df, DI di, VF v, uint32_t size) {
+    const hn::RebindToUnsigned<DI> du;
+    return hn::BitCast(di, hn::Min(hn::BitCast(du, to_index(df, di, v)), hn::Set(du, size - 1)));
+}
+
 HWY_INLINE VF fade(DF df, VF t) {
     // t^3 (t (6t - 15) + 10)
     const VF inner = hn::MulAdd(t, hn::MulAdd(t, hn::Set(df, 6.0f), hn::Set(df, -15.0f)),
@@ -229,13 +236,15 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     const auto* quad = reinterpret_cast<const int32_t*>(lat.xy_quad());
     const auto* zpair = reinterpret_cast<const int32_t*>(lat.z_pair());
     const VI m255 = hn::Set(di, 255);
+    const auto quad_size = static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1));
+    const auto zpair_rows = static_cast<uint32_t>(lat.params().period[2] + 1);
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
         const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
-        const VI q = hn::GatherIndex(di, quad, to_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell)));
+        const VI q = hn::GatherIndex(di, quad, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
         // z_pair[Z * 256 + t] holds the gradient numbers of (.., Z) and (.., Z + 1).
-        const VI zrow = hn::ShiftLeft<8>(to_index(df, di, az.cell));
+        const VI zrow = hn::ShiftLeft<8>(table_index(df, di, az.cell, zpair_rows));
         const VI p00 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(q, m255)));
         const VI p10 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<8>(q), m255)));
         const VI p01 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<16>(q), m255)));
@@ -268,9 +277,7 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     const PermRegs perm = load_perm(lat.permutation());
     const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]);
     // The face plane's wrapped cell, in every byte.
-    const int pzp = lat.params().period[2];
-    const int zf = ((static_cast<int>(lat.face_z()) % pzp) + pzp) % pzp;
-    const VI zb = hn::Set(di, zf * 0x01010101);
+    const VI zb = hn::Set(di, lat.face_cell() * 0x01010101);
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
@@ -289,10 +296,11 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     }
 #else
     const auto* face = reinterpret_cast<const int32_t*>(lat.face());
+    const auto quad_size = static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1));
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        const VI q = hn::GatherIndex(di, face, to_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell)));
+        const VI q = hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
         const VF x = ax.frac, y = ay.frac;
         const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one);
         const VF u = fade(df, x), v = fade(df, y);

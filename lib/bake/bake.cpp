@@ -64,7 +64,8 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
 void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& result) {
     const int W = options.width, H = options.height;
     if (W <= 0 || H <= 0) throw std::invalid_argument("bake size must be positive");
-    const int tile = std::max(1, options.tile_size);
+    if (static_cast<double>(W) * H * 3 > 1e12) throw std::invalid_argument("bake size is too large");
+    const int tile = std::clamp(options.tile_size, 1, std::max(W, H));
     const size_t granule = noise::kBlockGranule;
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
@@ -153,10 +154,9 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
             }
         }
         flush();
-        const size_t finished = ++done;
         if (options.progress) {
-            std::lock_guard<std::mutex> lock(progress_mutex);
-            options.progress(finished, tile_count);
+            std::lock_guard<std::mutex> lock(progress_mutex);  // counts arrive in order
+            options.progress(++done, tile_count);
         }
     };
 
@@ -172,6 +172,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vector<BakedVolume>& result) {
     const int W = options.width, H = options.height, D = options.depth;
     if (W <= 0 || H <= 0 || D <= 0) throw std::invalid_argument("volume size must be positive");
+    if (static_cast<double>(W) * H * D * 3 > 1e12) throw std::invalid_argument("volume size is too large");
     const size_t granule = noise::kBlockGranule;
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
@@ -242,10 +243,9 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
                 interleave(v, 0, nc, n, r.volume.data() + (static_cast<size_t>(k) * points + first) * nc);
             }
         }
-        const size_t finished = ++done;
         if (options.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
-            options.progress(finished, static_cast<size_t>(D));
+            options.progress(++done, static_cast<size_t>(D));
         }
     };
 

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <unordered_set>
 
 namespace texgraph {
 
@@ -127,6 +129,7 @@ private:
 
     bool object(JsonValue& v, int depth) {
         v.kind = JsonValue::Kind::Object;
+        std::unordered_set<std::string> keys;  // duplicate detection without a scan per key
         ++m_pos;  // '{'
         skip_space();
         if (peek() == '}') {
@@ -139,7 +142,7 @@ private:
             JsonValue::Member m;
             m.key_loc = here();
             if (!string(m.key)) return false;
-            if (v.find(m.key))
+            if (!keys.insert(m.key).second)
                 return fail_at(m.key_loc, "duplicate key \"" + m.key + "\""), false;
             skip_space();
             if (peek() != ':') return fail("expected ':' after a key, got " + describe_here()), false;
@@ -305,6 +308,16 @@ private:
             return fail("invalid number"), false;
         double d = 0.0;
         const auto res = std::from_chars(m_text.data() + start, m_text.data() + m_pos, d);
+        if (res.ec == std::errc::result_out_of_range) {
+            // Underflow (1e-400) reads as zero or a subnormal, as strtod does; overflow fails.
+            const double u = std::strtod(std::string(m_text.substr(start, m_pos - start)).c_str(), nullptr);
+            if (std::isfinite(u) && std::fabs(u) < 1.0) {
+                v.kind = JsonValue::Kind::Number;
+                v.number = u;
+                v.integral = integral;
+                return true;
+            }
+        }
         if (res.ec == std::errc::result_out_of_range || !std::isfinite(d))
             return fail_at(v.loc, "number out of range: " +
                                       std::string(m_text.substr(start, m_pos - start))),

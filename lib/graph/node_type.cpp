@@ -38,6 +38,14 @@ std::string format_field_number(double v) {
     return buf;
 }
 
+std::string field_range_text(const FieldSpec& f) {
+    const bool lo = std::isfinite(f.min), hi = std::isfinite(f.max);
+    if (lo && hi) return "[" + format_field_number(f.min) + ", " + format_field_number(f.max) + "]";
+    if (lo) return ">= " + format_field_number(f.min);
+    if (hi) return "<= " + format_field_number(f.max);
+    return "";
+}
+
 const FieldSpec* NodeType::field(const std::string& n) const {
     for (const auto& f : fields)
         if (f.name == n) return &f;

@@ -121,6 +121,9 @@ struct NodeType {
     /// is evaluated at domain period `own` (an fBm octave i sees own * lacunarity^i). Must
     /// agree with the periods of the blocks the kernel derives. Empty: inputs see `own`.
     std::function<std::vector<Period>(const NodeArgs&, const Period& own)> input_periods;
+    /// Bytes of tables the compiled node will hold (lattice noises), for the compiler's
+    /// memory budget. Empty: negligible.
+    std::function<size_t(const NodeArgs&)> memory_bytes;
     /// Extra validation: runs after field checks, may warn or fail.
     std::function<void(const NodeArgs&, NodeReporter&)> check;
     std::function<std::unique_ptr<NodeImpl>(const NodeArgs&)> create;
@@ -155,5 +158,8 @@ FieldSpec seed_field();
 
 /// A number as messages print it: shortest form up to 10 significant digits.
 std::string format_field_number(double v);
+
+/// A numeric field's range as "[a, b]", ">= a", "<= b", or "" when unbounded.
+std::string field_range_text(const FieldSpec& f);
 
 }  // namespace texgraph

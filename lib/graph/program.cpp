@@ -45,9 +45,13 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 /// " (did you mean 'x'?)" for the closest candidate within a small edit distance. A
 /// candidate that shares no letter with the word ('q' -> 'a') is no suggestion.
 std::string suggest(const std::string& word, const std::vector<std::string>& candidates) {
+    // Names are short; a long word gets no suggestion (and no quadratic comparison).
+    if (word.size() > 64) return "";
     const std::string* best = nullptr;
     size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
     for (const auto& c : candidates) {
+        const size_t gap = c.size() > word.size() ? c.size() - word.size() : word.size() - c.size();
+        if (gap >= best_d) continue;  // the distance is at least the length difference
         const size_t d = edit_distance(word, c);
         if (d < best_d && d < std::max(word.size(), c.size())) {
             best_d = d;
@@ -57,12 +61,11 @@ std::string suggest(const std::string& word, const std::vector<std::string>& can
     return best ? " (did you mean '" + *best + "'?)" : "";
 }
 
+/// " in [a, b]", " >= a", " <= b" or "", for messages.
 std::string range_text(const FieldSpec& f) {
-    const bool lo = std::isfinite(f.min), hi = std::isfinite(f.max);
-    if (lo && hi) return " in [" + format_field_number(f.min) + ", " + format_field_number(f.max) + "]";
-    if (lo) return " >= " + format_field_number(f.min);
-    if (hi) return " <= " + format_field_number(f.max);
-    return "";
+    const std::string r = field_range_text(f);
+    if (r.empty()) return "";
+    return (r[0] == '[' ? " in " : " ") + r;
 }
 
 bool valid_name(const std::string& s) {
@@ -137,6 +140,7 @@ private:
     void read_outputs(const JsonValue& outputs);
     std::vector<bool> used_nodes();
     void analyse_periods(const std::vector<int>& order, const std::vector<bool>& used);
+    void check_costs(const std::vector<int>& order, const std::vector<bool>& used);
     void build(const std::vector<int>& order, const std::vector<bool>& used);
     const float* constant_block(const std::array<float, 3>& v);
     struct OutputSpec {
@@ -369,6 +373,8 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             return;
         }
         case FieldKind::Stops: {
+            if (v.is_array() && v.items.size() > 256)
+                return bad("may have at most 256 stops, got " + std::to_string(v.items.size()));
             if (!v.is_array() || v.items.empty())
                 return bad("must be a non-empty array of [position, value or [r, g, b]], got " +
                            (v.is_array() ? "an empty array" : v.describe()));
@@ -659,6 +665,7 @@ void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<
     if (!m_tileable) return;
     constexpr size_t kMaxPeriods = 64;
     auto add = [](std::vector<Period>& set, const Period& p) {
+        if (set.size() > kMaxPeriods) return;  // already too many: reported below
         for (const auto& q : set)
             if (std::fabs(q[0] - p[0]) <= 1e-9 * q[0] && std::fabs(q[1] - p[1]) <= 1e-9 * q[1] &&
                 std::fabs(q[2] - p[2]) <= 1e-9 * q[2])
@@ -683,6 +690,41 @@ void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<
                 for (const Period& p : inner) add(m_nodes[m_index[c.target]].args.periods, p);
         }
     }
+}
+
+void Compiler::check_costs(const std::vector<int>& order, const std::vector<bool>& used) {
+    // Evaluations per point: each output evaluates its node once per point, and a node
+    // evaluates each input once per domain period it asks for (an octave each, for
+    // fractals). Shared results make this an upper bound.
+    std::vector<double> evals(m_nodes.size(), 0.0);
+    for (const auto& o : m_output_specs) evals[m_index[o.node]] += 1.0;
+    double total = 0.0;
+    int worst = -1;
+    size_t memory = 0;
+    for (auto it = order.rbegin(); it != order.rend(); ++it) {
+        const int i = *it;
+        if (!used[i]) continue;
+        PendingNode& n = m_nodes[i];
+        total += evals[i];
+        if (worst < 0 || evals[i] > evals[worst]) worst = i;
+        const double per_input =
+            n.type->input_periods ? static_cast<double>(n.type->input_periods(n.args, Period{1, 1, 1}).size()) : 1.0;
+        for (const auto& c : n.connections) evals[m_index[c.target]] += evals[i] * per_input;
+        memory += 3 * kMaxBlock * sizeof(float) * n.args.m_inputs.size();  // constant inputs
+        if (n.type->memory_bytes) memory += n.type->memory_bytes(n.args);
+        if (memory > m_options.max_memory) {
+            error(n.loc, &n, "",
+                  "brings the graph's tables to more than " + std::to_string(m_options.max_memory >> 20) +
+                      " MiB (noise tables are about 0.8 MiB per noise node and tiling period): use fewer noise "
+                      "nodes or nested fractals");
+            return;
+        }
+    }
+    if (total > m_options.max_evaluations_per_point && worst >= 0)
+        error(m_nodes[worst].loc, &m_nodes[worst], "",
+              "is evaluated " + format_field_number(evals[worst]) + " times per point, and the graph " +
+                  format_field_number(total) + " times (at most " + format_field_number(m_options.max_evaluations_per_point) +
+                  "): nested fractals multiply their octaves");
 }
 
 void Compiler::build(const std::vector<int>& order, const std::vector<bool>& used) {
@@ -768,6 +810,7 @@ std::unique_ptr<Program> Compiler::run() {
     if (m_diags.has_errors()) return nullptr;
     const std::vector<bool> used = used_nodes();
     analyse_periods(order, used);
+    if (!m_diags.has_errors()) check_costs(order, used);
     if (m_diags.has_errors()) return nullptr;
     m_program->m_tileable = m_tileable;
     build(order, used);

@@ -35,6 +35,11 @@ std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Di
 struct CompileOptions {
     int max_nodes = 4096;
     int max_depth = 256;  // longest chain of connections
+    /// Node evaluations per point, summed over the graph (nested fractals multiply their
+    /// octaves): bounds the cost of a bake before it starts.
+    double max_evaluations_per_point = 4096;
+    /// Memory the compiled program may hold (noise tables, constants).
+    size_t max_memory = size_t{512} << 20;
 };
 
 struct ProgramNode {

@@ -104,7 +104,11 @@ fs::path temporary_name(const fs::path& dest) {
 
 }  // namespace
 
-bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error) {
+namespace {
+
+/// Writes img in the format of `path` (its extension) to the file `target`.
+bool write_file(const Image& img, const std::string& path, const fs::path& target, const WriteOptions& options,
+                std::string& error) {
     const auto format = format_for_path(path);
     if (!format) {
         error = path + ": unsupported image format (use .png, .tif, .exr, .jpg, .tga or .hdr)";
@@ -153,30 +157,54 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);
     if (format->name == "OpenEXR") spec.attribute("compression", "zip");
 
-    const fs::path dest(path);
-    const fs::path tmp = temporary_name(dest);
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
         error = path + ": cannot create a writer: " + OIIO::geterror();
         return false;
     }
-    bool ok = out->open(tmp.string(), spec) && out->write_image(src_type, pixels) && out->close();
+    const bool ok = out->open(target.string(), spec) && out->write_image(src_type, pixels) && out->close();
     if (!ok) {
         error = path + ": write failed: " + out->geterror();
         out.reset();
         std::error_code ec;
-        fs::remove(tmp, ec);
-        return false;
-    }
-    out.reset();
-    std::error_code ec;
-    fs::rename(tmp, dest, ec);
-    if (ec) {
-        error = path + ": cannot move the finished file into place: " + ec.message();
-        fs::remove(tmp, ec);
+        fs::remove(target, ec);
         return false;
     }
     return true;
+}
+
+}  // namespace
+
+WriteTransaction::~WriteTransaction() {
+    std::error_code ec;
+    for (const auto& [tmp, dest] : m_files) fs::remove(tmp, ec);
+}
+
+bool WriteTransaction::write(const Image& img, const std::string& path, const WriteOptions& options,
+                             std::string& error) {
+    const fs::path tmp = temporary_name(fs::path(path));
+    if (!write_file(img, path, tmp, options, error)) return false;
+    m_files.emplace_back(tmp.string(), path);
+    return true;
+}
+
+bool WriteTransaction::commit(std::string& error) {
+    for (size_t i = 0; i < m_files.size(); ++i) {
+        std::error_code ec;
+        fs::rename(m_files[i].first, m_files[i].second, ec);
+        if (ec) {
+            error = m_files[i].second + ": cannot move the finished file into place: " + ec.message();
+            m_files.erase(m_files.begin(), m_files.begin() + static_cast<long>(i));  // those are in place
+            return false;
+        }
+    }
+    m_files.clear();
+    return true;
+}
+
+bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error) {
+    WriteTransaction t;
+    return t.write(img, path, options, error) && t.commit(error);
 }
 
 std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb) {

@@ -8,6 +8,8 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "image/image.hpp"
 
@@ -37,6 +39,26 @@ struct WriteOptions {
 
 /// Writes img to path. Returns false and sets error (naming the path) on failure.
 bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
+
+/// Several files written all or nothing: each write goes to a temporary file beside its
+/// destination, and commit() renames them all into place; a transaction destroyed without
+/// commit() (a failed write, an exception) removes its temporary files.
+class WriteTransaction {
+public:
+    WriteTransaction() = default;
+    WriteTransaction(const WriteTransaction&) = delete;
+    WriteTransaction& operator=(const WriteTransaction&) = delete;
+    ~WriteTransaction();
+
+    /// Writes img to a temporary file for `path`. False (and error set) on failure.
+    bool write(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
+    /// Renames every temporary file to its destination. False (and error set) on failure;
+    /// files renamed before the failure stay.
+    bool commit(std::string& error);
+
+private:
+    std::vector<std::pair<std::string, std::string>> m_files;  // temporary, destination
+};
 
 /// Reads a whole image as linear float (sRGB-tagged 8/16-bit files are decoded when
 /// `decode_srgb`). Returns nullopt and sets error on failure.

@@ -149,7 +149,7 @@ void register_coords_nodes(NodeRegistry& r) {
         t.check = [](const NodeArgs& a, NodeReporter& rep) {
             const auto s = a.vector("scale"), rot = a.vector("rotate");
             for (double v : s)
-                if (v == 0.0) return rep.error("scale", "must not have a zero component");
+                if (std::fabs(v) < 1e-6) return rep.error("scale", "must not have a component within 1e-6 of zero");
             if (!a.tileable) return;
             if (rot[0] != 0.0 || rot[1] != 0.0 || std::fmod(rot[2], 90.0) != 0.0)
                 rep.warning("rotate", "makes the texture stop tiling (only quarter turns about z tile)");

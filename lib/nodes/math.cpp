@@ -83,8 +83,11 @@ void register_math_nodes(NodeRegistry& r) {
     add_binary(r, "add", "Sum a + b, per channel.", 0.0, 0.0, [](float a, float b) { return a + b; });
     add_binary(r, "subtract", "Difference a - b, per channel.", 0.0, 0.0, [](float a, float b) { return a - b; });
     add_binary(r, "multiply", "Product a * b, per channel.", 1.0, 1.0, [](float a, float b) { return a * b; });
-    add_binary(r, "divide", "a / b, and 0 where b is 0 (never infinity or NaN).", 1.0, 1.0,
-               [](float a, float b) { return b == 0.0f ? 0.0f : a / b; });
+    add_binary(r, "divide", "a / b, and 0 where b is 0 or the quotient is not finite (never infinity or NaN).",
+               1.0, 1.0, [](float a, float b) {
+                   const float q = b == 0.0f ? 0.0f : a / b;
+                   return std::isfinite(q) ? q : 0.0f;
+               });
     {
         NodeType t = math_type("mix", "Linear interpolation a + (b - a) * factor.",
                                {input_field("a", InputType::Any, 0.0, "Value where factor is 0."),

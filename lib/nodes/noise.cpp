@@ -22,6 +22,8 @@ double tiling_frequency(double f) {
 /// keeps the noise periodic with the domain; the largest keeps repetition out of sight
 /// (an octave with 384 cells across the tile repeats every 192 cells).
 int lattice_period(double cells) {
+    // Beyond 2^40 cells across the tile float coordinates cannot resolve a cell anyway.
+    if (!(std::fabs(cells) < 1099511627776.0)) return noise::kMaxPeriod;
     const long c = std::max(1L, std::lround(std::fabs(cells)));
     if (c <= noise::kMaxPeriod) return static_cast<int>(c);
     for (long d = noise::kMaxPeriod; d > 1; --d)
@@ -48,22 +50,36 @@ bool same_period(const Period& a, const Period& b) {
     return true;
 }
 
+/// The lattices a perlin node needs: one per distinct lattice period (many domain periods
+/// share one: every octave past 256 cells, for example), and for each domain period the
+/// index of its lattice.
+struct LatticePlan {
+    std::vector<noise::PerlinParams> lattices;
+    std::vector<std::pair<Period, size_t>> by_period;
+};
+
+LatticePlan plan_lattices(const NodeArgs& a) {
+    LatticePlan plan;
+    std::vector<Period> periods = a.periods;
+    if (periods.empty()) periods.push_back({1.0, 1.0, 1.0});
+    for (const Period& d : periods) {
+        const noise::PerlinParams prm = perlin_params(a, d);
+        size_t index = plan.lattices.size();
+        for (size_t i = 0; i < plan.lattices.size(); ++i)
+            if (plan.lattices[i].period == prm.period) index = i;
+        if (index == plan.lattices.size()) plan.lattices.push_back(prm);
+        plan.by_period.push_back({d, index});
+    }
+    return plan;
+}
+
 class PerlinNode final : public NodeImpl {
 public:
     explicit PerlinNode(const NodeArgs& a) {
         const auto seed = static_cast<uint32_t>(a.integer("seed"));
-        std::vector<Period> periods = a.periods;
-        if (periods.empty()) periods.push_back({1.0, 1.0, 1.0});
-        // One lattice per distinct lattice period; many domain periods share one (every
-        // octave past 256 cells, for example).
-        for (const Period& d : periods) {
-            const noise::PerlinParams prm = perlin_params(a, d);
-            size_t index = m_lattices.size();
-            for (size_t i = 0; i < m_lattices.size(); ++i)
-                if (m_lattices[i]->params().period == prm.period) index = i;
-            if (index == m_lattices.size()) m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
-            m_by_period.push_back({d, index});
-        }
+        LatticePlan plan = plan_lattices(a);
+        for (const auto& prm : plan.lattices) m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
+        m_by_period = std::move(plan.by_period);
         m_tileable = a.tileable;
     }
 
@@ -102,6 +118,7 @@ private:
 void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
     if (!a.tileable) return;
     const auto f = a.vector("frequency");
+    bool rounded = false;
     for (int k = 0; k < 3; ++k) {
         const double t = tiling_frequency(f[k]);
         if (std::fabs(t) > noise::kMaxPeriod) {
@@ -109,11 +126,14 @@ void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
                                  "256 cells), got " + format_field_number(f[k]));
             return;
         }
-        if (t != f[k]) {
-            r.warning("frequency", "is rounded to " + format_field_number(t) +
-                                       " so that the texture tiles (set \"tileable\": false to keep it)");
-            return;
-        }
+        rounded = rounded || t != f[k];
+    }
+    if (rounded) {
+        std::string to;
+        for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(tiling_frequency(f[k]));
+        const bool same = f[0] == f[1] && f[1] == f[2];
+        r.warning("frequency", "is rounded to " + (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
+                                   " so that the texture tiles (set \"tileable\": false to keep it)");
     }
 }
 
@@ -136,6 +156,11 @@ void register_noise_nodes(NodeRegistry& registry) {
     };
     perlin.fixed_output = InputType::Float;
     perlin.check = check_tiling_frequency;
+    perlin.memory_bytes = [](const NodeArgs& a) {
+        size_t bytes = 0;
+        for (const auto& prm : plan_lattices(a).lattices) bytes += noise::PerlinLattice::table_bytes(prm.period);
+        return bytes;
+    };
     perlin.create = [](const NodeArgs& a) { return std::make_unique<PerlinNode>(a); };
     registry.add(std::move(perlin));
 }

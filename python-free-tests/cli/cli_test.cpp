@@ -221,7 +221,7 @@ const std::vector<BadInput>& bad_inputs() {
         {"clamp_min_above_max.json", 2,
          "clamp_min_above_max.json:5:64: error: node 'lim' (clamp): field 'max' must be at least 'min'"},
         {"zero_scale.json", 2,
-         "zero_scale.json:5:60: error: node 'big' (transform): field 'scale' must not have a zero component"},
+         "zero_scale.json:5:60: error: node 'big' (transform): field 'scale' must not have a component within 1e-6 of zero"},
         {"tileable_frequency.json", 2,
          "tileable_frequency.json:4:45: error: node 'base' (perlin): field 'frequency' must be in [-256, 256] in a "
          "tileable graph (the lattice repeats every 256 cells), got 300"},
@@ -373,6 +373,18 @@ TEST(Cli, BakeToOneFileOfAMultiOutputGraphWritesItsFirstOutput) {
     EXPECT_TRUE(contains(r.err, "to bake 'height' too")) << r.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{"material.exr"});
     EXPECT_EQ(read_ok(out / "material.exr").channels(), 3);  // albedo is the colour output
+}
+
+TEST(Cli, BakeWritesEachNamedOutputToItsOwnFileWhateverTheOrder) {
+    // --output in the opposite order to the graph's outputs.
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 -q --output height --output albedo -o " +
+                            quote((out / "{output}.png").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_EQ(read_ok(out / "height.png").channels(), 1);
+    EXPECT_EQ(read_ok(out / "albedo.png").channels(), 3);
 }
 
 TEST(Cli, BakeOfSeveralNamedOutputsNeedsOutputPlaceholder) {

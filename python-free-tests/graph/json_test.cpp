@@ -99,6 +99,7 @@ TEST(Json, RejectsInvalidNumbers) {
     EXPECT_EQ(parse_fail("[01]").loc.column, 2);
     EXPECT_EQ(parse_fail("[1.]").message, "invalid number: expected digits after '.'");
     EXPECT_EQ(parse_fail("[1e999]").message, "number out of range: 1e999");
+    EXPECT_EQ(parse_ok("[1e-400]").items[0].number, 0.0);  // underflow reads as zero
     EXPECT_EQ(parse_fail("[nan]").message, "expected a value, got 'n'");
     EXPECT_EQ(parse_fail("[12abc]").message, "invalid number");
 }

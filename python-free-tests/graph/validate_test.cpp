@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "graph/program.hpp"
+#include "nodes/nodes.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -702,7 +703,7 @@ TEST(GraphValidation, ReportsTransformWithZeroScale) {
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "[1, 0, 1]"), "t", "transform", "scale", "must not have a zero component"}));
+                        {loc_of(text, "[1, 0, 1]"), "t", "transform", "scale", "must not have a component within 1e-6 of zero"}));
 }
 
 // --- Tiling -------------------------------------------------------------------------------
@@ -871,6 +872,60 @@ TEST(GraphValidation, BoundsTheLongestChainOfConnections) {
     for (int i = 1; i < 256; ++i)
         ok += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) + "\"}";
     EXPECT_FALSE(compile_diags("{\"texgraph\": 1, \"nodes\": {" + ok + "}, \"outputs\": {\"out\": \"n255\"}}").has_errors());
+}
+
+TEST(GraphValidation, BoundsEvaluationsPerPoint) {
+    // Three nested 16-octave fractals evaluate the noise 16^3 = 4096 times per point.
+    const std::string text = R"({"texgraph": 1, "nodes": {
+        "n": {"type": "perlin"},
+        "a": {"type": "fbm", "input": "n", "octaves": 16, "lacunarity": 1},
+        "b": {"type": "fbm", "input": "a", "octaves": 16, "lacunarity": 1},
+        "c": {"type": "fbm", "input": "b", "octaves": 16, "lacunarity": 1}},
+        "outputs": {"out": "c"}})";
+    const Diagnostics d = compile_diags(text);
+    const auto errors = errors_of(d);
+    ASSERT_EQ(errors.size(), 1u) << d.format();
+    EXPECT_TRUE(matches(errors[0], {loc_of(text, "\"n\": {"), "n", "perlin", "",
+                                    "is evaluated 4096 times per point, and the graph 4369 times (at most 4096): "
+                                    "nested fractals multiply their octaves"}));
+    // Two levels are fine.
+    const std::string two = R"({"texgraph": 1, "nodes": {
+        "n": {"type": "perlin"},
+        "a": {"type": "fbm", "input": "n", "octaves": 16},
+        "b": {"type": "fbm", "input": "a", "octaves": 16}},
+        "outputs": {"out": "b"}})";
+    EXPECT_FALSE(compile_diags(two).has_errors()) << compile_diags(two).format();
+}
+
+TEST(GraphValidation, BoundsTheMemoryOfNoiseTables) {
+    std::string nodes = R"("n0": {"type": "perlin", "seed": 0})";
+    std::string sum = "n0";
+    for (int i = 1; i < 40; ++i) {
+        nodes += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"perlin\", \"seed\": " + std::to_string(i) + "}";
+        nodes += ",\n\"s" + std::to_string(i) + "\": {\"type\": \"add\", \"a\": \"" + sum + "\", \"b\": \"n" +
+                 std::to_string(i) + "\"}";
+        sum = "s" + std::to_string(i);
+    }
+    const std::string text = "{\"texgraph\": 1, \"tileable\": false, \"nodes\": {" + nodes +
+                             "}, \"outputs\": {\"out\": \"" + sum + "\"}}";
+    Diagnostics d("test.json");
+    CompileOptions small;
+    small.max_memory = size_t{8} << 20;  // 8 MiB: about ten lattices of period 256
+    EXPECT_EQ(compile_text(text, "test.json", builtin_nodes(), d, small), nullptr);
+    ASSERT_EQ(errors_of(d).size(), 1u) << d.format();
+    EXPECT_NE(errors_of(d)[0].message.find("brings the graph's tables to more than 8 MiB"), std::string::npos)
+        << d.format();
+    EXPECT_FALSE(compile_diags(text).has_errors());  // the default budget holds 40 of them
+}
+
+TEST(GraphValidation, BoundsTheNumberOfRampStops) {
+    std::string stops;
+    for (int i = 0; i < 300; ++i) stops += (i ? ", " : "") + std::string("[0.5, 1]");
+    const std::string text = R"({"texgraph": 1, "nodes": {"n": {"type": "perlin"},
+        "r": {"type": "ramp", "input": "n", "stops": [)" + stops + R"(]}}, "outputs": {"out": "r"}})";
+    const Diagnostics d = compile_diags(text);
+    ASSERT_EQ(errors_of(d).size(), 1u) << d.format();
+    EXPECT_TRUE(matches(errors_of(d)[0], {loc_of(text, "[[0.5"), "r", "ramp", "stops", "may have at most 256 stops, got 300"}));
 }
 
 }  // namespace
