@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -53,6 +54,41 @@ size_t block_length(size_t requested) {
     return block - block % granule;
 }
 
+/// What each worker thread of a bake owns: its evaluation context and coordinate arrays.
+struct BakeThread {
+    explicit BakeThread(const Program& p) : ctx(p) {}
+    EvalContext ctx;
+    alignas(64) float x[kMaxBlock];
+    alignas(64) float y[kMaxBlock];
+    alignas(64) float z[kMaxBlock];
+    float z_filled = std::numeric_limits<float>::quiet_NaN();  // the value z[] holds
+    std::vector<float> u;  // per-column coordinates of the current 2D tile
+
+    /// The block of the first n points of x and y, all at z = z_value, padded to the SIMD
+    /// granule by repeating the last point (padded results are dropped).
+    Block planar_block(size_t n, float z_value) {
+        const size_t granule = noise::kBlockGranule;
+        const size_t padded = (n + granule - 1) / granule * granule;
+        for (size_t k = n; k < padded; ++k) {
+            x[k] = x[n - 1];
+            y[k] = y[n - 1];
+        }
+        if (!(z_filled == z_value)) {
+            std::fill_n(z, kMaxBlock, z_value);
+            z_filled = z_value;
+        }
+        Block b;
+        b.x = x;
+        b.y = y;
+        b.z = z;
+        b.n = padded;
+        b.id = ctx.new_block_id();
+        b.z_const = true;
+        b.z_value = z_value;
+        return b;
+    }
+};
+
 }  // namespace
 
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options) {
@@ -66,7 +102,6 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     if (W <= 0 || H <= 0) throw std::invalid_argument("bake size must be positive");
     if (static_cast<double>(W) * H * 3 > 1e12) throw std::invalid_argument("bake size is too large");
     const int tile = std::clamp(options.tile_size, 1, std::max(W, H));
-    const size_t granule = noise::kBlockGranule;
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
@@ -83,20 +118,11 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
-    struct ThreadState {
-        explicit ThreadState(const Program& p) : ctx(p) {}
-        EvalContext ctx;
-        alignas(64) float x[kMaxBlock];
-        alignas(64) float y[kMaxBlock];
-        alignas(64) float z[kMaxBlock] = {};
-        std::vector<float> u;
-    };
-    tbb::enumerable_thread_specific<std::unique_ptr<ThreadState>> states(
-        [&] {
-            auto s = std::make_unique<ThreadState>(program);
-            s->u.resize(static_cast<size_t>(tile));
-            return s;
-        });
+    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states([&] {
+        auto s = std::make_unique<BakeThread>(program);
+        s->u.resize(static_cast<size_t>(tile));
+        return s;
+    });
 
     // A block holds whole runs of tile rows: `Run` says where each run's pixels go.
     struct Run {
@@ -105,7 +131,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     };
 
     auto bake_tile = [&](size_t t) {
-        ThreadState& s = *states.local();
+        BakeThread& s = *states.local();
         const int x0 = static_cast<int>(t % tiles_x) * tile, y0 = static_cast<int>(t / tiles_x) * tile;
         const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
         Run runs[kMaxBlock];
@@ -113,20 +139,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 
         auto flush = [&] {
             if (n == 0) return;
-            // Pad to the granule by repeating the last point; padded results are dropped.
-            const size_t padded = (n + granule - 1) / granule * granule;
-            for (size_t k = n; k < padded; ++k) {
-                s.x[k] = s.x[n - 1];
-                s.y[k] = s.y[n - 1];
-            }
-            Block b;
-            b.x = s.x;
-            b.y = s.y;
-            b.z = s.z;
-            b.n = padded;
-            b.id = s.ctx.new_block_id();
-            b.z_const = true;
-            b.z_value = 0.0f;
+            const Block b = s.planar_block(n, 0.0f);
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.image.channels();
@@ -173,7 +186,6 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     const int W = options.width, H = options.height, D = options.depth;
     if (W <= 0 || H <= 0 || D <= 0) throw std::invalid_argument("volume size must be positive");
     if (static_cast<double>(W) * H * D * 3 > 1e12) throw std::invalid_argument("volume size is too large");
-    const size_t granule = noise::kBlockGranule;
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
@@ -196,20 +208,13 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     for (int i = 0; i < W; ++i) xs[i] = centre(i, W, bd[0], bd[3]);
     for (int j = 0; j < H; ++j) ys[j] = centre(j, H, bd[1], bd[4]);
 
-    struct ThreadState {
-        explicit ThreadState(const Program& p) : ctx(p) {}
-        EvalContext ctx;
-        alignas(64) float x[kMaxBlock];
-        alignas(64) float y[kMaxBlock];
-        alignas(64) float z[kMaxBlock];
-    };
-    tbb::enumerable_thread_specific<std::unique_ptr<ThreadState>> states(
-        [&] { return std::make_unique<ThreadState>(program); });
+    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states(
+        [&] { return std::make_unique<BakeThread>(program); });
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
     auto bake_slice = [&](int k) {
-        ThreadState& s = *states.local();
+        BakeThread& s = *states.local();
         const float zk = centre(k, D, bd[2], bd[5]);
         const size_t points = static_cast<size_t>(W) * H;
         for (size_t first = 0; first < points; first += block) {
@@ -223,20 +228,7 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
                 std::fill_n(s.y + p, len, ys[j]);
                 p += len;
             }
-            std::fill_n(s.z, kMaxBlock, zk);
-            const size_t padded = (n + granule - 1) / granule * granule;
-            for (size_t q = n; q < padded; ++q) {
-                s.x[q] = s.x[n - 1];
-                s.y[q] = s.y[n - 1];
-            }
-            Block b;
-            b.x = s.x;
-            b.y = s.y;
-            b.z = s.z;
-            b.n = padded;
-            b.id = s.ctx.new_block_id();
-            b.z_const = true;  // a slice: every point has z = zk
-            b.z_value = zk;
+            const Block b = s.planar_block(n, zk);  // a slice: every point has z = zk
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.volume.channels();
