@@ -4,6 +4,7 @@ add_executable(texgraph_tests
   noise/perlin_test.cpp
   graph/json_test.cpp
   graph/eval_test.cpp
+  graph/mutation_test.cpp
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp
   bake/bake_test.cpp
