@@ -50,7 +50,8 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
     return s;
 }
 
@@ -117,7 +118,8 @@ int run_bake(const BakeArgs& a) {
             for (size_t k = 1; k < program->outputs().size(); ++k)
                 others += (others.empty() ? "'" : ", '") + program->outputs()[k].name + "'";
             if (!a.quiet)
-                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name << "' only; put {output} in -o "
+                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name
+                          << "' only; put {output} in -o "
                           << "(e.g. -o out/{output}.png) to bake " << others << " too\n";
         }
     }
@@ -149,7 +151,8 @@ int run_bake(const BakeArgs& a) {
         j.write.depth = depth.value_or(format->default_depth(srgb));
         j.write.srgb = srgb;
         if (!format->supports(j.write.depth)) {
-            print_error(j.path + ": " + format->name + " cannot store --bit-depth " + bit_depth_name(j.write.depth));
+            print_error(j.path + ": " + format->name + " cannot store --bit-depth " +
+                        bit_depth_name(j.write.depth));
             return kExitBadInput;
         }
         if (!paths.insert(fs::absolute(j.path).lexically_normal().string()).second) {
@@ -167,9 +170,10 @@ int run_bake(const BakeArgs& a) {
     }
     const size_t limit = physical_memory() / 2;
     if (bytes > limit) {
-        print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " + std::to_string(jobs.size()) +
-                    " output(s) needs about " + std::to_string(bytes >> 20) + " MiB, more than half of this machine's memory (" +
-                    std::to_string(limit >> 20) + " MiB)");
+        print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " +
+                    std::to_string(jobs.size()) + " output(s) needs about " + std::to_string(bytes >> 20) +
+                    " MiB, more than half of this machine's memory (" + std::to_string(limit >> 20) +
+                    " MiB)");
         return kExitBadInput;
     }
 
@@ -208,7 +212,8 @@ int run_bake(const BakeArgs& a) {
         }
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
         summary.push_back("wrote " + j.path + " (" + std::to_string(w) + "x" + std::to_string(h) + ", " +
-                          std::to_string(img.channels()) + (img.channels() == 1 ? " channel, " : " channels, ") +
+                          std::to_string(img.channels()) +
+                          (img.channels() == 1 ? " channel, " : " channels, ") +
                           bit_depth_name(j.write.depth) + (integer ? "-bit " : " ") +
                           (j.write.srgb && integer ? "sRGB" : "linear") + ")");
     }
@@ -240,7 +245,8 @@ Run add_bake_command(CLI::App& app) {
                     "half in EXR)");
     cmd->add_option("--output", args->outputs, "Bake only this output (repeatable: --output a --output b)")
         ->allow_extra_args(false);
-    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(0, 1024));
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");

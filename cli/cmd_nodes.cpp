@@ -22,19 +22,25 @@ std::string kind_text(const FieldSpec& f) {
 
 std::string triple(const std::array<double, 3>& v, bool collapse) {
     if (collapse && v[0] == v[1] && v[1] == v[2]) return format_field_number(v[0]);
-    return "[" + format_field_number(v[0]) + ", " + format_field_number(v[1]) + ", " + format_field_number(v[2]) + "]";
+    return "[" + format_field_number(v[0]) + ", " + format_field_number(v[1]) + ", " +
+           format_field_number(v[2]) + "]";
 }
 
 std::string default_text(const FieldSpec& f) {
     switch (f.kind) {
         case FieldKind::Input:
             if (f.required) return "required";
-            return f.default_channels == 3 ? triple(f.default_value, false) : format_field_number(f.default_value[0]);
+            return f.default_channels == 3 ? triple(f.default_value, false)
+                                           : format_field_number(f.default_value[0]);
         case FieldKind::Number:
-        case FieldKind::Integer: return format_field_number(f.default_value[0]);
-        case FieldKind::Bool: return f.default_value[0] != 0.0 ? "true" : "false";
-        case FieldKind::Enum: return "\"" + f.default_choice + "\"";
-        case FieldKind::Vector: return triple(f.default_value, true);
+        case FieldKind::Integer:
+            return format_field_number(f.default_value[0]);
+        case FieldKind::Bool:
+            return f.default_value[0] != 0.0 ? "true" : "false";
+        case FieldKind::Enum:
+            return "\"" + f.default_choice + "\"";
+        case FieldKind::Vector:
+            return triple(f.default_value, true);
         case FieldKind::Stops: {
             std::string s = "[";
             for (size_t i = 0; i < f.default_stops.size(); ++i) {
@@ -111,18 +117,26 @@ void print_json(std::ostream& os) {
                     j["input_type"] = input_type_name(f.input_type);
                     j["required"] = f.required;
                     if (!f.required) {
-                        if (f.default_channels == 3) j["default"] = f.default_value;
-                        else j["default"] = f.default_value[0];
+                        if (f.default_channels == 3)
+                            j["default"] = f.default_value;
+                        else
+                            j["default"] = f.default_value[0];
                     }
                     break;
                 case FieldKind::Number:
-                case FieldKind::Integer: j["default"] = f.default_value[0]; break;
-                case FieldKind::Bool: j["default"] = f.default_value[0] != 0.0; break;
+                case FieldKind::Integer:
+                    j["default"] = f.default_value[0];
+                    break;
+                case FieldKind::Bool:
+                    j["default"] = f.default_value[0] != 0.0;
+                    break;
                 case FieldKind::Enum:
                     j["default"] = f.default_choice;
                     j["choices"] = f.choices;
                     break;
-                case FieldKind::Vector: j["default"] = f.default_value; break;
+                case FieldKind::Vector:
+                    j["default"] = f.default_value;
+                    break;
                 case FieldKind::Stops: {
                     nlohmann::json stops = nlohmann::json::array();
                     for (const auto& s : f.default_stops) stops.push_back({s.position, s.color});
@@ -167,9 +181,12 @@ Run add_nodes_command(CLI::App& app) {
     auto* j = cmd->add_flag("--json", *json, "Print as JSON");
     cmd->add_flag("--markdown", *markdown, "Print as Markdown (this generates docs/nodes.md)")->excludes(j);
     return [json, markdown] {
-        if (*json) print_json(std::cout);
-        else if (*markdown) print_markdown(std::cout);
-        else print_text(std::cout);
+        if (*json)
+            print_json(std::cout);
+        else if (*markdown)
+            print_markdown(std::cout);
+        else
+            print_text(std::cout);
         return kExitOk;
     };
 }

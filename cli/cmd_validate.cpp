@@ -23,8 +23,9 @@ Run add_validate_command(CLI::App& app) {
                 continue;
             }
             if (!*quiet)
-                std::cout << path << ": ok (" << program->nodes().size() << " nodes, " << program->outputs().size()
-                          << " outputs" << (program->tileable() ? ", tileable" : "") << ")\n";
+                std::cout << path << ": ok (" << program->nodes().size() << " nodes, "
+                          << program->outputs().size() << " outputs"
+                          << (program->tileable() ? ", tileable" : "") << ")\n";
         }
         return status;
     };

@@ -11,21 +11,19 @@ namespace {
 
 // Ken Perlin's permutation, from his reference implementation of improved noise.
 constexpr std::array<uint8_t, 256> kPerlinPermutation = {
-    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,
-    103, 30,  69,  142, 8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,
-    0,   26,  197, 62,  94,  252, 219, 203, 117, 35,  11,  32,  57,  177, 33,  88,  237, 149,
-    56,  87,  174, 20,  125, 136, 171, 168, 68,  175, 74,  165, 71,  134, 139, 48,  27,  166,
-    77,  146, 158, 231, 83,  111, 229, 122, 60,  211, 133, 230, 220, 105, 92,  41,  55,  46,
-    245, 40,  244, 102, 143, 54,  65,  25,  63,  161, 1,   216, 80,  73,  209, 76,  132, 187,
-    208, 89,  18,  169, 200, 196, 135, 130, 116, 188, 159, 86,  164, 100, 109, 198, 173, 186,
-    3,   64,  52,  217, 226, 250, 124, 123, 5,   202, 38,  147, 118, 126, 255, 82,  85,  212,
-    207, 206, 59,  227, 47,  16,  58,  17,  182, 189, 28,  42,  223, 183, 170, 213, 119, 248,
-    152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,   129, 22,  39,  253,
-    19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,
-    242, 193, 238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107,
-    49,  192, 214, 31,  181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,
-    150, 254, 138, 236, 205, 93,  222, 114, 67,  29,  24,  72,  243, 141, 128, 195, 78,  66,
-    215, 61,  156, 180};
+    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103, 30,
+    69,  142, 8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,  197, 62,
+    94,  252, 219, 203, 117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174, 20,  125, 136,
+    171, 168, 68,  175, 74,  165, 71,  134, 139, 48,  27,  166, 77,  146, 158, 231, 83,  111, 229, 122,
+    60,  211, 133, 230, 220, 105, 92,  41,  55,  46,  245, 40,  244, 102, 143, 54,  65,  25,  63,  161,
+    1,   216, 80,  73,  209, 76,  132, 187, 208, 89,  18,  169, 200, 196, 135, 130, 116, 188, 159, 86,
+    164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250, 124, 123, 5,   202, 38,  147, 118, 126,
+    255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,  182, 189, 28,  42,  223, 183, 170, 213,
+    119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,   129, 22,  39,  253,
+    19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,  242, 193,
+    238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,
+    181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,
+    222, 114, 67,  29,  24,  72,  243, 141, 128, 195, 78,  66,  215, 61,  156, 180};
 
 double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 double lerp(double t, double a, double b) { return a + t * (b - a); }
@@ -67,7 +65,8 @@ double perlin_grad(int hash, double x, double y, double z) {
 double improved_noise(double x, double y, double z) {
     static const Permutation perm = make_permutation(0);
     const auto& p = perm.p;
-    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9)) return 0.0;  // NaN, inf, int overflow
+    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9))
+        return 0.0;  // NaN, inf, int overflow
     const int X = static_cast<int>(std::floor(x)) & 255;
     const int Y = static_cast<int>(std::floor(y)) & 255;
     const int Z = static_cast<int>(std::floor(z)) & 255;
@@ -77,23 +76,20 @@ double improved_noise(double x, double y, double z) {
     const double u = fade(x), v = fade(y), w = fade(z);
     const int A = p[X] + Y, AA = p[A] + Z, AB = p[A + 1] + Z;
     const int B = p[X + 1] + Y, BA = p[B] + Z, BB = p[B + 1] + Z;
-    return lerp(w,
-                lerp(v, lerp(u, perlin_grad(p[AA], x, y, z), perlin_grad(p[BA], x - 1, y, z)),
-                     lerp(u, perlin_grad(p[AB], x, y - 1, z),
-                          perlin_grad(p[BB], x - 1, y - 1, z))),
-                lerp(v,
-                     lerp(u, perlin_grad(p[AA + 1], x, y, z - 1),
-                          perlin_grad(p[BA + 1], x - 1, y, z - 1)),
-                     lerp(u, perlin_grad(p[AB + 1], x, y - 1, z - 1),
-                          perlin_grad(p[BB + 1], x - 1, y - 1, z - 1))));
+    return lerp(
+        w,
+        lerp(v, lerp(u, perlin_grad(p[AA], x, y, z), perlin_grad(p[BA], x - 1, y, z)),
+             lerp(u, perlin_grad(p[AB], x, y - 1, z), perlin_grad(p[BB], x - 1, y - 1, z))),
+        lerp(v, lerp(u, perlin_grad(p[AA + 1], x, y, z - 1), perlin_grad(p[BA + 1], x - 1, y, z - 1)),
+             lerp(u, perlin_grad(p[AB + 1], x, y - 1, z - 1), perlin_grad(p[BB + 1], x - 1, y - 1, z - 1))));
 }
 
 double improved_noise(const Permutation& perm, double x, double y, double z,
                       const std::array<int, 3>& period) {
     const auto& p = perm.p;
-    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9)) return 0.0;  // NaN, inf, int overflow
-    const int px = clamp_period(period[0]), py = clamp_period(period[1]),
-              pz = clamp_period(period[2]);
+    if (!(std::fabs(x) < 2e9 && std::fabs(y) < 2e9 && std::fabs(z) < 2e9))
+        return 0.0;  // NaN, inf, int overflow
+    const int px = clamp_period(period[0]), py = clamp_period(period[1]), pz = clamp_period(period[2]);
     const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
     // Lattice cells wrap with the period; then the usual Perlin hash of the wrapped cell.
     const int X0 = wrap(static_cast<int>(fx), px), X1 = wrap(X0 + 1, px);
@@ -104,17 +100,13 @@ double improved_noise(const Permutation& perm, double x, double y, double z,
     z -= fz;
     auto h = [&](int X, int Y, int Z) { return p[p[p[X] + Y] + Z]; };
     const double u = fade(x), v = fade(y), w = fade(z);
-    return lerp(w,
-                lerp(v,
-                     lerp(u, perlin_grad(h(X0, Y0, Z0), x, y, z),
-                          perlin_grad(h(X1, Y0, Z0), x - 1, y, z)),
-                     lerp(u, perlin_grad(h(X0, Y1, Z0), x, y - 1, z),
-                          perlin_grad(h(X1, Y1, Z0), x - 1, y - 1, z))),
-                lerp(v,
-                     lerp(u, perlin_grad(h(X0, Y0, Z1), x, y, z - 1),
-                          perlin_grad(h(X1, Y0, Z1), x - 1, y, z - 1)),
-                     lerp(u, perlin_grad(h(X0, Y1, Z1), x, y - 1, z - 1),
-                          perlin_grad(h(X1, Y1, Z1), x - 1, y - 1, z - 1))));
+    return lerp(
+        w,
+        lerp(v, lerp(u, perlin_grad(h(X0, Y0, Z0), x, y, z), perlin_grad(h(X1, Y0, Z0), x - 1, y, z)),
+             lerp(u, perlin_grad(h(X0, Y1, Z0), x, y - 1, z), perlin_grad(h(X1, Y1, Z0), x - 1, y - 1, z))),
+        lerp(v, lerp(u, perlin_grad(h(X0, Y0, Z1), x, y, z - 1), perlin_grad(h(X1, Y0, Z1), x - 1, y, z - 1)),
+             lerp(u, perlin_grad(h(X0, Y1, Z1), x, y - 1, z - 1),
+                  perlin_grad(h(X1, Y1, Z1), x - 1, y - 1, z - 1))));
 }
 
 PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
@@ -156,7 +148,8 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
         for (int Xc = 0; Xc <= px; ++Xc) {
             const int X = Xc % px, X1 = (X + 1) % px;
             auto g = [&](int a, int b) { return static_cast<uint32_t>(p[p[p[a] + b] + Zf] & 15); };
-            m_face[static_cast<size_t>(Yc) * rx + Xc] = g(X, Y) | (g(X1, Y) << 4) | (g(X, Y1) << 8) | (g(X1, Y1) << 12);
+            m_face[static_cast<size_t>(Yc) * rx + Xc] =
+                g(X, Y) | (g(X1, Y) << 4) | (g(X, Y1) << 8) | (g(X1, Y1) << 12);
         }
     }
 }
@@ -167,7 +160,8 @@ bool PerlinLattice::planar_fast_path(float z_value) const {
 }
 
 size_t PerlinLattice::table_bytes(const std::array<int, 3>& period) {
-    const size_t px = static_cast<size_t>(clamp_period(period[0])), py = static_cast<size_t>(clamp_period(period[1])),
+    const size_t px = static_cast<size_t>(clamp_period(period[0])),
+                 py = static_cast<size_t>(clamp_period(period[1])),
                  pz = static_cast<size_t>(clamp_period(period[2]));
     // xy_quad and face: (px + 1)(py + 1) each; z_pair: 256 (pz + 1); 4 bytes an entry.
     return 4 * (2 * (px + 1) * (py + 1) + 256 * (pz + 1));

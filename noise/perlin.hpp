@@ -104,14 +104,14 @@ private:
 /// output depends only on its own point: the result of a point never depends on n, on its
 /// position in the arrays or on the thread. Any input is safe (NaN, huge values); precision
 /// is that of float lattice coordinates (exact wrapping up to about 4 million cells).
-void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, const float* z,
-                  size_t n, float* out, float scale = 1.0f);
+void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, const float* z, size_t n,
+                  float* out, float scale = 1.0f);
 
 /// The same where every z equals z_value: uses the one-face 2D path when
 /// lattice.planar_fast_path(scale * z_value), and gives the same values as perlin_block
 /// otherwise.
-void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y,
-                         float z_value, size_t n, float* out, float scale = 1.0f);
+void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y, float z_value,
+                         size_t n, float* out, float scale = 1.0f);
 
 /// Block lengths passed to the block kernels are multiples of this (the widest vector).
 inline constexpr size_t kBlockGranule = 16;

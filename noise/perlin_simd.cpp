@@ -53,8 +53,7 @@ HWY_INLINE VI table_index(DF df, DI di, VF v, uint32_t size) {
 
 HWY_INLINE VF fade(DF df, VF t) {
     // t^3 (t (6t - 15) + 10)
-    const VF inner = hn::MulAdd(t, hn::MulAdd(t, hn::Set(df, 6.0f), hn::Set(df, -15.0f)),
-                                hn::Set(df, 10.0f));
+    const VF inner = hn::MulAdd(t, hn::MulAdd(t, hn::Set(df, 6.0f), hn::Set(df, -15.0f)), hn::Set(df, 10.0f));
     return hn::Mul(hn::Mul(hn::Mul(t, t), t), inner);
 }
 
@@ -152,18 +151,16 @@ HWY_INLINE VI perm_bytes(const PermRegs& t, VI v) {
 }
 
 // Byte shuffles within each 32-bit lane (the same control in every 128-bit block).
-alignas(64) constexpr uint8_t kSplat0[64] = {0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
-                                             0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12};
+alignas(64) constexpr uint8_t kSplat0[64] = {
+    0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12, 0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12,
+    0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12, 0, 0, 0, 0, 4, 4, 4, 4, 8, 8, 8, 8, 12, 12, 12, 12};
 alignas(64) constexpr uint8_t kPairs02[64] = {0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
                                               0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
                                               0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14,
                                               0, 0, 2, 2, 4, 4, 6, 6, 8, 8, 10, 10, 12, 12, 14, 14};
-alignas(64) constexpr uint8_t kRepeat01[64] = {0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
-                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
-                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
-                                               0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13};
+alignas(64) constexpr uint8_t kRepeat01[64] = {
+    0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13, 0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13,
+    0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13, 0, 1, 0, 1, 4, 5, 4, 5, 8, 9, 8, 9, 12, 13, 12, 13};
 
 HWY_INLINE VI shuffle(DI di, VI v, const uint8_t* control) {
     const DU8 d8;
@@ -187,16 +184,15 @@ HWY_INLINE void cells(DF df, DI di, VF cell, VI period, VI& c0, VI& c1) {
 
 // Bytes [t(X0,Y0), t(X1,Y0), t(X0,Y1), t(X1,Y1)] of t = p[p[X] + Y], per lane.
 HWY_INLINE VI hash_xy(DI di, const PermRegs& t, VI x0, VI x1, VI y0, VI y1) {
-    const VI px = perm_bytes(t, hn::Or(x0, hn::ShiftLeft<8>(x1)));  // [p[X0], p[X1], ., .]
-    const VI pxx = shuffle(di, px, kRepeat01);                     // [p[X0], p[X1], p[X0], p[X1]]
+    const VI px = perm_bytes(t, hn::Or(x0, hn::ShiftLeft<8>(x1)));           // [p[X0], p[X1], ., .]
+    const VI pxx = shuffle(di, px, kRepeat01);                               // [p[X0], p[X1], p[X0], p[X1]]
     const VI yy = shuffle(di, hn::Or(y0, hn::ShiftLeft<16>(y1)), kPairs02);  // [Y0, Y0, Y1, Y1]
     return perm_bytes(t, add_bytes(di, pxx, yy));
 }
 #endif
 
-void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
-             const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
-             float* HWY_RESTRICT out, float scale) {
+void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+             const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out, float scale) {
     const DF df;
     const DI di;
     const size_t N = hn::Lanes(df);
@@ -242,7 +238,8 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
         const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
-        const VI q = hn::GatherIndex(di, quad, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
+        const VI q =
+            hn::GatherIndex(di, quad, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
         // z_pair[Z * 256 + t] holds the gradient numbers of (.., Z) and (.., Z + 1).
         const VI zrow = hn::ShiftLeft<8>(table_index(df, di, az.cell, zpair_rows));
         const VI p00 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(q, m255)));
@@ -252,10 +249,10 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
         const VF x = ax.frac, y = ay.frac, z = az.frac;
         const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
         const VF u = fade(df, x), v = fade(df, y), w = fade(df, z);
-        const VF a0 = lerp(u, grad(df, di, hn::And(p00, m15), x, y, z),
-                           grad(df, di, hn::And(p10, m15), x1, y, z));
-        const VF b0 = lerp(u, grad(df, di, hn::And(p01, m15), x, y1, z),
-                           grad(df, di, hn::And(p11, m15), x1, y1, z));
+        const VF a0 =
+            lerp(u, grad(df, di, hn::And(p00, m15), x, y, z), grad(df, di, hn::And(p10, m15), x1, y, z));
+        const VF b0 =
+            lerp(u, grad(df, di, hn::And(p01, m15), x, y1, z), grad(df, di, hn::And(p11, m15), x1, y1, z));
         const VF a1 = lerp(u, grad(df, di, hn::ShiftRight<4>(p00), x, y, z1),
                            grad(df, di, hn::ShiftRight<4>(p10), x1, y, z1));
         const VF b1 = lerp(u, grad(df, di, hn::ShiftRight<4>(p01), x, y1, z1),
@@ -265,8 +262,8 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
 #endif
 }
 
-void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
-             const float* HWY_RESTRICT ys, size_t n, float* HWY_RESTRICT out, float scale) {
+void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys, size_t n,
+             float* HWY_RESTRICT out, float scale) {
     const DF df;
     const DI di;
     const size_t N = hn::Lanes(df);
@@ -300,7 +297,8 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs,
     for (size_t i = 0; i < n; i += N) {
         const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        const VI q = hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
+        const VI q =
+            hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
         const VF x = ax.frac, y = ay.frac;
         const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one);
         const VF u = fade(df, x), v = fade(df, y);
@@ -323,13 +321,13 @@ namespace texgraph::noise {
 HWY_EXPORT(Perlin3);
 HWY_EXPORT(Perlin2);
 
-void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, const float* z,
-                  size_t n, float* out, float scale) {
+void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, const float* z, size_t n,
+                  float* out, float scale) {
     HWY_DYNAMIC_DISPATCH(Perlin3)(lattice, x, y, z, n, out, scale);
 }
 
-void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y,
-                         float z_value, size_t n, float* out, float scale) {
+void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y, float z_value,
+                         size_t n, float* out, float scale) {
     if (lattice.planar_fast_path(scale * z_value)) {
         HWY_DYNAMIC_DISPATCH(Perlin2)(lattice, x, y, n, out, scale);
         return;

@@ -48,8 +48,8 @@ std::string temp_dir() {
     static std::atomic<int> counter{0};
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "texgraph";
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("texgraph-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
+    const auto dir = std::filesystem::temp_directory_path() / ("texgraph-test-" + std::to_string(::getpid()) +
+                                                               "-" + std::to_string(counter++) + "-" + name);
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     TempDirCleanup::dirs().push_back(dir);

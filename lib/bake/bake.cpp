@@ -37,12 +37,14 @@ void interleave(const Value& v, size_t first, int nc, size_t n, float* dst) {
 }
 /// The program outputs named in `names` (all of them when empty), in program order.
 /// Throws std::invalid_argument for a name the program does not have.
-std::vector<const ProgramOutput*> wanted_outputs(const Program& program, const std::vector<std::string>& names) {
+std::vector<const ProgramOutput*> wanted_outputs(const Program& program,
+                                                 const std::vector<std::string>& names) {
     for (const auto& name : names)
         if (!program.output(name)) throw std::invalid_argument("the graph has no output '" + name + "'");
     std::vector<const ProgramOutput*> wanted;
     for (const auto& o : program.outputs())
-        if (names.empty() || std::find(names.begin(), names.end(), o.name) != names.end()) wanted.push_back(&o);
+        if (names.empty() || std::find(names.begin(), names.end(), o.name) != names.end())
+            wanted.push_back(&o);
     return wanted;
 }
 
@@ -106,11 +108,13 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
     for (size_t k = 0; reusable && k < wanted.size(); ++k)
-        reusable = result[k].output == wanted[k] && result[k].image.width() == W && result[k].image.height() == H &&
+        reusable = result[k].output == wanted[k] && result[k].image.width() == W &&
+                   result[k].image.height() == H &&
                    result[k].image.channels() == channel_count(wanted[k]->type);
     if (!reusable) {
         result.clear();
-        for (const auto* o : wanted) result.push_back({o, Image::uninitialized(W, H, channel_count(o->type))});
+        for (const auto* o : wanted)
+            result.push_back({o, Image::uninitialized(W, H, channel_count(o->type))});
     }
 
     const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
@@ -145,7 +149,8 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
                 const int nc = r.image.channels();
                 for (size_t k = 0; k < nruns; ++k) {
                     const Run& run = runs[k];
-                    interleave(v, run.offset, nc, static_cast<size_t>(run.len), r.image.pixel(run.x0, run.row));
+                    interleave(v, run.offset, nc, static_cast<size_t>(run.len),
+                               r.image.pixel(run.x0, run.row));
                 }
             }
             n = 0;
@@ -176,9 +181,10 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, tile_count, 1), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t t = r.begin(); t != r.end(); ++t) bake_tile(t);
-        });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, tile_count, 1),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t t = r.begin(); t != r.end(); ++t) bake_tile(t);
+                          });
     });
 }
 

@@ -21,8 +21,8 @@ namespace texgraph {
 struct BakeOptions {
     int width = 256;
     int height = 256;
-    int threads = 0;        // 0: all cores
-    int tile_size = 64;     // pixels per tile side; tiles are the unit of parallel work
+    int threads = 0;                // 0: all cores
+    int tile_size = 64;             // pixels per tile side; tiles are the unit of parallel work
     size_t block_size = kMaxBlock;  // points per evaluation block (rounded to the SIMD granule)
     /// Names of the outputs to bake, empty for all of them.
     std::vector<std::string> outputs;

@@ -51,8 +51,7 @@ void Value::release() {
     m_buffer = -1;
 }
 
-EvalContext::EvalContext(const Program& program)
-    : m_program(program), m_slots(program.nodes().size()) {}
+EvalContext::EvalContext(const Program& program) : m_program(program), m_slots(program.nodes().size()) {}
 
 void EvalContext::release(int buffer) {
     if (--m_refs[buffer] == 0) m_free.push_back(buffer);
@@ -94,8 +93,7 @@ Value EvalContext::input(const InputRef& in, const Block& block) {
     if (!in.is_constant()) return eval(in.node, block);
     Value v;
     v.m_channels = channel_count(in.type);
-    v.m_planes = {in.constant_planes, in.constant_planes + kMaxBlock,
-                  in.constant_planes + 2 * kMaxBlock};
+    v.m_planes = {in.constant_planes, in.constant_planes + kMaxBlock, in.constant_planes + 2 * kMaxBlock};
     return v;
 }
 

@@ -76,7 +76,7 @@ struct Block {
 
 /// Where a node input comes from: another node's result or a folded constant.
 struct InputRef {
-    int node = -1;                 // index into Program::nodes, or -1 for a constant
+    int node = -1;  // index into Program::nodes, or -1 for a constant
     ValueType type = ValueType::Float;
     std::array<float, 3> constant{};
     const float* constant_planes = nullptr;  // 3 * kMaxBlock floats filled with `constant`

@@ -16,8 +16,10 @@ const JsonValue::Member* JsonValue::find(std::string_view key) const {
 
 std::string JsonValue::describe() const {
     switch (kind) {
-        case Kind::Null: return "null";
-        case Kind::Bool: return boolean ? "true" : "false";
+        case Kind::Null:
+            return "null";
+        case Kind::Bool:
+            return boolean ? "true" : "false";
         case Kind::Number: {
             char buf[64];
             std::snprintf(buf, sizeof buf, "%.17g", number);
@@ -27,8 +29,10 @@ std::string JsonValue::describe() const {
             std::string s = string.size() > 40 ? string.substr(0, 40) + "..." : string;
             return "\"" + s + "\"";
         }
-        case Kind::Array: return "an array";
-        case Kind::Object: return "an object";
+        case Kind::Array:
+            return "an array";
+        case Kind::Object:
+            return "an object";
     }
     return "?";
 }
@@ -130,7 +134,7 @@ private:
     bool object(JsonValue& v, int depth) {
         v.kind = JsonValue::Kind::Object;
         std::unordered_set<std::string> keys;  // duplicate detection without a scan per key
-        ++m_pos;  // '{'
+        ++m_pos;                               // '{'
         skip_space();
         if (peek() == '}') {
             ++m_pos;
@@ -213,10 +217,14 @@ private:
             if (at_end()) return fail("unterminated \\u escape"), false;
             const char c = m_text[m_pos];
             out <<= 4;
-            if (c >= '0' && c <= '9') out |= static_cast<uint32_t>(c - '0');
-            else if (c >= 'a' && c <= 'f') out |= static_cast<uint32_t>(c - 'a' + 10);
-            else if (c >= 'A' && c <= 'F') out |= static_cast<uint32_t>(c - 'A' + 10);
-            else return fail("invalid hex digit in \\u escape"), false;  // at the digit
+            if (c >= '0' && c <= '9')
+                out |= static_cast<uint32_t>(c - '0');
+            else if (c >= 'a' && c <= 'f')
+                out |= static_cast<uint32_t>(c - 'a' + 10);
+            else if (c >= 'A' && c <= 'F')
+                out |= static_cast<uint32_t>(c - 'A' + 10);
+            else
+                return fail("invalid hex digit in \\u escape"), false;  // at the digit
             ++m_pos;
         }
         return true;
@@ -246,14 +254,30 @@ private:
             if (at_end()) return fail_at(start, "unterminated string"), false;
             const char e = m_text[m_pos++];
             switch (e) {
-                case '"': out += '"'; break;
-                case '\\': out += '\\'; break;
-                case '/': out += '/'; break;
-                case 'b': out += '\b'; break;
-                case 'f': out += '\f'; break;
-                case 'n': out += '\n'; break;
-                case 'r': out += '\r'; break;
-                case 't': out += '\t'; break;
+                case '"':
+                    out += '"';
+                    break;
+                case '\\':
+                    out += '\\';
+                    break;
+                case '/':
+                    out += '/';
+                    break;
+                case 'b':
+                    out += '\b';
+                    break;
+                case 'f':
+                    out += '\f';
+                    break;
+                case 'n':
+                    out += '\n';
+                    break;
+                case 'r':
+                    out += '\r';
+                    break;
+                case 't':
+                    out += '\t';
+                    break;
                 case 'u': {
                     uint32_t cp = 0;
                     if (!hex4(cp)) return false;
@@ -272,7 +296,8 @@ private:
                     append_utf8(out, cp);
                     break;
                 }
-                default: return fail_at(escape, std::string("invalid escape '\\") + e + "'"), false;
+                default:
+                    return fail_at(escape, std::string("invalid escape '\\") + e + "'"), false;
             }
         }
     }
@@ -287,7 +312,8 @@ private:
         if (peek() == '-') ++m_pos;
         if (peek() == '0') {
             ++m_pos;
-            if (peek() >= '0' && peek() <= '9') return fail_at(v.loc, "invalid number: leading zeros are not allowed"), false;
+            if (peek() >= '0' && peek() <= '9')
+                return fail_at(v.loc, "invalid number: leading zeros are not allowed"), false;
         } else if (!digits()) {
             return fail("invalid number"), false;
         }
@@ -319,8 +345,7 @@ private:
             }
         }
         if (res.ec == std::errc::result_out_of_range || !std::isfinite(d))
-            return fail_at(v.loc, "number out of range: " +
-                                      std::string(m_text.substr(start, m_pos - start))),
+            return fail_at(v.loc, "number out of range: " + std::string(m_text.substr(start, m_pos - start))),
                    false;
         if (res.ec != std::errc()) return fail_at(v.loc, "invalid number"), false;
         v.kind = JsonValue::Kind::Number;

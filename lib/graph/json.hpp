@@ -23,10 +23,10 @@ public:
     enum class Kind { Null, Bool, Number, String, Array, Object };
 
     Kind kind = Kind::Null;
-    SourceLoc loc;               // where the value starts
+    SourceLoc loc;  // where the value starts
     bool boolean = false;
     double number = 0.0;
-    bool integral = false;       // written without fraction or exponent
+    bool integral = false;  // written without fraction or exponent
     std::string string;
     std::vector<JsonValue> items;  // Array
     using Member = JsonMember;

@@ -9,22 +9,32 @@ namespace texgraph {
 
 const char* field_kind_name(FieldKind k) {
     switch (k) {
-        case FieldKind::Input: return "input";
-        case FieldKind::Number: return "number";
-        case FieldKind::Integer: return "integer";
-        case FieldKind::Bool: return "bool";
-        case FieldKind::Enum: return "enum";
-        case FieldKind::Vector: return "vector";
-        case FieldKind::Stops: return "stops";
+        case FieldKind::Input:
+            return "input";
+        case FieldKind::Number:
+            return "number";
+        case FieldKind::Integer:
+            return "integer";
+        case FieldKind::Bool:
+            return "bool";
+        case FieldKind::Enum:
+            return "enum";
+        case FieldKind::Vector:
+            return "vector";
+        case FieldKind::Stops:
+            return "stops";
     }
     return "?";
 }
 
 const char* input_type_name(InputType t) {
     switch (t) {
-        case InputType::Float: return "float";
-        case InputType::Color: return "color";
-        case InputType::Any: return "any";
+        case InputType::Float:
+            return "float";
+        case InputType::Color:
+            return "color";
+        case InputType::Any:
+            return "any";
     }
     return "?";
 }

@@ -23,9 +23,9 @@ enum class FieldKind {
     Number,   // a real parameter
     Integer,  // an integer parameter
     Bool,
-    Enum,     // one of `choices`
-    Vector,   // a number (applied to x, y and z) or [x, y, z]
-    Stops,    // colour ramp stops: [[position, value-or-[r, g, b]], ...]
+    Enum,    // one of `choices`
+    Vector,  // a number (applied to x, y and z) or [x, y, z]
+    Stops,   // colour ramp stops: [[position, value-or-[r, g, b]], ...]
 };
 const char* field_kind_name(FieldKind k);
 

@@ -71,8 +71,7 @@ std::string range_text(const FieldSpec& f) {
 bool valid_name(const std::string& s) {
     if (s.empty() || s.size() > 128) return false;
     for (char c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-            return false;
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
     return true;
 }
 
@@ -158,8 +157,8 @@ void Compiler::read_top_level() {
         error(root.loc, nullptr, "", "a graph file must be a JSON object, got " + root.describe());
         return;
     }
-    static const std::vector<std::string> kKeys = {"texgraph", "tileable", "nodes", "outputs",
-                                                   "name",     "description"};
+    static const std::vector<std::string> kKeys = {"texgraph", "tileable", "nodes",
+                                                   "outputs",  "name",     "description"};
     for (const auto& m : root.members)
         if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
             error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
@@ -173,21 +172,22 @@ void Compiler::read_top_level() {
 
     if (const auto* t = root.find("tileable")) {
         if (!t->value.is_bool())
-            error(t->value.loc, nullptr, "", "\"tileable\" must be true or false, got " + t->value.describe());
+            error(t->value.loc, nullptr, "",
+                  "\"tileable\" must be true or false, got " + t->value.describe());
         else
             m_tileable = t->value.boolean;
     }
     for (const char* key : {"name", "description"})
         if (const auto* s = root.find(key); s && !s->value.is_string())
-            error(s->value.loc, nullptr, "", std::string("\"") + key + "\" must be a string, got " +
-                                                 s->value.describe());
+            error(s->value.loc, nullptr, "",
+                  std::string("\"") + key + "\" must be a string, got " + s->value.describe());
 
     const auto* nodes = root.find("nodes");
     if (!nodes) {
         error(root.loc, nullptr, "", "missing \"nodes\"");
     } else if (!nodes->value.is_object()) {
-        error(nodes->value.loc, nullptr, "", "\"nodes\" must be an object of node id -> node, got " +
-                                                 nodes->value.describe());
+        error(nodes->value.loc, nullptr, "",
+              "\"nodes\" must be an object of node id -> node, got " + nodes->value.describe());
     } else {
         if (static_cast<int>(nodes->value.members.size()) > m_options.max_nodes)
             error(nodes->value.loc, nullptr, "",
@@ -271,9 +271,15 @@ void Compiler::set_default(PendingNode& n, const FieldSpec& spec) {
             n.args.m_inputs[spec.name] = in;
             break;
         }
-        case FieldKind::Enum: n.args.m_choices[spec.name] = spec.default_choice; break;
-        case FieldKind::Stops: n.args.m_stops[spec.name] = spec.default_stops; break;
-        default: n.args.m_numbers[spec.name] = spec.default_value; break;
+        case FieldKind::Enum:
+            n.args.m_choices[spec.name] = spec.default_choice;
+            break;
+        case FieldKind::Stops:
+            n.args.m_stops[spec.name] = spec.default_stops;
+            break;
+        default:
+            n.args.m_numbers[spec.name] = spec.default_value;
+            break;
     }
 }
 
@@ -325,7 +331,9 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             const bool integer = spec.kind == FieldKind::Integer;
             const std::string what = integer ? "an integer" : "a number";
             if (v.is_string())
-                return bad("must be " + what + range_text(spec) + " (it is a parameter, not an input: it cannot be connected to a node), got " + v.describe());
+                return bad("must be " + what + range_text(spec) +
+                           " (it is a parameter, not an input: it cannot be connected to a node), got " +
+                           v.describe());
             if (!v.is_number() || (integer && v.number != std::floor(v.number)) || !in_range(v.number))
                 return bad("must be " + what + range_text(spec) + ", got " + v.describe());
             n.args.m_numbers[spec.name] = {v.number, v.number, v.number};
@@ -357,7 +365,8 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                     if (!item.is_number() || !in_range(item.number)) {
                         error(item.loc, &n, spec.name,
                               std::string("component ") + "xyz"[c] + " must be a number" + range_text(spec) +
-                                  ", got " + (item.is_number() ? format_field_number(item.number) : item.describe()));
+                                  ", got " +
+                                  (item.is_number() ? format_field_number(item.number) : item.describe()));
                         n.ok = false;
                         return;
                     }
@@ -365,10 +374,12 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 }
             } else {
                 return bad("must be a number or [x, y, z]" + range_text(spec) + ", got " +
-                           (v.is_array() ? "an array of " + std::to_string(v.items.size()) + " elements" : v.describe()));
+                           (v.is_array() ? "an array of " + std::to_string(v.items.size()) + " elements"
+                                         : v.describe()));
             }
             for (double x : a)
-                if (!in_range(x)) return bad("must have components" + range_text(spec) + ", got " + format_field_number(x));
+                if (!in_range(x))
+                    return bad("must have components" + range_text(spec) + ", got " + format_field_number(x));
             n.args.m_numbers[spec.name] = a;
             return;
         }
@@ -433,7 +444,8 @@ bool Compiler::resolve_connections() {
     for (auto& n : m_nodes) {
         for (const auto& c : n.connections) {
             if (!m_index.count(c.target)) {
-                error(c.loc, &n, c.field, "refers to unknown node '" + c.target + "'" + suggest(c.target, ids));
+                error(c.loc, &n, c.field,
+                      "refers to unknown node '" + c.target + "'" + suggest(c.target, ids));
                 n.ok = false;
                 ok = false;
             }
@@ -544,8 +556,9 @@ void Compiler::read_outputs(const JsonValue& root) {
     }
     const JsonValue& o = outputs->value;
     if (!o.is_object() || o.members.empty()) {
-        error(o.loc, nullptr, "", "\"outputs\" must be a non-empty object of output name -> node, got " +
-                                      (o.is_object() ? "an empty object" : o.describe()));
+        error(o.loc, nullptr, "",
+              "\"outputs\" must be a non-empty object of output name -> node, got " +
+                  (o.is_object() ? "an empty object" : o.describe()));
         return;
     }
     std::vector<std::string> ids;
@@ -566,8 +579,10 @@ void Compiler::read_outputs(const JsonValue& root) {
                 if (f.key == "node") {
                     node = &f.value;
                 } else if (f.key == "color_space") {
-                    if (f.value.is_string() && f.value.string == "srgb") spec.color_space = ColorSpace::Srgb;
-                    else if (f.value.is_string() && f.value.string == "linear") spec.color_space = ColorSpace::Linear;
+                    if (f.value.is_string() && f.value.string == "srgb")
+                        spec.color_space = ColorSpace::Srgb;
+                    else if (f.value.is_string() && f.value.string == "linear")
+                        spec.color_space = ColorSpace::Linear;
                     else
                         error(f.value.loc, nullptr, "",
                               "output '" + m.key + "': \"color_space\" must be \"srgb\" or \"linear\", got " +
@@ -589,12 +604,14 @@ void Compiler::read_outputs(const JsonValue& root) {
             continue;
         }
         if (!node->is_string()) {
-            error(node->loc, nullptr, "", "output '" + m.key + "': \"node\" must be a node id, got " + node->describe());
+            error(node->loc, nullptr, "",
+                  "output '" + m.key + "': \"node\" must be a node id, got " + node->describe());
             continue;
         }
         if (!m_index.count(node->string)) {
             error(node->loc, nullptr, "",
-                  "output '" + m.key + "' refers to unknown node '" + node->string + "'" + suggest(node->string, ids));
+                  "output '" + m.key + "' refers to unknown node '" + node->string + "'" +
+                      suggest(node->string, ids));
             continue;
         }
         spec.node = node->string;
@@ -616,7 +633,9 @@ namespace {
 class PendingReporter : public NodeReporter {
 public:
     PendingReporter(PendingNode& n, Diagnostics& d) : m_node(n), m_diags(d) {}
-    void error(const std::string& field, const std::string& message) override { add(Severity::Error, field, message); }
+    void error(const std::string& field, const std::string& message) override {
+        add(Severity::Error, field, message);
+    }
     void warning(const std::string& field, const std::string& message) override {
         add(Severity::Warning, field, message);
     }
@@ -653,8 +672,7 @@ std::vector<bool> Compiler::used_nodes() {
         for (const auto& c : m_nodes[i].connections) work.push_back(m_index[c.target]);
     }
     for (size_t i = 0; i < m_nodes.size(); ++i)
-        if (!used[i])
-            error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
+        if (!used[i]) error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
     return used;
 }
 
@@ -708,22 +726,25 @@ void Compiler::check_costs(const std::vector<int>& order, const std::vector<bool
         total += evals[i];
         if (worst < 0 || evals[i] > evals[worst]) worst = i;
         const double per_input =
-            n.type->input_periods ? static_cast<double>(n.type->input_periods(n.args, Period{1, 1, 1}).size()) : 1.0;
+            n.type->input_periods ? static_cast<double>(n.type->input_periods(n.args, Period{1, 1, 1}).size())
+                                  : 1.0;
         for (const auto& c : n.connections) evals[m_index[c.target]] += evals[i] * per_input;
         memory += 3 * kMaxBlock * sizeof(float) * n.args.m_inputs.size();  // constant inputs
         if (n.type->memory_bytes) memory += n.type->memory_bytes(n.args);
         if (memory > m_options.max_memory) {
-            error(n.loc, &n, "",
-                  "brings the graph's tables to more than " + std::to_string(m_options.max_memory >> 20) +
-                      " MiB (noise tables are about 0.8 MiB per noise node and tiling period): use fewer noise "
-                      "nodes or nested fractals");
+            error(
+                n.loc, &n, "",
+                "brings the graph's tables to more than " + std::to_string(m_options.max_memory >> 20) +
+                    " MiB (noise tables are about 0.8 MiB per noise node and tiling period): use fewer noise "
+                    "nodes or nested fractals");
             return;
         }
     }
     if (total > m_options.max_evaluations_per_point && worst >= 0)
         error(m_nodes[worst].loc, &m_nodes[worst], "",
               "is evaluated " + format_field_number(evals[worst]) + " times per point, and the graph " +
-                  format_field_number(total) + " times (at most " + format_field_number(m_options.max_evaluations_per_point) +
+                  format_field_number(total) + " times (at most " +
+                  format_field_number(m_options.max_evaluations_per_point) +
                   "): nested fractals multiply their octaves");
 }
 
@@ -777,7 +798,8 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         ProgramOutput out;
         out.name = o.name;
         out.type = n.output;
-        out.color_space = o.color_space.value_or(n.output == ValueType::Color ? ColorSpace::Srgb : ColorSpace::Linear);
+        out.color_space =
+            o.color_space.value_or(n.output == ValueType::Color ? ColorSpace::Srgb : ColorSpace::Linear);
         out.source.type = n.output;
         if (folded[m_index[o.node]]) {
             out.source.constant = *folded[m_index[o.node]];
@@ -800,8 +822,10 @@ std::unique_ptr<Program> Compiler::run() {
     for (auto& n : m_nodes) {
         if (!n.ok || !n.type || !n.typed) continue;
         if (m_tileable && !n.type->tileable)
-            error(n.loc, &n, "", "does not tile, so the texture may not tile either (set \"tileable\": false to silence this)",
-                  Severity::Warning);
+            error(
+                n.loc, &n, "",
+                "does not tile, so the texture may not tile either (set \"tileable\": false to silence this)",
+                Severity::Warning);
         if (!n.type->check) continue;
         PendingReporter r(n, m_diags);
         n.type->check(n.args, r);
@@ -817,15 +841,14 @@ std::unique_ptr<Program> Compiler::run() {
     return std::move(m_program);
 }
 
-std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry,
-                                 Diagnostics& diags, const CompileOptions& options) {
+std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry, Diagnostics& diags,
+                                 const CompileOptions& options) {
     Compiler c(file, registry, diags, options);
     return c.run();
 }
 
-std::unique_ptr<Program> compile_text(std::string_view text, std::string path,
-                                      const NodeRegistry& registry, Diagnostics& diags,
-                                      const CompileOptions& options) {
+std::unique_ptr<Program> compile_text(std::string_view text, std::string path, const NodeRegistry& registry,
+                                      Diagnostics& diags, const CompileOptions& options) {
     auto file = parse_graph(text, path, diags);
     if (!file) return nullptr;
     return compile(*file, registry, diags, options);

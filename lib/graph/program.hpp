@@ -76,12 +76,11 @@ private:
 
 /// Validates and compiles. Returns null when diags has errors (every error found is in
 /// diags); warnings do not stop compilation.
-std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry,
-                                 Diagnostics& diags, const CompileOptions& options = {});
+std::unique_ptr<Program> compile(const GraphFile& file, const NodeRegistry& registry, Diagnostics& diags,
+                                 const CompileOptions& options = {});
 
 /// parse_graph + compile.
-std::unique_ptr<Program> compile_text(std::string_view text, std::string path,
-                                      const NodeRegistry& registry, Diagnostics& diags,
-                                      const CompileOptions& options = {});
+std::unique_ptr<Program> compile_text(std::string_view text, std::string path, const NodeRegistry& registry,
+                                      Diagnostics& diags, const CompileOptions& options = {});
 
 }  // namespace texgraph

@@ -20,10 +20,14 @@ namespace fs = std::filesystem;
 
 const char* bit_depth_name(BitDepth d) {
     switch (d) {
-        case BitDepth::U8: return "8";
-        case BitDepth::U16: return "16";
-        case BitDepth::Half: return "half";
-        case BitDepth::Float: return "float";
+        case BitDepth::U8:
+            return "8";
+        case BitDepth::U16:
+            return "16";
+        case BitDepth::Half:
+            return "half";
+        case BitDepth::Float:
+            return "float";
     }
     return "?";
 }
@@ -38,10 +42,14 @@ std::optional<BitDepth> parse_bit_depth(const std::string& s) {
 
 bool FormatInfo::supports(BitDepth d) const {
     switch (d) {
-        case BitDepth::U8: return u8;
-        case BitDepth::U16: return u16;
-        case BitDepth::Half: return half;
-        case BitDepth::Float: return f32;
+        case BitDepth::U8:
+            return u8;
+        case BitDepth::U16:
+            return u16;
+        case BitDepth::Half:
+            return half;
+        case BitDepth::Float:
+            return f32;
     }
     return false;
 }
@@ -80,10 +88,14 @@ namespace {
 
 OIIO::TypeDesc type_for(BitDepth d) {
     switch (d) {
-        case BitDepth::U8: return OIIO::TypeDesc::UINT8;
-        case BitDepth::U16: return OIIO::TypeDesc::UINT16;
-        case BitDepth::Half: return OIIO::TypeDesc::HALF;
-        case BitDepth::Float: return OIIO::TypeDesc::FLOAT;
+        case BitDepth::U8:
+            return OIIO::TypeDesc::UINT8;
+        case BitDepth::U16:
+            return OIIO::TypeDesc::UINT16;
+        case BitDepth::Half:
+            return OIIO::TypeDesc::HALF;
+        case BitDepth::Float:
+            return OIIO::TypeDesc::FLOAT;
     }
     return OIIO::TypeDesc::FLOAT;
 }
@@ -107,8 +119,8 @@ fs::path temporary_name(const fs::path& dest) {
 namespace {
 
 /// Writes img in the format of `path` (its extension) to the file `target`.
-bool write_file(const Image& img, const std::string& path, const fs::path& target, const WriteOptions& options,
-                std::string& error) {
+bool write_file(const Image& img, const std::string& path, const fs::path& target,
+                const WriteOptions& options, std::string& error) {
     const auto format = format_for_path(path);
     if (!format) {
         error = path + ": unsupported image format (use .png, .tif, .exr, .jpg, .tga or .hdr)";
@@ -116,8 +128,8 @@ bool write_file(const Image& img, const std::string& path, const fs::path& targe
     }
     if (!format->supports(options.depth)) {
         static const char* kDescription[] = {"8-bit", "16-bit", "half-float", "float"};
-        error = path + ": " + format->name + " cannot store " + kDescription[static_cast<int>(options.depth)] +
-                " data";
+        error = path + ": " + format->name + " cannot store " +
+                kDescription[static_cast<int>(options.depth)] + " data";
         return false;
     }
     const int w = img.width(), h = img.height(), nc = img.channels();

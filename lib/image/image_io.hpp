@@ -21,7 +21,7 @@ std::optional<BitDepth> parse_bit_depth(const std::string& s);
 
 /// What a file format can hold, by the path's extension (lower-cased): "png", "tif", ...
 struct FormatInfo {
-    std::string name;      // e.g. "PNG"
+    std::string name;  // e.g. "PNG"
     bool u8 = false, u16 = false, half = false, f32 = false;
     bool supports(BitDepth d) const;
     /// The depth used when the user names none: sRGB data -> 8-bit; linear -> 16-bit, or

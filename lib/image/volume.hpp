@@ -10,7 +10,10 @@ class Volume {
 public:
     Volume() = default;
     Volume(int width, int height, int depth, int channels)
-        : m_width(width), m_height(height), m_depth(depth), m_channels(channels),
+        : m_width(width),
+          m_height(height),
+          m_depth(depth),
+          m_channels(channels),
           m_data(static_cast<size_t>(width) * height * depth * channels, 0.0f) {}
 
     int width() const { return m_width; }

@@ -79,14 +79,17 @@ void register_color_nodes(NodeRegistry& r) {
                     stops};
         t.fixed_output = InputType::Color;
         t.coordinate_free = true;
-        t.create = [](const NodeArgs& a) { return std::make_unique<RampNode>(a.input("input"), a.stops("stops")); };
+        t.create = [](const NodeArgs& a) {
+            return std::make_unique<RampNode>(a.input("input"), a.stops("stops"));
+        };
         r.add(std::move(t));
     }
     {
         NodeType t;
         t.name = "luminance";
         t.group = "color";
-        t.description = "Colour to float: Rec. 709 luminance 0.2126 r + 0.7152 g + 0.0722 b of linear values.";
+        t.description =
+            "Colour to float: Rec. 709 luminance 0.2126 r + 0.7152 g + 0.0722 b of linear values.";
         t.fields = {required_input("input", InputType::Color, "The colour.")};
         t.fixed_output = InputType::Float;
         t.coordinate_free = true;

@@ -149,7 +149,8 @@ void register_coords_nodes(NodeRegistry& r) {
         t.check = [](const NodeArgs& a, NodeReporter& rep) {
             const auto s = a.vector("scale"), rot = a.vector("rotate");
             for (double v : s)
-                if (std::fabs(v) < 1e-6) return rep.error("scale", "must not have a component within 1e-6 of zero");
+                if (std::fabs(v) < 1e-6)
+                    return rep.error("scale", "must not have a component within 1e-6 of zero");
             if (!a.tileable) return;
             if (rot[0] != 0.0 || rot[1] != 0.0 || std::fmod(rot[2], 90.0) != 0.0)
                 rep.warning("rotate", "makes the texture stop tiling (only quarter turns about z tile)");
@@ -171,7 +172,9 @@ void register_coords_nodes(NodeRegistry& r) {
             "gives a colour, 'x', 'y' or 'z' a float. The coordinates themselves do not wrap, so "
             "this node does not tile (periodic functions of it, like 'bands', do).";
         t.fields = {enum_field("axis", "xyz", {"xyz", "x", "y", "z"}, "Which coordinates.")};
-        t.output_type = [](const NodeArgs& a) { return position_axis(a) < 0 ? ValueType::Color : ValueType::Float; };
+        t.output_type = [](const NodeArgs& a) {
+            return position_axis(a) < 0 ? ValueType::Color : ValueType::Float;
+        };
         t.tileable = false;
         t.create = [](const NodeArgs& a) { return std::make_unique<PositionNode>(position_axis(a)); };
         r.add(std::move(t));

@@ -145,8 +145,9 @@ void check_fractal(const NodeArgs& a, NodeReporter& r) {
                                     " so that every octave tiles (set \"tileable\": false to keep it)");
     const double rot = a.number("rotation");
     if (std::fmod(std::fabs(rot), 90.0) != 0.0)
-        r.warning("rotation", "of " + format_field_number(rot) +
-                                  " degrees per octave makes the texture stop tiling (only multiples of 90 tile)");
+        r.warning("rotation",
+                  "of " + format_field_number(rot) +
+                      " degrees per octave makes the texture stop tiling (only multiples of 90 tile)");
 }
 
 NodeType fractal_type(const char* name, FractalMode mode, const char* description) {
@@ -166,7 +167,8 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
         bool_field("normalize", false, "Divide by the sum of the octave weights."),
     };
     if (mode == FractalMode::Ridged) {
-        t.fields.push_back(number_field("offset", 1.0, 0.0, 2.0, "Ridge height: each octave is (offset - |input|)^2."));
+        t.fields.push_back(
+            number_field("offset", 1.0, 0.0, 2.0, "Ridge height: each octave is (offset - |input|)^2."));
         t.fields.push_back(number_field("sharpness", 2.0, 0.0, 8.0,
                                         "How strongly each octave's ridges gate the next octave's detail."));
     }
@@ -176,7 +178,8 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
         std::vector<Period> v;
         const double l = effective_lacunarity(a), rot = a.number("rotation") * M_PI / 180.0;
         double scale = 1.0;
-        for (int i = 0; i < a.integer("octaves"); ++i, scale *= l) v.push_back(octave_period(own, scale, i * rot));
+        for (int i = 0; i < a.integer("octaves"); ++i, scale *= l)
+            v.push_back(octave_period(own, scale, i * rot));
         return v;
     };
     t.create = [mode](const NodeArgs& a) {

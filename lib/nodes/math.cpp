@@ -64,9 +64,7 @@ void add_binary(NodeRegistry& r, const char* name, const char* description, doub
     NodeType t = math_type(name, description,
                            {input_field("a", InputType::Any, a_default, "First operand."),
                             input_field("b", InputType::Any, b_default, "Second operand.")});
-    t.create = [op](const NodeArgs& a) {
-        return pointwise<2>({a.input("a"), a.input("b")}, op);
-    };
+    t.create = [op](const NodeArgs& a) { return pointwise<2>({a.input("a"), a.input("b")}, op); };
     r.add(std::move(t));
 }
 
@@ -74,17 +72,22 @@ void add_binary(NodeRegistry& r, const char* name, const char* description, doub
 
 void register_math_nodes(NodeRegistry& r) {
     {
-        NodeType t = math_type("constant", "A constant float or colour.",
-                               {input_field("value", InputType::Any, 0.0,
-                                            "The value: a number or [r, g, b].")});
-        t.create = [](const NodeArgs& a) { return pointwise<1>({a.input("value")}, [](float v) { return v; }); };
+        NodeType t =
+            math_type("constant", "A constant float or colour.",
+                      {input_field("value", InputType::Any, 0.0, "The value: a number or [r, g, b].")});
+        t.create = [](const NodeArgs& a) {
+            return pointwise<1>({a.input("value")}, [](float v) { return v; });
+        };
         r.add(std::move(t));
     }
     add_binary(r, "add", "Sum a + b, per channel.", 0.0, 0.0, [](float a, float b) { return a + b; });
-    add_binary(r, "subtract", "Difference a - b, per channel.", 0.0, 0.0, [](float a, float b) { return a - b; });
-    add_binary(r, "multiply", "Product a * b, per channel.", 1.0, 1.0, [](float a, float b) { return a * b; });
-    add_binary(r, "divide", "a / b, and 0 where b is 0 or the quotient is not finite (never infinity or NaN).",
-               1.0, 1.0, [](float a, float b) {
+    add_binary(r, "subtract", "Difference a - b, per channel.", 0.0, 0.0,
+               [](float a, float b) { return a - b; });
+    add_binary(r, "multiply", "Product a * b, per channel.", 1.0, 1.0,
+               [](float a, float b) { return a * b; });
+    add_binary(r, "divide",
+               "a / b, and 0 where b is 0 or the quotient is not finite (never infinity or NaN).", 1.0, 1.0,
+               [](float a, float b) {
                    const float q = b == 0.0f ? 0.0f : a / b;
                    return std::isfinite(q) ? q : 0.0f;
                });
@@ -123,7 +126,8 @@ void register_math_nodes(NodeRegistry& r) {
              number_field("to_max", 1.0, -1e9, 1e9, "Output for from_max."),
              bool_field("clamp", false, "Clamp the result to the output range.")});
         t.check = [](const NodeArgs& a, NodeReporter& rep) {
-            if (a.number("from_min") == a.number("from_max")) rep.error("from_max", "must differ from 'from_min'");
+            if (a.number("from_min") == a.number("from_max"))
+                rep.error("from_max", "must differ from 'from_min'");
         };
         t.create = [](const NodeArgs& a) {
             const double f0 = a.number("from_min"), f1 = a.number("from_max");
@@ -139,7 +143,8 @@ void register_math_nodes(NodeRegistry& r) {
         r.add(std::move(t));
     }
     {
-        NodeType t = math_type("abs", "Absolute value |input|, per channel.", {required_input("input", InputType::Any, "The value.")});
+        NodeType t = math_type("abs", "Absolute value |input|, per channel.",
+                               {required_input("input", InputType::Any, "The value.")});
         t.create = [](const NodeArgs& a) {
             return pointwise<1>({a.input("input")}, [](float v) { return std::fabs(v); });
         };

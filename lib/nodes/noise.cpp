@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "noise/perlin.hpp"
 #include "nodes/nodes.hpp"
+#include "noise/perlin.hpp"
 
 namespace texgraph {
 
@@ -78,7 +78,8 @@ public:
     explicit PerlinNode(const NodeArgs& a) {
         const auto seed = static_cast<uint32_t>(a.integer("seed"));
         LatticePlan plan = plan_lattices(a);
-        for (const auto& prm : plan.lattices) m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
+        for (const auto& prm : plan.lattices)
+            m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
         m_by_period = std::move(plan.by_period);
         m_tileable = a.tileable;
     }
@@ -122,8 +123,10 @@ void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
     for (int k = 0; k < 3; ++k) {
         const double t = tiling_frequency(f[k]);
         if (std::fabs(t) > noise::kMaxPeriod) {
-            r.error("frequency", "must be in [-256, 256] in a tileable graph (the lattice repeats every "
-                                 "256 cells), got " + format_field_number(f[k]));
+            r.error("frequency",
+                    "must be in [-256, 256] in a tileable graph (the lattice repeats every "
+                    "256 cells), got " +
+                        format_field_number(f[k]));
             return;
         }
         rounded = rounded || t != f[k];
@@ -132,7 +135,8 @@ void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
         std::string to;
         for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(tiling_frequency(f[k]));
         const bool same = f[0] == f[1] && f[1] == f[2];
-        r.warning("frequency", "is rounded to " + (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
+        r.warning("frequency", "is rounded to " +
+                                   (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
                                    " so that the texture tiles (set \"tileable\": false to keep it)");
     }
 }
@@ -158,7 +162,8 @@ void register_noise_nodes(NodeRegistry& registry) {
     perlin.check = check_tiling_frequency;
     perlin.memory_bytes = [](const NodeArgs& a) {
         size_t bytes = 0;
-        for (const auto& prm : plan_lattices(a).lattices) bytes += noise::PerlinLattice::table_bytes(prm.period);
+        for (const auto& prm : plan_lattices(a).lattices)
+            bytes += noise::PerlinLattice::table_bytes(prm.period);
         return bytes;
     };
     perlin.create = [](const NodeArgs& a) { return std::make_unique<PerlinNode>(a); };

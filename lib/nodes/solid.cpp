@@ -11,7 +11,8 @@ namespace {
 class BandsNode final : public NodeImpl {
 public:
     explicit BandsNode(const NodeArgs& a)
-        : m_distortion_input(a.input("distortion")), m_strength(static_cast<float>(a.number("strength"))),
+        : m_distortion_input(a.input("distortion")),
+          m_strength(static_cast<float>(a.number("strength"))),
           m_phase(static_cast<float>(a.number("phase"))) {
         const auto w = a.vector("waves");
         for (int k = 0; k < 3; ++k) m_waves[k] = static_cast<float>(a.tileable ? std::round(w[k]) : w[k]);
@@ -22,7 +23,8 @@ public:
         const float* dist = d.plane(0);
         float* o = out.mutable_plane(0);
         for (size_t i = 0; i < b.n; ++i) {
-            float ph = m_waves[0] * b.x[i] + m_waves[1] * b.y[i] + m_waves[2] * b.z[i] + m_strength * dist[i] + m_phase;
+            float ph = m_waves[0] * b.x[i] + m_waves[1] * b.y[i] + m_waves[2] * b.z[i] +
+                       m_strength * dist[i] + m_phase;
             ph -= std::floor(ph);  // keeps sin's argument small, hence accurate
             o[i] = 0.5f + 0.5f * std::sin(6.28318530717958647692f * ph);
         }
@@ -46,8 +48,10 @@ void register_solid_nodes(NodeRegistry& r) {
         "integers, so the bands tile whenever the distortion does.";
     t.fields = {
         vector_field("waves", {4, 0, 0}, -4096, 4096, "Number of bands per unit along x, y and z."),
-        input_field("distortion", InputType::Float, 0.0, "Shifts the bands, e.g. a turbulence for marble veins."),
-        number_field("strength", 1.0, -1e4, 1e4, "Distortion amount, in band periods per unit of distortion."),
+        input_field("distortion", InputType::Float, 0.0,
+                    "Shifts the bands, e.g. a turbulence for marble veins."),
+        number_field("strength", 1.0, -1e4, 1e4,
+                     "Distortion amount, in band periods per unit of distortion."),
         number_field("phase", 0.0, -1e4, 1e4, "Phase offset, in band periods."),
     };
     t.fixed_output = InputType::Float;

@@ -19,7 +19,8 @@ const char* kMarble = R"({"texgraph": 1, "nodes": {
     "albedo": {"type": "ramp", "input": "veins", "stops": [[0, [0.1, 0.1, 0.1]], [1, [0.9, 0.9, 0.85]]]}},
     "outputs": {"albedo": "albedo", "height": "turb"}})";
 
-std::vector<BakedImage> bake(const Program& p, int w, int h, int threads = 0, int tile = 64, size_t block = kMaxBlock) {
+std::vector<BakedImage> bake(const Program& p, int w, int h, int threads = 0, int tile = 64,
+                             size_t block = kMaxBlock) {
     BakeOptions o;
     o.width = w;
     o.height = h;
@@ -67,10 +68,12 @@ TEST(Bake, TileableBakeMatchesAcrossItsEdges) {
     // The step across the wrap (last column to first) is no larger than steps inside.
     double inside = 0, wrap_u = 0, wrap_v = 0;
     for (int j = 0; j < H; ++j) {
-        for (int i = 0; i + 1 < W; ++i) inside = std::max(inside, double(std::fabs(img.pixel(i + 1, j)[0] - img.pixel(i, j)[0])));
+        for (int i = 0; i + 1 < W; ++i)
+            inside = std::max(inside, double(std::fabs(img.pixel(i + 1, j)[0] - img.pixel(i, j)[0])));
         wrap_u = std::max(wrap_u, double(std::fabs(img.pixel(0, j)[0] - img.pixel(W - 1, j)[0])));
     }
-    for (int i = 0; i < W; ++i) wrap_v = std::max(wrap_v, double(std::fabs(img.pixel(i, 0)[0] - img.pixel(i, H - 1)[0])));
+    for (int i = 0; i < W; ++i)
+        wrap_v = std::max(wrap_v, double(std::fabs(img.pixel(i, 0)[0] - img.pixel(i, H - 1)[0])));
     EXPECT_GT(inside, 0.01);
     EXPECT_LE(wrap_u, inside);
     EXPECT_LE(wrap_v, inside);
@@ -155,7 +158,8 @@ TEST(Bake3D, VoxelsAreTheGraphAtTheirCentresInTheBounds) {
                 b.n = 16;
                 b.id = ctx.new_block_id();
                 const Value val = ctx.input(p->outputs()[1].source, b);
-                ASSERT_NEAR(v[0].volume.voxel(i, j, k)[0], val.plane(0)[0], 1e-5) << i << " " << j << " " << k;
+                ASSERT_NEAR(v[0].volume.voxel(i, j, k)[0], val.plane(0)[0], 1e-5)
+                    << i << " " << j << " " << k;
             }
 }
 

@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
-#include "noise/perlin.hpp"
 #include "nodes/nodes.hpp"
+#include "noise/perlin.hpp"
 
 #ifdef TEXGRAPH_HAVE_LIBNOISE
 #include <noise.h>
@@ -44,8 +44,8 @@ std::string perlin_graph(double freq, bool tileable, int octaves) {
         nodes += R"(, "f": {"type": "fbm", "input": "n", "octaves": )" + std::to_string(octaves) + "}";
         out = "f";
     }
-    return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") + R"(, "nodes": {)" +
-           nodes + R"(}, "outputs": {"out": ")" + out + R"("}})";
+    return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") +
+           R"(, "nodes": {)" + nodes + R"(}, "outputs": {"out": ")" + out + R"("}})";
 }
 
 void BM_Kernel_Perlin2D(benchmark::State& state) {
@@ -172,8 +172,16 @@ void BM_Bake_Sample(benchmark::State& state, const char* sample) {
     }
     state.SetItemsProcessed(state.iterations() * 2048 * 2048);
 }
-BENCHMARK_CAPTURE(BM_Bake_Sample, marble, "marble.json")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Bake_Sample, clouds, "clouds.json")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bake_Sample, marble, "marble.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bake_Sample, clouds, "clouds.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 #ifdef TEXGRAPH_HAVE_LIBNOISE
 void libnoise_3d(benchmark::State& state, int octaves) {

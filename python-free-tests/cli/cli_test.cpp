@@ -62,12 +62,13 @@ struct CliResult {
 /// Runs `texgraph ARGS` (ARGS already quoted), capturing stdout and stderr apart.
 CliResult texgraph(const std::string& args) {
     static std::atomic<int> counter{0};
-    const fs::path out_file = fs::temp_directory_path() /
-                              ("texgraph-cli-stdout-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    const fs::path out_file =
+        fs::temp_directory_path() /
+        ("texgraph-cli-stdout-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     CliResult r;
     // run_command adds 2>&1 after the parentheses: stderr is captured, stdout goes to the file.
-    r.status =
-        test::run_command("(" + quote(TEXGRAPH_BINARY) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
+    r.status = test::run_command(
+        "(" + quote(TEXGRAPH_BINARY) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
     r.out = read_file(out_file);
     fs::remove(out_file);
     return r;
@@ -117,8 +118,9 @@ Image read_ok(const fs::path& path) {
 /// Same size, channels and bit-identical floats.
 ::testing::AssertionResult identical(const Image& a, const Image& b) {
     if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
-        return ::testing::AssertionFailure() << a.width() << "x" << a.height() << "x" << a.channels() << " vs "
-                                             << b.width() << "x" << b.height() << "x" << b.channels();
+        return ::testing::AssertionFailure()
+               << a.width() << "x" << a.height() << "x" << a.channels() << " vs " << b.width() << "x"
+               << b.height() << "x" << b.channels();
     if (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) != 0) {
         size_t i = 0;
         while (i < a.size() && std::memcmp(a.data() + i, b.data() + i, sizeof(float)) == 0) ++i;
@@ -140,27 +142,33 @@ struct BadInput {
 const std::vector<BadInput>& bad_inputs() {
     static const std::vector<BadInput> table = {
         {"empty.json", 2, "empty.json:1:1: error: expected a value, got the end of the file"},
-        {"whitespace_only.json", 2, "whitespace_only.json:4:1: error: expected a value, got the end of the file"},
+        {"whitespace_only.json", 2,
+         "whitespace_only.json:4:1: error: expected a value, got the end of the file"},
         {"binary.json", 2, "binary.json:1:1: error: expected a value, got byte 0x89"},
-        {"not_an_object.json", 2, "not_an_object.json:1:1: error: a graph file must be a JSON object, got an array"},
+        {"not_an_object.json", 2,
+         "not_an_object.json:1:1: error: a graph file must be a JSON object, got an array"},
         {"truncated.json", 2, "truncated.json:5:45: error: unterminated string"},
         {"truncated_object.json", 2,
          "truncated_object.json:4:1: error: expected a string key, got the end of the file"},
         {"missing_comma.json", 2,
          "missing_comma.json:4:31: error: expected ',' or '}' after an object member, got '\"'"},
         {"trailing_comma.json", 2, "trailing_comma.json:5:3: error: expected a string key, got '}'"},
-        {"trailing_garbage.json", 2, "trailing_garbage.json:8:1: error: unexpected text after the JSON document"},
+        {"trailing_garbage.json", 2,
+         "trailing_garbage.json:8:1: error: unexpected text after the JSON document"},
         {"duplicate_node.json", 2, "duplicate_node.json:5:5: error: duplicate key \"base\""},
         {"deep_nesting.json", 2, "deep_nesting.json:4:106: error: nesting deeper than 64 levels"},
         {"huge_number.json", 2, "huge_number.json:4:45: error: number out of range: 1e999"},
         {"invalid_number.json", 2,
          "invalid_number.json:4:45: error: invalid number: leading zeros are not allowed"},
         {"huge_constant.json", 2,
-         "huge_constant.json:4:49: error: node 'base' (constant): field 'value' must be within the float range "
+         "huge_constant.json:4:49: error: node 'base' (constant): field 'value' must be within the float "
+         "range "
          "(magnitude at most 3.4e+38), got 1e+300"},
-        {"control_character.json", 2, "control_character.json:4:26: error: control character inside a string"},
+        {"control_character.json", 2,
+         "control_character.json:4:26: error: control character inside a string"},
         {"bad_escape.json", 2, "bad_escape.json:4:29: error: invalid escape '\\q'"},
-        {"wrong_version.json", 2, "wrong_version.json:2:15: error: unsupported file format version 2 (expected 1)"},
+        {"wrong_version.json", 2,
+         "wrong_version.json:2:15: error: unsupported file format version 2 (expected 1)"},
         {"missing_version.json", 2,
          "missing_version.json:1:1: error: missing \"texgraph\": 1 (the file format version)"},
         {"unknown_top_level_key.json", 2,
@@ -171,59 +179,77 @@ const std::vector<BadInput>& bad_inputs() {
          "node_not_object.json:4:13: error: node 'base': must be an object with a \"type\", got \"perlin\""},
         {"missing_type.json", 2, "missing_type.json:4:13: error: node 'base': has no \"type\""},
         {"unknown_node_type.json", 2,
-         "unknown_node_type.json:4:22: error: node 'base': unknown node type 'perlim' (did you mean 'perlin'?)"},
+         "unknown_node_type.json:4:22: error: node 'base': unknown node type 'perlim' (did you mean "
+         "'perlin'?)"},
         {"unknown_field.json", 2,
-         "unknown_field.json:5:53: error: node 'turb' (turbulence): field 'octave' is not a field of 'turbulence' "
+         "unknown_field.json:5:53: error: node 'turb' (turbulence): field 'octave' is not a field of "
+         "'turbulence' "
          "(did you mean 'octaves'?)"},
         {"string_for_number.json", 2,
-         "string_for_number.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, "
+         "string_for_number.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer "
+         "in [1, "
          "16] (it is a parameter, not an input: it cannot be connected to a node), got \"six\""},
         {"colour_for_float_input.json", 2,
-         "colour_for_float_input.json:4:39: error: node 'base' (mix): field 'factor' expects a float (a number or "
+         "colour_for_float_input.json:4:39: error: node 'base' (mix): field 'factor' expects a float (a "
+         "number or "
          "a node id), got a colour [r, g, b]"},
         {"number_for_enum.json", 2,
-         "number_for_enum.json:4:42: error: node 'base' (position): field 'axis' must be one of \"xyz\", \"x\", "
+         "number_for_enum.json:4:42: error: node 'base' (position): field 'axis' must be one of \"xyz\", "
+         "\"x\", "
          "\"y\", \"z\", got 2"},
         {"non_integer.json", 2,
-         "non_integer.json:4:40: error: node 'base' (perlin): field 'seed' must be an integer in [0, 2147483647], "
+         "non_integer.json:4:40: error: node 'base' (perlin): field 'seed' must be an integer in [0, "
+         "2147483647], "
          "got 1.5"},
         {"out_of_range.json", 2,
-         "out_of_range.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], "
+         "out_of_range.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, "
+         "16], "
          "got 40"},
         {"bad_vector.json", 2,
-         "bad_vector.json:4:49: error: node 'base' (perlin): field 'frequency' component y must be a number in "
+         "bad_vector.json:4:49: error: node 'base' (perlin): field 'frequency' component y must be a number "
+         "in "
          "[-4096, 4096], got \"eight\""},
         {"bad_ramp_stops.json", 2,
-         "bad_ramp_stops.json:5:65: error: node 'map' (ramp): field 'stops' stop positions must be in [0, 1], got 2"},
+         "bad_ramp_stops.json:5:65: error: node 'map' (ramp): field 'stops' stop positions must be in [0, "
+         "1], got 2"},
         {"dangling_connection.json", 2,
-         "dangling_connection.json:5:45: error: node 'turb' (turbulence): field 'input' refers to unknown node "
+         "dangling_connection.json:5:45: error: node 'turb' (turbulence): field 'input' refers to unknown "
+         "node "
          "'bsae' (did you mean 'base'?)"},
         {"cycle.json", 2, "cycle.json:5:35: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a"},
-        {"self_loop.json", 2, "self_loop.json:4:36: error: node 'a' (multiply): field 'a' makes a cycle: a -> a"},
+        {"self_loop.json", 2,
+         "self_loop.json:4:36: error: node 'a' (multiply): field 'a' makes a cycle: a -> a"},
         {"type_mismatch.json", 2,
          "type_mismatch.json:5:38: error: node 'map' (ramp): field 'input' expects a float, but node 'tint' "
          "(constant) gives a color; convert it with a 'luminance' node"},
         {"missing_required_input.json", 2,
-         "missing_required_input.json:4:13: error: node 'base' (turbulence): field 'input' is required (connect a "
+         "missing_required_input.json:4:13: error: node 'base' (turbulence): field 'input' is required "
+         "(connect a "
          "node or give a constant)"},
-        {"missing_outputs.json", 2, "missing_outputs.json:1:1: error: missing \"outputs\" (which nodes to bake)"},
+        {"missing_outputs.json", 2,
+         "missing_outputs.json:1:1: error: missing \"outputs\" (which nodes to bake)"},
         {"empty_outputs.json", 2,
-         "empty_outputs.json:6:14: error: \"outputs\" must be a non-empty object of output name -> node, got an "
+         "empty_outputs.json:6:14: error: \"outputs\" must be a non-empty object of output name -> node, got "
+         "an "
          "empty object"},
         {"unknown_output_node.json", 2,
          "unknown_output_node.json:6:25: error: output 'height' refers to unknown node 'bas' (did you mean "
          "'base'?)"},
         {"bad_color_space.json", 2,
-         "bad_color_space.json:6:57: error: output 'height': \"color_space\" must be \"srgb\" or \"linear\", got "
+         "bad_color_space.json:6:57: error: output 'height': \"color_space\" must be \"srgb\" or \"linear\", "
+         "got "
          "\"sRGB\""},
         {"invalid_node_id.json", 2,
-         "invalid_node_id.json:4:5: error: invalid node id \"base/1\": use letters, digits, '_', '-' and '.'"},
+         "invalid_node_id.json:4:5: error: invalid node id \"base/1\": use letters, digits, '_', '-' and "
+         "'.'"},
         {"clamp_min_above_max.json", 2,
          "clamp_min_above_max.json:5:64: error: node 'lim' (clamp): field 'max' must be at least 'min'"},
         {"zero_scale.json", 2,
-         "zero_scale.json:5:60: error: node 'big' (transform): field 'scale' must not have a component within 1e-6 of zero"},
+         "zero_scale.json:5:60: error: node 'big' (transform): field 'scale' must not have a component "
+         "within 1e-6 of zero"},
         {"tileable_frequency.json", 2,
-         "tileable_frequency.json:4:45: error: node 'base' (perlin): field 'frequency' must be in [-256, 256] in a "
+         "tileable_frequency.json:4:45: error: node 'base' (perlin): field 'frequency' must be in [-256, "
+         "256] in a "
          "tileable graph (the lattice repeats every 256 cells), got 300"},
     };
     return table;
@@ -232,13 +258,15 @@ const std::vector<BadInput>& bad_inputs() {
 TEST(CliCorpus, CorpusHasAnEntryForEveryFile) {
     ASSERT_TRUE(fs::is_directory(kBadDir)) << kBadDir;
     std::set<std::string> in_table;
-    for (const auto& b : bad_inputs()) EXPECT_TRUE(in_table.insert(b.file).second) << "listed twice: " << b.file;
+    for (const auto& b : bad_inputs())
+        EXPECT_TRUE(in_table.insert(b.file).second) << "listed twice: " << b.file;
     std::set<std::string> on_disk;
     for (const auto& e : fs::directory_iterator(kBadDir)) {
         const std::string name = e.path().filename().string();
         on_disk.insert(name);
         EXPECT_TRUE(in_table.count(name))
-            << name << " is in " << kBadDir << " but has no entry in bad_inputs() (expected exit code and message)";
+            << name << " is in " << kBadDir
+            << " but has no entry in bad_inputs() (expected exit code and message)";
     }
     for (const auto& name : in_table) EXPECT_TRUE(on_disk.count(name)) << name << " is listed but missing";
     EXPECT_GE(on_disk.size(), 40u);
@@ -270,7 +298,8 @@ TEST(CliCorpus, ValidateRejectsEveryBadInputWithItsMessage) {
     for (const auto& b : bad_inputs()) files += " " + quote((kBadDir / b.file).string());
     const auto r = texgraph("validate" + files);
     EXPECT_EQ(r.status, kExitBadInput);
-    for (const auto& b : bad_inputs()) EXPECT_TRUE(contains(r.err, b.message)) << b.file << ": stderr:\n" << r.err;
+    for (const auto& b : bad_inputs())
+        EXPECT_TRUE(contains(r.err, b.message)) << b.file << ": stderr:\n" << r.err;
     EXPECT_EQ(r.out, "");
 }
 
@@ -307,8 +336,8 @@ TEST(Cli, EverySampleBakesToPng) {
         ASSERT_NE(program, nullptr) << diags.format();
 
         const fs::path out = fs::path(test::temp_dir()) / "out";
-        const auto r =
-            texgraph("bake " + quote(graph.string()) + " --size 64 -q -o " + quote((out / "{output}.png").string()));
+        const auto r = texgraph("bake " + quote(graph.string()) + " --size 64 -q -o " +
+                                quote((out / "{output}.png").string()));
         ASSERT_EQ(r.status, kExitOk) << r.err;
         std::vector<std::string> expected;
         for (const auto& o : program->outputs()) {
@@ -328,8 +357,8 @@ TEST(Cli, EverySampleBakesToPng) {
 TEST(Cli, BakeWritesEveryOutputOfAMultiOutputGraph) {
     const fs::path dir = test::temp_dir();
     const std::string graph = material_graph(dir);
-    const auto r =
-        texgraph("bake " + quote(graph) + " --size 32x16 -o " + quote((dir / "maps" / "{output}.exr").string()));
+    const auto r = texgraph("bake " + quote(graph) + " --size 32x16 -o " +
+                            quote((dir / "maps" / "{output}.exr").string()));
     ASSERT_EQ(r.status, kExitOk) << r.err;
     EXPECT_TRUE(contains(r.out, "albedo.exr")) << r.out;
     EXPECT_TRUE(contains(r.out, "height.exr")) << r.out;
@@ -349,8 +378,8 @@ TEST(Cli, BakeOfOneNamedOutputWritesOnlyIt) {
     const std::string graph = material_graph(dir);
     const fs::path out = dir / "out";
     fs::create_directories(out);
-    const auto r =
-        texgraph("bake " + quote(graph) + " --size 16 -q --output height -o " + quote((out / "h.exr").string()));
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 -q --output height -o " +
+                            quote((out / "h.exr").string()));
     ASSERT_EQ(r.status, kExitOk) << r.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{"h.exr"});
     EXPECT_EQ(read_ok(out / "h.exr").channels(), 1);
@@ -367,7 +396,8 @@ TEST(Cli, BakeToOneFileOfAMultiOutputGraphWritesItsFirstOutput) {
     const std::string graph = material_graph(dir);
     const fs::path out = dir / "out";
     fs::create_directories(out);
-    const auto r = texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "material.exr").string()));
+    const auto r =
+        texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "material.exr").string()));
     EXPECT_EQ(r.status, kExitOk) << r.err;
     EXPECT_TRUE(contains(r.err, "note: baking the first output 'albedo' only; put {output} in -o")) << r.err;
     EXPECT_TRUE(contains(r.err, "to bake 'height' too")) << r.err;
@@ -404,14 +434,14 @@ TEST(Cli, BakeRejectsBitDepthTheFormatCannotStore) {
     const std::string graph = material_graph(dir);
     const fs::path out = dir / "out";
     fs::create_directories(out);
-    const auto r =
-        texgraph("bake " + quote(graph) + " --size 16 --bit-depth float -o " + quote((out / "{output}.png").string()));
+    const auto r = texgraph("bake " + quote(graph) + " --size 16 --bit-depth float -o " +
+                            quote((out / "{output}.png").string()));
     EXPECT_EQ(r.status, kExitBadInput);
     EXPECT_TRUE(contains(r.err, "PNG cannot store --bit-depth float")) << r.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{});
 
-    const auto unknown =
-        texgraph("bake " + quote(graph) + " --size 16 --bit-depth 12 -o " + quote((out / "{output}.png").string()));
+    const auto unknown = texgraph("bake " + quote(graph) + " --size 16 --bit-depth 12 -o " +
+                                  quote((out / "{output}.png").string()));
     EXPECT_EQ(unknown.status, kExitBadInput);
     EXPECT_TRUE(contains(unknown.err, "--bit-depth: expected 8, 16, half or float, got '12'")) << unknown.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{});
@@ -439,7 +469,8 @@ TEST(Cli, BakeRejectsUnknownImageFormat) {
     const std::string graph = material_graph(dir);
     const fs::path out = dir / "out";
     fs::create_directories(out);
-    const auto r = texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "{output}.webq").string()));
+    const auto r =
+        texgraph("bake " + quote(graph) + " --size 16 -o " + quote((out / "{output}.webq").string()));
     EXPECT_EQ(r.status, kExitBadInput);
     EXPECT_TRUE(contains(r.err, "unsupported image format")) << r.err;
     EXPECT_EQ(list_dir(out), std::vector<std::string>{});
@@ -456,8 +487,8 @@ TEST(Cli, BakeIsIdenticalForAnyThreadCountAndTileSize) {
         {"tile7_t2", "--tile-size 7 --threads 2"},
     };
     for (const auto& [name, flags] : runs) {
-        const auto r = texgraph("bake " + quote(graph) + " --size 67x45 --bit-depth float -q " + flags + " -o " +
-                                quote((dir / name / "{output}.exr").string()));
+        const auto r = texgraph("bake " + quote(graph) + " --size 67x45 --bit-depth float -q " + flags +
+                                " -o " + quote((dir / name / "{output}.exr").string()));
         ASSERT_EQ(r.status, kExitOk) << flags << "\n" << r.err;
     }
     for (const std::string output : {"albedo", "height"}) {
@@ -517,8 +548,8 @@ TEST(Cli, BakeRefusesToOverwriteTheGraphFile) {
 
 TEST(Cli, BakeOfMissingGraphFileExits2) {
     const fs::path dir = test::temp_dir();
-    const auto r =
-        texgraph("bake " + quote((dir / "nope.json").string()) + " --size 16 -o " + quote((dir / "x.png").string()));
+    const auto r = texgraph("bake " + quote((dir / "nope.json").string()) + " --size 16 -o " +
+                            quote((dir / "x.png").string()));
     EXPECT_EQ(r.status, kExitBadInput);
     EXPECT_TRUE(contains(r.err, "nope.json: cannot open the graph file")) << r.err;
     EXPECT_EQ(list_dir(dir), std::vector<std::string>{});
@@ -540,12 +571,14 @@ TEST(Cli, ValidatePrintsEveryErrorWithLocation) {
 )");
     const auto r = texgraph("validate " + quote(graph.string()));
     EXPECT_EQ(r.status, kExitBadInput);
-    EXPECT_EQ(r.err, graph.string() +
-                         ":4:32: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' (did you mean "
-                         "'seed'?)\n" +
-                         graph.string() +
-                         ":5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got "
-                         "40\n");
+    EXPECT_EQ(
+        r.err,
+        graph.string() +
+            ":4:32: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' (did you mean "
+            "'seed'?)\n" +
+            graph.string() +
+            ":5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got "
+            "40\n");
     EXPECT_EQ(r.out, "");
 }
 
@@ -566,12 +599,13 @@ TEST(Cli, ValidateAcceptsGoodGraph) {
 TEST(Cli, ValidatePrintsWarningsButSucceeds) {
     const fs::path dir = test::temp_dir();
     const fs::path graph = dir / "warn.json";
-    write_file(graph,
-               R"({"texgraph": 1, "nodes": {"a": {"type": "perlin", "frequency": 4.5}}, "outputs": {"a": "a"}})");
+    write_file(
+        graph,
+        R"({"texgraph": 1, "nodes": {"a": {"type": "perlin", "frequency": 4.5}}, "outputs": {"a": "a"}})");
     const auto r = texgraph("validate " + quote(graph.string()));
     EXPECT_EQ(r.status, kExitOk) << r.err;
-    EXPECT_TRUE(
-        contains(r.err, graph.string() + ":1:64: warning: node 'a' (perlin): field 'frequency' is rounded to 5"))
+    EXPECT_TRUE(contains(
+        r.err, graph.string() + ":1:64: warning: node 'a' (perlin): field 'frequency' is rounded to 5"))
         << r.err;
 }
 
@@ -615,7 +649,8 @@ TEST(Cli, NodesMarkdownHasASectionPerNode) {
     const auto r = texgraph("nodes --markdown");
     ASSERT_EQ(r.status, kExitOk) << r.err;
     EXPECT_EQ(r.out.rfind("# Node reference\n", 0), 0u) << r.out.substr(0, 200);
-    for (const auto* t : builtin_nodes().all()) EXPECT_TRUE(contains(r.out, "\n## " + t->name + "\n")) << t->name;
+    for (const auto* t : builtin_nodes().all())
+        EXPECT_TRUE(contains(r.out, "\n## " + t->name + "\n")) << t->name;
 
     EXPECT_EQ(texgraph("nodes --json --markdown").status, kExitBadInput);
 }
@@ -630,8 +665,9 @@ TEST(Cli, UsageErrorsExit2) {
          {std::string(""), std::string("frobnicate"), std::string("bake"), std::string("validate"),
           "bake " + quote(graph), "bake " + quote(graph) + " -o " + png + " --threads -1",
           "bake " + quote(graph) + " -o " + png + " --tile-size 0",
-          "bake " + quote(graph) + " -o " + png + " --no-such-flag", "validate " + quote(graph) + " --no-such-flag",
-          std::string("nodes --xml"), std::string("nodes --json --markdown")}) {
+          "bake " + quote(graph) + " -o " + png + " --no-such-flag",
+          "validate " + quote(graph) + " --no-such-flag", std::string("nodes --xml"),
+          std::string("nodes --json --markdown")}) {
         SCOPED_TRACE("texgraph " + args);
         const auto r = texgraph(args);
         EXPECT_EQ(r.status, kExitBadInput) << r.out << r.err;

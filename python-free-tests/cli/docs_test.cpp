@@ -41,9 +41,11 @@ TEST(Docs, EveryRelativeLinkPointsAtAFile) {
             const size_t end = text.find_first_of(")#", p + 2);
             if (end == std::string::npos) break;
             const std::string target = text.substr(p + 2, end - p - 2);
-            if (target.empty() || target.find(':') != std::string::npos || target.find(' ') != std::string::npos)
+            if (target.empty() || target.find(':') != std::string::npos ||
+                target.find(' ') != std::string::npos)
                 continue;
-            EXPECT_TRUE(fs::exists(doc.parent_path() / target)) << doc.filename() << " links to missing " << target;
+            EXPECT_TRUE(fs::exists(doc.parent_path() / target))
+                << doc.filename() << " links to missing " << target;
             ++checked;
         }
     }

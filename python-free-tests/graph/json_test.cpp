@@ -21,7 +21,8 @@ JsonError parse_fail(const std::string& text, int max_depth = 64) {
 }
 
 TEST(Json, ParsesValuesWithTheirLocations) {
-    const JsonValue v = parse_ok("{\n  \"a\": [1, 2.5, -3e2],\n  \"b\": {\"c\": \"x\\u00e9\\n\"},\n  \"d\": true, \"e\": null\n}");
+    const JsonValue v = parse_ok(
+        "{\n  \"a\": [1, 2.5, -3e2],\n  \"b\": {\"c\": \"x\\u00e9\\n\"},\n  \"d\": true, \"e\": null\n}");
     ASSERT_TRUE(v.is_object());
     ASSERT_EQ(v.members.size(), 4u);
     const auto* a = v.find("a");
@@ -57,9 +58,7 @@ TEST(Json, SkipsAUtf8ByteOrderMark) {
     EXPECT_EQ(parse_fail("\xEF\xBB\xBF{\"a\" 1}").loc.column, 6);
 }
 
-TEST(Json, DecodesSurrogatePairs) {
-    EXPECT_EQ(parse_ok(R"("\ud83d\ude00")").string, "\xf0\x9f\x98\x80");
-}
+TEST(Json, DecodesSurrogatePairs) { EXPECT_EQ(parse_ok(R"("\ud83d\ude00")").string, "\xf0\x9f\x98\x80"); }
 
 TEST(Json, ReportsMissingCommaAtTheNextToken) {
     const JsonError e = parse_fail("{\n  \"a\": 1\n  \"b\": 2\n}");

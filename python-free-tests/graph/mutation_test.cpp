@@ -23,10 +23,18 @@ std::string mutate(std::string s, std::mt19937& rng) {
     for (int e = 0; e < edits && !s.empty(); ++e) {
         const size_t at = rng() % s.size();
         switch (rng() % 4) {
-            case 0: s[at] = kBytes[rng() % (sizeof kBytes - 1)]; break;            // replace
-            case 1: s.erase(at, 1 + rng() % 8); break;                             // delete
-            case 2: s.insert(at, s.substr(at, 1 + rng() % 16)); break;             // duplicate
-            default: s.insert(at, 1, static_cast<char>(rng() % 256)); break;       // any byte
+            case 0:
+                s[at] = kBytes[rng() % (sizeof kBytes - 1)];
+                break;  // replace
+            case 1:
+                s.erase(at, 1 + rng() % 8);
+                break;  // delete
+            case 2:
+                s.insert(at, s.substr(at, 1 + rng() % 16));
+                break;  // duplicate
+            default:
+                s.insert(at, 1, static_cast<char>(rng() % 256));
+                break;  // any byte
         }
     }
     return s;

@@ -44,7 +44,9 @@ std::vector<Diagnostic> of_severity(const Diagnostics& diags, Severity severity)
     return v;
 }
 std::vector<Diagnostic> errors_of(const Diagnostics& diags) { return of_severity(diags, Severity::Error); }
-std::vector<Diagnostic> warnings_of(const Diagnostics& diags) { return of_severity(diags, Severity::Warning); }
+std::vector<Diagnostic> warnings_of(const Diagnostics& diags) {
+    return of_severity(diags, Severity::Warning);
+}
 
 /// What a diagnostic must say. Empty node, node_type or field mean "not about one".
 struct Expected {
@@ -58,12 +60,13 @@ struct Expected {
 ::testing::AssertionResult matches(const Diagnostic& d, const Expected& e) {
     auto fail = [&] {
         return ::testing::AssertionFailure()
-               << "\n  actual:   " << d.loc.line << ":" << d.loc.column << " node '" << d.node << "' (" << d.node_type
-               << ") field '" << d.field << "': " << d.message << "\n  expected: " << e.loc.line << ":" << e.loc.column
-               << " node '" << e.node << "' (" << e.node_type << ") field '" << e.field << "': " << e.message;
+               << "\n  actual:   " << d.loc.line << ":" << d.loc.column << " node '" << d.node << "' ("
+               << d.node_type << ") field '" << d.field << "': " << d.message
+               << "\n  expected: " << e.loc.line << ":" << e.loc.column << " node '" << e.node << "' ("
+               << e.node_type << ") field '" << e.field << "': " << e.message;
     };
-    if (d.loc.line != e.loc.line || d.loc.column != e.loc.column || d.node != e.node || d.node_type != e.node_type ||
-        d.field != e.field || d.message != e.message)
+    if (d.loc.line != e.loc.line || d.loc.column != e.loc.column || d.node != e.node ||
+        d.node_type != e.node_type || d.field != e.field || d.message != e.message)
         return fail();
     return ::testing::AssertionSuccess();
 }
@@ -122,8 +125,8 @@ TEST(GraphValidation, ReportsNewlineInsideAString) {
     const std::string text = "{\"texgraph\": 1, \"name\": \"two\nlines\"}";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\nlines"), "", "", "", "unterminated string (newline inside a string)"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\nlines"), "", "", "",
+                                           "unterminated string (newline inside a string)"}));
 }
 
 TEST(GraphValidation, ReportsTextAfterTheDocument) {
@@ -139,7 +142,8 @@ TEST(GraphValidation, ReportsTrailingCommaInObject) {
     const std::string text = R"({"texgraph": 1, "nodes": {"a": {"type": "perlin",}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "}}"), "", "", "", "expected a string key, got '}'"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "}}"), "", "", "", "expected a string key, got '}'"}));
 }
 
 TEST(GraphValidation, ReportsNestingDeeperThan64Levels) {
@@ -148,7 +152,8 @@ TEST(GraphValidation, ReportsNestingDeeperThan64Levels) {
     const std::string ok = std::string(64, '[') + std::string(64, ']');
     const Diagnostics shallow = compile_diags(ok);
     ASSERT_EQ(shallow.items().size(), 1u) << shallow.format();
-    EXPECT_TRUE(matches(shallow.items()[0], {{1, 1}, "", "", "", "a graph file must be a JSON object, got an array"}));
+    EXPECT_TRUE(matches(shallow.items()[0],
+                        {{1, 1}, "", "", "", "a graph file must be a JSON object, got an array"}));
 
     const std::string text = R"({"texgraph": 1, "nodes": {"a": {"type": "perlin", "frequency": )" +
                              std::string(100, '[') + std::string(100, ']') + "}}}";
@@ -214,7 +219,8 @@ TEST(GraphValidation, ReportsEmptyFile) {
 TEST(GraphValidation, ReportsFileThatIsNotAnObject) {
     const Diagnostics diags = compile_diags(R"(  "marble")");
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {{1, 3}, "", "", "", "a graph file must be a JSON object, got \"marble\""}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {{1, 3}, "", "", "", "a graph file must be a JSON object, got \"marble\""}));
 }
 
 TEST(GraphValidation, ReportsMissingVersionAtTheRootObject) {
@@ -222,18 +228,20 @@ TEST(GraphValidation, ReportsMissingVersionAtTheRootObject) {
 {"nodes": {"a": {"type": "perlin"}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {{2, 1}, "", "", "", "missing \"texgraph\": 1 (the file format version)"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {{2, 1}, "", "", "", "missing \"texgraph\": 1 (the file format version)"}));
 }
 
 TEST(GraphValidation, ReportsUnsupportedVersionAtTheValue) {
     for (const std::string version : {"2", "\"1\"", "0.5"}) {
         SCOPED_TRACE(version);
-        const std::string text =
-            "{\"texgraph\": " + version + ", \"nodes\": {\"a\": {\"type\": \"perlin\"}}, \"outputs\": {\"o\": \"a\"}}";
+        const std::string text = "{\"texgraph\": " + version +
+                                 ", \"nodes\": {\"a\": {\"type\": \"perlin\"}}, \"outputs\": {\"o\": \"a\"}}";
         const Diagnostics diags = compile_diags(text);
         ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-        EXPECT_TRUE(matches(diags.items()[0],
-                            {{1, 14}, "", "", "", "unsupported file format version " + version + " (expected 1)"}));
+        EXPECT_TRUE(
+            matches(diags.items()[0],
+                    {{1, 14}, "", "", "", "unsupported file format version " + version + " (expected 1)"}));
     }
 }
 
@@ -247,10 +255,11 @@ TEST(GraphValidation, ReportsUnknownTopLevelKeyWithSuggestion) {
 })";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"descripton\""), "", "", "",
-                                           "unknown top-level key \"descripton\" (did you mean 'description'?)"}));
     EXPECT_TRUE(
-        matches(diags.items()[1], {loc_of(text, "\"colour\""), "", "", "", "unknown top-level key \"colour\""}));
+        matches(diags.items()[0], {loc_of(text, "\"descripton\""), "", "", "",
+                                   "unknown top-level key \"descripton\" (did you mean 'description'?)"}));
+    EXPECT_TRUE(matches(diags.items()[1],
+                        {loc_of(text, "\"colour\""), "", "", "", "unknown top-level key \"colour\""}));
 }
 
 TEST(GraphValidation, ReportsWronglyTypedTopLevelValues) {
@@ -258,9 +267,10 @@ TEST(GraphValidation, ReportsWronglyTypedTopLevelValues) {
  "nodes": {"a": {"type": "perlin"}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\"yes\""), "", "", "", "\"tileable\" must be true or false, got \"yes\""}));
-    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "3,"), "", "", "", "\"name\" must be a string, got 3"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"yes\""), "", "", "",
+                                           "\"tileable\" must be true or false, got \"yes\""}));
+    EXPECT_TRUE(
+        matches(diags.items()[1], {loc_of(text, "3,"), "", "", "", "\"name\" must be a string, got 3"}));
 }
 
 TEST(GraphValidation, ReportsNodesThatIsNotAnObject) {
@@ -268,10 +278,11 @@ TEST(GraphValidation, ReportsNodesThatIsNotAnObject) {
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
     ASSERT_EQ(errors.size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(
-        errors[0], {loc_of(text, "[{"), "", "", "", "\"nodes\" must be an object of node id -> node, got an array"}));
+    EXPECT_TRUE(matches(errors[0], {loc_of(text, "[{"), "", "", "",
+                                    "\"nodes\" must be an object of node id -> node, got an array"}));
     // With no nodes read, the output's node is unknown too.
-    EXPECT_TRUE(matches(errors[1], {loc_of(text, "\"a\""), "", "", "", "output 'o' refers to unknown node 'a'"}));
+    EXPECT_TRUE(
+        matches(errors[1], {loc_of(text, "\"a\""), "", "", "", "output 'o' refers to unknown node 'a'"}));
 }
 
 TEST(GraphValidation, ReportsMissingNodes) {
@@ -283,12 +294,14 @@ TEST(GraphValidation, ReportsMissingNodes) {
 
 TEST(GraphValidation, ReportsTooManyNodes) {
     std::string text = R"({"texgraph": 1, "nodes": {)";
-    for (int i = 0; i <= 4096; ++i) text += (i ? ", \"n" : "\"n") + std::to_string(i) + "\": {\"type\": \"perlin\"}";
+    for (int i = 0; i <= 4096; ++i)
+        text += (i ? ", \"n" : "\"n") + std::to_string(i) + "\": {\"type\": \"perlin\"}";
     text += R"(}, "outputs": {"o": "n0"}})";
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
     ASSERT_GE(errors.size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(errors[0], {loc_of(text, "{\"n0\""), "", "", "", "too many nodes: 4097 (at most 4096)"}));
+    EXPECT_TRUE(
+        matches(errors[0], {loc_of(text, "{\"n0\""), "", "", "", "too many nodes: 4097 (at most 4096)"}));
 }
 
 // --- Nodes --------------------------------------------------------------------------------
@@ -299,7 +312,8 @@ TEST(GraphValidation, ReportsNodeThatIsNotAnObject) {
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"perlin\""), "a", "", "",
                                            "must be an object with a \"type\", got \"perlin\""}));
-    EXPECT_EQ(diags.format(), "test.json:1:32: error: node 'a': must be an object with a \"type\", got \"perlin\"\n");
+    EXPECT_EQ(diags.format(),
+              "test.json:1:32: error: node 'a': must be an object with a \"type\", got \"perlin\"\n");
 }
 
 TEST(GraphValidation, ReportsNodeWithoutTypeAtTheNodeObject) {
@@ -310,11 +324,12 @@ TEST(GraphValidation, ReportsNodeWithoutTypeAtTheNodeObject) {
 }
 
 TEST(GraphValidation, ReportsTypeThatIsNotAString) {
-    const std::string text = R"({"texgraph": 1, "nodes": {"a": {"type": ["perlin"]}}, "outputs": {"o": "a"}})";
+    const std::string text =
+        R"({"texgraph": 1, "nodes": {"a": {"type": ["perlin"]}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "[\"perlin\"]"), "a", "", "", "\"type\" must be a string, got an array"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "[\"perlin\"]"), "a", "", "",
+                                           "\"type\" must be a string, got an array"}));
 }
 
 TEST(GraphValidation, ReportsUnknownNodeTypeWithSuggestion) {
@@ -332,7 +347,8 @@ TEST(GraphValidation, ReportsUnknownNodeTypeWithSuggestion) {
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"perlinn\""), "a", "", "",
                                            "unknown node type 'perlinn' (did you mean 'perlin'?)"}));
-    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"zzzzzz\""), "b", "", "", "unknown node type 'zzzzzz'"}));
+    EXPECT_TRUE(
+        matches(diags.items()[1], {loc_of(text, "\"zzzzzz\""), "b", "", "", "unknown node type 'zzzzzz'"}));
     EXPECT_EQ(diags.format(),
               "test.json:4:19: error: node 'a': unknown node type 'perlinn' (did you mean 'perlin'?)\n"
               "test.json:5:19: error: node 'b': unknown node type 'zzzzzz'\n");
@@ -362,12 +378,13 @@ TEST(GraphValidation, ReportsUnknownFieldAtItsKeyWithSuggestion) {
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"frequncy\""), "base", "perlin", "frequncy",
                                            "is not a field of 'perlin' (did you mean 'frequency'?)"}));
-    EXPECT_TRUE(matches(diags.items()[1],
-                        {loc_of(text, "\"colour\""), "base", "perlin", "colour", "is not a field of 'perlin'"}));
-    EXPECT_EQ(diags.format(),
-              "test.json:4:32: error: node 'base' (perlin): field 'frequncy' is not a field of 'perlin' (did you "
-              "mean 'frequency'?)\n"
-              "test.json:4:47: error: node 'base' (perlin): field 'colour' is not a field of 'perlin'\n");
+    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"colour\""), "base", "perlin", "colour",
+                                           "is not a field of 'perlin'"}));
+    EXPECT_EQ(
+        diags.format(),
+        "test.json:4:32: error: node 'base' (perlin): field 'frequncy' is not a field of 'perlin' (did you "
+        "mean 'frequency'?)\n"
+        "test.json:4:47: error: node 'base' (perlin): field 'colour' is not a field of 'perlin'\n");
 }
 
 TEST(GraphValidation, ReportsStringForNumberParameter) {
@@ -375,10 +392,11 @@ TEST(GraphValidation, ReportsStringForNumberParameter) {
         R"({"texgraph": 1, "nodes": {"a": {"type": "perlin", "seed": "base"}}, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "\"base\""), "a", "perlin", "seed",
-                         "must be an integer in [0, 2147483647] (it is a parameter, not an input: it cannot be "
-                         "connected to a node), got \"base\""}));
+    EXPECT_TRUE(
+        matches(diags.items()[0],
+                {loc_of(text, "\"base\""), "a", "perlin", "seed",
+                 "must be an integer in [0, 2147483647] (it is a parameter, not an input: it cannot be "
+                 "connected to a node), got \"base\""}));
 }
 
 TEST(GraphValidation, ReportsColourConstantForFloatInput) {
@@ -386,8 +404,9 @@ TEST(GraphValidation, ReportsColourConstantForFloatInput) {
         R"({"texgraph": 1, "nodes": {"m": {"type": "mix", "factor": [1, 0, 0]}}, "outputs": {"o": "m"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "[1, 0, 0]"), "m", "mix", "factor",
-                                           "expects a float (a number or a node id), got a colour [r, g, b]"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "[1, 0, 0]"), "m", "mix", "factor",
+                                   "expects a float (a number or a node id), got a colour [r, g, b]"}));
 }
 
 TEST(GraphValidation, ReportsWrongShapeForInput) {
@@ -410,10 +429,12 @@ TEST(GraphValidation, ReportsConstantOutsideTheFloatRange) {
 }, "outputs": {"a": "a", "b": "b"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "1e300"), "a", "constant", "value",
-                                           "must be within the float range (magnitude at most 3.4e+38), got 1e+300"}));
-    EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "-1e39"), "b", "constant", "value",
-                                           "must be within the float range (magnitude at most 3.4e+38), got -1e+39"}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "1e300"), "a", "constant", "value",
+                         "must be within the float range (magnitude at most 3.4e+38), got 1e+300"}));
+    EXPECT_TRUE(matches(diags.items()[1],
+                        {loc_of(text, "-1e39"), "b", "constant", "value",
+                         "must be within the float range (magnitude at most 3.4e+38), got -1e+39"}));
 }
 
 TEST(GraphValidation, ReportsNumberForEnumAndSuggestsChoice) {
@@ -426,8 +447,9 @@ TEST(GraphValidation, ReportsNumberForEnumAndSuggestsChoice) {
     ASSERT_EQ(errors.size(), 2u) << diags.format();
     EXPECT_TRUE(matches(errors[0], {loc_of(text, "0}"), "p", "position", "axis",
                                     "must be one of \"xyz\", \"x\", \"y\", \"z\", got 0"}));
-    EXPECT_TRUE(matches(errors[1], {loc_of(text, "\"xy\""), "q", "position", "axis",
-                                    "must be one of \"xyz\", \"x\", \"y\", \"z\", got \"xy\" (did you mean 'xyz'?)"}));
+    EXPECT_TRUE(matches(errors[1],
+                        {loc_of(text, "\"xy\""), "q", "position", "axis",
+                         "must be one of \"xyz\", \"x\", \"y\", \"z\", got \"xy\" (did you mean 'xyz'?)"}));
 }
 
 TEST(GraphValidation, ReportsNonBoolForBoolField) {
@@ -437,8 +459,8 @@ TEST(GraphValidation, ReportsNonBoolForBoolField) {
 }, "outputs": {"o": "f"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(diags.items()[0], {loc_of(text, "1}"), "f", "fbm", "normalize", "must be true or false, got 1"}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "1}"), "f", "fbm", "normalize", "must be true or false, got 1"}));
 }
 
 TEST(GraphValidation, ReportsFractionForIntegerField) {
@@ -448,8 +470,8 @@ TEST(GraphValidation, ReportsFractionForIntegerField) {
 }, "outputs": {"o": "t"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "2.5"), "t", "turbulence", "octaves", "must be an integer in [1, 16], got 2.5"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "2.5"), "t", "turbulence", "octaves",
+                                           "must be an integer in [1, 16], got 2.5"}));
 }
 
 TEST(GraphValidation, ReportsOutOfRangeIntegerAtTheValue) {
@@ -465,9 +487,9 @@ TEST(GraphValidation, ReportsOutOfRangeIntegerAtTheValue) {
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "40"), "turb", "turbulence", "octaves",
                                            "must be an integer in [1, 16], got 40"}));
-    EXPECT_EQ(
-        diags.format(),
-        "test.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, 16], got 40\n");
+    EXPECT_EQ(diags.format(),
+              "test.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer in [1, "
+              "16], got 40\n");
     EXPECT_EQ(diags.error_count(), 1u);
 }
 
@@ -478,8 +500,8 @@ TEST(GraphValidation, ReportsOutOfRangeNumber) {
 }, "outputs": {"o": "f"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "-0.25"), "f", "fbm", "gain", "must be a number in [0, 1], got -0.25"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "-0.25"), "f", "fbm", "gain",
+                                           "must be a number in [0, 1], got -0.25"}));
 }
 
 TEST(GraphValidation, ReportsBadVectorComponentWhereItStands) {
@@ -495,9 +517,9 @@ TEST(GraphValidation, ReportsBadVectorComponentWhereItStands) {
                                            "component y must be a number in [-4096, 4096], got \"x\""}));
     EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "9999"), "b", "perlin", "frequency",
                                            "component z must be a number in [-4096, 4096], got 9999"}));
-    EXPECT_TRUE(
-        matches(diags.items()[2], {loc_of(text, "[4, 4]"), "c", "perlin", "frequency",
-                                   "must be a number or [x, y, z] in [-4096, 4096], got an array of 2 elements"}));
+    EXPECT_TRUE(matches(diags.items()[2],
+                        {loc_of(text, "[4, 4]"), "c", "perlin", "frequency",
+                         "must be a number or [x, y, z] in [-4096, 4096], got an array of 2 elements"}));
     EXPECT_TRUE(matches(diags.items()[3], {loc_of(text, "1e7"), "d", "perlin", "offset",
                                            "must have components in [-1000000, 1000000], got 10000000"}));
 }
@@ -513,16 +535,17 @@ TEST(GraphValidation, ReportsBadRampStops) {
 }, "outputs": {"a": "a", "b": "b", "c": "c", "d": "d", "e": "e"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 5u) << diags.format();
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "[]"), "a", "ramp", "stops",
+                         "must be a non-empty array of [position, value or [r, g, b]], got an empty array"}));
+    EXPECT_TRUE(matches(diags.items()[1],
+                        {loc_of(text, "{\"0\""), "b", "ramp", "stops",
+                         "must be a non-empty array of [position, value or [r, g, b]], got an object"}));
     EXPECT_TRUE(
-        matches(diags.items()[0], {loc_of(text, "[]"), "a", "ramp", "stops",
-                                   "must be a non-empty array of [position, value or [r, g, b]], got an empty array"}));
-    EXPECT_TRUE(
-        matches(diags.items()[1], {loc_of(text, "{\"0\""), "b", "ramp", "stops",
-                                   "must be a non-empty array of [position, value or [r, g, b]], got an object"}));
-    EXPECT_TRUE(matches(diags.items()[2], {loc_of(text, "[1, [1, 1]]"), "c", "ramp", "stops",
-                                           "each stop must be [position, value or [r, g, b]], got an array"}));
-    EXPECT_TRUE(matches(diags.items()[3],
-                        {loc_of(text, "1.5"), "d", "ramp", "stops", "stop positions must be in [0, 1], got 1.5"}));
+        matches(diags.items()[2], {loc_of(text, "[1, [1, 1]]"), "c", "ramp", "stops",
+                                   "each stop must be [position, value or [r, g, b]], got an array"}));
+    EXPECT_TRUE(matches(diags.items()[3], {loc_of(text, "1.5"), "d", "ramp", "stops",
+                                           "stop positions must be in [0, 1], got 1.5"}));
     EXPECT_TRUE(matches(diags.items()[4], {loc_of(text, "1]}"), "e", "ramp", "stops",
                                            "each stop must be [position, value or [r, g, b]], got 1"}));
 }
@@ -559,9 +582,10 @@ TEST(GraphValidation, ReportsDanglingConnectionWithoutInventingOtherErrors) {
 }, "outputs": {"r": "r", "c": "c", "q": "q"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 2u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"q\""), "r", "ramp", "input", "refers to unknown node 'q'"}));
-    EXPECT_TRUE(
-        matches(diags.items()[1], {loc_of(text, "\"q\"", 2), "", "", "", "output 'q' refers to unknown node 'q'"}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"q\""), "r", "ramp", "input", "refers to unknown node 'q'"}));
+    EXPECT_TRUE(matches(diags.items()[1],
+                        {loc_of(text, "\"q\"", 2), "", "", "", "output 'q' refers to unknown node 'q'"}));
 }
 
 TEST(GraphValidation, ReportsTwoNodeCycleWithItsPath) {
@@ -575,8 +599,10 @@ TEST(GraphValidation, ReportsTwoNodeCycleWithItsPath) {
 })";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> b -> a"}));
-    EXPECT_EQ(diags.format(), "test.json:5:35: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n");
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> b -> a"}));
+    EXPECT_EQ(diags.format(),
+              "test.json:5:35: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n");
 }
 
 TEST(GraphValidation, ReportsSelfLoop) {
@@ -585,7 +611,8 @@ TEST(GraphValidation, ReportsSelfLoop) {
 }, "outputs": {"o": "a"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "\"a\"}"), "a", "add", "b", "makes a cycle: a -> a"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "\"a\"}"), "a", "add", "b", "makes a cycle: a -> a"}));
 }
 
 TEST(GraphValidation, ReportsLongerCycleOnce) {
@@ -597,8 +624,8 @@ TEST(GraphValidation, ReportsLongerCycleOnce) {
 }, "outputs": {"o": "c"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(diags.items()[0], {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> c -> b -> a"}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"a\"}"), "b", "abs", "input", "makes a cycle: a -> c -> b -> a"}));
 }
 
 TEST(GraphValidation, ReportsColourNodeIntoFloatOnlyInput) {
@@ -608,10 +635,10 @@ TEST(GraphValidation, ReportsColourNodeIntoFloatOnlyInput) {
 }, "outputs": {"o": "map"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(diags.items()[0],
-                {loc_of(text, "\"tint\"}"), "map", "ramp", "input",
-                 "expects a float, but node 'tint' (constant) gives a color; convert it with a 'luminance' node"}));
+    EXPECT_TRUE(matches(
+        diags.items()[0],
+        {loc_of(text, "\"tint\"}"), "map", "ramp", "input",
+         "expects a float, but node 'tint' (constant) gives a color; convert it with a 'luminance' node"}));
 }
 
 TEST(GraphValidation, AcceptsColourNodeThroughLuminance) {
@@ -636,13 +663,16 @@ TEST(GraphValidation, ReportsMissingOutputs) {
 TEST(GraphValidation, ReportsEmptyOrNonObjectOutputs) {
     for (const std::string outputs : {"{}", "\"a\"", "[\"a\"]"}) {
         SCOPED_TRACE(outputs);
-        const std::string text = R"({"texgraph": 1, "nodes": {"a": {"type": "perlin"}}, "outputs": )" + outputs + "}";
+        const std::string text =
+            R"({"texgraph": 1, "nodes": {"a": {"type": "perlin"}}, "outputs": )" + outputs + "}";
         const Diagnostics diags = compile_diags(text);
         ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-        const std::string got = outputs == "{}" ? "an empty object" : outputs == "\"a\"" ? "\"a\"" : "an array";
-        EXPECT_TRUE(
-            matches(diags.items()[0], {loc_of(text, outputs + "}"), "", "", "",
-                                       "\"outputs\" must be a non-empty object of output name -> node, got " + got}));
+        const std::string got = outputs == "{}"      ? "an empty object"
+                                : outputs == "\"a\"" ? "\"a\""
+                                                     : "an array";
+        EXPECT_TRUE(matches(diags.items()[0],
+                            {loc_of(text, outputs + "}"), "", "", "",
+                             "\"outputs\" must be a non-empty object of output name -> node, got " + got}));
     }
 }
 
@@ -667,20 +697,21 @@ TEST(GraphValidation, ReportsMalformedOutputEntries) {
 }})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 6u) << diags.format();
-    EXPECT_TRUE(
-        matches(diags.items()[0], {loc_of(text, "\"rgb\""), "", "", "",
-                                   "output 'cs': \"color_space\" must be \"srgb\" or \"linear\", got \"rgb\""}));
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"rgb\""), "", "", "",
+                         "output 'cs': \"color_space\" must be \"srgb\" or \"linear\", got \"rgb\""}));
     EXPECT_TRUE(matches(diags.items()[1], {loc_of(text, "\"nod\""), "", "", "",
                                            "output 'key': unknown key \"nod\" (did you mean 'node'?)"}));
-    EXPECT_TRUE(matches(diags.items()[2],
-                        {loc_of(text, "{\"color_space\": \"srgb\"}"), "", "", "", "output 'none' has no \"node\""}));
-    EXPECT_TRUE(
-        matches(diags.items()[3], {loc_of(text, "3,"), "", "", "",
-                                   "output 'num' must be a node id or {\"node\": id, \"color_space\": ...}, got 3"}));
-    EXPECT_TRUE(
-        matches(diags.items()[4], {loc_of(text, "4}"), "", "", "", "output 'nid': \"node\" must be a node id, got 4"}));
-    EXPECT_TRUE(matches(diags.items()[5], {loc_of(text, "\"bad name\""), "", "", "",
-                                           "invalid output name \"bad name\": use letters, digits, '_', '-' and '.'"}));
+    EXPECT_TRUE(matches(diags.items()[2], {loc_of(text, "{\"color_space\": \"srgb\"}"), "", "", "",
+                                           "output 'none' has no \"node\""}));
+    EXPECT_TRUE(matches(diags.items()[3],
+                        {loc_of(text, "3,"), "", "", "",
+                         "output 'num' must be a node id or {\"node\": id, \"color_space\": ...}, got 3"}));
+    EXPECT_TRUE(matches(diags.items()[4],
+                        {loc_of(text, "4}"), "", "", "", "output 'nid': \"node\" must be a node id, got 4"}));
+    EXPECT_TRUE(matches(diags.items()[5],
+                        {loc_of(text, "\"bad name\""), "", "", "",
+                         "invalid output name \"bad name\": use letters, digits, '_', '-' and '.'"}));
 }
 
 // --- Checks of single node types ----------------------------------------------------------
@@ -692,7 +723,8 @@ TEST(GraphValidation, ReportsClampMinAboveMaxAtMax) {
 }, "outputs": {"o": "c"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "0.25"), "c", "clamp", "max", "must be at least 'min'"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "0.25"), "c", "clamp", "max", "must be at least 'min'"}));
 }
 
 TEST(GraphValidation, ReportsTransformWithZeroScale) {
@@ -702,8 +734,8 @@ TEST(GraphValidation, ReportsTransformWithZeroScale) {
 }, "outputs": {"o": "t"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0],
-                        {loc_of(text, "[1, 0, 1]"), "t", "transform", "scale", "must not have a component within 1e-6 of zero"}));
+    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "[1, 0, 1]"), "t", "transform", "scale",
+                                           "must not have a component within 1e-6 of zero"}));
 }
 
 // --- Tiling -------------------------------------------------------------------------------
@@ -716,12 +748,13 @@ TEST(GraphValidation, WarnsWhenTileableFrequencyIsRounded) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(warnings[0], {loc_of(text, "4.5"), "p", "perlin", "frequency",
-                              "is rounded to 5 so that the texture tiles (set \"tileable\": false to keep it)"}));
-    EXPECT_EQ(diags.format(),
-              "test.json:2:40: warning: node 'p' (perlin): field 'frequency' is rounded to 5 so that the texture "
-              "tiles (set \"tileable\": false to keep it)\n");
+    EXPECT_TRUE(matches(warnings[0],
+                        {loc_of(text, "4.5"), "p", "perlin", "frequency",
+                         "is rounded to 5 so that the texture tiles (set \"tileable\": false to keep it)"}));
+    EXPECT_EQ(
+        diags.format(),
+        "test.json:2:40: warning: node 'p' (perlin): field 'frequency' is rounded to 5 so that the texture "
+        "tiles (set \"tileable\": false to keep it)\n");
     EXPECT_NE(test::compile_ok(text), nullptr);
 }
 
@@ -739,9 +772,10 @@ TEST(GraphValidation, ReportsFrequencyAboveLatticePeriodInTileableGraph) {
 }, "outputs": {"o": "p"}})";
     const Diagnostics diags = compile_diags(text);
     ASSERT_EQ(diags.items().size(), 1u) << diags.format();
-    EXPECT_TRUE(matches(diags.items()[0], {loc_of(text, "[4, 300, 4]"), "p", "perlin", "frequency",
-                                           "must be in [-256, 256] in a tileable graph (the lattice repeats every "
-                                           "256 cells), got 300"}));
+    EXPECT_TRUE(
+        matches(diags.items()[0], {loc_of(text, "[4, 300, 4]"), "p", "perlin", "frequency",
+                                   "must be in [-256, 256] in a tileable graph (the lattice repeats every "
+                                   "256 cells), got 300"}));
 }
 
 TEST(GraphValidation, AcceptsHighFrequencyWhenNotTileable) {
@@ -764,9 +798,9 @@ TEST(GraphValidation, WarnsWhenLacunarityIsRounded) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(warnings[0], {loc_of(text, "2.5"), "f", "fbm", "lacunarity",
-                              "is rounded to 3 so that every octave tiles (set \"tileable\": false to keep it)"}));
+    EXPECT_TRUE(matches(warnings[0],
+                        {loc_of(text, "2.5"), "f", "fbm", "lacunarity",
+                         "is rounded to 3 so that every octave tiles (set \"tileable\": false to keep it)"}));
 }
 
 // --- Unused nodes -------------------------------------------------------------------------
@@ -780,8 +814,8 @@ TEST(GraphValidation, WarnsAboutUnusedNodeAtItsKey) {
     EXPECT_EQ(diags.error_count(), 0u) << diags.format();
     const auto warnings = warnings_of(diags);
     ASSERT_EQ(warnings.size(), 1u) << diags.format();
-    EXPECT_TRUE(
-        matches(warnings[0], {loc_of(text, "\"unused\""), "unused", "perlin", "", "is not used by any output"}));
+    EXPECT_TRUE(matches(warnings[0],
+                        {loc_of(text, "\"unused\""), "unused", "perlin", "", "is not used by any output"}));
     EXPECT_EQ(diags.format(), "test.json:3:3: warning: node 'unused' (perlin): is not used by any output\n");
     EXPECT_NE(test::compile_ok(text), nullptr);
 }
@@ -808,30 +842,35 @@ TEST(GraphValidation, ReportsEveryIndependentError) {
     const Diagnostics diags = compile_diags(text);
     const std::string all = diags.format();
     EXPECT_EQ(diags.error_count(), 8u) << all;
-    EXPECT_TRUE(contains(all,
-                         "test.json:4:49: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' "
-                         "(did you mean 'seed'?)\n"))
+    EXPECT_TRUE(
+        contains(all,
+                 "test.json:4:49: error: node 'base' (perlin): field 'sed' is not a field of 'perlin' "
+                 "(did you mean 'seed'?)\n"))
         << all;
-    EXPECT_TRUE(contains(all,
-                         "test.json:5:65: error: node 'turb' (turbulence): field 'octaves' must be an integer "
-                         "in [1, 16], got 40\n"))
+    EXPECT_TRUE(
+        contains(all,
+                 "test.json:5:65: error: node 'turb' (turbulence): field 'octaves' must be an integer "
+                 "in [1, 16], got 40\n"))
         << all;
     EXPECT_TRUE(contains(all, "test.json:6:23: error: node 'odd': unknown node type 'voronoi'\n")) << all;
     EXPECT_TRUE(contains(all,
                          "test.json:7:39: error: node 'loose' (abs): field 'input' refers to unknown node "
                          "'nowhere'\n"))
         << all;
-    EXPECT_TRUE(contains(all, "test.json:9:39: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n"))
+    EXPECT_TRUE(
+        contains(all, "test.json:9:39: error: node 'b' (abs): field 'input' makes a cycle: a -> b -> a\n"))
         << all;
     EXPECT_TRUE(contains(all,
                          "test.json:11:40: error: node 'map' (ramp): field 'input' expects a float, but node "
                          "'tint' (constant) gives a color; convert it with a 'luminance' node\n"))
         << all;
-    EXPECT_TRUE(contains(all, "test.json:12:63: error: node 'lim' (clamp): field 'max' must be at least 'min'\n"))
+    EXPECT_TRUE(
+        contains(all, "test.json:12:63: error: node 'lim' (clamp): field 'max' must be at least 'min'\n"))
         << all;
-    EXPECT_TRUE(contains(all,
-                         "test.json:15:53: error: output 'odd': \"color_space\" must be \"srgb\" or \"linear\", "
-                         "got \"sRGB\"\n"))
+    EXPECT_TRUE(
+        contains(all,
+                 "test.json:15:53: error: output 'odd': \"color_space\" must be \"srgb\" or \"linear\", "
+                 "got \"sRGB\"\n"))
         << all;
 }
 
@@ -840,7 +879,8 @@ TEST(GraphValidation, ReportsErrorsInEveryNodeOfTheSameKind) {
     std::string text = R"({"texgraph": 1, "nodes": {"p": {"type": "perlin"})";
     for (int i = 0; i < 10; ++i)
         text += ",\n\"t" + std::to_string(i) +
-                "\": {\"type\": \"turbulence\", \"input\": \"p\", \"octaves\": " + std::to_string(20 + i) + "}";
+                "\": {\"type\": \"turbulence\", \"input\": \"p\", \"octaves\": " + std::to_string(20 + i) +
+                "}";
     text += R"(}, "outputs": {"o": "p"}})";
     const Diagnostics diags = compile_diags(text);
     const auto errors = errors_of(diags);
@@ -860,8 +900,10 @@ TEST(GraphValidation, BoundsTheLongestChainOfConnections) {
     // first one too deep, whatever the order of the file.
     std::string nodes = R"("n0": {"type": "perlin"})";
     for (int i = 1; i < 300; ++i)
-        nodes = "\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) + "\"},\n" + nodes;
-    const std::string text = "{\"texgraph\": 1, \"nodes\": {" + nodes + "}, \"outputs\": {\"out\": \"n299\"}}";
+        nodes = "\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) +
+                "\"},\n" + nodes;
+    const std::string text =
+        "{\"texgraph\": 1, \"nodes\": {" + nodes + "}, \"outputs\": {\"out\": \"n299\"}}";
     const Diagnostics d = compile_diags(text);
     const auto errors = errors_of(d);
     ASSERT_EQ(errors.size(), 1u) << d.format();
@@ -870,8 +912,10 @@ TEST(GraphValidation, BoundsTheLongestChainOfConnections) {
     // 256 nodes are fine.
     std::string ok = R"("n0": {"type": "perlin"})";
     for (int i = 1; i < 256; ++i)
-        ok += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" + std::to_string(i - 1) + "\"}";
-    EXPECT_FALSE(compile_diags("{\"texgraph\": 1, \"nodes\": {" + ok + "}, \"outputs\": {\"out\": \"n255\"}}").has_errors());
+        ok += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"abs\", \"input\": \"n" +
+              std::to_string(i - 1) + "\"}";
+    EXPECT_FALSE(compile_diags("{\"texgraph\": 1, \"nodes\": {" + ok + "}, \"outputs\": {\"out\": \"n255\"}}")
+                     .has_errors());
 }
 
 TEST(GraphValidation, BoundsEvaluationsPerPoint) {
@@ -885,9 +929,10 @@ TEST(GraphValidation, BoundsEvaluationsPerPoint) {
     const Diagnostics d = compile_diags(text);
     const auto errors = errors_of(d);
     ASSERT_EQ(errors.size(), 1u) << d.format();
-    EXPECT_TRUE(matches(errors[0], {loc_of(text, "\"n\": {"), "n", "perlin", "",
-                                    "is evaluated 4096 times per point, and the graph 4369 times (at most 4096): "
-                                    "nested fractals multiply their octaves"}));
+    EXPECT_TRUE(
+        matches(errors[0], {loc_of(text, "\"n\": {"), "n", "perlin", "",
+                            "is evaluated 4096 times per point, and the graph 4369 times (at most 4096): "
+                            "nested fractals multiply their octaves"}));
     // Two levels are fine.
     const std::string two = R"({"texgraph": 1, "nodes": {
         "n": {"type": "perlin"},
@@ -901,7 +946,8 @@ TEST(GraphValidation, BoundsTheMemoryOfNoiseTables) {
     std::string nodes = R"("n0": {"type": "perlin", "seed": 0})";
     std::string sum = "n0";
     for (int i = 1; i < 40; ++i) {
-        nodes += ",\n\"n" + std::to_string(i) + "\": {\"type\": \"perlin\", \"seed\": " + std::to_string(i) + "}";
+        nodes +=
+            ",\n\"n" + std::to_string(i) + "\": {\"type\": \"perlin\", \"seed\": " + std::to_string(i) + "}";
         nodes += ",\n\"s" + std::to_string(i) + "\": {\"type\": \"add\", \"a\": \"" + sum + "\", \"b\": \"n" +
                  std::to_string(i) + "\"}";
         sum = "s" + std::to_string(i);
@@ -922,10 +968,12 @@ TEST(GraphValidation, BoundsTheNumberOfRampStops) {
     std::string stops;
     for (int i = 0; i < 300; ++i) stops += (i ? ", " : "") + std::string("[0.5, 1]");
     const std::string text = R"({"texgraph": 1, "nodes": {"n": {"type": "perlin"},
-        "r": {"type": "ramp", "input": "n", "stops": [)" + stops + R"(]}}, "outputs": {"out": "r"}})";
+        "r": {"type": "ramp", "input": "n", "stops": [)" +
+                             stops + R"(]}}, "outputs": {"out": "r"}})";
     const Diagnostics d = compile_diags(text);
     ASSERT_EQ(errors_of(d).size(), 1u) << d.format();
-    EXPECT_TRUE(matches(errors_of(d)[0], {loc_of(text, "[[0.5"), "r", "ramp", "stops", "may have at most 256 stops, got 300"}));
+    EXPECT_TRUE(matches(errors_of(d)[0], {loc_of(text, "[[0.5"), "r", "ramp", "stops",
+                                          "may have at most 256 stops, got 300"}));
 }
 
 }  // namespace

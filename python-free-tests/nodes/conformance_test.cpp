@@ -34,7 +34,8 @@ std::string graph_for(const NodeType& t, const std::string& extra = "", bool til
            R"(, "nodes": {
         "src": {"type": "perlin", "frequency": 4, "seed": 3},
         "col": {"type": "ramp", "input": "src", "stops": [[0, [1, 0, 0]], [1, [0, 0.5, 1]]]},
-        "n": {"type": ")" + t.name + "\"" + fields + extra + R"(}},
+        "n": {"type": ")" +
+           t.name + "\"" + fields + extra + R"(}},
         "outputs": {"out": "n"}})";
 }
 
@@ -102,7 +103,9 @@ TEST_P(NodeConformance, MetadataIsComplete) {
             case FieldKind::Enum:
                 EXPECT_NE(std::find(f.choices.begin(), f.choices.end(), f.default_choice), f.choices.end());
                 break;
-            case FieldKind::Stops: EXPECT_FALSE(f.default_stops.empty()); break;
+            case FieldKind::Stops:
+                EXPECT_FALSE(f.default_stops.empty());
+                break;
             case FieldKind::Input:
                 if (f.input_type == InputType::Float) {
                     EXPECT_EQ(f.default_channels, 1);
@@ -177,10 +180,13 @@ auto param_name = [](const auto& info) { return info.param; };
 INSTANTIATE_TEST_SUITE_P(AllNodes, NodeConformance,
                          ::testing::ValuesIn(node_names([](const NodeType&) { return true; })), param_name);
 INSTANTIATE_TEST_SUITE_P(AllNodes, SeededNodeConformance,
-                         ::testing::ValuesIn(node_names([](const NodeType& t) { return t.field("seed") != nullptr; })),
+                         ::testing::ValuesIn(node_names([](const NodeType& t) {
+                             return t.field("seed") != nullptr;
+                         })),
                          param_name);
 INSTANTIATE_TEST_SUITE_P(AllNodes, TileableNodeConformance,
-                         ::testing::ValuesIn(node_names([](const NodeType& t) { return t.tileable; })), param_name);
+                         ::testing::ValuesIn(node_names([](const NodeType& t) { return t.tileable; })),
+                         param_name);
 
 TEST(NodeConformance, TheseListsAreNotEmpty) {
     EXPECT_GE(node_names([](const NodeType& t) { return t.field("seed") != nullptr; }).size(), 1u);

@@ -48,7 +48,8 @@ Cloud random_cloud(size_t n, float extent, uint32_t seed) {
 std::string fractal_graph(const std::string& type, const std::string& fields, bool tileable = false) {
     return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") + R"(, "nodes": {
         "n": {"type": "perlin", "frequency": 3.3, "seed": 0},
-        "f": {"type": ")" + type + R"(", "input": "n")" + fields + R"(}},
+        "f": {"type": ")" +
+           type + R"(", "input": "n")" + fields + R"(}},
         "outputs": {"out": "f"}})";
 }
 
@@ -62,7 +63,7 @@ TEST(Turbulence, EqualsPerlinsSumOfAbsoluteOctaves) {
         for (int o = 0; o < 5; ++o) {
             const double f = 3.3f;  // the node's frequency, as float
             expect += amp * std::fabs(noise::improved_noise(f * (scale * c.x[i]), f * (scale * c.y[i]),
-                                                             f * (scale * c.z[i])));
+                                                            f * (scale * c.z[i])));
             amp *= 0.5;
             scale *= 2;
         }

@@ -72,7 +72,8 @@ TEST(PerlinReference, PeriodicNoiseRepeatsWithItsPeriod) {
         EXPECT_NEAR(improved_noise(p, x, y, z + 6, period), v, 1e-9);
     }
     // ... and is not periodic with a shorter shift.
-    EXPECT_GT(std::fabs(improved_noise(p, 0.3, 0.4, 0.5, period) - improved_noise(p, 1.3, 0.4, 0.5, period)), 1e-4);
+    EXPECT_GT(std::fabs(improved_noise(p, 0.3, 0.4, 0.5, period) - improved_noise(p, 1.3, 0.4, 0.5, period)),
+              1e-4);
 }
 
 TEST(PerlinReference, StatisticsOfTheDistribution) {
@@ -130,7 +131,8 @@ TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
     const size_t n = 4096;
     const Points pts = random_points(n, -40.0f, 40.0f, 4);
     for (uint32_t seed : {0u, 9u}) {
-        for (const std::array<int, 3> period : {std::array<int, 3>{256, 256, 256}, std::array<int, 3>{4, 6, 3}}) {
+        for (const std::array<int, 3> period :
+             {std::array<int, 3>{256, 256, 256}, std::array<int, 3>{4, 6, 3}}) {
             PerlinParams prm;
             prm.frequency = {1.7f, 0.9f, 1.3f};
             prm.offset = {0.25f, -3.0f, 11.5f};
@@ -141,10 +143,10 @@ TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
                 perlin_block(lat, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
                 double worst = 0;
                 for (size_t i = 0; i < n; ++i) {
-                    const double ref = improved_noise(
-                        lat.permutation(), double(prm.frequency[0] * pts.x[i] + prm.offset[0]),
-                        double(prm.frequency[1] * pts.y[i] + prm.offset[1]),
-                        double(prm.frequency[2] * pts.z[i] + prm.offset[2]), period);
+                    const double ref =
+                        improved_noise(lat.permutation(), double(prm.frequency[0] * pts.x[i] + prm.offset[0]),
+                                       double(prm.frequency[1] * pts.y[i] + prm.offset[1]),
+                                       double(prm.frequency[2] * pts.z[i] + prm.offset[2]), period);
                     worst = std::max(worst, std::fabs(ref - out[i]));
                 }
                 EXPECT_LT(worst, 1e-5) << "seed " << seed << " period " << period[0];
