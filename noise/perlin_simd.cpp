@@ -100,6 +100,38 @@ HWY_INLINE VF grad_z0(DF df, DI di, VI h, VF x, VF y) {
     }
 }
 
+// Perlin's blend of the four corner gradients of a cell's face z = 0, given the corners'
+// gradient numbers (x0y0, x1y0, x0y1, x1y1) and the fractions.
+HWY_INLINE VF face_blend(DF df, DI di, VI h00, VI h10, VI h01, VI h11, VF x, VF y) {
+    const VF one = hn::Set(df, 1.0f);
+    const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one);
+    const VF u = fade(df, x), v = fade(df, y);
+    const VF a = lerp(u, grad_z0(df, di, h00, x, y), grad_z0(df, di, h10, x1, y));
+    const VF b = lerp(u, grad_z0(df, di, h01, x, y1), grad_z0(df, di, h11, x1, y1));
+    return lerp(v, a, b);
+}
+
+// The same for the eight corners of a cell: h[k] for corner (x_k&1, y_k&2, z_k&4).
+HWY_INLINE VF cell_blend(DF df, DI di, const VI (&h)[8], VF x, VF y, VF z) {
+    const VF one = hn::Set(df, 1.0f);
+    const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
+    const VF u = fade(df, x), v = fade(df, y), w = fade(df, z);
+    const VF a0 = lerp(u, grad(df, di, h[0], x, y, z), grad(df, di, h[1], x1, y, z));
+    const VF b0 = lerp(u, grad(df, di, h[2], x, y1, z), grad(df, di, h[3], x1, y1, z));
+    const VF a1 = lerp(u, grad(df, di, h[4], x, y, z1), grad(df, di, h[5], x1, y, z1));
+    const VF b1 = lerp(u, grad(df, di, h[6], x, y1, z1), grad(df, di, h[7], x1, y1, z1));
+    return lerp(w, lerp(v, a0, b0), lerp(v, a1, b1));
+}
+
+// Byte k of each 32-bit lane, as gradient numbers (low nibble).
+HWY_INLINE void nibbles_of_bytes(DI di, VI v, VI* out) {
+    const VI m15 = hn::Set(di, 15);
+    out[0] = hn::And(v, m15);
+    out[1] = hn::And(hn::ShiftRight<8>(v), m15);
+    out[2] = hn::And(hn::ShiftRight<16>(v), m15);
+    out[3] = hn::And(hn::ShiftRight<24>(v), m15);
+}
+
 struct Consts {
     VF fx, fy, fz, ox, oy, oz, px, py, pz, ipx, ipy, ipz, row;
 };
@@ -197,8 +229,6 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
-    const VI m15 = hn::Set(di, 15);
-    const VF one = hn::Set(df, 1.0f);
 #if HWY_TARGET == HWY_AVX3_DL
     const PermRegs perm = load_perm(lat.permutation());
     const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]),
@@ -215,20 +245,13 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         // Byte k of h0 / h1: the hash of xy corner k on the z0 / z1 plane.
         const VI h0 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z0, kSplat0)));
         const VI h1 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z1, kSplat0)));
-        const VF x = ax.frac, y = ay.frac, z = az.frac;
-        const VF x1f = hn::Sub(x, one), y1f = hn::Sub(y, one), z1f = hn::Sub(z, one);
-        const VF u = fade(df, x), v = fade(df, y), w = fade(df, z);
-        const VF a0 = lerp(u, grad(df, di, hn::And(h0, m15), x, y, z),
-                           grad(df, di, hn::And(hn::ShiftRight<8>(h0), m15), x1f, y, z));
-        const VF b0 = lerp(u, grad(df, di, hn::And(hn::ShiftRight<16>(h0), m15), x, y1f, z),
-                           grad(df, di, hn::And(hn::ShiftRight<24>(h0), m15), x1f, y1f, z));
-        const VF a1 = lerp(u, grad(df, di, hn::And(h1, m15), x, y, z1f),
-                           grad(df, di, hn::And(hn::ShiftRight<8>(h1), m15), x1f, y, z1f));
-        const VF b1 = lerp(u, grad(df, di, hn::And(hn::ShiftRight<16>(h1), m15), x, y1f, z1f),
-                           grad(df, di, hn::And(hn::ShiftRight<24>(h1), m15), x1f, y1f, z1f));
-        hn::StoreU(lerp(w, lerp(v, a0, b0), lerp(v, a1, b1)), df, out + i);
+        VI h[8];
+        nibbles_of_bytes(di, h0, h);
+        nibbles_of_bytes(di, h1, h + 4);
+        hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
     }
 #else
+    const VI m15 = hn::Set(di, 15);
     const auto* quad = reinterpret_cast<const int32_t*>(lat.xy_quad());
     const auto* zpair = reinterpret_cast<const int32_t*>(lat.z_pair());
     const VI m255 = hn::Set(di, 255);
@@ -246,18 +269,10 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         const VI p10 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<8>(q), m255)));
         const VI p01 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<16>(q), m255)));
         const VI p11 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<24>(q), m255)));
-        const VF x = ax.frac, y = ay.frac, z = az.frac;
-        const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
-        const VF u = fade(df, x), v = fade(df, y), w = fade(df, z);
-        const VF a0 =
-            lerp(u, grad(df, di, hn::And(p00, m15), x, y, z), grad(df, di, hn::And(p10, m15), x1, y, z));
-        const VF b0 =
-            lerp(u, grad(df, di, hn::And(p01, m15), x, y1, z), grad(df, di, hn::And(p11, m15), x1, y1, z));
-        const VF a1 = lerp(u, grad(df, di, hn::ShiftRight<4>(p00), x, y, z1),
-                           grad(df, di, hn::ShiftRight<4>(p10), x1, y, z1));
-        const VF b1 = lerp(u, grad(df, di, hn::ShiftRight<4>(p01), x, y1, z1),
-                           grad(df, di, hn::ShiftRight<4>(p11), x1, y1, z1));
-        hn::StoreU(lerp(w, lerp(v, a0, b0), lerp(v, a1, b1)), df, out + i);
+        const VI h[8] = {hn::And(p00, m15),      hn::And(p10, m15),      hn::And(p01, m15),
+                         hn::And(p11, m15),      hn::ShiftRight<4>(p00), hn::ShiftRight<4>(p10),
+                         hn::ShiftRight<4>(p01), hn::ShiftRight<4>(p11)};
+        hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
     }
 #endif
 }
@@ -268,8 +283,6 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
-    const VI m15 = hn::Set(di, 15);
-    const VF one = hn::Set(df, 1.0f);
 #if HWY_TARGET == HWY_AVX3_DL
     const PermRegs perm = load_perm(lat.permutation());
     const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]);
@@ -282,16 +295,12 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         cells(df, di, ax.cell, px, x0, x1);
         cells(df, di, ay.cell, py, y0, y1);
         const VI q = perm_bytes(perm, add_bytes(di, hash_xy(di, perm, x0, x1, y0, y1), zb));
-        const VF x = ax.frac, y = ay.frac;
-        const VF x1f = hn::Sub(x, one), y1f = hn::Sub(y, one);
-        const VF u = fade(df, x), v = fade(df, y);
-        const VF a = lerp(u, grad_z0(df, di, hn::And(q, m15), x, y),
-                          grad_z0(df, di, hn::And(hn::ShiftRight<8>(q), m15), x1f, y));
-        const VF b = lerp(u, grad_z0(df, di, hn::And(hn::ShiftRight<16>(q), m15), x, y1f),
-                          grad_z0(df, di, hn::And(hn::ShiftRight<24>(q), m15), x1f, y1f));
-        hn::StoreU(lerp(v, a, b), df, out + i);
+        VI h[4];
+        nibbles_of_bytes(di, q, h);
+        hn::StoreU(face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac), df, out + i);
     }
 #else
+    const VI m15 = hn::Set(di, 15);
     const auto* face = reinterpret_cast<const int32_t*>(lat.face());
     const auto quad_size = static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1));
     for (size_t i = 0; i < n; i += N) {
@@ -299,14 +308,10 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
         const VI q =
             hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
-        const VF x = ax.frac, y = ay.frac;
-        const VF x1 = hn::Sub(x, one), y1 = hn::Sub(y, one);
-        const VF u = fade(df, x), v = fade(df, y);
-        const VF a = lerp(u, grad_z0(df, di, hn::And(q, m15), x, y),
-                          grad_z0(df, di, hn::And(hn::ShiftRight<4>(q), m15), x1, y));
-        const VF b = lerp(u, grad_z0(df, di, hn::And(hn::ShiftRight<8>(q), m15), x, y1),
-                          grad_z0(df, di, hn::And(hn::ShiftRight<12>(q), m15), x1, y1));
-        hn::StoreU(lerp(v, a, b), df, out + i);
+        // Four nibbles: the gradient numbers of corners x0y0, x1y0, x0y1, x1y1.
+        const VI h00 = hn::And(q, m15), h10 = hn::And(hn::ShiftRight<4>(q), m15);
+        const VI h01 = hn::And(hn::ShiftRight<8>(q), m15), h11 = hn::And(hn::ShiftRight<12>(q), m15);
+        hn::StoreU(face_blend(df, di, h00, h10, h01, h11, ax.frac, ay.frac), df, out + i);
     }
 #endif
 }
