@@ -79,12 +79,7 @@ struct BakeThread {
             std::fill_n(z, kMaxBlock, z_value);
             z_filled = z_value;
         }
-        Block b;
-        b.x = x;
-        b.y = y;
-        b.z = z;
-        b.n = padded;
-        b.id = ctx.new_block_id();
+        Block b = ctx.block(x, y, z, padded);
         b.z_const = true;
         b.z_value = z_value;
         return b;

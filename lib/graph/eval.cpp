@@ -1,9 +1,27 @@
 #include "graph/eval.hpp"
 
+#include <cmath>
+
 #include "graph/node_type.hpp"
 #include "graph/program.hpp"
 
 namespace texgraph {
+
+bool same_period(const Period& a, const Period& b) {
+    for (int k = 0; k < 3; ++k)
+        if (std::fabs(a[k] - b[k]) > 1e-6 * std::fabs(a[k])) return false;
+    return true;
+}
+
+Block EvalContext::block(const float* x, const float* y, const float* z, size_t n) {
+    Block b;
+    b.x = x;
+    b.y = y;
+    b.z = z;
+    b.n = n;
+    b.id = new_block_id();
+    return b;
+}
 
 Value::Value(const Value& o)
     : m_ctx(o.m_ctx), m_buffer(o.m_buffer), m_channels(o.m_channels), m_planes(o.m_planes) {

@@ -58,6 +58,10 @@ private:
 /// a bake of the unit square or box; an fBm octave at lacunarity^i sees lacunarity^i.
 using Period = std::array<double, 3>;
 
+/// Whether two periods are the same (within a relative 1e-6 per axis: periods are products
+/// of the same factors, computed in different orders).
+bool same_period(const Period& a, const Period& b);
+
 /// Points to evaluate. `id` identifies the coordinate set for result sharing; `z_const`
 /// says every z equals z_value (true for 2D bakes), which lets noise take its 2D path.
 /// `period` is the domain's tiling period in these coordinates (used by tileable graphs:
@@ -104,6 +108,8 @@ public:
     /// A new block of base.n points whose coordinates the caller writes into the returned
     /// block's x, y, z (via Block::storage.mutable_plane 0, 1, 2), with the given period.
     Block derive(const Block& base, bool z_const, float z_value, const Period& period);
+    /// A block over caller-owned coordinates, with a fresh id (z not constant, unit period).
+    Block block(const float* x, const float* y, const float* z, size_t n);
     /// A fresh block id for coordinates the caller owns.
     uint64_t new_block_id() { return ++m_last_id; }
 

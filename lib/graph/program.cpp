@@ -685,9 +685,7 @@ void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<
     auto add = [](std::vector<Period>& set, const Period& p) {
         if (set.size() > kMaxPeriods) return;  // already too many: reported below
         for (const auto& q : set)
-            if (std::fabs(q[0] - p[0]) <= 1e-9 * q[0] && std::fabs(q[1] - p[1]) <= 1e-9 * q[1] &&
-                std::fabs(q[2] - p[2]) <= 1e-9 * q[2])
-                return;
+            if (same_period(q, p)) return;
         set.push_back(p);
     };
     for (const auto& o : m_output_specs) add(m_nodes[m_index[o.node]].args.periods, Period{1.0, 1.0, 1.0});
@@ -783,11 +781,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
             // Evaluate once on a dummy block: the value is the same at every point.
             EvalContext ctx(*m_program);
             alignas(64) float zero[kMaxBlock] = {};
-            Block b;
-            b.x = b.y = b.z = zero;
-            b.n = 16;
-            b.id = ctx.new_block_id();
-            const Value v = ctx.eval(n.program_index, b);
+            const Value v = ctx.eval(n.program_index, ctx.block(zero, zero, zero, 16));
             std::array<float, 3> c{};
             for (int k = 0; k < 3; ++k) c[k] = v.plane(k)[0];
             folded[i] = c;

@@ -44,12 +44,6 @@ noise::PerlinParams perlin_params(const NodeArgs& a, const Period& domain) {
     return p;
 }
 
-bool same_period(const Period& a, const Period& b) {
-    for (int k = 0; k < 3; ++k)
-        if (std::fabs(a[k] - b[k]) > 1e-6 * std::fabs(a[k])) return false;
-    return true;
-}
-
 /// The lattices a perlin node needs: one per distinct lattice period (many domain periods
 /// share one: every octave past 256 cells, for example), and for each domain period the
 /// index of its lattice.

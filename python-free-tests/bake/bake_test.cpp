@@ -107,13 +107,7 @@ TEST(Bake, ImageIsTheZeroSliceOfTheVolume) {
             x[i] = (i + 0.5f) / 64;
             y[i] = (j + 0.5f) / 64;
         }
-        Block b;
-        b.x = x;
-        b.y = y;
-        b.z = z;
-        b.n = 64;
-        b.id = ctx.new_block_id();
-        const Value v = ctx.input(p->outputs()[1].source, b);
+        const Value v = ctx.input(p->outputs()[1].source, ctx.block(x, y, z, 64));
         for (int i = 0; i < 64; ++i) ASSERT_NEAR(v.plane(0)[i], img.pixel(i, j)[0], 1e-5);
     }
 }
@@ -151,13 +145,7 @@ TEST(Bake3D, VoxelsAreTheGraphAtTheirCentresInTheBounds) {
                 std::fill_n(x, 16, float(-1 + (i + 0.5) / 7 * 2));
                 std::fill_n(y, 16, float(0 + (j + 0.5) / 5 * 0.5));
                 std::fill_n(z, 16, float(2 + (k + 0.5) / 3 * 3));
-                Block b;
-                b.x = x;
-                b.y = y;
-                b.z = z;
-                b.n = 16;
-                b.id = ctx.new_block_id();
-                const Value val = ctx.input(p->outputs()[1].source, b);
+                const Value val = ctx.input(p->outputs()[1].source, ctx.block(x, y, z, 16));
                 ASSERT_NEAR(v[0].volume.voxel(i, j, k)[0], val.plane(0)[0], 1e-5)
                     << i << " " << j << " " << k;
             }

@@ -39,15 +39,7 @@ NodeRegistry counting_registry() {
 
 struct TestBlock {
     float x[64], y[64], z[64];
-    Block block(EvalContext& ctx) {
-        Block b;
-        b.x = x;
-        b.y = y;
-        b.z = z;
-        b.n = 64;
-        b.id = ctx.new_block_id();
-        return b;
-    }
+    Block block(EvalContext& ctx) { return ctx.block(x, y, z, 64); }
     TestBlock() {
         for (int i = 0; i < 64; ++i) {
             x[i] = 0.01f * i;

@@ -161,11 +161,7 @@ TEST_P(TileableNodeConformance, MatchesAcrossTheWrap) {
     std::vector<Value> v;
     std::vector<Block> blocks(3);
     for (int k = 0; k < 3; ++k) {
-        blocks[k].x = x[k];
-        blocks[k].y = y[k];
-        blocks[k].z = z;
-        blocks[k].n = n;
-        blocks[k].id = ctx.new_block_id();
+        blocks[k] = ctx.block(x[k], y[k], z, n);
         blocks[k].z_const = true;
         v.push_back(ctx.input(p->outputs()[0].source, blocks[k]));
     }

@@ -17,12 +17,8 @@ std::vector<float> eval_points(const Program& p, const std::vector<float>& x, co
     EvalContext ctx(p);
     std::vector<float> out;
     for (size_t first = 0; first < x.size(); first += kMaxBlock) {
-        Block b;
-        b.x = x.data() + first;
-        b.y = y.data() + first;
-        b.z = z.data() + first;
-        b.n = std::min(kMaxBlock, x.size() - first);
-        b.id = ctx.new_block_id();
+        const Block b = ctx.block(x.data() + first, y.data() + first, z.data() + first,
+                                  std::min(kMaxBlock, x.size() - first));
         const Value v = ctx.input(p.outputs()[0].source, b);
         out.insert(out.end(), v.plane(0), v.plane(0) + b.n);
     }
