@@ -4,6 +4,7 @@ add_executable(texgraph
   cmd_bake.cpp
   cmd_validate.cpp
   cmd_nodes.cpp
+  cmd_mip.cpp
 )
 target_link_libraries(texgraph PRIVATE texgraph_bake CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The binary lands at build/texgraph, as README.md says.

@@ -14,6 +14,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
+#include "mip/mip_pyramid.hpp"
 
 namespace texgraph::cli {
 
@@ -32,6 +34,13 @@ struct BakeArgs {
     int threads = 0;
     int tile_size = 64;
     bool quiet = false;
+    // Mip pyramids
+    bool mips = false;
+    std::string mip_filter = "box";
+    std::string mip_mode = "filter";
+    std::string wrap;  // default: repeat for tileable graphs, clamp otherwise
+    std::string dds_format;
+    bool level_files = false;
 };
 
 bool parse_size(const std::string& s, int& w, int& h) {
@@ -53,11 +62,6 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
     for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
         s.replace(p, from.size(), to);
     return s;
-}
-
-size_t physical_memory() {
-    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
 }
 
 class ProgressBar {
@@ -132,43 +136,84 @@ int run_bake(const BakeArgs& a) {
         }
     }
 
+    const auto mip_filter = parse_mip_filter(a.mip_filter);
+    if (!mip_filter) {
+        print_error("--mip-filter: expected box, triangle, kaiser or lanczos3, got '" + a.mip_filter + "'");
+        return kExitBadInput;
+    }
+    if (a.mip_mode != "filter" && a.mip_mode != "rebake") {
+        print_error("--mip-mode: expected filter or rebake, got '" + a.mip_mode + "'");
+        return kExitBadInput;
+    }
+    const auto wrap = a.wrap.empty() ? std::optional<WrapMode>(program->tileable() ? WrapMode::Repeat : WrapMode::Clamp)
+                                     : parse_wrap_mode(a.wrap);
+    if (!wrap) {
+        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
+        return kExitBadInput;
+    }
+    std::optional<DdsFormat> dds_format;
+    if (!a.dds_format.empty() && !(dds_format = parse_dds_format(a.dds_format))) {
+        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
+        return kExitBadInput;
+    }
+    const bool explicit_mips = a.mip_mode != "filter" || a.mip_filter != "box" || !a.wrap.empty() || a.level_files;
+    if (explicit_mips && !a.mips) {
+        print_error("--mip-filter, --mip-mode, --wrap and --level-files apply to mip pyramids: add --mips");
+        return kExitBadInput;
+    }
+
     struct Job {
         const ProgramOutput* output;
         std::string path;
         WriteOptions write;
+        bool dds = false;
     };
     std::vector<Job> jobs;
     std::set<std::string> paths;
     size_t bytes = 0;
     for (const auto* o : selected) {
         Job j{o, replace_all(a.output_path, "{output}", o->name), {}};
-        const auto format = format_for_path(j.path);
-        if (!format) {
-            print_error(j.path + ": unsupported image format (use .png, .tif, .exr, .jpg, .tga or .hdr)");
-            return kExitBadInput;
-        }
         const bool srgb = o->color_space == ColorSpace::Srgb;
-        j.write.depth = depth.value_or(format->default_depth(srgb));
         j.write.srgb = srgb;
-        if (!format->supports(j.write.depth)) {
-            print_error(j.path + ": " + format->name + " cannot store --bit-depth " +
-                        bit_depth_name(j.write.depth));
-            return kExitBadInput;
+        j.dds = is_dds_path(j.path);
+        if (j.dds) {
+            j.write.depth = depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16);
+            const DdsFormat f =
+                dds_format.value_or(default_dds_format(channel_count(o->type), srgb, j.write.depth));
+            if (f == DdsFormat::R16 && channel_count(o->type) != 1) {
+                print_error(j.path + ": --dds-format r16 holds one channel, and output '" + o->name +
+                            "' is a colour");
+                return kExitBadInput;
+            }
+        } else {
+            const auto format = format_for_path(j.path);
+            if (!format) {
+                print_error(j.path +
+                            ": unsupported image format (use .png, .tif, .exr, .jpg, .tga, .hdr or .dds)");
+                return kExitBadInput;
+            }
+            j.write.depth = depth.value_or(format->default_depth(srgb));
+            if (!format->supports(j.write.depth)) {
+                print_error(j.path + ": " + format->name + " cannot store --bit-depth " +
+                            bit_depth_name(j.write.depth));
+                return kExitBadInput;
+            }
         }
         if (!paths.insert(fs::absolute(j.path).lexically_normal().string()).second) {
             print_error(j.path + ": two outputs would write the same file");
             return kExitBadInput;
         }
-        if (fs::absolute(j.path).lexically_normal() == fs::absolute(a.graph).lexically_normal()) {
+        if (same_path(j.path, a.graph)) {
             print_error(j.path + ": refusing to overwrite the graph file");
             return kExitBadInput;
         }
         j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
         j.write.metadata["texgraph:output"] = o->name;
         bytes += Image::bytes_for(w, h, channel_count(o->type)) * 2;  // float image + encoded copy
+        if (a.mips) bytes += MipPyramid::total_floats(w, h, 1, channel_count(o->type)) * sizeof(float);
         jobs.push_back(std::move(j));
     }
-    const size_t limit = physical_memory() / 2;
+    const size_t limit = memory_budget();
     if (bytes > limit) {
         print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " +
                     std::to_string(jobs.size()) + " output(s) needs about " + std::to_string(bytes >> 20) +
@@ -186,7 +231,23 @@ int run_bake(const BakeArgs& a) {
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
     const auto t0 = std::chrono::steady_clock::now();
-    const auto images = bake_2d(*program, opts);
+    const bool rebake = a.mips && a.mip_mode == "rebake";
+    std::vector<BakedImage> images;
+    std::vector<BakedPyramid> pyramids;
+    if (rebake)
+        pyramids = bake_2d_pyramids(*program, opts);
+    else
+        images = bake_2d(*program, opts);
+    if (a.mips && !rebake) {
+        for (const auto& b : images) {
+            MipOptions mo;
+            mo.filter = *mip_filter;
+            mo.wrap = *wrap;
+            mo.threads = a.threads;
+            mo.normal_map = b.output->name == "normal" && b.image.channels() == 3;
+            pyramids.push_back({b.output, build_mip_pyramid(b.image, mo)});
+        }
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // Every file is written under a temporary name first; all are renamed into place only
@@ -194,10 +255,6 @@ int run_bake(const BakeArgs& a) {
     WriteTransaction files;
     std::vector<std::string> summary;
     for (const Job& j : jobs) {
-        // The baked image of this job's output (bake_2d keeps the graph's order).
-        const auto it = std::find_if(images.begin(), images.end(),
-                                     [&](const BakedImage& b) { return b.output == j.output; });
-        const Image& img = it->image;
         const fs::path parent = fs::path(j.path).parent_path();
         std::error_code ec;
         if (!parent.empty()) fs::create_directories(parent, ec);
@@ -206,16 +263,58 @@ int run_bake(const BakeArgs& a) {
             return kExitFailure;
         }
         std::string error;
-        if (!files.write(img, j.path, j.write, error)) {
+        const int nc = channel_count(j.output->type);
+        const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
+        std::string what = std::to_string(w) + "x" + std::to_string(h) + ", " + std::to_string(nc) +
+                           (nc == 1 ? " channel, " : " channels, ");
+        if (j.dds) {
+            const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
+            what += std::string("DDS ") + dds_format_name(f);
+        } else {
+            what += std::string(bit_depth_name(j.write.depth)) + (integer ? "-bit " : " ") +
+                    (j.write.srgb && integer ? "sRGB" : "linear");
+        }
+        if (a.mips) {
+            // The pyramid of this job's output (the bakes keep the graph's order).
+            const auto it = std::find_if(pyramids.begin(), pyramids.end(),
+                                         [&](const BakedPyramid& p) { return p.output == j.output; });
+            MipWriteOptions mw;
+            mw.file = j.write;
+            mw.file.metadata["texgraph:mip_mode"] = a.mip_mode;
+            if (!rebake) mw.file.metadata["texgraph:mip_filter"] = mip_filter_name(*mip_filter);
+            mw.wrap = *wrap;
+            mw.dds = dds_format;
+            mw.level_files = a.level_files;
+            std::vector<std::string> written;
+            if (!write_mip_pyramid(files, it->pyramid, j.path, mw, written, error)) {
+                print_error(error);
+                return kExitFailure;
+            }
+            what += ", " + std::to_string(it->pyramid.levels()) + " mip levels";
+            summary.push_back("wrote " + (written.size() == 1 ? written[0] : written[0] + " ... " + written.back()) +
+                              " (" + what + ")");
+            continue;
+        }
+        const auto it = std::find_if(images.begin(), images.end(),
+                                     [&](const BakedImage& b) { return b.output == j.output; });
+        bool ok;
+        if (j.dds) {
+            // One level: a DDS without mips.
+            MipPyramid single(w, h, 1, nc, 1);
+            MipWriteOptions mw;
+            mw.file = j.write;
+            mw.dds = dds_format;
+            std::vector<std::string> written;
+            std::copy_n(it->image.data(), it->image.size(), single.data(0));
+            ok = write_mip_pyramid(files, single, j.path, mw, written, error);
+        } else {
+            ok = files.write(it->image, j.path, j.write, error);
+        }
+        if (!ok) {
             print_error(error);
             return kExitFailure;
         }
-        const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
-        summary.push_back("wrote " + j.path + " (" + std::to_string(w) + "x" + std::to_string(h) + ", " +
-                          std::to_string(img.channels()) +
-                          (img.channels() == 1 ? " channel, " : " channels, ") +
-                          bit_depth_name(j.write.depth) + (integer ? "-bit " : " ") +
-                          (j.write.srgb && integer ? "sRGB" : "linear") + ")");
+        summary.push_back("wrote " + j.path + " (" + what + ")");
     }
     std::string error;
     if (!files.commit(error)) {
@@ -238,7 +337,7 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--size", args->size, "Image size: W or WxH (default 512)");
     cmd->add_option("-o,--output-path", args->output_path,
                     "Output file; {output} is replaced by each output's name. The extension picks the "
-                    "format (.png, .tif, .exr, .jpg, .tga, .hdr)")
+                    "format (.png, .tif, .exr, .jpg, .tga, .hdr, .dds)")
         ->required();
     cmd->add_option("--bit-depth", args->bit_depth,
                     "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
@@ -250,6 +349,20 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
+    cmd->add_flag("--mips", args->mips,
+                  "Write each output's mip pyramid: one tiled mipmapped file for .exr/.tif, the full "
+                  "chain for .dds, one file per level (name.mip0.png, ...) otherwise");
+    cmd->add_option("--mip-filter", args->mip_filter, "box, triangle, kaiser or lanczos3 (default box)");
+    cmd->add_option("--mip-mode", args->mip_mode,
+                    "filter (filter each level from the one above) or rebake (evaluate the graph at each "
+                    "level's size with the octaves it can carry) (default filter)");
+    cmd->add_option("--wrap", args->wrap,
+                    "Mip border rule: repeat, clamp or mirror (default repeat for tileable graphs, clamp "
+                    "otherwise)");
+    cmd->add_option("--dds-format", args->dds_format,
+                    "For .dds outputs: rgba8, rgba8_srgb, rgba16f or r16 (default: from the output's "
+                    "channels, colour space and bit depth)");
+    cmd->add_flag("--level-files", args->level_files, "With --mips: one file per level, also for .exr/.tif");
     return [args] { return run_bake(*args); };
 }
 

@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -8,6 +10,16 @@
 #include "nodes/nodes.hpp"
 
 namespace texgraph::cli {
+
+size_t physical_memory() {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
+}
+
+bool same_path(const std::string& a, const std::string& b) {
+    namespace fs = std::filesystem;
+    return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
+}
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
 

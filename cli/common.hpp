@@ -20,4 +20,12 @@ std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
 
+/// Bytes of physical memory (8 GiB when the system does not say).
+size_t physical_memory();
+/// The most memory one run may plan to use: half the machine's memory.
+inline size_t memory_budget() { return physical_memory() / 2; }
+
+/// Whether two paths name the same file (after making them absolute and normal).
+bool same_path(const std::string& a, const std::string& b);
+
 }  // namespace texgraph::cli

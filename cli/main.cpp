@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     const Run bake = add_bake_command(app);
     const Run validate = add_validate_command(app);
     const Run nodes = add_nodes_command(app);
+    const Run mip = add_mip_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("bake")) return bake();
         if (app.got_subcommand("validate")) return validate();
         if (app.got_subcommand("nodes")) return nodes();
+        if (app.got_subcommand("mip")) return mip();
     } catch (const std::bad_alloc&) {
         print_error("out of memory");
         return kExitFailure;

@@ -7,6 +7,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(hwy CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(Imath CONFIG REQUIRED)          # half floats for DDS
 
 # OpenImageIO's imported target names /usr/include/opencv4 even when OpenCV is absent;
 # CMake refuses to generate with a missing include directory, so drop the missing ones.

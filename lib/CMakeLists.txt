@@ -21,7 +21,14 @@ add_library(texgraph_image STATIC
 )
 target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)
 
+add_library(texgraph_mip STATIC
+  mip/mip_pyramid.cpp
+  mip/dds.cpp
+  mip/mip_io.cpp
+)
+target_link_libraries(texgraph_mip PUBLIC texgraph_image TBB::tbb PRIVATE Imath::Imath)
+
 add_library(texgraph_bake STATIC
   bake/bake.cpp
 )
-target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image TBB::tbb)
+target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip TBB::tbb)

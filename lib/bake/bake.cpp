@@ -114,6 +114,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 
     const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
     const size_t tile_count = static_cast<size_t>(tiles_x) * tiles_y;
+    const float spacing = options.band_limit ? 1.0f / static_cast<float>(std::min(W, H)) : 0.0f;
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
@@ -138,7 +139,8 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 
         auto flush = [&] {
             if (n == 0) return;
-            const Block b = s.planar_block(n, 0.0f);
+            Block b = s.planar_block(n, 0.0f);
+            b.spacing = spacing;
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.image.channels();
@@ -249,6 +251,27 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
             for (int k = r.begin(); k != r.end(); ++k) bake_slice(k);
         });
     });
+}
+
+std::vector<BakedPyramid> bake_2d_pyramids(const Program& program, const BakeOptions& options) {
+    std::vector<BakedPyramid> result;
+    std::vector<BakedImage> level;
+    BakeOptions o = options;
+    o.band_limit = true;
+    o.progress = nullptr;
+    const int levels = MipPyramid::level_count(options.width, options.height);
+    for (int k = 0; k < levels; ++k) {
+        o.width = std::max(1, options.width >> k);
+        o.height = std::max(1, options.height >> k);
+        bake_2d(program, o, level);
+        if (k == 0)
+            for (const auto& b : level)
+                result.push_back({b.output, MipPyramid(o.width, o.height, 1, b.image.channels())});
+        for (size_t i = 0; i < level.size(); ++i)
+            std::copy_n(level[i].image.data(), level[i].image.size(), result[i].pyramid.data(k));
+        if (options.progress) options.progress(static_cast<size_t>(k + 1), static_cast<size_t>(levels));
+    }
+    return result;
 }
 
 }  // namespace texgraph

@@ -15,6 +15,7 @@
 #include "graph/program.hpp"
 #include "image/image.hpp"
 #include "image/volume.hpp"
+#include "mip/mip_pyramid.hpp"
 
 namespace texgraph {
 
@@ -26,6 +27,9 @@ struct BakeOptions {
     size_t block_size = kMaxBlock;  // points per evaluation block (rounded to the SIMD granule)
     /// Names of the outputs to bake, empty for all of them.
     std::vector<std::string> outputs;
+    /// Band-limit the bake to its resolution: fractal nodes fade out the octaves finer than
+    /// the pixel spacing (1 / min(width, height)) can carry. Used by mip re-bakes.
+    bool band_limit = false;
     /// Called after each finished tile with (tiles done, tiles in all), from worker threads
     /// but never concurrently.
     std::function<void(size_t, size_t)> progress;
@@ -43,6 +47,17 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
 /// The same into `dst`, reusing its images when their outputs and sizes already match
 /// (repeated bakes then allocate nothing).
 void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& dst);
+
+struct BakedPyramid {
+    const ProgramOutput* output = nullptr;
+    MipPyramid pyramid;
+};
+
+/// Re-baked mip pyramids (`--mip-mode rebake`): level k of each requested output is the
+/// graph baked at that level's size with band_limit on, so coarse levels hold only the
+/// octaves their spacing can carry instead of filtered detail. Level 0 is band-limited too.
+/// `progress` reports levels.
+std::vector<BakedPyramid> bake_2d_pyramids(const Program& program, const BakeOptions& options);
 
 /// 3D bakes: voxel (i, j, k) of W x H x D is evaluated at its centre
 /// ((i + 0.5) / W, (j + 0.5) / H, (k + 0.5) / D) mapped into `bounds`

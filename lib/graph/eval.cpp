@@ -125,7 +125,7 @@ Value EvalContext::input_scaled(const InputRef& in, const Block& block, float sc
 
 void NodeImpl::eval_scaled(EvalContext& ctx, const Block& b, float scale, const Period& period,
                            const Value& out) const {
-    Block scaled = ctx.derive(b, b.z_const, b.z_value * scale, period);
+    Block scaled = ctx.derive(b, b.z_const, b.z_value * scale, period, std::fabs(scale));
     float* x = scaled.storage.mutable_plane(0);
     float* y = scaled.storage.mutable_plane(1);
     float* z = scaled.storage.mutable_plane(2);
@@ -137,7 +137,8 @@ void NodeImpl::eval_scaled(EvalContext& ctx, const Block& b, float scale, const 
     eval(ctx, scaled, out);
 }
 
-Block EvalContext::derive(const Block& base, bool z_const, float z_value, const Period& period) {
+Block EvalContext::derive(const Block& base, bool z_const, float z_value, const Period& period,
+                          float stretch) {
     Block b;
     b.storage = alloc(3);
     b.x = b.storage.plane(0);
@@ -148,6 +149,7 @@ Block EvalContext::derive(const Block& base, bool z_const, float z_value, const 
     b.z_const = z_const;
     b.z_value = z_value;
     b.period = period;
+    b.spacing = base.spacing * stretch;
     return b;
 }
 

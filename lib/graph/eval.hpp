@@ -75,6 +75,10 @@ struct Block {
     bool z_const = false;
     float z_value = 0.0f;
     Period period{1.0, 1.0, 1.0};
+    /// The distance between neighbouring samples in these coordinates (the largest over the
+    /// axes), for band-limited bakes (mip re-bakes): fractal nodes fade out the octaves
+    /// that the spacing cannot carry. 0 (ordinary bakes): nothing is faded.
+    float spacing = 0.0f;
     Value storage;  // keeps derived coordinates alive
 };
 
@@ -107,7 +111,9 @@ public:
 
     /// A new block of base.n points whose coordinates the caller writes into the returned
     /// block's x, y, z (via Block::storage.mutable_plane 0, 1, 2), with the given period.
-    Block derive(const Block& base, bool z_const, float z_value, const Period& period);
+    /// `stretch` is how much the new coordinates stretch distances (a scale of 4 makes
+    /// neighbouring samples 4 times further apart): it scales the block's spacing.
+    Block derive(const Block& base, bool z_const, float z_value, const Period& period, float stretch = 1.0f);
     /// A block over caller-owned coordinates, with a fresh id (z not constant, unit period).
     Block block(const float* x, const float* y, const float* z, size_t n);
     /// A fresh block id for coordinates the caller owns.

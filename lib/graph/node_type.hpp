@@ -69,6 +69,10 @@ public:
     /// Every domain period at which this node will be evaluated (tileable graphs; see
     /// NodeType::input_periods). Lattice noises build their tables for each.
     std::vector<Period> periods;
+    /// The highest frequency (cycles per unit of this node's coordinates) among the node's
+    /// inputs, from the compiler's frequency analysis (see NodeType::bandwidth): what
+    /// fractal nodes compare with a block's spacing.
+    double input_bandwidth = 0.0;
 
     // Filled by the compiler.
     std::map<std::string, std::array<double, 3>> m_numbers;
@@ -121,6 +125,10 @@ struct NodeType {
     /// is evaluated at domain period `own` (an fBm octave i sees own * lacunarity^i). Must
     /// agree with the periods of the blocks the kernel derives. Empty: inputs see `own`.
     std::function<std::vector<Period>(const NodeArgs&, const Period& own)> input_periods;
+    /// The highest frequency the node's output holds, in cycles per unit of its own
+    /// coordinates, given the highest among its inputs (`inputs`). Empty: `inputs` (nodes
+    /// that do not move coordinates or add detail of their own).
+    std::function<double(const NodeArgs&, double inputs)> bandwidth;
     /// Bytes of tables the compiled node will hold (lattice noises), for the compiler's
     /// memory budget. Empty: negligible.
     std::function<size_t(const NodeArgs&)> memory_bytes;

@@ -749,9 +749,15 @@ void Compiler::check_costs(const std::vector<int>& order, const std::vector<bool
 void Compiler::build(const std::vector<int>& order, const std::vector<bool>& used) {
     auto& nodes = m_program->m_nodes;
     std::vector<std::optional<std::array<float, 3>>> folded(m_nodes.size());
+    std::vector<double> bandwidth(m_nodes.size(), 0.0);
     for (int i : order) {
         if (!used[i]) continue;
         PendingNode& n = m_nodes[i];
+        // Frequency analysis, producers first: what fractal nodes fade by the sample spacing.
+        for (const auto& c : n.connections)
+            n.args.input_bandwidth = std::max(n.args.input_bandwidth, bandwidth[m_index[c.target]]);
+        bandwidth[i] = n.type->bandwidth ? n.type->bandwidth(n.args, n.args.input_bandwidth)
+                                         : n.args.input_bandwidth;
         // Resolve connections to program indices, or to the constants they folded into.
         bool all_constant = true;
         for (const auto& c : n.connections) {

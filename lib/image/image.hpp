@@ -7,6 +7,13 @@
 
 namespace texgraph {
 
+/// A read-only view of interleaved float pixels (an Image, or one level of a pyramid).
+struct ImageView {
+    const float* data = nullptr;
+    int width = 0, height = 0, channels = 0;
+    size_t size() const { return static_cast<size_t>(width) * height * channels; }
+};
+
 class Image {
 public:
     Image() = default;
@@ -44,6 +51,8 @@ public:
     float* data() { return m_data.get(); }
     const float* data() const { return m_data.get(); }
     size_t size() const { return m_size; }
+
+    ImageView view() const { return {m_data.get(), m_width, m_height, m_channels}; }
 
     float* pixel(int x, int y) { return m_data.get() + (static_cast<size_t>(y) * m_width + x) * m_channels; }
     const float* pixel(int x, int y) const {

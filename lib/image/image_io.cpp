@@ -118,63 +118,108 @@ fs::path temporary_name(const fs::path& dest) {
 
 namespace {
 
-/// Writes img in the format of `path` (its extension) to the file `target`.
-bool write_file(const Image& img, const std::string& path, const fs::path& target,
-                const WriteOptions& options, std::string& error) {
+/// Whether channel c of an nc-channel image is alpha (the last of 2 or 4 channels).
+bool is_alpha(int c, int nc) { return (nc == 2 || nc == 4) && c == nc - 1; }
+
+/// Pixels converted for a file: quantised here (not in OpenImageIO) so the encoded values
+/// are exactly texgraph's: round to nearest after clamping to [0, 1] and applying the
+/// transfer curve. Float depths pass through.
+struct Encoded {
+    std::vector<uint8_t> u8;
+    std::vector<uint16_t> u16;
+    const void* pixels = nullptr;
+    OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+};
+
+void encode(const ImageView& img, const WriteOptions& options, Encoded& e) {
+    const size_t count = img.size();
+    const int nc = img.channels;
+    const bool integer = options.depth == BitDepth::U8 || options.depth == BitDepth::U16;
+    e.pixels = img.data;
+    e.type = OIIO::TypeDesc::FLOAT;
+    if (!integer) return;
+    const float scale = options.depth == BitDepth::U8 ? 255.0f : 65535.0f;
+    auto quantise = [&](float v, size_t i) {
+        const bool curve = options.srgb && !is_alpha(static_cast<int>(i % nc), nc);
+        float x = curve ? srgb_encode(v) : std::clamp(v, 0.0f, 1.0f);
+        if (x != x) x = 0.0f;
+        return x * scale + 0.5f;
+    };
+    if (options.depth == BitDepth::U8) {
+        e.u8.resize(count);
+        for (size_t i = 0; i < count; ++i) e.u8[i] = static_cast<uint8_t>(quantise(img.data[i], i));
+        e.pixels = e.u8.data();
+        e.type = OIIO::TypeDesc::UINT8;
+    } else {
+        e.u16.resize(count);
+        for (size_t i = 0; i < count; ++i) e.u16[i] = static_cast<uint16_t>(quantise(img.data[i], i));
+        e.pixels = e.u16.data();
+        e.type = OIIO::TypeDesc::UINT16;
+    }
+}
+
+/// The format of `path` (its extension) if it can store options.depth; else sets error.
+std::optional<FormatInfo> checked_format(const std::string& path, const WriteOptions& options,
+                                         std::string& error) {
     const auto format = format_for_path(path);
     if (!format) {
         error = path + ": unsupported image format (use .png, .tif, .exr, .jpg, .tga or .hdr)";
-        return false;
+        return std::nullopt;
     }
     if (!format->supports(options.depth)) {
         static const char* kDescription[] = {"8-bit", "16-bit", "half-float", "float"};
         error = path + ": " + format->name + " cannot store " +
                 kDescription[static_cast<int>(options.depth)] + " data";
-        return false;
+        return std::nullopt;
     }
-    const int w = img.width(), h = img.height(), nc = img.channels();
-    const size_t count = img.size();
+    return format;
+}
+
+OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const WriteOptions& options) {
     const bool integer = options.depth == BitDepth::U8 || options.depth == BitDepth::U16;
-    const bool encode = options.srgb && integer;
-
-    // Quantise here (not in OpenImageIO) so the encoded values are exactly texgraph's:
-    // round to nearest after clamping to [0, 1] and applying the transfer curve.
-    std::vector<uint8_t> u8;
-    std::vector<uint16_t> u16;
-    const void* pixels = img.data();
-    OIIO::TypeDesc src_type = OIIO::TypeDesc::FLOAT;
-    if (integer) {
-        const float scale = options.depth == BitDepth::U8 ? 255.0f : 65535.0f;
-        auto quantise = [&](float v) {
-            float x = encode ? srgb_encode(v) : std::clamp(v, 0.0f, 1.0f);
-            if (x != x) x = 0.0f;
-            return x * scale + 0.5f;
-        };
-        if (options.depth == BitDepth::U8) {
-            u8.resize(count);
-            for (size_t i = 0; i < count; ++i) u8[i] = static_cast<uint8_t>(quantise(img.data()[i]));
-            pixels = u8.data();
-            src_type = OIIO::TypeDesc::UINT8;
-        } else {
-            u16.resize(count);
-            for (size_t i = 0; i < count; ++i) u16[i] = static_cast<uint16_t>(quantise(img.data()[i]));
-            pixels = u16.data();
-            src_type = OIIO::TypeDesc::UINT16;
-        }
-    }
-
-    OIIO::ImageSpec spec(w, h, nc, type_for(options.depth));
-    spec.attribute("oiio:ColorSpace", encode ? "sRGB" : "Linear");
+    OIIO::ImageSpec spec(img.width, img.height, img.channels, type_for(options.depth));
+    spec.attribute("oiio:ColorSpace", options.srgb && integer ? "sRGB" : "Linear");
     spec.attribute("Software", "texgraph");
+    if (img.channels == 4) spec.alpha_channel = 3;
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);
-    if (format->name == "OpenEXR") spec.attribute("compression", "zip");
+    if (format.name == "OpenEXR") spec.attribute("compression", "zip");
+    if (format.name == "TIFF") spec.attribute("compression", "zip");
+    return spec;
+}
 
+/// Writes the levels (one, or a mip chain) in the format of `path` to the file `target`.
+bool write_file(const std::vector<ImageView>& levels, const std::string& path, const fs::path& target,
+                const WriteOptions& options, std::string& error) {
+    const auto format = checked_format(path, options, error);
+    if (!format) return false;
+    const bool mipmapped = levels.size() > 1;
+    OIIO::ImageSpec spec = file_spec(levels[0], *format, options);
+    if (mipmapped) {
+        spec.tile_width = spec.tile_height = options.tile;
+        spec.attribute("textureformat", "Plain Texture");
+        spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
+    }
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
         error = path + ": cannot create a writer: " + OIIO::geterror();
         return false;
     }
-    const bool ok = out->open(target.string(), spec) && out->write_image(src_type, pixels) && out->close();
+    if (mipmapped && !out->supports("mipmap")) {
+        error = path + ": " + format->name + " cannot store a mip pyramid in one file";
+        return false;
+    }
+    bool ok = true;
+    Encoded e;
+    for (size_t k = 0; ok && k < levels.size(); ++k) {
+        OIIO::ImageSpec level_spec = spec;
+        level_spec.width = level_spec.full_width = levels[k].width;
+        level_spec.height = level_spec.full_height = levels[k].height;
+        encode(levels[k], options, e);
+        ok = out->open(target.string(), level_spec,
+                       k == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) &&
+             out->write_image(e.type, e.pixels);
+    }
+    ok = ok && out->close();
     if (!ok) {
         error = path + ": write failed: " + out->geterror();
         out.reset();
@@ -187,15 +232,52 @@ bool write_file(const Image& img, const std::string& path, const fs::path& targe
 
 }  // namespace
 
+bool mipmapped_format(const std::string& path) {
+    const auto f = format_for_path(path);
+    return f && (f->name == "OpenEXR" || f->name == "TIFF");
+}
+
 WriteTransaction::~WriteTransaction() {
     std::error_code ec;
     for (const auto& [tmp, dest] : m_files) fs::remove(tmp, ec);
 }
 
-bool WriteTransaction::write(const Image& img, const std::string& path, const WriteOptions& options,
+bool WriteTransaction::write(const ImageView& img, const std::string& path, const WriteOptions& options,
                              std::string& error) {
     const fs::path tmp = temporary_name(fs::path(path));
-    if (!write_file(img, path, tmp, options, error)) return false;
+    if (!write_file({img}, path, tmp, options, error)) return false;
+    m_files.emplace_back(tmp.string(), path);
+    return true;
+}
+
+bool WriteTransaction::write_mipmapped(const std::vector<ImageView>& levels, const std::string& path,
+                                       const WriteOptions& options, std::string& error) {
+    if (levels.empty()) {
+        error = path + ": no mip levels to write";
+        return false;
+    }
+    if (!mipmapped_format(path)) {
+        error = path + ": only EXR and TIFF files hold a mip pyramid in one file";
+        return false;
+    }
+    const fs::path tmp = temporary_name(fs::path(path));
+    if (!write_file(levels, path, tmp, options, error)) return false;
+    m_files.emplace_back(tmp.string(), path);
+    return true;
+}
+
+bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path, std::string& error) {
+    const fs::path tmp = temporary_name(fs::path(path));
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    bool ok = f != nullptr;
+    if (ok) ok = std::fwrite(data, 1, size, f) == size;
+    if (f) ok = std::fclose(f) == 0 && ok;
+    if (!ok) {
+        error = path + ": write failed";
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        return false;
+    }
     m_files.emplace_back(tmp.string(), path);
     return true;
 }
@@ -238,7 +320,58 @@ std::optional<Image> read_image(const std::string& path, std::string& error, boo
     const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
     if (decode_srgb && (cs == "sRGB" || cs.empty()) && spec.format.basetype != OIIO::TypeDesc::FLOAT &&
         spec.format.basetype != OIIO::TypeDesc::HALF) {
-        for (size_t i = 0; i < img.size(); ++i) img.data()[i] = srgb_decode(img.data()[i]);
+        const int nc = spec.nchannels;
+        for (size_t i = 0; i < img.size(); ++i)
+            if (static_cast<int>(i % nc) != spec.alpha_channel) img.data()[i] = srgb_decode(img.data()[i]);
+    }
+    return img;
+}
+
+std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        error = path + ": cannot read image: " + OIIO::geterror();
+        return std::nullopt;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    ImageFileInfo info;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.channels = spec.nchannels;
+    info.alpha_channel = spec.alpha_channel;
+    const auto base = spec.format.basetype;
+    info.depth = base == OIIO::TypeDesc::UINT8    ? BitDepth::U8
+                 : base == OIIO::TypeDesc::UINT16 ? BitDepth::U16
+                 : base == OIIO::TypeDesc::HALF   ? BitDepth::Half
+                                                  : BitDepth::Float;
+    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+    const bool integer = info.depth == BitDepth::U8 || info.depth == BitDepth::U16;
+    info.srgb = integer && (cs == "sRGB" || cs.empty());
+    int levels = 1;
+    while (in->seek_subimage(0, levels)) ++levels;
+    info.mip_levels = levels;
+    return info;
+}
+
+std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        error = path + ": cannot read image: " + OIIO::geterror();
+        return std::nullopt;
+    }
+    if (!in->seek_subimage(0, level)) {
+        error = path + ": has no mip level " + std::to_string(level);
+        return std::nullopt;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
+        error = path + ": not a 2D image";
+        return std::nullopt;
+    }
+    Image img(spec.width, spec.height, spec.nchannels);
+    if (!in->read_image(0, level, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data())) {
+        error = path + ": cannot read image: " + in->geterror();
+        return std::nullopt;
     }
     return img;
 }

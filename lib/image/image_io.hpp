@@ -33,9 +33,18 @@ std::optional<FormatInfo> format_for_path(const std::string& path);
 
 struct WriteOptions {
     BitDepth depth = BitDepth::U8;
-    bool srgb = false;  // encode with the sRGB curve (integer depths only; float files stay linear)
+    /// Encode with the sRGB curve (integer depths only; float files stay linear). An alpha
+    /// channel (the last of 2 or 4) is never encoded.
+    bool srgb = false;
     std::map<std::string, std::string> metadata;
+    /// Mipmapped files only: the wrap mode OpenImageIO's texture system applies at the
+    /// borders ("periodic", "clamp", "mirror" or "black"), and the tile side.
+    std::string wrap = "periodic";
+    int tile = 64;
 };
+
+/// Whether the format of `path` can hold a tiled mip pyramid in one file (EXR, TIFF).
+bool mipmapped_format(const std::string& path);
 
 /// Writes img to path. Returns false and sets error (naming the path) on failure.
 bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
@@ -51,7 +60,17 @@ public:
     ~WriteTransaction();
 
     /// Writes img to a temporary file for `path`. False (and error set) on failure.
-    bool write(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
+    bool write(const Image& img, const std::string& path, const WriteOptions& options, std::string& error) {
+        return write(img.view(), path, options, error);
+    }
+    bool write(const ImageView& img, const std::string& path, const WriteOptions& options, std::string& error);
+    /// Writes a tiled, mipmapped texture (level 0 first, each level half the previous one)
+    /// to a temporary file for `path`, with the metadata OpenImageIO's texture system reads
+    /// (`textureformat`, `wrapmodes`). Only formats where mipmapped_format() is true.
+    bool write_mipmapped(const std::vector<ImageView>& levels, const std::string& path,
+                         const WriteOptions& options, std::string& error);
+    /// Writes raw bytes (a file format texgraph encodes itself) to a temporary file.
+    bool write_bytes(const void* data, size_t size, const std::string& path, std::string& error);
     /// Renames every temporary file to its destination. False (and error set) on failure;
     /// files renamed before the failure stay.
     bool commit(std::string& error);
@@ -61,7 +80,21 @@ private:
 };
 
 /// Reads a whole image as linear float (sRGB-tagged 8/16-bit files are decoded when
-/// `decode_srgb`). Returns nullopt and sets error on failure.
+/// `decode_srgb`; alpha never is). Returns nullopt and sets error on failure.
 std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb = false);
+
+/// What read_image_info() reports about a file.
+struct ImageFileInfo {
+    int width = 0, height = 0, channels = 0;
+    int alpha_channel = -1;
+    bool srgb = false;  // integer data tagged (or presumed) sRGB
+    BitDepth depth = BitDepth::U8;
+    int mip_levels = 1;
+};
+std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error);
+
+/// Reads mip level `level` of a file (all levels of a mipmapped file, level 0 otherwise)
+/// as linear float, without decoding. For tests and tools that inspect written textures.
+std::optional<Image> read_image_level(const std::string& path, int level, std::string& error);
 
 }  // namespace texgraph

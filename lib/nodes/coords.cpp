@@ -1,5 +1,6 @@
 // Coordinate family: the point being evaluated, and nodes that move it.
 
+#include <algorithm>
 #include <cmath>
 
 #include "nodes/nodes.hpp"
@@ -59,6 +60,12 @@ public:
         }
         m_keeps_z_const = m_m[2][0] == 0.0f && m_m[2][1] == 0.0f;
         m_inv = inv;
+        // How far apart the input's samples are: the longest image of a unit step.
+        for (int j = 0; j < 3; ++j) {
+            double len = 0.0;
+            for (int i = 0; i < 3; ++i) len += inv[i][j] * inv[i][j];
+            m_stretch = std::max(m_stretch, static_cast<float>(std::sqrt(len)));
+        }
     }
 
     /// The domain period the input sees: each input axis takes the period of the output axis
@@ -80,7 +87,7 @@ public:
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         const float zc = m_m[2][2] * b.z_value + m_off[2];
-        Block moved = ctx.derive(b, b.z_const && m_keeps_z_const, zc, input_period(b.period));
+        Block moved = ctx.derive(b, b.z_const && m_keeps_z_const, zc, input_period(b.period), m_stretch);
         float* x = moved.storage.mutable_plane(0);
         float* y = moved.storage.mutable_plane(1);
         float* z = moved.storage.mutable_plane(2);
@@ -100,6 +107,7 @@ private:
     float m_off[3];
     bool m_keeps_z_const = true;
     Mat3 m_inv{};
+    float m_stretch = 0.0f;
 };
 
 bool is_integer(double v) { return v == std::round(v); }
@@ -159,6 +167,12 @@ void register_coords_nodes(NodeRegistry& r) {
         };
         t.input_periods = [](const NodeArgs& a, const Period& own) {
             return std::vector<Period>{TransformNode(a).input_period(own)};
+        };
+        t.bandwidth = [](const NodeArgs& a, double inputs) {
+            // A feature of size d in the input becomes one of size d * |scale|.
+            double smallest = 1e300;
+            for (double v : a.vector("scale")) smallest = std::min(smallest, std::fabs(v));
+            return inputs / smallest;
         };
         t.create = [](const NodeArgs& a) { return std::make_unique<TransformNode>(a); };
         r.add(std::move(t));

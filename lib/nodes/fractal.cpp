@@ -25,7 +25,23 @@ struct FractalParams {
     bool normalize = false;
     float ridge_offset = 1.0f;
     float sharpness = 2.0f;
+    double input_bandwidth = 0.0;  // cycles per unit of the input at octave 0
 };
+
+/// How much of an octave a band-limited bake keeps: all of it while the octave's highest
+/// frequency is at most a quarter cycle per sample, none from half a cycle (Nyquist), and a
+/// linear fade between, so levels of a re-baked pyramid change smoothly.
+float octave_fade(double cycles_per_sample) {
+    return static_cast<float>(std::clamp((0.5 - cycles_per_sample) / 0.25, 0.0, 1.0));
+}
+
+/// Moments of improved Perlin noise (measured over many cells): what a faded octave of
+/// turbulence or ridged contributes on average, so that fading keeps the mean.
+struct NoiseMoments {
+    float abs_mean, square_mean;
+};
+constexpr NoiseMoments kPlanarMoments{0.2039f, 0.0632f};  // on the z = 0 plane (2D bakes)
+constexpr NoiseMoments kSolidMoments{0.2212f, 0.0737f};   // in 3D
 
 /// The domain period octave i sees: the own period times lacunarity^i, with x and y
 /// swapped after an odd number of quarter turns.
@@ -71,27 +87,15 @@ public:
             weight = ctx.alloc(channels);
             for (int c = 0; c < channels; ++c) std::fill_n(weight.mutable_plane(c), n, 1.0f);
         }
+        const NoiseMoments moments = b.z_const ? kPlanarMoments : kSolidMoments;
         for (size_t i = 0; i < m_octaves.size(); ++i) {
             const Octave& o = m_octaves[i];
-            const Period period = octave_period(b.period, o.scale_d, o.angle);
-            Value v;
-            if (o.rotated) {
-                Block turned = ctx.derive(b, b.z_const, b.z_value * o.scale, period);
-                float* x = turned.storage.mutable_plane(0);
-                float* y = turned.storage.mutable_plane(1);
-                float* z = turned.storage.mutable_plane(2);
-                const float s = o.scale, cs = o.cos * s, sn = o.sin * s;
-                for (size_t k = 0; k < n; ++k) {
-                    x[k] = cs * b.x[k] - sn * b.y[k];
-                    y[k] = sn * b.x[k] + cs * b.y[k];
-                    z[k] = s * b.z[k];
-                }
-                v = ctx.input(m_p.input, turned);
-            } else if (o.scale != 1.0f) {
-                v = ctx.input_scaled(m_p.input, b, o.scale, period);
-            } else {
-                v = ctx.input(m_p.input, b);  // octave 0: shared with other consumers
+            const float keep = b.spacing > 0.0f ? octave_fade(b.spacing * m_p.input_bandwidth * o.scale_d) : 1.0f;
+            if (keep < 1.0f) {
+                add_faded_octave(ctx, b, o, keep, moments, weight, out);
+                continue;
             }
+            const Value v = octave_value(ctx, b, o);
             const float amp = o.amplitude;
             for (int c = 0; c < channels; ++c) {
                 const float* in = v.plane(c);
@@ -132,6 +136,62 @@ private:
         float scale, amplitude, cos, sin;
         bool rotated;
     };
+
+    /// The input at octave o's coordinates.
+    Value octave_value(EvalContext& ctx, const Block& b, const Octave& o) const {
+        const Period period = octave_period(b.period, o.scale_d, o.angle);
+        if (o.rotated) {
+            Block turned = ctx.derive(b, b.z_const, b.z_value * o.scale, period, o.scale);
+            float* x = turned.storage.mutable_plane(0);
+            float* y = turned.storage.mutable_plane(1);
+            float* z = turned.storage.mutable_plane(2);
+            const float s = o.scale, cs = o.cos * s, sn = o.sin * s;
+            for (size_t k = 0; k < b.n; ++k) {
+                x[k] = cs * b.x[k] - sn * b.y[k];
+                y[k] = sn * b.x[k] + cs * b.y[k];
+                z[k] = s * b.z[k];
+            }
+            return ctx.input(m_p.input, turned);
+        }
+        if (o.scale != 1.0f) return ctx.input_scaled(m_p.input, b, o.scale, period);
+        return ctx.input(m_p.input, b);  // octave 0: shared with other consumers
+    }
+
+    /// Octave o kept at `keep` in (0, 1) or dropped (0): the rest of its contribution is
+    /// replaced by its mean, for an input with Perlin noise's moments.
+    void add_faded_octave(EvalContext& ctx, const Block& b, const Octave& o, float keep,
+                          const NoiseMoments& moments, const Value& weight, const Value& out) const {
+        const size_t n = b.n;
+        Value v;
+        if (keep > 0.0f) v = octave_value(ctx, b, o);
+        const float amp = o.amplitude, drop = 1.0f - keep;
+        const float off = m_p.ridge_offset;
+        const float ridge_mean =
+            off * off - 2.0f * off * moments.abs_mean + moments.square_mean;  // E[(off - |n|)^2]
+        for (int c = 0; c < out.channels(); ++c) {
+            const float* in = keep > 0.0f ? v.plane(c) : nullptr;
+            float* acc = out.mutable_plane(c);
+            for (size_t k = 0; k < n; ++k) {
+                const float x = in ? in[k] : 0.0f;
+                switch (m_p.mode) {
+                    case FractalMode::Fbm:
+                        acc[k] += amp * keep * x;
+                        break;
+                    case FractalMode::Turbulence:
+                        acc[k] += amp * (keep * std::fabs(x) + drop * moments.abs_mean);
+                        break;
+                    case FractalMode::Ridged: {
+                        float* w = weight.mutable_plane(c);
+                        const float r = off - std::fabs(x);
+                        const float s = (keep * r * r + drop * ridge_mean) * w[k];
+                        acc[k] += amp * s;
+                        w[k] = std::clamp(s * m_p.sharpness, 0.0f, 1.0f);
+                        break;
+                    }
+                }
+            }
+        }
+    }
     FractalParams m_p;
     std::vector<Octave> m_octaves;
     float m_norm = 1.0f;
@@ -182,6 +242,9 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
             v.push_back(octave_period(own, scale, i * rot));
         return v;
     };
+    t.bandwidth = [](const NodeArgs& a, double inputs) {
+        return inputs * std::pow(effective_lacunarity(a), a.integer("octaves") - 1);
+    };
     t.create = [mode](const NodeArgs& a) {
         FractalParams p;
         p.mode = mode;
@@ -195,6 +258,7 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
             p.ridge_offset = static_cast<float>(a.number("offset"));
             p.sharpness = static_cast<float>(a.number("sharpness"));
         }
+        p.input_bandwidth = a.input_bandwidth;
         return std::make_unique<FractalNode>(p);
     };
     return t;

@@ -160,6 +160,12 @@ void register_noise_nodes(NodeRegistry& registry) {
             bytes += noise::PerlinLattice::table_bytes(prm.period);
         return bytes;
     };
+    perlin.bandwidth = [](const NodeArgs& a, double) {
+        // Gradient noise has its energy below one cycle per lattice cell.
+        double f = 0.0;
+        for (double v : a.vector("frequency")) f = std::max(f, std::fabs(a.tileable ? tiling_frequency(v) : v));
+        return f;
+    };
     perlin.create = [](const NodeArgs& a) { return std::make_unique<PerlinNode>(a); };
     registry.add(std::move(perlin));
 }

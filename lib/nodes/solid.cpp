@@ -1,5 +1,6 @@
 // Solid (volumetric) texture family: functions of the 3D point, such as marble's bands.
 
+#include <algorithm>
 #include <cmath>
 
 #include "nodes/nodes.hpp"
@@ -62,6 +63,11 @@ void register_solid_nodes(NodeRegistry& r) {
                 rep.warning("waves", "is rounded to whole bands so that the texture tiles");
                 return;
             }
+    };
+    t.bandwidth = [](const NodeArgs& a, double inputs) {
+        double waves = 0.0;
+        for (double w : a.vector("waves")) waves = std::max(waves, std::fabs(w));
+        return waves + std::fabs(a.number("strength")) * inputs;
     };
     t.create = [](const NodeArgs& a) { return std::make_unique<BandsNode>(a); };
     r.add(std::move(t));

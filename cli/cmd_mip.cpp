@@ -1,0 +1,163 @@
+// texgraph mip INPUT -o OUTPUT --filter lanczos3 --wrap repeat: the mip pyramid of any image.
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
+#include "mip/mip_pyramid.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+struct MipArgs {
+    std::string input;
+    std::string output;
+    std::string filter = "box";
+    std::string wrap = "repeat";
+    std::string colorspace = "auto";
+    std::string bit_depth;
+    std::string dds_format;
+    bool normal_map = false;
+    bool level_files = false;
+    int tile_size = 64;
+    int threads = 0;
+    bool quiet = false;
+};
+
+int run_mip(const MipArgs& a) {
+    const auto filter = parse_mip_filter(a.filter);
+    if (!filter) {
+        print_error("--filter: expected box, triangle, kaiser or lanczos3, got '" + a.filter + "'");
+        return kExitBadInput;
+    }
+    const auto wrap = parse_wrap_mode(a.wrap);
+    if (!wrap) {
+        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
+        return kExitBadInput;
+    }
+    if (a.colorspace != "auto" && a.colorspace != "srgb" && a.colorspace != "linear") {
+        print_error("--colorspace: expected auto, srgb or linear, got '" + a.colorspace + "'");
+        return kExitBadInput;
+    }
+    std::optional<BitDepth> depth;
+    if (!a.bit_depth.empty() && !(depth = parse_bit_depth(a.bit_depth))) {
+        print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
+        return kExitBadInput;
+    }
+    std::optional<DdsFormat> dds;
+    if (!a.dds_format.empty() && !(dds = parse_dds_format(a.dds_format))) {
+        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
+        return kExitBadInput;
+    }
+    const bool to_dds = is_dds_path(a.output);
+    const auto format = format_for_path(a.output);
+    if (!to_dds && !format) {
+        print_error(a.output + ": unsupported output format (use .exr, .tif, .dds, .png, .jpg, .tga or .hdr)");
+        return kExitBadInput;
+    }
+    if (dds && !to_dds) {
+        print_error("--dds-format: the output " + a.output + " is not a .dds file");
+        return kExitBadInput;
+    }
+    if (same_path(a.input, a.output)) {
+        print_error(a.output + ": refusing to overwrite the input image");
+        return kExitBadInput;
+    }
+
+    std::string error;
+    const auto info = read_image_info(a.input, error);
+    if (!info) {
+        print_error(error);
+        return kExitBadInput;
+    }
+    const size_t pyramid_bytes =
+        MipPyramid::total_floats(info->width, info->height, 1, info->channels) * sizeof(float);
+    const size_t bytes = pyramid_bytes + Image::bytes_for(info->width, info->height, info->channels) * 2;
+    if (bytes > memory_budget()) {
+        print_error(a.input + ": a " + std::to_string(info->width) + "x" + std::to_string(info->height) +
+                    " image's pyramid needs about " + std::to_string(bytes >> 20) +
+                    " MiB, more than half of this machine's memory (" + std::to_string(memory_budget() >> 20) +
+                    " MiB)");
+        return kExitBadInput;
+    }
+    const bool srgb = a.colorspace == "auto" ? info->srgb : a.colorspace == "srgb";
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto image = read_image(a.input, error, srgb);
+    if (!image) {
+        print_error(error);
+        return kExitBadInput;
+    }
+
+    MipOptions mo;
+    mo.filter = *filter;
+    mo.wrap = *wrap;
+    mo.alpha_channel = info->alpha_channel;
+    mo.normal_map = a.normal_map;
+    mo.threads = a.threads;
+    const MipPyramid pyramid = build_mip_pyramid(*image, mo);
+
+    MipWriteOptions wo;
+    wo.wrap = *wrap;
+    wo.dds = dds;
+    wo.level_files = a.level_files;
+    wo.file.srgb = srgb;
+    wo.file.tile = a.tile_size;
+    wo.file.metadata["texgraph:mip_filter"] = mip_filter_name(*filter);
+    if (to_dds) {
+        wo.file.depth = depth.value_or(info->depth);
+    } else {
+        wo.file.depth = depth.value_or(format->supports(info->depth) ? info->depth : format->default_depth(srgb));
+        if (!format->supports(wo.file.depth)) {
+            print_error(a.output + ": " + format->name + " cannot store --bit-depth " +
+                        bit_depth_name(wo.file.depth));
+            return kExitBadInput;
+        }
+    }
+    WriteTransaction files;
+    std::vector<std::string> written;
+    if (!write_mip_pyramid(files, pyramid, a.output, wo, written, error) || !files.commit(error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!a.quiet) {
+        std::cout << "wrote " << (written.size() == 1 ? written[0] : written[0] + " ... " + written.back())
+                  << " (" << info->width << "x" << info->height << ", " << pyramid.levels() << " levels, "
+                  << mip_filter_name(*filter) << ", " << wrap_mode_name(*wrap) << ")\n"
+                  << "made in " << seconds << " s\n";
+    }
+    return kExitOk;
+}
+
+}  // namespace
+
+Run add_mip_command(CLI::App& app) {
+    auto args = std::make_shared<MipArgs>();
+    auto* cmd = app.add_subcommand("mip", "Make the mip pyramid of an image");
+    cmd->add_option("input", args->input, "Input image (any format OpenImageIO reads)")->required();
+    cmd->add_option("-o,--output-path", args->output,
+                    "Output: .exr or .tif (one tiled mipmapped file), .dds (DDS with its mip chain), or "
+                    ".png/.jpg/.tga/.hdr (one file per level: name.mip0.png, name.mip1.png, ...)")
+        ->required();
+    cmd->add_option("--filter", args->filter, "box, triangle, kaiser or lanczos3 (default box)");
+    cmd->add_option("--wrap", args->wrap, "Border rule: repeat, clamp or mirror (default repeat)");
+    cmd->add_option("--colorspace", args->colorspace,
+                    "How to read the input: auto (from the file), srgb or linear (default auto)");
+    cmd->add_option("--bit-depth", args->bit_depth, "8, 16, half or float (default: the input's)");
+    cmd->add_option("--dds-format", args->dds_format,
+                    "rgba8, rgba8_srgb, rgba16f or r16 (default: from the data)");
+    cmd->add_flag("--normal-map", args->normal_map, "The image is a normal map: renormalise each level");
+    cmd->add_flag("--level-files", args->level_files, "One file per level, also for .exr and .tif");
+    cmd->add_option("--tile-size", args->tile_size, "Tile side of mipmapped files (default 64)")
+        ->check(CLI::Range(8, 4096));
+    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    cmd->add_flag("-q,--quiet", args->quiet, "No summary");
+    return [args] { return run_mip(*args); };
+}
+
+}  // namespace texgraph::cli

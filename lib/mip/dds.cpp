@@ -1,0 +1,204 @@
+#include "mip/dds.hpp"
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "image/color_space.hpp"
+
+namespace texgraph {
+
+const char* dds_format_name(DdsFormat f) {
+    switch (f) {
+        case DdsFormat::Rgba8:
+            return "rgba8";
+        case DdsFormat::Rgba8Srgb:
+            return "rgba8_srgb";
+        case DdsFormat::Rgba16f:
+            return "rgba16f";
+        case DdsFormat::R16:
+            return "r16";
+    }
+    return "?";
+}
+
+std::optional<DdsFormat> parse_dds_format(const std::string& s) {
+    for (DdsFormat f : {DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f, DdsFormat::R16})
+        if (s == dds_format_name(f)) return f;
+    return std::nullopt;
+}
+
+uint32_t dds_dxgi_format(DdsFormat f) {
+    switch (f) {
+        case DdsFormat::Rgba8:
+            return 28;  // DXGI_FORMAT_R8G8B8A8_UNORM
+        case DdsFormat::Rgba8Srgb:
+            return 29;  // DXGI_FORMAT_R8G8B8A8_UNORM_SRGB
+        case DdsFormat::Rgba16f:
+            return 10;  // DXGI_FORMAT_R16G16B16A16_FLOAT
+        case DdsFormat::R16:
+            return 56;  // DXGI_FORMAT_R16_UNORM
+    }
+    return 0;
+}
+
+namespace {
+
+// Header flags, from Microsoft's DDS reference.
+constexpr uint32_t kCaps = 0x1, kHeight = 0x2, kWidth = 0x4, kPitch = 0x8, kPixelFormat = 0x1000,
+                   kMipMapCount = 0x20000, kDepth = 0x800000;
+constexpr uint32_t kCapsComplex = 0x8, kCapsTexture = 0x1000, kCapsMipmap = 0x400000;
+constexpr uint32_t kCaps2Volume = 0x200000;
+constexpr uint32_t kPixelAlpha = 0x1, kPixelFourCC = 0x4, kPixelRgb = 0x40, kPixelLuminance = 0x20000;
+constexpr uint32_t kDimension2D = 3, kDimension3D = 4;
+
+/// Little-endian writes into a buffer sized in advance.
+struct Writer {
+    uint8_t* p;
+    void u8(uint8_t v) { *p++ = v; }
+    void u16(uint16_t v) {
+        u8(static_cast<uint8_t>(v));
+        u8(static_cast<uint8_t>(v >> 8));
+    }
+    void u32(uint32_t v) {
+        for (int k = 0; k < 4; ++k) u8(static_cast<uint8_t>(v >> (8 * k)));
+    }
+    void tag(const char (&t)[5]) {
+        for (int k = 0; k < 4; ++k) u8(static_cast<uint8_t>(t[k]));
+    }
+};
+
+int texel_bytes(DdsFormat f) {
+    switch (f) {
+        case DdsFormat::Rgba8:
+        case DdsFormat::Rgba8Srgb:
+            return 4;
+        case DdsFormat::Rgba16f:
+            return 8;
+        case DdsFormat::R16:
+            return 2;
+    }
+    return 4;
+}
+
+/// The texel's RGBA, with grey and opaque alpha filled in for fewer channels.
+void rgba(const float* p, int nc, float out[4]) {
+    if (nc == 1) {
+        out[0] = out[1] = out[2] = p[0];
+        out[3] = 1.0f;
+    } else if (nc == 2) {
+        out[0] = out[1] = out[2] = p[0];
+        out[3] = p[1];
+    } else {
+        out[0] = p[0];
+        out[1] = p[1];
+        out[2] = p[2];
+        out[3] = nc >= 4 ? p[3] : 1.0f;
+    }
+}
+
+uint8_t unorm8(float v) {
+    if (!(v == v)) v = 0.0f;
+    return static_cast<uint8_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+}
+uint16_t unorm16(float v) {
+    if (!(v == v)) v = 0.0f;
+    return static_cast<uint16_t>(std::clamp(v, 0.0f, 1.0f) * 65535.0f + 0.5f);
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
+    const MipLevel& base = pyramid.level(0);
+    const bool volume = pyramid.is_3d();
+    const bool mips = pyramid.levels() > 1;
+    const int bpp = texel_bytes(format);
+    size_t payload = 0;
+    for (int k = 0; k < pyramid.levels(); ++k) payload += pyramid.level(k).size / pyramid.channels() * bpp;
+    std::vector<uint8_t> bytes(4 + 124 + (format == DdsFormat::Rgba8Srgb ? 20 : 0) + payload);
+    Writer b{bytes.data()};
+
+    b.tag("DDS ");
+    b.u32(124);
+    b.u32(kCaps | kHeight | kWidth | kPitch | kPixelFormat | (mips ? kMipMapCount : 0) |
+                 (volume ? kDepth : 0));
+    b.u32(static_cast<uint32_t>(base.height));
+    b.u32(static_cast<uint32_t>(base.width));
+    b.u32(static_cast<uint32_t>(base.width * bpp));  // pitch of a row of level 0
+    b.u32(volume ? static_cast<uint32_t>(base.depth) : 0);
+    b.u32(static_cast<uint32_t>(pyramid.levels()));
+    for (int k = 0; k < 11; ++k) b.u32(0);
+    // Pixel format. The legacy description is used where one exists, since older readers
+    // (OpenImageIO 2.4 among them) know only those; sRGB needs the DX10 extension header.
+    const bool dx10 = format == DdsFormat::Rgba8Srgb;
+    b.u32(32);
+    switch (format) {
+        case DdsFormat::Rgba8:  // DDPF_RGB | DDPF_ALPHAPIXELS, bytes R, G, B, A
+            b.u32(kPixelRgb | kPixelAlpha);
+            b.u32(0);
+            b.u32(32);
+            b.u32(0x000000ff);
+            b.u32(0x0000ff00);
+            b.u32(0x00ff0000);
+            b.u32(0xff000000);
+            break;
+        case DdsFormat::Rgba16f:  // D3DFMT_A16B16G16R16F
+            b.u32(kPixelFourCC);
+            b.u32(113);
+            for (int k = 0; k < 5; ++k) b.u32(0);
+            break;
+        case DdsFormat::R16:  // D3DFMT_L16: one 16-bit channel
+            b.u32(kPixelLuminance);
+            b.u32(0);
+            b.u32(16);
+            b.u32(0xffff);
+            for (int k = 0; k < 3; ++k) b.u32(0);
+            break;
+        case DdsFormat::Rgba8Srgb:
+            b.u32(kPixelFourCC);
+            b.tag("DX10");
+            for (int k = 0; k < 5; ++k) b.u32(0);
+            break;
+    }
+    b.u32(kCapsTexture | (mips || volume ? kCapsComplex : 0) | (mips ? kCapsMipmap : 0));
+    b.u32(volume ? kCaps2Volume : 0);
+    for (int k = 0; k < 3; ++k) b.u32(0);
+    if (dx10) {
+        // DX10 extension: format, dimension, misc flags, array size, alpha mode (straight).
+        b.u32(dds_dxgi_format(format));
+        b.u32(volume ? kDimension3D : kDimension2D);
+        b.u32(0);
+        b.u32(1);
+        b.u32(1);
+    }
+
+    const int nc = pyramid.channels();
+    for (int k = 0; k < pyramid.levels(); ++k) {
+        const float* p = pyramid.data(k);
+        const size_t texels = pyramid.level(k).size / nc;
+        for (size_t i = 0; i < texels; ++i, p += nc) {
+            float c[4];
+            rgba(p, nc, c);
+            switch (format) {
+                case DdsFormat::Rgba8:
+                    for (float v : c) b.u8(unorm8(v));
+                    break;
+                case DdsFormat::Rgba8Srgb:
+                    for (int j = 0; j < 3; ++j) b.u8(unorm8(srgb_encode(c[j])));
+                    b.u8(unorm8(c[3]));
+                    break;
+                case DdsFormat::Rgba16f:
+                    for (float v : c) b.u16(Imath::half(v).bits());
+                    break;
+                case DdsFormat::R16:
+                    b.u16(unorm16(p[0]));
+                    break;
+            }
+        }
+    }
+    return bytes;
+}
+
+}  // namespace texgraph

@@ -1,0 +1,418 @@
+#include "mip/mip_pyramid.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace texgraph {
+
+const char* mip_filter_name(MipFilter f) {
+    switch (f) {
+        case MipFilter::Box:
+            return "box";
+        case MipFilter::Triangle:
+            return "triangle";
+        case MipFilter::Kaiser:
+            return "kaiser";
+        case MipFilter::Lanczos3:
+            return "lanczos3";
+    }
+    return "?";
+}
+
+std::optional<MipFilter> parse_mip_filter(const std::string& s) {
+    for (MipFilter f : {MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser, MipFilter::Lanczos3})
+        if (s == mip_filter_name(f)) return f;
+    return std::nullopt;
+}
+
+double mip_filter_radius(MipFilter f) {
+    switch (f) {
+        case MipFilter::Box:
+            return 0.5;
+        case MipFilter::Triangle:
+            return 1.0;
+        case MipFilter::Kaiser:
+        case MipFilter::Lanczos3:
+            return 3.0;
+    }
+    return 0.5;
+}
+
+namespace {
+
+double sinc(double x) {
+    if (std::fabs(x) < 1e-9) return 1.0;
+    const double px = M_PI * x;
+    return std::sin(px) / px;
+}
+
+/// The zeroth-order modified Bessel function of the first kind, by its power series.
+double bessel_i0(double x) {
+    double sum = 1.0, term = 1.0;
+    const double q = x * x / 4.0;
+    for (int k = 1; k < 64 && term > 1e-16 * sum; ++k) {
+        term *= q / (static_cast<double>(k) * k);
+        sum += term;
+    }
+    return sum;
+}
+
+}  // namespace
+
+double mip_filter_weight(MipFilter f, double x) {
+    const double r = mip_filter_radius(f), ax = std::fabs(x);
+    if (ax > r) return 0.0;
+    switch (f) {
+        case MipFilter::Box:
+            return 1.0;
+        case MipFilter::Triangle:
+            return 1.0 - ax;
+        case MipFilter::Kaiser: {
+            // A Kaiser-windowed sinc (alpha 4, as NVIDIA's texture tools use for mipmaps).
+            constexpr double kAlpha = 4.0;
+            const double t = x / r;
+            return sinc(x) * bessel_i0(kAlpha * std::sqrt(std::max(0.0, 1.0 - t * t))) / bessel_i0(kAlpha);
+        }
+        case MipFilter::Lanczos3:
+            return sinc(x) * sinc(x / 3.0);
+    }
+    return 0.0;
+}
+
+const char* wrap_mode_name(WrapMode w) {
+    switch (w) {
+        case WrapMode::Repeat:
+            return "repeat";
+        case WrapMode::Clamp:
+            return "clamp";
+        case WrapMode::Mirror:
+            return "mirror";
+    }
+    return "?";
+}
+
+std::optional<WrapMode> parse_wrap_mode(const std::string& s) {
+    for (WrapMode w : {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror})
+        if (s == wrap_mode_name(w)) return w;
+    return std::nullopt;
+}
+
+int wrap_index(int i, int n, WrapMode w) {
+    switch (w) {
+        case WrapMode::Repeat: {
+            const int r = i % n;
+            return r < 0 ? r + n : r;
+        }
+        case WrapMode::Clamp:
+            return std::clamp(i, 0, n - 1);
+        case WrapMode::Mirror: {
+            // Reflection about each edge: ... 1 0 | 0 1 ... n-1 | n-1 n-2 ..., period 2n.
+            int r = i % (2 * n);
+            if (r < 0) r += 2 * n;
+            return r < n ? r : 2 * n - 1 - r;
+        }
+    }
+    return 0;
+}
+
+MipPyramid::MipPyramid(int width, int height, int depth, int channels, int max_levels) {
+    if (width <= 0 || height <= 0 || depth <= 0 || channels <= 0)
+        throw std::invalid_argument("mip pyramid size must be positive");
+    m_channels = channels;
+    int w = width, h = height, d = depth;
+    for (;;) {
+        MipLevel l;
+        l.width = w;
+        l.height = h;
+        l.depth = d;
+        l.offset = m_size;
+        l.size = static_cast<size_t>(w) * h * d * channels;
+        m_size += l.size;
+        m_levels.push_back(l);
+        if ((w == 1 && h == 1 && d == 1) || static_cast<int>(m_levels.size()) == max_levels) break;
+        w = std::max(1, w / 2);
+        h = std::max(1, h / 2);
+        d = std::max(1, d / 2);
+    }
+    m_data.reset(new float[m_size]);
+}
+
+int MipPyramid::level_count(int width, int height, int depth) {
+    int n = 1;
+    for (int m = std::max({width, height, depth}); m > 1; m /= 2) ++n;
+    return n;
+}
+
+size_t MipPyramid::total_floats(int width, int height, int depth, int channels) {
+    size_t total = 0;
+    for (;;) {
+        total += static_cast<size_t>(width) * height * depth * channels;
+        if (width == 1 && height == 1 && depth == 1) return total;
+        width = std::max(1, width / 2);
+        height = std::max(1, height / 2);
+        depth = std::max(1, depth / 2);
+    }
+}
+
+Image MipPyramid::image(int k) const {
+    const MipLevel& l = level(k);
+    Image img = Image::uninitialized(l.width, l.height * l.depth, m_channels);
+    std::copy_n(data(k), l.size, img.data());
+    return img;
+}
+
+namespace {
+
+/// The weights that take one axis from n to m texels: destination texel j is
+/// sum over t of weight[j * taps + t] * source[first[j] + t], where source indices beyond
+/// [0, n) wrap (the callers pad their rows, or fold the index with wrap_index).
+struct AxisFilter {
+    int n = 0, m = 0, taps = 1;
+    std::vector<int> first;
+    std::vector<float> weight;
+};
+
+AxisFilter axis_filter(int n, int m, MipFilter f) {
+    AxisFilter a;
+    a.n = n;
+    a.m = m;
+    if (n == m) {  // an axis of 1 texel stays as it is
+        a.first.resize(static_cast<size_t>(m));
+        for (int j = 0; j < m; ++j) a.first[static_cast<size_t>(j)] = j;
+        a.weight.assign(static_cast<size_t>(m), 1.0f);
+        return a;
+    }
+    const double s = static_cast<double>(n) / m;  // source texels per destination texel
+    const double support = mip_filter_radius(f) * s;
+    std::vector<std::vector<double>> rows(static_cast<size_t>(m));
+    a.first.resize(static_cast<size_t>(m));
+    for (int j = 0; j < m; ++j) {
+        // Texel i covers [i, i + 1] and has its centre at i + 0.5; the destination texel's
+        // centre is at (j + 0.5) * s in the same units.
+        const double c = (j + 0.5) * s;
+        const int lo = static_cast<int>(std::floor(c - support - 0.5));
+        const int hi = static_cast<int>(std::ceil(c + support - 0.5));
+        std::vector<double>& w = rows[static_cast<size_t>(j)];
+        for (int i = lo; i <= hi; ++i) {
+            double v;
+            if (f == MipFilter::Box)  // the overlap of the texel with the footprint
+                v = std::max(0.0, std::min<double>(i + 1, c + 0.5 * s) - std::max<double>(i, c - 0.5 * s));
+            else
+                v = mip_filter_weight(f, (i + 0.5 - c) / s);
+            w.push_back(v);
+        }
+        // Trim zero weights at both ends so the tap count stays minimal.
+        int b = 0, e = static_cast<int>(w.size());
+        while (b < e && w[static_cast<size_t>(b)] == 0.0) ++b;
+        while (e > b && w[static_cast<size_t>(e - 1)] == 0.0) --e;
+        w = std::vector<double>(w.begin() + b, w.begin() + e);
+        a.first[static_cast<size_t>(j)] = lo + b;
+        a.taps = std::max(a.taps, static_cast<int>(w.size()));
+    }
+    a.weight.assign(static_cast<size_t>(m) * a.taps, 0.0f);
+    for (int j = 0; j < m; ++j) {
+        const std::vector<double>& w = rows[static_cast<size_t>(j)];
+        double sum = 0.0;
+        for (double v : w) sum += v;
+        for (size_t t = 0; t < w.size(); ++t)
+            a.weight[static_cast<size_t>(j) * a.taps + t] = static_cast<float>(w[t] / sum);
+    }
+    return a;
+}
+
+/// out[x] = sum_t w[x][t] * in[first[x] + t] for one row of interleaved texels, where
+/// `in` points at texel 0 of a row padded by `pad` wrapped texels on each side.
+template <int C>
+void filter_row(const AxisFilter& a, const float* in, float* out, int channels) {
+    const int nc = C > 0 ? C : channels;
+    const int taps = a.taps;
+    for (int x = 0; x < a.m; ++x) {
+        float acc[4] = {0, 0, 0, 0};
+        const float* w = a.weight.data() + static_cast<size_t>(x) * taps;
+        const float* src = in + static_cast<ptrdiff_t>(a.first[static_cast<size_t>(x)]) * nc;
+        if constexpr (C > 0) {
+            for (int t = 0; t < taps; ++t)
+                for (int c = 0; c < C; ++c) acc[c] += w[t] * src[t * C + c];
+            for (int c = 0; c < C; ++c) out[x * C + c] = acc[c];
+        } else {
+            for (int c = 0; c < nc; ++c) {
+                float sum = 0.0f;
+                for (int t = 0; t < taps; ++t) sum += w[t] * src[t * nc + c];
+                out[x * nc + c] = sum;
+            }
+        }
+    }
+}
+
+/// How many texels a row needs on each side so that every tap of `a` lands inside it.
+int row_padding(const AxisFilter& a) {
+    int pad = 0;
+    for (int j = 0; j < a.m; ++j) {
+        const int first = a.first[static_cast<size_t>(j)];
+        pad = std::max({pad, -first, first + a.taps - a.n});
+    }
+    return pad;
+}
+
+struct Scratch {
+    std::vector<float> row;  // one padded source-width row
+};
+
+/// One 2D level from the previous one: vertical taps first (whole rows, which vectorise),
+/// then horizontal taps from a padded row. Parallel over destination rows.
+void downsample_2d(const float* src, int sw, int sh, float* dst, int dw, int dh, int nc,
+                   const MipOptions& o) {
+    const AxisFilter fx = axis_filter(sw, dw, o.filter), fy = axis_filter(sh, dh, o.filter);
+    const int pad = row_padding(fx);
+    const size_t row_floats = static_cast<size_t>(sw) * nc;
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    tbb::parallel_for(tbb::blocked_range<int>(0, dh), [&](const tbb::blocked_range<int>& r) {
+        Scratch& s = scratch.local();
+        s.row.resize(row_floats + 2 * static_cast<size_t>(pad) * nc);
+        float* row = s.row.data() + static_cast<size_t>(pad) * nc;
+        for (int j = r.begin(); j < r.end(); ++j) {
+            const float* w = fy.weight.data() + static_cast<size_t>(j) * fy.taps;
+            const int first = fy.first[static_cast<size_t>(j)];
+            std::fill_n(row, row_floats, 0.0f);
+            for (int t = 0; t < fy.taps; ++t) {
+                if (w[t] == 0.0f) continue;
+                const float* in = src + static_cast<size_t>(wrap_index(first + t, sh, o.wrap)) * row_floats;
+                const float wt = w[t];
+                for (size_t k = 0; k < row_floats; ++k) row[k] += wt * in[k];
+            }
+            for (int p = 1; p <= pad; ++p) {
+                std::copy_n(row + static_cast<size_t>(wrap_index(-p, sw, o.wrap)) * nc, nc, row - p * nc);
+                std::copy_n(row + static_cast<size_t>(wrap_index(sw - 1 + p, sw, o.wrap)) * nc, nc,
+                            row + static_cast<size_t>(sw - 1 + p) * nc);
+            }
+            float* out = dst + static_cast<size_t>(j) * dw * nc;
+            switch (nc) {
+                case 1:
+                    filter_row<1>(fx, row, out, nc);
+                    break;
+                case 2:
+                    filter_row<2>(fx, row, out, nc);
+                    break;
+                case 3:
+                    filter_row<3>(fx, row, out, nc);
+                    break;
+                case 4:
+                    filter_row<4>(fx, row, out, nc);
+                    break;
+                default:
+                    filter_row<0>(fx, row, out, nc);
+                    break;
+            }
+        }
+    });
+}
+
+/// One 3D level: the z taps make a filtered slice, which the 2D pass then reduces.
+void downsample_3d(const float* src, const MipLevel& s, float* dst, const MipLevel& d, int nc,
+                   const MipOptions& o) {
+    const AxisFilter fz = axis_filter(s.depth, d.depth, o.filter);
+    const size_t slice = static_cast<size_t>(s.width) * s.height * nc;
+    const size_t out_slice = static_cast<size_t>(d.width) * d.height * nc;
+    tbb::enumerable_thread_specific<std::vector<float>> scratch;
+    tbb::parallel_for(0, d.depth, [&](int k) {
+        std::vector<float>& tmp = scratch.local();
+        tmp.assign(slice, 0.0f);
+        const float* w = fz.weight.data() + static_cast<size_t>(k) * fz.taps;
+        for (int t = 0; t < fz.taps; ++t) {
+            if (w[t] == 0.0f) continue;
+            const float* in =
+                src + static_cast<size_t>(wrap_index(fz.first[static_cast<size_t>(k)] + t, s.depth, o.wrap)) *
+                          slice;
+            for (size_t i = 0; i < slice; ++i) tmp[i] += w[t] * in[i];
+        }
+        downsample_2d(tmp.data(), s.width, s.height, dst + static_cast<size_t>(k) * out_slice, d.width,
+                      d.height, nc, o);
+    });
+}
+
+void premultiply(float* p, size_t texels, int nc, int alpha) {
+    for (size_t i = 0; i < texels; ++i, p += nc)
+        for (int c = 0; c < nc; ++c)
+            if (c != alpha) p[c] *= p[alpha];
+}
+
+void unpremultiply(float* p, size_t texels, int nc, int alpha) {
+    for (size_t i = 0; i < texels; ++i, p += nc) {
+        const float a = p[alpha];
+        for (int c = 0; c < nc; ++c)
+            if (c != alpha) p[c] = a > 0.0f ? p[c] / a : 0.0f;
+    }
+}
+
+void renormalise(float* p, size_t texels, int nc) {
+    for (size_t i = 0; i < texels; ++i, p += nc) {
+        float n[3] = {2 * p[0] - 1, 2 * p[1] - 1, 2 * p[2] - 1};
+        const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len <= 1e-12f) {
+            n[0] = n[1] = 0;
+            n[2] = 1;
+        } else {
+            for (float& v : n) v /= len;
+        }
+        for (int c = 0; c < 3; ++c) p[c] = 0.5f * n[c] + 0.5f;
+    }
+}
+
+}  // namespace
+
+void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
+    const int nc = pyramid.channels();
+    const int alpha = options.alpha_channel >= 0 && options.alpha_channel < nc ? options.alpha_channel : -1;
+    const bool normals = options.normal_map && nc >= 3;
+    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        // Filter premultiplied colour; level 0 is restored afterwards, exactly.
+        std::vector<float> base;
+        if (alpha >= 0) {
+            base.assign(pyramid.data(0), pyramid.data(0) + pyramid.level(0).size);
+            premultiply(pyramid.data(0), pyramid.level(0).size / nc, nc, alpha);
+        }
+        for (int k = 1; k < pyramid.levels(); ++k) {
+            const MipLevel &s = pyramid.level(k - 1), &d = pyramid.level(k);
+            if (s.depth > 1 || d.depth > 1)
+                downsample_3d(pyramid.data(k - 1), s, pyramid.data(k), d, nc, options);
+            else
+                downsample_2d(pyramid.data(k - 1), s.width, s.height, pyramid.data(k), d.width, d.height, nc,
+                              options);
+            if (normals) {
+                // Renormalise before the next level is made from this one (with straight
+                // colour when there is alpha, then premultiply again).
+                if (alpha >= 0) unpremultiply(pyramid.data(k), d.size / nc, nc, alpha);
+                renormalise(pyramid.data(k), d.size / nc, nc);
+                if (alpha >= 0) premultiply(pyramid.data(k), d.size / nc, nc, alpha);
+            }
+        }
+        if (alpha >= 0) {
+            for (int k = 1; k < pyramid.levels(); ++k)
+                unpremultiply(pyramid.data(k), pyramid.level(k).size / nc, nc, alpha);
+            std::copy(base.begin(), base.end(), pyramid.data(0));
+        }
+    });
+}
+
+MipPyramid build_mip_pyramid(const Image& base, const MipOptions& options) {
+    MipPyramid p(base.width(), base.height(), 1, base.channels());
+    std::copy_n(base.data(), base.size(), p.data(0));
+    fill_mip_levels(p, options);
+    return p;
+}
+
+MipPyramid build_mip_pyramid(const Volume& base, const MipOptions& options) {
+    MipPyramid p(base.width(), base.height(), base.depth(), base.channels());
+    std::copy_n(base.data(), base.size(), p.data(0));
+    fill_mip_levels(p, options);
+    return p;
+}
+
+}  // namespace texgraph
