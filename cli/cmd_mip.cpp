@@ -25,6 +25,7 @@ struct MipArgs {
     bool normal_map = false;
     bool level_files = false;
     int tile_size = 64;
+    std::string compression = "zip";
     int threads = 0;
     bool quiet = false;
 };
@@ -77,7 +78,8 @@ int run_mip(const MipArgs& a) {
     }
     const size_t pyramid_bytes =
         MipPyramid::total_floats(info->width, info->height, 1, info->channels) * sizeof(float);
-    const size_t bytes = pyramid_bytes + Image::bytes_for(info->width, info->height, info->channels) * 2;
+    // The pyramid, and an encoded copy of its largest level while it is written.
+    const size_t bytes = pyramid_bytes + Image::bytes_for(info->width, info->height, info->channels);
     if (bytes > memory_budget()) {
         print_error(a.input + ": a " + std::to_string(info->width) + "x" + std::to_string(info->height) +
                     " image's pyramid needs about " + std::to_string(bytes >> 20) +
@@ -87,8 +89,9 @@ int run_mip(const MipArgs& a) {
     }
     const bool srgb = a.colorspace == "auto" ? info->srgb : a.colorspace == "srgb";
     const auto t0 = std::chrono::steady_clock::now();
-    const auto image = read_image(a.input, error, srgb);
-    if (!image) {
+    // The image is read straight into the pyramid's base level.
+    MipPyramid pyramid(info->width, info->height, 1, info->channels);
+    if (!read_image_into(a.input, pyramid.data(0), pyramid.level(0).size, error, srgb)) {
         print_error(error);
         return kExitBadInput;
     }
@@ -99,7 +102,7 @@ int run_mip(const MipArgs& a) {
     mo.alpha_channel = info->alpha_channel;
     mo.normal_map = a.normal_map;
     mo.threads = a.threads;
-    const MipPyramid pyramid = build_mip_pyramid(*image, mo);
+    fill_mip_levels(pyramid, mo);
 
     MipWriteOptions wo;
     wo.wrap = *wrap;
@@ -107,6 +110,7 @@ int run_mip(const MipArgs& a) {
     wo.level_files = a.level_files;
     wo.file.srgb = srgb;
     wo.file.tile = a.tile_size;
+    wo.file.compression = a.compression;
     wo.file.metadata["texgraph:mip_filter"] = mip_filter_name(*filter);
     if (to_dds) {
         wo.file.depth = depth.value_or(info->depth);
@@ -155,6 +159,9 @@ Run add_mip_command(CLI::App& app) {
     cmd->add_flag("--level-files", args->level_files, "One file per level, also for .exr and .tif");
     cmd->add_option("--tile-size", args->tile_size, "Tile side of mipmapped files (default 64)")
         ->check(CLI::Range(8, 4096));
+    cmd->add_option("--compression", args->compression,
+                    "EXR/TIFF compression as OpenImageIO names it: zip (default), zip:1 (faster), piz, rle, "
+                    "none, ...");
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
     cmd->add_flag("-q,--quiet", args->quiet, "No summary");
     return [args] { return run_mip(*args); };

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "image/color_space.hpp"
@@ -118,6 +120,16 @@ fs::path temporary_name(const fs::path& dest) {
 
 namespace {
 
+/// OpenEXR compresses and decompresses chunks on its own thread pool, which OpenImageIO
+/// leaves unsized unless told: give it every core, once, before the first file.
+void init_io_threads() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        OIIO::attribute("exr_threads", cores);
+    });
+}
+
 /// Whether channel c of an nc-channel image is alpha (the last of 2 or 4 channels).
 bool is_alpha(int c, int nc) { return (nc == 2 || nc == 4) && c == nc - 1; }
 
@@ -182,8 +194,7 @@ OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const 
     spec.attribute("Software", "texgraph");
     if (img.channels == 4) spec.alpha_channel = 3;
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);
-    if (format.name == "OpenEXR") spec.attribute("compression", "zip");
-    if (format.name == "TIFF") spec.attribute("compression", "zip");
+    if (format.name == "OpenEXR" || format.name == "TIFF") spec.attribute("compression", options.compression);
     return spec;
 }
 
@@ -192,6 +203,7 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
                 const WriteOptions& options, std::string& error) {
     const auto format = checked_format(path, options, error);
     if (!format) return false;
+    init_io_threads();
     const bool mipmapped = levels.size() > 1;
     OIIO::ImageSpec spec = file_spec(levels[0], *format, options);
     if (mipmapped) {
@@ -204,7 +216,10 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         error = path + ": cannot create a writer: " + OIIO::geterror();
         return false;
     }
-    if (mipmapped && !out->supports("mipmap")) {
+    // OpenImageIO's TIFF writer has no "mipmap": like maketx, append each level as a
+    // subimage; tiled TIFF textures list their subimages as MIP levels when read back.
+    const bool as_subimages = mipmapped && !out->supports("mipmap") && out->supports("multiimage");
+    if (mipmapped && !out->supports("mipmap") && !as_subimages) {
         error = path + ": " + format->name + " cannot store a mip pyramid in one file";
         return false;
     }
@@ -216,8 +231,14 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         level_spec.height = level_spec.full_height = levels[k].height;
         encode(levels[k], options, e);
         ok = out->open(target.string(), level_spec,
-                       k == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) &&
-             out->write_image(e.type, e.pixels);
+                       k == 0          ? OIIO::ImageOutput::Create
+                       : as_subimages ? OIIO::ImageOutput::AppendSubimage
+                                      : OIIO::ImageOutput::AppendMIPLevel);
+        // A tiled level goes in one call, so OpenEXR compresses its tiles in parallel.
+        if (ok && mipmapped)
+            ok = out->write_tiles(0, levels[k].width, 0, levels[k].height, 0, 1, e.type, e.pixels);
+        else if (ok)
+            ok = out->write_image(e.type, e.pixels);
     }
     ok = ok && out->close();
     if (!ok) {
@@ -301,29 +322,45 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
     return t.write(img, path, options, error) && t.commit(error);
 }
 
-std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb) {
+bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error, bool decode_srgb) {
+    init_io_threads();
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         error = path + ": cannot read image: " + OIIO::geterror();
-        return std::nullopt;
+        return false;
     }
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
         error = path + ": not a 2D image";
-        return std::nullopt;
+        return false;
     }
-    Image img(spec.width, spec.height, spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data())) {
+    const int nc = spec.nchannels;
+    if (static_cast<size_t>(spec.width) * spec.height * nc != floats) {
+        error = path + ": the image changed size while it was being read";
+        return false;
+    }
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, dst)) {
         error = path + ": cannot read image: " + in->geterror();
-        return std::nullopt;
+        return false;
     }
     const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
     if (decode_srgb && (cs == "sRGB" || cs.empty()) && spec.format.basetype != OIIO::TypeDesc::FLOAT &&
         spec.format.basetype != OIIO::TypeDesc::HALF) {
-        const int nc = spec.nchannels;
-        for (size_t i = 0; i < img.size(); ++i)
-            if (static_cast<int>(i % nc) != spec.alpha_channel) img.data()[i] = srgb_decode(img.data()[i]);
+        for (size_t i = 0; i < floats; ++i)
+            if (static_cast<int>(i % nc) != spec.alpha_channel) dst[i] = srgb_decode(dst[i]);
     }
+    return true;
+}
+
+std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb) {
+    const auto info = read_image_info(path, error);
+    if (!info) return std::nullopt;
+    if (info->width <= 0 || info->height <= 0 || info->channels <= 0) {
+        error = path + ": not a 2D image";
+        return std::nullopt;
+    }
+    Image img = Image::uninitialized(info->width, info->height, info->channels);
+    if (!read_image_into(path, img.data(), img.size(), error, decode_srgb)) return std::nullopt;
     return img;
 }
 
@@ -347,6 +384,11 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
     const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
     const bool integer = info.depth == BitDepth::U8 || info.depth == BitDepth::U16;
     info.srgb = integer && (cs == "sRGB" || cs.empty());
+    info.tile_width = spec.tile_width;
+    info.tile_height = spec.tile_height;
+    info.wrapmodes = spec.get_string_attribute("wrapmodes");
+    info.textureformat = spec.get_string_attribute("textureformat");
+    info.compression = spec.get_string_attribute("compression");
     int levels = 1;
     while (in->seek_subimage(0, levels)) ++levels;
     info.mip_levels = levels;

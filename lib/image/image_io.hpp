@@ -41,6 +41,9 @@ struct WriteOptions {
     /// borders ("periodic", "clamp", "mirror" or "black"), and the tile side.
     std::string wrap = "periodic";
     int tile = 64;
+    /// EXR and TIFF compression, as OpenImageIO names it: "zip" (the default), "zip:1"
+    /// (faster, larger), "piz", "rle", "none", ...
+    std::string compression = "zip";
 };
 
 /// Whether the format of `path` can hold a tiled mip pyramid in one file (EXR, TIFF).
@@ -83,6 +86,11 @@ private:
 /// `decode_srgb`; alpha never is). Returns nullopt and sets error on failure.
 std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb = false);
 
+/// The same into caller memory of width * height * channels floats (read_image_info says
+/// the size): for large inputs that go straight into a mip pyramid's base level.
+bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
+                     bool decode_srgb = false);
+
 /// What read_image_info() reports about a file.
 struct ImageFileInfo {
     int width = 0, height = 0, channels = 0;
@@ -90,6 +98,8 @@ struct ImageFileInfo {
     bool srgb = false;  // integer data tagged (or presumed) sRGB
     BitDepth depth = BitDepth::U8;
     int mip_levels = 1;
+    int tile_width = 0, tile_height = 0;  // 0 for scanline files
+    std::string wrapmodes, textureformat, compression;  // as OpenImageIO reports them
 };
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error);
 

@@ -367,7 +367,15 @@ void renormalise(float* p, size_t texels, int nc) {
 
 void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
     const int nc = pyramid.channels();
-    const int alpha = options.alpha_channel >= 0 && options.alpha_channel < nc ? options.alpha_channel : -1;
+    int alpha = options.alpha_channel >= 0 && options.alpha_channel < nc ? options.alpha_channel : -1;
+    if (alpha >= 0) {
+        // Opaque everywhere: premultiplying would change nothing but rounding.
+        const float* p = pyramid.data(0);
+        const size_t texels = pyramid.level(0).size / nc;
+        bool opaque = true;
+        for (size_t i = 0; i < texels && opaque; ++i) opaque = p[i * nc + alpha] >= 1.0f;
+        if (opaque) alpha = -1;
+    }
     const bool normals = options.normal_map && nc >= 3;
     const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);

@@ -2,7 +2,9 @@
 //   BM_Kernel_*: the noise kernel alone on the grid;
 //   BM_Graph_*:  a graph file through the compiler, evaluator and bake, one thread;
 //   BM_Bake_*:   whole sample bakes on every core;
-//   BM_libnoise_*: libnoise (a peer) on the same grid, when CMake found it.
+//   BM_libnoise_*: libnoise (a peer) on the same grid, when CMake found it;
+//   BM_Mip_*:    the levels of a mip pyramid from a 4096^2 float RGBA base (no file I/O);
+//                bytes per second count the base level read once.
 // Grids: 1024^2 samples for 2D, 128^3 for 3D, frequency 0.02 per sample, lacunarity 2,
 // gain 0.5. Items per second are samples per second.
 
@@ -13,6 +15,7 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
+#include "mip/mip_pyramid.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/perlin.hpp"
 
@@ -205,6 +208,35 @@ void BM_libnoise_Fbm3D_6(benchmark::State& s) { libnoise_3d(s, 6); }
 BENCHMARK(BM_libnoise_Perlin3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_libnoise_Fbm3D_6)->Unit(benchmark::kMillisecond);
 #endif
+
+}  // namespace
+}  // namespace texgraph
+
+namespace texgraph {
+namespace {
+
+/// levels 1.. of a 4096^2 RGBA float pyramid: args (filter, threads).
+void BM_Mip_4096_RGBA(benchmark::State& state) {
+    constexpr int kSide = 4096;
+    MipPyramid p(kSide, kSide, 1, 4);
+    float* base = p.data(0);
+    for (size_t i = 0; i < p.level(0).size; ++i) base[i] = static_cast<float>((i * 2654435761u) % 1000) * 1e-3f;
+    MipOptions o;
+    o.filter = static_cast<MipFilter>(state.range(0));
+    o.threads = static_cast<int>(state.range(1));
+    o.wrap = WrapMode::Repeat;
+    for (auto _ : state) {
+        fill_mip_levels(p, o);
+        benchmark::DoNotOptimize(p.data(1));
+    }
+    state.SetLabel(mip_filter_name(o.filter));
+    state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(p.level(0).size * sizeof(float)));
+}
+BENCHMARK(BM_Mip_4096_RGBA)
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->ArgNames({"filter", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace texgraph
