@@ -145,8 +145,9 @@ int run_bake(const BakeArgs& a) {
         print_error("--mip-mode: expected filter or rebake, got '" + a.mip_mode + "'");
         return kExitBadInput;
     }
-    const auto wrap = a.wrap.empty() ? std::optional<WrapMode>(program->tileable() ? WrapMode::Repeat : WrapMode::Clamp)
-                                     : parse_wrap_mode(a.wrap);
+    const auto wrap = a.wrap.empty()
+                          ? std::optional<WrapMode>(program->tileable() ? WrapMode::Repeat : WrapMode::Clamp)
+                          : parse_wrap_mode(a.wrap);
     if (!wrap) {
         print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
         return kExitBadInput;
@@ -156,7 +157,8 @@ int run_bake(const BakeArgs& a) {
         print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
         return kExitBadInput;
     }
-    const bool explicit_mips = a.mip_mode != "filter" || a.mip_filter != "box" || !a.wrap.empty() || a.level_files;
+    const bool explicit_mips =
+        a.mip_mode != "filter" || a.mip_filter != "box" || !a.wrap.empty() || a.level_files;
     if (explicit_mips && !a.mips) {
         print_error("--mip-filter, --mip-mode, --wrap and --level-files apply to mip pyramids: add --mips");
         return kExitBadInput;
@@ -291,7 +293,8 @@ int run_bake(const BakeArgs& a) {
                 return kExitFailure;
             }
             what += ", " + std::to_string(it->pyramid.levels()) + " mip levels";
-            summary.push_back("wrote " + (written.size() == 1 ? written[0] : written[0] + " ... " + written.back()) +
+            summary.push_back("wrote " +
+                              (written.size() == 1 ? written[0] : written[0] + " ... " + written.back()) +
                               " (" + what + ")");
             continue;
         }

@@ -58,7 +58,8 @@ int run_mip(const MipArgs& a) {
     const bool to_dds = is_dds_path(a.output);
     const auto format = format_for_path(a.output);
     if (!to_dds && !format) {
-        print_error(a.output + ": unsupported output format (use .exr, .tif, .dds, .png, .jpg, .tga or .hdr)");
+        print_error(a.output +
+                    ": unsupported output format (use .exr, .tif, .dds, .png, .jpg, .tga or .hdr)");
         return kExitBadInput;
     }
     if (dds && !to_dds) {
@@ -83,8 +84,8 @@ int run_mip(const MipArgs& a) {
     if (bytes > memory_budget()) {
         print_error(a.input + ": a " + std::to_string(info->width) + "x" + std::to_string(info->height) +
                     " image's pyramid needs about " + std::to_string(bytes >> 20) +
-                    " MiB, more than half of this machine's memory (" + std::to_string(memory_budget() >> 20) +
-                    " MiB)");
+                    " MiB, more than half of this machine's memory (" +
+                    std::to_string(memory_budget() >> 20) + " MiB)");
         return kExitBadInput;
     }
     const bool srgb = a.colorspace == "auto" ? info->srgb : a.colorspace == "srgb";
@@ -115,7 +116,8 @@ int run_mip(const MipArgs& a) {
     if (to_dds) {
         wo.file.depth = depth.value_or(info->depth);
     } else {
-        wo.file.depth = depth.value_or(format->supports(info->depth) ? info->depth : format->default_depth(srgb));
+        wo.file.depth =
+            depth.value_or(format->supports(info->depth) ? info->depth : format->default_depth(srgb));
         if (!format->supports(wo.file.depth)) {
             print_error(a.output + ": " + format->name + " cannot store --bit-depth " +
                         bit_depth_name(wo.file.depth));
@@ -162,7 +164,8 @@ Run add_mip_command(CLI::App& app) {
     cmd->add_option("--compression", args->compression,
                     "EXR/TIFF compression as OpenImageIO names it: zip (default), zip:1 (faster), piz, rle, "
                     "none, ...");
-    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(0, 1024));
     cmd->add_flag("-q,--quiet", args->quiet, "No summary");
     return [args] { return run_mip(*args); };
 }

@@ -10,6 +10,7 @@ add_executable(texgraph_tests
   bake/bake_test.cpp
   image/image_io_test.cpp
   mip/mip_test.cpp
+  mip/mip_cli_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   cli/cli_test.cpp

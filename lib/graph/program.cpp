@@ -756,8 +756,8 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         // Frequency analysis, producers first: what fractal nodes fade by the sample spacing.
         for (const auto& c : n.connections)
             n.args.input_bandwidth = std::max(n.args.input_bandwidth, bandwidth[m_index[c.target]]);
-        bandwidth[i] = n.type->bandwidth ? n.type->bandwidth(n.args, n.args.input_bandwidth)
-                                         : n.args.input_bandwidth;
+        bandwidth[i] =
+            n.type->bandwidth ? n.type->bandwidth(n.args, n.args.input_bandwidth) : n.args.input_bandwidth;
         // Resolve connections to program indices, or to the constants they folded into.
         bool all_constant = true;
         for (const auto& c : n.connections) {

@@ -231,7 +231,7 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         level_spec.height = level_spec.full_height = levels[k].height;
         encode(levels[k], options, e);
         ok = out->open(target.string(), level_spec,
-                       k == 0          ? OIIO::ImageOutput::Create
+                       k == 0         ? OIIO::ImageOutput::Create
                        : as_subimages ? OIIO::ImageOutput::AppendSubimage
                                       : OIIO::ImageOutput::AppendMIPLevel);
         // A tiled level goes in one call, so OpenEXR compresses its tiles in parallel.
@@ -287,7 +287,8 @@ bool WriteTransaction::write_mipmapped(const std::vector<ImageView>& levels, con
     return true;
 }
 
-bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path, std::string& error) {
+bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path,
+                                   std::string& error) {
     const fs::path tmp = temporary_name(fs::path(path));
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     bool ok = f != nullptr;
@@ -322,7 +323,8 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
     return t.write(img, path, options, error) && t.commit(error);
 }
 
-bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error, bool decode_srgb) {
+bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
+                     bool decode_srgb) {
     init_io_threads();
     auto in = OIIO::ImageInput::open(path);
     if (!in) {

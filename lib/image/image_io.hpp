@@ -66,7 +66,8 @@ public:
     bool write(const Image& img, const std::string& path, const WriteOptions& options, std::string& error) {
         return write(img.view(), path, options, error);
     }
-    bool write(const ImageView& img, const std::string& path, const WriteOptions& options, std::string& error);
+    bool write(const ImageView& img, const std::string& path, const WriteOptions& options,
+               std::string& error);
     /// Writes a tiled, mipmapped texture (level 0 first, each level half the previous one)
     /// to a temporary file for `path`, with the metadata OpenImageIO's texture system reads
     /// (`textureformat`, `wrapmodes`). Only formats where mipmapped_format() is true.
@@ -98,7 +99,7 @@ struct ImageFileInfo {
     bool srgb = false;  // integer data tagged (or presumed) sRGB
     BitDepth depth = BitDepth::U8;
     int mip_levels = 1;
-    int tile_width = 0, tile_height = 0;  // 0 for scanline files
+    int tile_width = 0, tile_height = 0;                // 0 for scanline files
     std::string wrapmodes, textureformat, compression;  // as OpenImageIO reports them
 };
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error);

@@ -123,7 +123,7 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     b.tag("DDS ");
     b.u32(124);
     b.u32(kCaps | kHeight | kWidth | kPitch | kPixelFormat | (mips ? kMipMapCount : 0) |
-                 (volume ? kDepth : 0));
+          (volume ? kDepth : 0));
     b.u32(static_cast<uint32_t>(base.height));
     b.u32(static_cast<uint32_t>(base.width));
     b.u32(static_cast<uint32_t>(base.width * bpp));  // pitch of a row of level 0

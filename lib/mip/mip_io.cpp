@@ -52,7 +52,8 @@ const char* oiio_wrap_name(WrapMode w) {
 }  // namespace
 
 bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const std::string& path,
-                       const MipWriteOptions& options, std::vector<std::string>& written, std::string& error) {
+                       const MipWriteOptions& options, std::vector<std::string>& written,
+                       std::string& error) {
     const MipContainer container = mip_container(path, options.level_files);
     if (pyramid.is_3d() && container != MipContainer::Dds) {
         error = path + ": a volume's mip pyramid can only be written as DDS (.dds)";
@@ -75,8 +76,8 @@ bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const
         case MipContainer::Mipmapped: {
             std::vector<ImageView> levels;
             for (int k = 0; k < pyramid.levels(); ++k)
-                levels.push_back({pyramid.data(k), pyramid.level(k).width, pyramid.level(k).height,
-                                  pyramid.channels()});
+                levels.push_back(
+                    {pyramid.data(k), pyramid.level(k).width, pyramid.level(k).height, pyramid.channels()});
             WriteOptions o = options.file;
             o.wrap = oiio_wrap_name(options.wrap);
             if (!files.write_mipmapped(levels, path, o, error)) return false;

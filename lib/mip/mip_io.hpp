@@ -21,10 +21,10 @@ namespace texgraph {
 enum class MipContainer { Mipmapped, Dds, LevelFiles };
 
 struct MipWriteOptions {
-    WriteOptions file;                // depth, sRGB encoding and metadata of image files
+    WriteOptions file;                 // depth, sRGB encoding and metadata of image files
     WrapMode wrap = WrapMode::Repeat;  // recorded in mipmapped files
-    std::optional<DdsFormat> dds;     // DDS only; default_dds_format() when empty
-    bool level_files = false;         // one file per level even for EXR and TIFF
+    std::optional<DdsFormat> dds;      // DDS only; default_dds_format() when empty
+    bool level_files = false;          // one file per level even for EXR and TIFF
 };
 
 /// Whether `path` names a DDS file (by its extension).

@@ -90,7 +90,8 @@ public:
         const NoiseMoments moments = b.z_const ? kPlanarMoments : kSolidMoments;
         for (size_t i = 0; i < m_octaves.size(); ++i) {
             const Octave& o = m_octaves[i];
-            const float keep = b.spacing > 0.0f ? octave_fade(b.spacing * m_p.input_bandwidth * o.scale_d) : 1.0f;
+            const float keep =
+                b.spacing > 0.0f ? octave_fade(b.spacing * m_p.input_bandwidth * o.scale_d) : 1.0f;
             if (keep < 1.0f) {
                 add_faded_octave(ctx, b, o, keep, moments, weight, out);
                 continue;

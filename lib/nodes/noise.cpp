@@ -163,7 +163,8 @@ void register_noise_nodes(NodeRegistry& registry) {
     perlin.bandwidth = [](const NodeArgs& a, double) {
         // Gradient noise has its energy below one cycle per lattice cell.
         double f = 0.0;
-        for (double v : a.vector("frequency")) f = std::max(f, std::fabs(a.tileable ? tiling_frequency(v) : v));
+        for (double v : a.vector("frequency"))
+            f = std::max(f, std::fabs(a.tileable ? tiling_frequency(v) : v));
         return f;
     };
     perlin.create = [](const NodeArgs& a) { return std::make_unique<PerlinNode>(a); };

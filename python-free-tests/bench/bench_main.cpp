@@ -220,7 +220,8 @@ void BM_Mip_4096_RGBA(benchmark::State& state) {
     constexpr int kSide = 4096;
     MipPyramid p(kSide, kSide, 1, 4);
     float* base = p.data(0);
-    for (size_t i = 0; i < p.level(0).size; ++i) base[i] = static_cast<float>((i * 2654435761u) % 1000) * 1e-3f;
+    for (size_t i = 0; i < p.level(0).size; ++i)
+        base[i] = static_cast<float>((i * 2654435761u) % 1000) * 1e-3f;
     MipOptions o;
     o.filter = static_cast<MipFilter>(state.range(0));
     o.threads = static_cast<int>(state.range(1));

@@ -25,7 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr MipFilter kFilters[] = {MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser, MipFilter::Lanczos3};
+constexpr MipFilter kFilters[] = {MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser,
+                                  MipFilter::Lanczos3};
 constexpr WrapMode kWraps[] = {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror};
 
 Image random_image(int w, int h, int nc, unsigned seed) {
@@ -92,7 +93,8 @@ TEST(MipFilters, ConstantStaysConstantAtEveryLevel) {
         for (WrapMode w : kWraps)
             for (auto [width, height] : {std::pair{64, 64}, std::pair{37, 20}, std::pair{5, 1}}) {
                 Image img(width, height, 3);
-                for (size_t i = 0; i < img.size(); ++i) img.data()[i] = 0.3f + 0.1f * static_cast<float>(i % 3);
+                for (size_t i = 0; i < img.size(); ++i)
+                    img.data()[i] = 0.3f + 0.1f * static_cast<float>(i % 3);
                 const MipPyramid p = build_mip_pyramid(img, options(f, w));
                 for (int k = 1; k < p.levels(); ++k)
                     for (size_t i = 0; i < p.level(k).size; ++i)
@@ -160,7 +162,8 @@ TEST(MipFilters, AnImpulseSpreadsWithTheFiltersWeights) {
         const int m = kSide / 2;
         for (int y = 0; y < m; ++y)
             for (int x = 0; x < m; ++x)
-                EXPECT_NEAR(p.data(1)[y * m + x], wx[static_cast<size_t>(x)] * wy[static_cast<size_t>(y)], 1e-6)
+                EXPECT_NEAR(p.data(1)[y * m + x], wx[static_cast<size_t>(x)] * wy[static_cast<size_t>(y)],
+                            1e-6)
                     << mip_filter_name(f) << " at " << x << "," << y;
     }
     // Box on an even size is the 2x2 average: the impulse lands on one texel at 1/4.
@@ -202,10 +205,12 @@ TEST(MipFilters, RepeatLevelsOfATiledTextureStillTile) {
     }
     // Clamp does not commute: the same check finds the seam.
     const MipPyramid a = build_mip_pyramid(img, options(MipFilter::Lanczos3, WrapMode::Clamp));
-    const MipPyramid b = build_mip_pyramid(shifted(img, 24, 40), options(MipFilter::Lanczos3, WrapMode::Clamp));
+    const MipPyramid b =
+        build_mip_pyramid(shifted(img, 24, 40), options(MipFilter::Lanczos3, WrapMode::Clamp));
     const Image moved = shifted(a.image(1), 12, 20), lb = b.image(1);
     double worst = 0.0;
-    for (size_t i = 0; i < lb.size(); ++i) worst = std::max(worst, std::fabs(double(moved.data()[i]) - lb.data()[i]));
+    for (size_t i = 0; i < lb.size(); ++i)
+        worst = std::max(worst, std::fabs(double(moved.data()[i]) - lb.data()[i]));
     EXPECT_GT(worst, 1e-3);
 }
 
@@ -302,11 +307,12 @@ TEST(MipFilters, VolumesHalveInAllThreeAxes) {
 
 std::string fbm_graph(int octaves, double scale = 1.0, const char* mode = "fbm") {
     std::string inner = std::string(R"("n": {"type": "perlin", "frequency": 8, "seed": 3},
-        "f": {"type": ")") + mode + R"(", "input": "n", "octaves": )" + std::to_string(octaves) + "}";
+        "f": {"type": ")") +
+                        mode + R"(", "input": "n", "octaves": )" + std::to_string(octaves) + "}";
     if (scale != 1.0)
         inner += R"(, "t": {"type": "transform", "input": "f", "scale": )" + std::to_string(scale) + "}";
-    return R"({"texgraph": 1, "nodes": {)" + inner + R"(}, "outputs": {"out": ")" + (scale != 1.0 ? "t" : "f") +
-           "\"}}";
+    return R"({"texgraph": 1, "nodes": {)" + inner + R"(}, "outputs": {"out": ")" +
+           (scale != 1.0 ? "t" : "f") + "\"}}";
 }
 
 Image plain_bake(const Program& p, int side) {
@@ -315,7 +321,9 @@ Image plain_bake(const Program& p, int side) {
     return bake_2d(p, o)[0].image;
 }
 
-bool same_pixels(const float* a, const Image& b) { return std::memcmp(a, b.data(), b.size() * sizeof(float)) == 0; }
+bool same_pixels(const float* a, const Image& b) {
+    return std::memcmp(a, b.data(), b.size() * sizeof(float)) == 0;
+}
 
 TEST(MipRebake, EachLevelKeepsTheOctavesItsSpacingCarries) {
     // Octave frequencies 8, 16, 32, 64 cycles per unit. A level of side S keeps an octave
@@ -419,7 +427,8 @@ TEST(MipFiles, OpenImageIOsTextureSystemSamplesTheLevels) {
 
     OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
     int resolution[2] = {0, 0};
-    ASSERT_TRUE(ts->get_texture_info(OIIO::ustring(path), 0, OIIO::ustring("resolution"), OIIO::TypeDesc(OIIO::TypeDesc::INT, 2), resolution));
+    ASSERT_TRUE(ts->get_texture_info(OIIO::ustring(path), 0, OIIO::ustring("resolution"),
+                                     OIIO::TypeDesc(OIIO::TypeDesc::INT, 2), resolution));
     EXPECT_EQ(resolution[0], 64);
     OIIO::TextureOpt opt;
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
@@ -472,11 +481,11 @@ TEST(MipFiles, DdsHeadersDescribeTheChain) {
         ASSERT_EQ(b.size(), header + texels * c.texel_bytes) << dds_format_name(c.format);
         EXPECT_EQ(std::string(b.begin(), b.begin() + 4), "DDS ");
         EXPECT_EQ(u32(b, 4), 124u);
-        EXPECT_EQ(u32(b, 12), 16u);       // height
-        EXPECT_EQ(u32(b, 16), 16u);       // width
+        EXPECT_EQ(u32(b, 12), 16u);                  // height
+        EXPECT_EQ(u32(b, 16), 16u);                  // width
         EXPECT_EQ(u32(b, 20), 16u * c.texel_bytes);  // pitch
-        EXPECT_EQ(u32(b, 28), 5u);        // mip count
-        EXPECT_NE(u32(b, 108) & 0x400000u, 0u);  // DDSCAPS_MIPMAP
+        EXPECT_EQ(u32(b, 28), 5u);                   // mip count
+        EXPECT_NE(u32(b, 108) & 0x400000u, 0u);      // DDSCAPS_MIPMAP
         if (c.dx10) {
             EXPECT_EQ(std::string(b.begin() + 84, b.begin() + 88), "DX10");
             EXPECT_EQ(u32(b, 128), 29u);  // DXGI_FORMAT_R8G8B8A8_UNORM_SRGB
@@ -499,10 +508,10 @@ TEST(MipFiles, DdsVolumeTexturesCarryDepthAndEveryLevel) {
     ASSERT_EQ(p.levels(), 4);  // 8x4x2, 4x2x1, 2x1x1, 1x1x1
     const std::vector<uint8_t> b = encode_dds(p, DdsFormat::R16);
     EXPECT_EQ(b.size(), 128u + 2u * (64 + 8 + 2 + 1));
-    EXPECT_EQ(u32(b, 24), 2u);                // depth
-    EXPECT_NE(u32(b, 8) & 0x800000u, 0u);     // DDSD_DEPTH
-    EXPECT_EQ(u32(b, 112), 0x200000u);        // DDSCAPS2_VOLUME
-    EXPECT_EQ(u32(b, 80), 0x20000u);          // DDPF_LUMINANCE
+    EXPECT_EQ(u32(b, 24), 2u);             // depth
+    EXPECT_NE(u32(b, 8) & 0x800000u, 0u);  // DDSD_DEPTH
+    EXPECT_EQ(u32(b, 112), 0x200000u);     // DDSCAPS2_VOLUME
+    EXPECT_EQ(u32(b, 80), 0x20000u);       // DDPF_LUMINANCE
     // The first 16-bit texel of level 1 follows the 64 of level 0.
     const uint16_t first = static_cast<uint16_t>(b[128 + 128] | b[128 + 129] << 8);
     EXPECT_EQ(first, static_cast<uint16_t>(p.data(1)[0] * 65535.0f + 0.5f));

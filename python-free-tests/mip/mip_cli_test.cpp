@@ -1,0 +1,188 @@
+// `texgraph mip` and `texgraph bake --mips` through the real binary, and a comparison with
+// OpenImageIO's maketx (a peer) on the same input and filter.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
+#include "test_util.hpp"
+
+namespace texgraph {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+
+struct CommandResult {
+    int status;
+    std::string output;
+};
+
+CommandResult texgraph(const std::string& args) {
+    CommandResult r;
+    r.status = test::run_command(std::string(TEXGRAPH_BINARY) + " " + args, &r.output);
+    return r;
+}
+
+size_t file_count(const std::string& dir) {
+    size_t n = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
+    return n;
+}
+
+TEST(MipCli, FiltersSrgbImagesInLinearLight) {
+    // Black and white side by side: their average is linear 0.5, which sRGB encodes as 188,
+    // not the 128 that averaging the encoded bytes would give.
+    const std::string dir = test::temp_dir();
+    Image img(2, 1, 1);
+    img.data()[1] = 1.0f;
+    WriteOptions w;
+    w.srgb = true;
+    std::string error;
+    ASSERT_TRUE(write_image(img, dir + "/bw.png", w, error)) << error;
+    const CommandResult r = texgraph("mip " + dir + "/bw.png -o " + dir + "/bw_mips.png --filter box");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("2 levels"), std::string::npos) << r.output;
+    const auto info = read_image_info(dir + "/bw_mips.mip1.png", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_TRUE(info->srgb);
+    const auto level = read_image_level(dir + "/bw_mips.mip1.png", 0, error);
+    ASSERT_TRUE(level) << error;
+    ASSERT_EQ(level->width(), 1);
+    EXPECT_NEAR(level->data()[0] * 255.0f, 188.0f, 0.01f);
+}
+
+TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
+    const std::string dir = test::temp_dir();
+    Image img(4, 4, 3);
+    std::string error;
+    ASSERT_TRUE(write_image(img, dir + "/in.png", {}, error)) << error;
+    struct Case {
+        std::string args, message;
+    };
+    const Case cases[] = {
+        {"mip " + dir + "/in.png -o " + dir + "/o.exr --filter gauss",
+         "--filter: expected box, triangle, kaiser or lanczos3, got 'gauss'"},
+        {"mip " + dir + "/missing.png -o " + dir + "/o.exr", dir + "/missing.png: cannot read image"},
+        {"mip " + dir + "/in.png -o " + dir + "/in.png", "refusing to overwrite the input image"},
+        {"mip " + dir + "/in.png -o " + dir + "/o.exr --dds-format rgba8", "is not a .dds file"},
+        {"bake " + (kSourceDir / "samples/clouds.json").string() + " -o " + dir +
+             "/c.png --mip-filter kaiser",
+         "add --mips"},
+    };
+    for (const Case& c : cases) {
+        const CommandResult r = texgraph(c.args);
+        EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    }
+    EXPECT_EQ(file_count(dir), 1u) << "only the input is there";
+}
+
+TEST(MipCli, BakeWritesPyramidsInEveryContainer) {
+    const std::string dir = test::temp_dir();
+    const std::string clouds = (kSourceDir / "samples/clouds.json").string();
+    CommandResult r = texgraph("bake " + clouds + " --size 64 -q --mips -o " + dir + "/{output}.exr");
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::string error;
+    auto info = read_image_info(dir + "/density.exr", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_EQ(info->mip_levels, 7);
+    EXPECT_EQ(info->wrapmodes, "periodic,periodic") << "a tileable graph repeats";
+
+    r = texgraph("bake " + clouds + " --size 64 -q --mips --mip-mode rebake --output density -o " + dir +
+                 "/d.dds");
+    ASSERT_EQ(r.status, 0) << r.output;
+    info = read_image_info(dir + "/d.dds", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_EQ(info->mip_levels, 7);
+    EXPECT_EQ(info->channels, 1);
+
+    // A graph that does not tile gets clamped borders; PNG gets one file per level.
+    const std::string flat = dir + "/flat.json";
+    {
+        std::FILE* f = std::fopen(flat.c_str(), "w");
+        std::fputs(R"({"texgraph": 1, "tileable": false, "nodes": {"x": {"type": "position", "axis": "x"}},
+                      "outputs": {"ramp": "x"}})",
+                   f);
+        std::fclose(f);
+    }
+    r = texgraph("bake " + flat + " --size 16x8 -q --mips --mip-filter lanczos3 -o " + dir + "/ramp.tif");
+    ASSERT_EQ(r.status, 0) << r.output;
+    info = read_image_info(dir + "/ramp.tif", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_EQ(info->wrapmodes, "clamp,clamp");
+    EXPECT_EQ(info->mip_levels, 5);
+    r = texgraph("bake " + flat + " --size 16x8 -q --mips -o " + dir + "/ramp.png");
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(fs::exists(level_file_name(dir + "/ramp.png", k))) << k;
+    EXPECT_FALSE(fs::exists(level_file_name(dir + "/ramp.png", 5)));
+}
+
+/// PSNR of b against a (peak 1).
+double psnr(const Image& a, const Image& b) {
+    double se = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        const double d = static_cast<double>(a.data()[i]) - b.data()[i];
+        se += d * d;
+    }
+    const double mse = se / static_cast<double>(a.size());
+    return mse == 0.0 ? 200.0 : 10.0 * std::log10(1.0 / mse);
+}
+
+TEST(MipCli, MatchesMaketxOnTheSameInputAndFilter) {
+    if (test::run_command("command -v maketx") != 0)
+        GTEST_SKIP() << "maketx (openimageio-tools) is not installed";
+    const std::string dir = test::temp_dir();
+    const std::string marble = (kSourceDir / "samples/marble.json").string();
+    // maketx filters with clamped borders (ImageBufAlgo::resize); compare with --wrap clamp.
+    // The minimum PSNR per level is what docs/mipmaps.md reports, less a margin: triangle and
+    // lanczos3 agree to float rounding at every size. Box agrees for even sizes; for odd ones
+    // texgraph integrates texel areas (keeping the mean) where maketx point-samples the box,
+    // so they differ by design there.
+    const struct {
+        const char* size;
+        const char* filter;
+        double min_psnr;
+    } cases[] = {{"256x128", "box", 120.0}, {"256x128", "triangle", 120.0}, {"256x128", "lanczos3", 120.0},
+                 {"250x90", "box", 20.0},   {"250x90", "triangle", 120.0},  {"250x90", "lanczos3", 120.0}};
+    for (const auto& c : cases) {
+        const std::string input = dir + "/in" + c.size + ".exr";
+        if (!fs::exists(input)) {
+            const CommandResult r =
+                texgraph("bake " + marble + " --size " + c.size + " -q --bit-depth float -o " + input);
+            ASSERT_EQ(r.status, 0) << r.output;
+        }
+        const std::string tag = std::string(c.size) + "_" + c.filter;
+        const std::string mine = dir + "/tg_" + tag + ".exr", theirs = dir + "/mk_" + tag + ".exr";
+        const CommandResult r =
+            texgraph("mip " + input + " -o " + mine + " -q --wrap clamp --filter " + c.filter);
+        ASSERT_EQ(r.status, 0) << r.output;
+        std::string out;
+        ASSERT_EQ(test::run_command("maketx " + input + " -o " + theirs + " --filter " + c.filter, &out), 0)
+            << out;
+        std::string error;
+        const auto a = read_image_info(mine, error), b = read_image_info(theirs, error);
+        ASSERT_TRUE(a && b) << error;
+        ASSERT_EQ(a->mip_levels, b->mip_levels) << tag;
+        double worst = 1e9;
+        for (int k = 1; k < a->mip_levels; ++k) {
+            const auto la = read_image_level(mine, k, error), lb = read_image_level(theirs, k, error);
+            ASSERT_TRUE(la && lb) << error;
+            ASSERT_EQ(la->width(), lb->width()) << tag << " level " << k;
+            ASSERT_EQ(la->height(), lb->height()) << tag << " level " << k;
+            const double p = psnr(*lb, *la);
+            worst = std::min(worst, p);
+            EXPECT_GE(p, c.min_psnr) << tag << " level " << k;
+        }
+        std::printf("maketx vs texgraph %s %s: lowest PSNR over levels 1-%d: %.1f dB\n", c.size, c.filter,
+                    a->mip_levels - 1, worst);
+    }
+}
+
+}  // namespace
+}  // namespace texgraph
