@@ -25,3 +25,16 @@ for graph in samples/*.json; do
 done
 oiiotool "${sheet[@]}" --mosaic "${#sheet[@]}x1" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
+
+# Mip levels: level 3 of a 512x512 bake of marble, filtered (box) beside re-baked, each
+# enlarged to 128x128 with nearest-neighbour so the texels show (docs/mipmaps.md).
+tmp=$(mktemp -d)
+build/texgraph bake samples/marble.json --size 512 --output albedo -o "$tmp/filter.png" --mips --quiet
+build/texgraph bake samples/marble.json --size 512 --output albedo -o "$tmp/rebake.png" --mips \
+  --mip-mode rebake --quiet
+for mode in filter rebake; do
+  oiiotool "$tmp/$mode.mip3.png" --resize:filter=box 128x128 -o "$tmp/$mode.big.png"
+done
+oiiotool "$tmp/filter.big.png" "$tmp/rebake.big.png" --mosaic 2x1 -o "$out/mip_filter_vs_rebake.png"
+rm -rf "$tmp"
+echo "gallery: $out/mip_filter_vs_rebake.png"
