@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace texgraph {
@@ -166,6 +167,11 @@ Image MipPyramid::image(int k) const {
     return img;
 }
 
+// The inner loops are compiled for AVX-512, AVX2 + FMA and the baseline, and the
+// loader picks the widest the CPU runs (GCC function multiversioning): the same binary
+// runs everywhere.
+#define TEXGRAPH_MIP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+
 namespace {
 
 /// The weights that take one axis from n to m texels: destination texel j is
@@ -228,7 +234,8 @@ AxisFilter axis_filter(int n, int m, MipFilter f) {
 /// out[x] = sum_t w[x][t] * in[first[x] + t] for one row of interleaved texels, where
 /// `in` points at texel 0 of a row padded by `pad` wrapped texels on each side.
 template <int C>
-void filter_row(const AxisFilter& a, const float* in, float* out, int channels) {
+[[gnu::always_inline]] inline void filter_row(const AxisFilter& a, const float* in, float* out,
+                                              int channels) {
     const int nc = C > 0 ? C : channels;
     const int taps = a.taps;
     for (int x = 0; x < a.m; ++x) {
@@ -249,6 +256,22 @@ void filter_row(const AxisFilter& a, const float* in, float* out, int channels) 
     }
 }
 
+TEXGRAPH_MIP_CLONES
+void horizontal_taps(const AxisFilter& a, const float* in, float* out, int nc) {
+    switch (nc) {
+        case 1:
+            return filter_row<1>(a, in, out, nc);
+        case 2:
+            return filter_row<2>(a, in, out, nc);
+        case 3:
+            return filter_row<3>(a, in, out, nc);
+        case 4:
+            return filter_row<4>(a, in, out, nc);
+        default:
+            return filter_row<0>(a, in, out, nc);
+    }
+}
+
 /// How many texels a row needs on each side so that every tap of `a` lands inside it.
 int row_padding(const AxisFilter& a) {
     int pad = 0;
@@ -261,7 +284,37 @@ int row_padding(const AxisFilter& a) {
 
 struct Scratch {
     std::vector<float> row;  // one padded source-width row
+    std::vector<const float*> rows;
+    std::vector<float> weights;
 };
+
+/// out[k] = sum_t weights[t] * rows[t][k]: the sums for a stretch of the row stay in
+/// registers across all taps, so each input element is loaded once and each output stored
+/// once.
+TEXGRAPH_MIP_CLONES
+void vertical_taps(const float* const* rows, const float* weights, size_t taps, float* out, size_t n) {
+    // GCC vector extensions: 16 floats, lowered to whatever the clone's target has.
+    using V = float __attribute__((vector_size(64)));
+    constexpr size_t kLanes = sizeof(V) / sizeof(float), kChunk = 2 * kLanes;
+    size_t k0 = 0;
+    for (; k0 + kChunk <= n; k0 += kChunk) {
+        V a0 = {}, a1 = {};
+        for (size_t t = 0; t < taps; ++t) {
+            V x0, x1;
+            std::memcpy(&x0, rows[t] + k0, sizeof(V));
+            std::memcpy(&x1, rows[t] + k0 + kLanes, sizeof(V));
+            a0 += weights[t] * x0;
+            a1 += weights[t] * x1;
+        }
+        std::memcpy(out + k0, &a0, sizeof(V));
+        std::memcpy(out + k0 + kLanes, &a1, sizeof(V));
+    }
+    for (size_t k = k0; k < n; ++k) {
+        float acc = 0.0f;
+        for (size_t t = 0; t < taps; ++t) acc += weights[t] * rows[t][k];
+        out[k] = acc;
+    }
+}
 
 /// One 2D level from the previous one: vertical taps first (whole rows, which vectorise),
 /// then horizontal taps from a padded row. Parallel over destination rows.
@@ -278,36 +331,20 @@ void downsample_2d(const float* src, int sw, int sh, float* dst, int dw, int dh,
         for (int j = r.begin(); j < r.end(); ++j) {
             const float* w = fy.weight.data() + static_cast<size_t>(j) * fy.taps;
             const int first = fy.first[static_cast<size_t>(j)];
-            std::fill_n(row, row_floats, 0.0f);
+            s.rows.clear();
+            s.weights.clear();
             for (int t = 0; t < fy.taps; ++t) {
                 if (w[t] == 0.0f) continue;
-                const float* in = src + static_cast<size_t>(wrap_index(first + t, sh, o.wrap)) * row_floats;
-                const float wt = w[t];
-                for (size_t k = 0; k < row_floats; ++k) row[k] += wt * in[k];
+                s.rows.push_back(src + static_cast<size_t>(wrap_index(first + t, sh, o.wrap)) * row_floats);
+                s.weights.push_back(w[t]);
             }
+            vertical_taps(s.rows.data(), s.weights.data(), s.rows.size(), row, row_floats);
             for (int p = 1; p <= pad; ++p) {
                 std::copy_n(row + static_cast<size_t>(wrap_index(-p, sw, o.wrap)) * nc, nc, row - p * nc);
                 std::copy_n(row + static_cast<size_t>(wrap_index(sw - 1 + p, sw, o.wrap)) * nc, nc,
                             row + static_cast<size_t>(sw - 1 + p) * nc);
             }
-            float* out = dst + static_cast<size_t>(j) * dw * nc;
-            switch (nc) {
-                case 1:
-                    filter_row<1>(fx, row, out, nc);
-                    break;
-                case 2:
-                    filter_row<2>(fx, row, out, nc);
-                    break;
-                case 3:
-                    filter_row<3>(fx, row, out, nc);
-                    break;
-                case 4:
-                    filter_row<4>(fx, row, out, nc);
-                    break;
-                default:
-                    filter_row<0>(fx, row, out, nc);
-                    break;
-            }
+            horizontal_taps(fx, row, dst + static_cast<size_t>(j) * dw * nc, nc);
         }
     });
 }

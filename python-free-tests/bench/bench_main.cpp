@@ -226,6 +226,7 @@ void BM_Mip_4096_RGBA(benchmark::State& state) {
     o.filter = static_cast<MipFilter>(state.range(0));
     o.threads = static_cast<int>(state.range(1));
     o.wrap = WrapMode::Repeat;
+    fill_mip_levels(p, o);  // touches every page once, outside the timing
     for (auto _ : state) {
         fill_mip_levels(p, o);
         benchmark::DoNotOptimize(p.data(1));
