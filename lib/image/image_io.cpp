@@ -367,6 +367,7 @@ std::optional<Image> read_image(const std::string& path, std::string& error, boo
 }
 
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error) {
+    init_io_threads();
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         error = path + ": cannot read image: " + OIIO::geterror();
@@ -398,6 +399,7 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
 }
 
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {
+    init_io_threads();
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         error = path + ": cannot read image: " + OIIO::geterror();
