@@ -62,6 +62,12 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
     Image img(4, 4, 3);
     std::string error;
     ASSERT_TRUE(write_image(img, dir + "/in.png", {}, error)) << error;
+    {
+        // A PNG cut short after its header.
+        std::FILE* f = std::fopen((dir + "/cut.png").c_str(), "wb");
+        std::fwrite("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 1, 16, f);
+        std::fclose(f);
+    }
     struct Case {
         std::string args, message;
     };
@@ -70,6 +76,7 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
          "--filter: expected box, triangle, kaiser or lanczos3, got 'gauss'"},
         {"mip " + dir + "/missing.png -o " + dir + "/o.exr", dir + "/missing.png: cannot read image"},
         {"mip " + dir + "/in.png -o " + dir + "/in.png", "refusing to overwrite the input image"},
+        {"mip " + dir + "/cut.png -o " + dir + "/o.exr", dir + "/cut.png: cannot read image"},
         {"mip " + dir + "/in.png -o " + dir + "/o.exr --dds-format rgba8", "is not a .dds file"},
         {"bake " + (kSourceDir / "samples/clouds.json").string() + " -o " + dir +
              "/c.png --mip-filter kaiser",
@@ -80,7 +87,7 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
         EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
         EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
     }
-    EXPECT_EQ(file_count(dir), 1u) << "only the input is there";
+    EXPECT_EQ(file_count(dir), 2u) << "only the inputs are there";
 }
 
 TEST(MipCli, BakeWritesPyramidsInEveryContainer) {
@@ -93,6 +100,13 @@ TEST(MipCli, BakeWritesPyramidsInEveryContainer) {
     ASSERT_TRUE(info) << error;
     EXPECT_EQ(info->mip_levels, 7);
     EXPECT_EQ(info->wrapmodes, "periodic,periodic") << "a tileable graph repeats";
+    // OpenImageIO's own inspector lists every level.
+    if (test::run_command("command -v iinfo") == 0) {
+        std::string listing;
+        ASSERT_EQ(test::run_command("iinfo -v " + dir + "/density.exr", &listing), 0) << listing;
+        EXPECT_NE(listing.find("MIP-map levels: 64x64 32x32 16x16 8x8 4x4 2x2 1x1"), std::string::npos)
+            << listing;
+    }
 
     r = texgraph("bake " + clouds + " --size 64 -q --mips --mip-mode rebake --output density -o " + dir +
                  "/d.dds");
