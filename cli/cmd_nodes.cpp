@@ -50,6 +50,8 @@ std::string default_text(const FieldSpec& f) {
             }
             return s + "]";
         }
+        case FieldKind::String:
+            return f.required ? "required" : "\"" + f.default_choice + "\"";
     }
     return "";
 }
@@ -60,7 +62,9 @@ std::string range_text(const FieldSpec& f) {
         for (const auto& c : f.choices) s += (s.empty() ? "" : ", ") + ("\"" + c + "\"");
         return s;
     }
-    if (f.kind == FieldKind::Input || f.kind == FieldKind::Bool || f.kind == FieldKind::Stops) return "";
+    if (f.kind == FieldKind::Input || f.kind == FieldKind::Bool || f.kind == FieldKind::Stops ||
+        f.kind == FieldKind::String)
+        return "";
     return field_range_text(f);
 }
 
@@ -143,6 +147,10 @@ void print_json(std::ostream& os) {
                     j["default"] = stops;
                     break;
                 }
+                case FieldKind::String:
+                    j["required"] = f.required;
+                    if (!f.required) j["default"] = f.default_choice;
+                    break;
             }
             if (std::isfinite(f.min)) j["min"] = f.min;
             if (std::isfinite(f.max)) j["max"] = f.max;

@@ -187,17 +187,21 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     const int W = options.width, H = options.height, D = options.depth;
     if (W <= 0 || H <= 0 || D <= 0) throw std::invalid_argument("volume size must be positive");
     if (static_cast<double>(W) * H * D * 3 > 1e12) throw std::invalid_argument("volume size is too large");
+    const int z_begin = options.z_begin, z_end = options.z_end < 0 ? D : options.z_end;
+    if (z_begin < 0 || z_end > D || z_begin >= z_end)
+        throw std::invalid_argument("volume slab must be a non-empty range of slices within the depth");
+    const int slices = z_end - z_begin;
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
     for (size_t k = 0; reusable && k < wanted.size(); ++k) {
         const Volume& v = result[k].volume;
-        reusable = result[k].output == wanted[k] && v.width() == W && v.height() == H && v.depth() == D &&
-                   v.channels() == channel_count(wanted[k]->type);
+        reusable = result[k].output == wanted[k] && v.width() == W && v.height() == H &&
+                   v.depth() == slices && v.channels() == channel_count(wanted[k]->type);
     }
     if (!reusable) {
         result.clear();
-        for (const auto* o : wanted) result.push_back({o, Volume(W, H, D, channel_count(o->type))});
+        for (const auto* o : wanted) result.push_back({o, Volume(W, H, slices, channel_count(o->type))});
     }
 
     // Voxel centre -> bounds, per axis: lo + (i + 0.5) / n * (hi - lo).
@@ -214,9 +218,9 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
-    auto bake_slice = [&](int k) {
+    auto bake_slice = [&](int k) {  // k: the slice within the slab
         BakeThread& s = *states.local();
-        const float zk = centre(k, D, bd[2], bd[5]);
+        const float zk = centre(z_begin + k, D, bd[2], bd[5]);
         const size_t points = static_cast<size_t>(W) * H;
         for (size_t first = 0; first < points; first += block) {
             const size_t n = std::min(block, points - first);
@@ -238,14 +242,14 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
         }
         if (options.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);
-            options.progress(++done, static_cast<size_t>(D));
+            options.progress(++done, static_cast<size_t>(slices));
         }
     };
 
     const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, D, 1), [&](const tbb::blocked_range<int>& r) {
+        tbb::parallel_for(tbb::blocked_range<int>(0, slices, 1), [&](const tbb::blocked_range<int>& r) {
             for (int k = r.begin(); k != r.end(); ++k) bake_slice(k);
         });
     });

@@ -47,11 +47,18 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 /// 3D bakes: voxel (i, j, k) of W x H x D is evaluated at its centre
 /// ((i + 0.5) / W, (j + 0.5) / H, (k + 0.5) / D) mapped into `bounds`
 /// (x0, y0, z0, x1, y1, z1). Parallel over z slices; bit-identical for any thread count.
+///
+/// A slab [z_begin, z_end) bakes only those slices of the W x H x D volume, into volumes of
+/// depth z_end - z_begin whose slice s is voxel k = z_begin + s, evaluated at exactly the
+/// point where the whole bake evaluates it: baking a volume slab by slab gives the same
+/// bits as baking it in one piece, with memory for one slab only.
 struct VolumeBakeOptions {
     int width = 64;
     int height = 64;
     int depth = 64;
     std::array<double, 6> bounds{0, 0, 0, 1, 1, 1};
+    int z_begin = 0;
+    int z_end = -1;  // -1: depth
     int threads = 0;
     size_t block_size = kMaxBlock;
     std::vector<std::string> outputs;
@@ -64,7 +71,7 @@ struct BakedVolume {
 };
 
 /// Bakes the requested outputs into volumes, reusing `dst`'s when their outputs and sizes
-/// match. Throws std::invalid_argument for a size or output name that is not valid.
+/// match. Throws std::invalid_argument for a size, slab or output name that is not valid.
 void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vector<BakedVolume>& dst);
 
 }  // namespace texgraph

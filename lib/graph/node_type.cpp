@@ -23,6 +23,8 @@ const char* field_kind_name(FieldKind k) {
             return "vector";
         case FieldKind::Stops:
             return "stops";
+        case FieldKind::String:
+            return "string";
     }
     return "?";
 }
@@ -145,6 +147,22 @@ FieldSpec vector_field(std::string name, std::array<double, 3> default_value, do
     FieldSpec f = number_field(std::move(name), 0.0, min, max, std::move(doc));
     f.kind = FieldKind::Vector;
     f.default_value = default_value;
+    return f;
+}
+
+FieldSpec string_field(std::string name, std::string doc) {
+    FieldSpec f;
+    f.name = std::move(name);
+    f.kind = FieldKind::String;
+    f.required = true;
+    f.doc = std::move(doc);
+    return f;
+}
+
+FieldSpec optional_string_field(std::string name, std::string default_value, std::string doc) {
+    FieldSpec f = string_field(std::move(name), std::move(doc));
+    f.required = false;
+    f.default_choice = std::move(default_value);
     return f;
 }
 

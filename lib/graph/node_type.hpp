@@ -26,6 +26,7 @@ enum class FieldKind {
     Enum,    // one of `choices`
     Vector,  // a number (applied to x, y and z) or [x, y, z]
     Stops,   // colour ramp stops: [[position, value-or-[r, g, b]], ...]
+    String,  // text, e.g. a file path (relative paths resolve against NodeArgs::base_dir)
 };
 const char* field_kind_name(FieldKind k);
 
@@ -43,10 +44,10 @@ struct FieldSpec {
     FieldKind kind = FieldKind::Number;
     std::string doc;
     InputType input_type = InputType::Any;  // Input fields
-    bool required = false;                  // Input fields without a default
+    bool required = false;                  // Input and String fields without a default
     std::array<double, 3> default_value{};  // Number, Integer, Bool (0/1), Vector, Input
     int default_channels = 1;               // Input: 1 = float default, 3 = colour default
-    std::string default_choice;             // Enum
+    std::string default_choice;             // Enum; String (its default, when not required)
     std::vector<std::string> choices;       // Enum
     std::vector<RampStop> default_stops;    // Stops
     double min = -std::numeric_limits<double>::infinity();
@@ -63,16 +64,22 @@ public:
     const std::string& choice(const std::string& name) const { return m_choices.at(name); }
     const std::vector<RampStop>& stops(const std::string& name) const { return m_stops.at(name); }
     const InputRef& input(const std::string& name) const { return m_inputs.at(name); }
+    const std::string& string(const std::string& name) const { return m_choices.at(name); }
 
     bool tileable = true;  // the graph's "tileable"
     std::string node_id;
     /// Every domain period at which this node will be evaluated (tileable graphs; see
     /// NodeType::input_periods). Lattice noises build their tables for each.
     std::vector<Period> periods;
+    /// The folder of the graph file ("" for graphs compiled from text without a folder):
+    /// nodes that read files resolve relative paths against it.
+    std::string base_dir;
+    /// What NodeType::load returned, for `memory_bytes` and `create`.
+    std::shared_ptr<const void> resource;
 
     // Filled by the compiler.
     std::map<std::string, std::array<double, 3>> m_numbers;
-    std::map<std::string, std::string> m_choices;
+    std::map<std::string, std::string> m_choices;  // Enum and String fields
     std::map<std::string, std::vector<RampStop>> m_stops;
     std::map<std::string, InputRef> m_inputs;
 };
@@ -126,6 +133,10 @@ struct NodeType {
     std::function<size_t(const NodeArgs&)> memory_bytes;
     /// Extra validation: runs after field checks, may warn or fail.
     std::function<void(const NodeArgs&, NodeReporter&)> check;
+    /// For nodes that read files: runs after a successful `check`, loads what the node
+    /// needs and returns it (kept in NodeArgs::resource), or reports an error through the
+    /// reporter. Empty: nothing to load.
+    std::function<std::shared_ptr<const void>(const NodeArgs&, NodeReporter&)> load;
     std::function<std::unique_ptr<NodeImpl>(const NodeArgs&)> create;
 
     const FieldSpec* field(const std::string& n) const;
@@ -154,6 +165,10 @@ FieldSpec enum_field(std::string name, std::string default_choice, std::vector<s
                      std::string doc);
 FieldSpec vector_field(std::string name, std::array<double, 3> default_value, double min, double max,
                        std::string doc);
+/// A required text field (a file path, say).
+FieldSpec string_field(std::string name, std::string doc);
+/// An optional text field with a default.
+FieldSpec optional_string_field(std::string name, std::string default_value, std::string doc);
 FieldSpec seed_field();
 
 /// A number as messages print it: shortest form up to 10 significant digits.

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <set>
@@ -204,6 +205,7 @@ void Compiler::read_node(const JsonValue::Member& m) {
     n.loc = m.key_loc;
     n.args.node_id = m.key;
     n.args.tileable = m_tileable;
+    n.args.base_dir = std::filesystem::path(m_file.path).parent_path().string();
     m_index[n.id] = static_cast<int>(m_nodes.size());
     if (!valid_name(n.id)) {
         error(m.key_loc, nullptr, "",
@@ -253,7 +255,9 @@ void Compiler::read_node(const JsonValue::Member& m) {
     for (const auto& spec : n.type->fields) {
         if (seen.count(spec.name)) continue;
         if (spec.required) {
-            error(v.loc, &n, spec.name, "is required (connect a node or give a constant)");
+            error(v.loc, &n, spec.name,
+                  spec.kind == FieldKind::Input ? "is required (connect a node or give a constant)"
+                                                : "is required");
             n.ok = false;
             continue;
         }
@@ -272,6 +276,7 @@ void Compiler::set_default(PendingNode& n, const FieldSpec& spec) {
             break;
         }
         case FieldKind::Enum:
+        case FieldKind::String:
             n.args.m_choices[spec.name] = spec.default_choice;
             break;
         case FieldKind::Stops:
@@ -434,6 +439,11 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             n.args.m_stops[spec.name] = std::move(stops);
             return;
         }
+        case FieldKind::String:
+            if (!v.is_string()) return bad("must be a string, got " + v.describe());
+            if (v.string.empty()) return bad("must not be empty");
+            n.args.m_choices[spec.name] = v.string;
+            return;
     }
 }
 
@@ -825,8 +835,18 @@ std::unique_ptr<Program> Compiler::run() {
         n.type->check(n.args, r);
         if (r.failed) n.ok = false;
     }
+    // Files are read only for nodes an output uses, and only once the graph is otherwise valid.
     if (m_diags.has_errors()) return nullptr;
     const std::vector<bool> used = used_nodes();
+    for (size_t i = 0; i < m_nodes.size(); ++i) {
+        PendingNode& n = m_nodes[i];
+        if (!used[i] || !n.type->load) continue;
+        PendingReporter r(n, m_diags);
+        n.args.resource = n.type->load(n.args, r);
+        if (!n.args.resource && !r.failed) r.error("", "could not load its data");
+        if (r.failed) n.ok = false;
+    }
+    if (m_diags.has_errors()) return nullptr;
     analyse_periods(order, used);
     if (!m_diags.has_errors()) check_costs(order, used);
     if (m_diags.has_errors()) return nullptr;

@@ -22,11 +22,20 @@ std::vector<std::string> node_names(F keep) {
     return names;
 }
 
+/// The value given to a required text field: the volume fixture for file paths.
+std::string string_value_for(const FieldSpec& f) {
+    EXPECT_EQ(f.name, "path") << "give the conformance tests a value for this required string field";
+    return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/volume/noise16.vdb";
+}
+
 /// A graph with node "n" of the given type, its required inputs fed by a perlin noise
-/// (floats) or a ramp of it (colours), and `extra` fields appended.
+/// (floats) or a ramp of it (colours), its required text fields set by string_value_for,
+/// and `extra` fields appended.
 std::string graph_for(const NodeType& t, const std::string& extra = "", bool tileable = true) {
     std::string fields;
     for (const auto& f : t.fields) {
+        if (f.kind == FieldKind::String && f.required)
+            fields += ", \"" + f.name + "\": \"" + string_value_for(f) + "\"";
         if (f.kind != FieldKind::Input || !f.required) continue;
         fields += ", \"" + f.name + "\": \"" + (f.input_type == InputType::Color ? "col" : "src") + "\"";
     }
@@ -105,6 +114,8 @@ TEST_P(NodeConformance, MetadataIsComplete) {
                 break;
             case FieldKind::Stops:
                 EXPECT_FALSE(f.default_stops.empty());
+                break;
+            case FieldKind::String:
                 break;
             case FieldKind::Input:
                 if (f.input_type == InputType::Float) {
