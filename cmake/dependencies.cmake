@@ -7,6 +7,10 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(hwy CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+# OpenVDB ships only a find module, outside CMake's default search path; it needs Boost's
+# iostreams (libboost-iostreams-dev) and must come after TBB.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 
 # OpenImageIO's imported target names /usr/include/opencv4 even when OpenCV is absent;
 # CMake refuses to generate with a missing include directory, so drop the missing ones.

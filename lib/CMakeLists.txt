@@ -12,8 +12,10 @@ add_library(texgraph_graph STATIC
   nodes/color.cpp
   nodes/coords.cpp
   nodes/solid.cpp
+  nodes/image.cpp
 )
-target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise)
+# The image family's volume node reads files through texgraph_volume.
+target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_volume)
 
 add_library(texgraph_image STATIC
   image/color_space.cpp
@@ -21,7 +23,16 @@ add_library(texgraph_image STATIC
 )
 target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)
 
+# Volumes: VDB files (vdb.cpp is the only file that includes OpenVDB), atlases, stacks.
+add_library(texgraph_volume STATIC
+  volume/vdb.cpp
+  volume/atlas.cpp
+  volume/volume_file.cpp
+)
+target_link_libraries(texgraph_volume PUBLIC texgraph_image
+                      PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
+
 add_library(texgraph_bake STATIC
   bake/bake.cpp
 )
-target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image TBB::tbb)
+target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_volume TBB::tbb)

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "image/color_space.hpp"
@@ -196,6 +197,35 @@ bool WriteTransaction::write(const Image& img, const std::string& path, const Wr
                              std::string& error) {
     const fs::path tmp = temporary_name(fs::path(path));
     if (!write_file(img, path, tmp, options, error)) return false;
+    m_files.emplace_back(tmp.string(), path);
+    return true;
+}
+
+bool WriteTransaction::write_text(const std::string& text, const std::string& path, std::string& error) {
+    return write_with(
+        path,
+        [&](const std::string& tmp, std::string& err) {
+            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+            out << text;
+            out.close();
+            if (!out) {
+                err = path + ": write failed";
+                return false;
+            }
+            return true;
+        },
+        error);
+}
+
+bool WriteTransaction::write_with(const std::string& path,
+                                  const std::function<bool(const std::string&, std::string&)>& writer,
+                                  std::string& error) {
+    const fs::path tmp = temporary_name(fs::path(path));
+    if (!writer(tmp.string(), error)) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        return false;
+    }
     m_files.emplace_back(tmp.string(), path);
     return true;
 }

@@ -5,6 +5,7 @@
 // renamed over the destination when complete, so a failed write leaves no partial file and
 // an existing file stays intact.
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -52,6 +53,13 @@ public:
 
     /// Writes img to a temporary file for `path`. False (and error set) on failure.
     bool write(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
+    /// Writes text (a sidecar file, say) to a temporary file for `path`.
+    bool write_text(const std::string& text, const std::string& path, std::string& error);
+    /// For files that other libraries write (OpenVDB): calls writer(temporary path, error),
+    /// which writes the whole file there and returns false (error set) on failure.
+    bool write_with(const std::string& path,
+                    const std::function<bool(const std::string& temporary, std::string& error)>& writer,
+                    std::string& error);
     /// Renames every temporary file to its destination. False (and error set) on failure;
     /// files renamed before the failure stay.
     bool commit(std::string& error);

@@ -1,0 +1,374 @@
+// The only translation unit of texgraph that includes OpenVDB (see vdb.hpp). Errors from
+// OpenVDB are caught here and turned into texgraph errors that name the file.
+
+#include "volume/vdb.hpp"
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Prune.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+
+namespace texgraph {
+
+namespace {
+
+namespace fs = std::filesystem;
+using openvdb::Coord;
+using openvdb::CoordBBox;
+
+/// OpenVDB's type registry is filled once per process, explicitly (see STYLE.md).
+void initialise_openvdb() {
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+/// What differs between float and colour grids.
+template <class GridT>
+struct GridTraits;
+template <>
+struct GridTraits<openvdb::FloatGrid> {
+    static constexpr int kChannels = 1;
+    static float value(const float* p) { return p[0]; }
+    static float magnitude(float v) { return std::fabs(v); }
+    static void store(float v, float* dst) { dst[0] = v; }
+};
+template <>
+struct GridTraits<openvdb::Vec3SGrid> {
+    static constexpr int kChannels = 3;
+    static openvdb::Vec3s value(const float* p) { return {p[0], p[1], p[2]}; }
+    static float magnitude(const openvdb::Vec3s& v) {
+        return std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
+    }
+    static void store(const openvdb::Vec3s& v, float* dst) {
+        dst[0] = v[0];
+        dst[1] = v[1];
+        dst[2] = v[2];
+    }
+};
+
+/// Index (i, j, k) -> the centre of voxel (i, j, k): lo + (i + 0.5) * step, per axis.
+openvdb::math::Transform::Ptr bake_transform(const VdbWriteOptions& o) {
+    const int n[3] = {o.width, o.height, o.depth};
+    openvdb::Vec3d step, first;
+    for (int a = 0; a < 3; ++a) {
+        step[a] = (o.bounds[a + 3] - o.bounds[a]) / n[a];
+        first[a] = o.bounds[a] + 0.5 * step[a];
+    }
+    openvdb::math::Mat4d m = openvdb::math::Mat4d::identity();
+    m.preScale(step);        // OpenVDB maps row vectors: world = index * M, so scale first,
+    m.postTranslate(first);  // then translate
+    return openvdb::math::Transform::createLinearTransform(m);
+}
+
+/// Turns one slab into leaf nodes of `grid`: leaves are found or made serially, filled in
+/// parallel (each by one task), and the new ones with active voxels added to the tree.
+template <class GridT>
+void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::task_arena& arena) {
+    using Traits = GridTraits<GridT>;
+    using TreeT = typename GridT::TreeType;
+    using LeafT = typename TreeT::LeafNodeType;
+    using ValueT = typename GridT::ValueType;
+    constexpr int kDim = static_cast<int>(LeafT::DIM);
+    const int W = slab.width(), H = slab.height(), z1 = z0 + slab.depth();
+    const ValueT zero = openvdb::zeroVal<ValueT>();
+    TreeT& tree = grid.tree();
+
+    std::vector<LeafT*> leaves;
+    std::vector<std::unique_ptr<LeafT>> fresh;  // owned until handed to the tree
+    const int lz0 = z0 - ((z0 % kDim) + kDim) % kDim;
+    for (int lz = lz0; lz < z1; lz += kDim)
+        for (int ly = 0; ly < H; ly += kDim)
+            for (int lx = 0; lx < W; lx += kDim) {
+                const Coord origin(lx, ly, lz);
+                if (LeafT* leaf = tree.probeLeaf(origin)) {
+                    leaves.push_back(leaf);  // a leaf shared with an earlier slab
+                } else {
+                    fresh.push_back(std::make_unique<LeafT>(origin, zero, false));
+                    leaves.push_back(fresh.back().get());
+                }
+            }
+    arena.execute([&] {
+        tbb::parallel_for(size_t{0}, leaves.size(), [&](size_t t) {
+            LeafT& leaf = *leaves[t];
+            const Coord o = leaf.origin();
+            for (int z = std::max(o.z(), z0); z < std::min(o.z() + kDim, z1); ++z)
+                for (int y = o.y(); y < std::min(o.y() + kDim, H); ++y)
+                    for (int x = o.x(); x < std::min(o.x() + kDim, W); ++x) {
+                        const ValueT v = Traits::value(slab.voxel(x, y, z - z0));
+                        const openvdb::Index offset = LeafT::coordToOffset(Coord(x, y, z));
+                        // Inactive voxels hold the background exactly, so pruning is lossless.
+                        if (Traits::magnitude(v) > tolerance)
+                            leaf.setValueOn(offset, v);
+                        else
+                            leaf.setValueOff(offset, zero);
+                    }
+        });
+    });
+    for (auto& leaf : fresh)
+        if (!leaf->isEmpty()) tree.addLeaf(leaf.release());
+}
+
+/// The grid's domain: the bake's index box when texgraph wrote it, else its active box.
+std::optional<CoordBBox> bake_domain(const openvdb::GridBase& g) {
+    try {
+        const auto meta = g["texgraph:size"];
+        if (!meta) return std::nullopt;
+        int w = 0, h = 0, d = 0;
+        if (std::sscanf(meta->str().c_str(), "%dx%dx%d", &w, &h, &d) != 3 || w <= 0 || h <= 0 || d <= 0)
+            return std::nullopt;
+        return CoordBBox(Coord(0, 0, 0), Coord(w - 1, h - 1, d - 1));
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+}
+
+template <class GridT>
+void densify(const GridT& grid, const CoordBBox& domain, Volume& dst) {
+    using Traits = GridTraits<GridT>;
+    const Coord lo = domain.min();
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        CoordBBox box;
+        it.getBoundingBox(box);  // one voxel, or a whole tile
+        box.intersect(domain);
+        if (box.empty()) continue;
+        const auto v = *it;
+        for (int z = box.min().z(); z <= box.max().z(); ++z)
+            for (int y = box.min().y(); y <= box.max().y(); ++y)
+                for (int x = box.min().x(); x <= box.max().x(); ++x)
+                    Traits::store(v, dst.voxel(x - lo.x(), y - lo.y(), z - lo.z()));
+    }
+}
+
+}  // namespace
+
+const char* vdb_compression_name(VdbCompression c) {
+    switch (c) {
+        case VdbCompression::None:
+            return "none";
+        case VdbCompression::Zip:
+            return "zip";
+        case VdbCompression::Blosc:
+            return "blosc";
+    }
+    return "?";
+}
+
+std::optional<VdbCompression> parse_vdb_compression(const std::string& s) {
+    if (s == "none") return VdbCompression::None;
+    if (s == "zip") return VdbCompression::Zip;
+    if (s == "blosc") return VdbCompression::Blosc;
+    return std::nullopt;
+}
+
+struct VdbWriter::Impl {
+    VdbWriteOptions options;
+    std::vector<VdbGridSpec> specs;
+    std::vector<openvdb::GridBase::Ptr> grids;
+    tbb::task_arena arena;
+};
+
+VdbWriter::VdbWriter(std::vector<VdbGridSpec> grids, VdbWriteOptions options)
+    : m_impl(std::make_unique<Impl>()) {
+    initialise_openvdb();
+    m_impl->options = std::move(options);
+    m_impl->specs = std::move(grids);
+    if (m_impl->options.threads > 0) m_impl->arena.initialize(m_impl->options.threads);
+    const auto transform = bake_transform(m_impl->options);
+    const auto& o = m_impl->options;
+    for (const auto& spec : m_impl->specs) {
+        openvdb::GridBase::Ptr g;
+        if (spec.channels == 1)
+            g = openvdb::FloatGrid::create(0.0f);
+        else if (spec.channels == 3)
+            g = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+        else
+            throw std::invalid_argument("VDB grids have 1 or 3 channels");
+        g->setName(spec.name);
+        g->setGridClass(openvdb::GRID_FOG_VOLUME);
+        g->setTransform(transform->copy());
+        g->insertMeta("texgraph:size",
+                      openvdb::StringMetadata(std::to_string(o.width) + "x" + std::to_string(o.height) + "x" +
+                                              std::to_string(o.depth)));
+        for (const auto& [k, v] : o.metadata) g->insertMeta(k, openvdb::StringMetadata(v));
+        m_impl->grids.push_back(g);
+    }
+}
+
+VdbWriter::~VdbWriter() = default;
+
+void VdbWriter::add_slab(size_t grid, const Volume& slab, int z0) {
+    const auto& o = m_impl->options;
+    if (grid >= m_impl->grids.size() || slab.width() != o.width || slab.height() != o.height || z0 < 0 ||
+        z0 + slab.depth() > o.depth || slab.channels() != m_impl->specs[grid].channels)
+        throw std::invalid_argument("VDB slab does not fit its grid");
+    openvdb::GridBase& g = *m_impl->grids[grid];
+    if (auto* f = dynamic_cast<openvdb::FloatGrid*>(&g))
+        insert_slab(*f, slab, z0, o.tolerance, m_impl->arena);
+    else
+        insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, m_impl->arena);
+}
+
+bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
+    const auto& o = m_impl->options;
+    try {
+        openvdb::GridPtrVec grids;
+        for (auto& g : m_impl->grids) {
+            // Drop leaves left without active voxels, then merge constant leaves into tiles
+            // (exact: zero tolerance).
+            if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
+                openvdb::tools::pruneInactive(f->tree());
+                openvdb::tools::prune(f->tree());
+            } else if (auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
+                openvdb::tools::pruneInactive(v->tree());
+                openvdb::tools::prune(v->tree());
+            }
+            g->setSaveFloatAsHalf(o.half);
+            g->addStatsMetadata();
+            grids.push_back(g);
+        }
+        openvdb::MetaMap meta;
+        for (const auto& [k, v] : o.metadata) meta.insertMeta(k, openvdb::StringMetadata(v));
+        openvdb::io::File file(path);
+        uint32_t flags = openvdb::io::COMPRESS_NONE;
+        if (o.compression == VdbCompression::Zip)
+            flags = openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK;
+        else if (o.compression == VdbCompression::Blosc)
+            flags = openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK;
+        file.setCompression(flags);
+        file.write(grids, meta);
+        file.close();
+    } catch (const std::exception& e) {
+        error = display_path + ": cannot write the VDB file: " + e.what();
+        return false;
+    }
+    return true;
+}
+
+std::vector<VdbGridStats> VdbWriter::stats() const {
+    std::vector<VdbGridStats> s;
+    for (const auto& g : m_impl->grids) s.push_back({g->getName(), g->activeVoxelCount(), g->memUsage()});
+    return s;
+}
+
+std::optional<SampledVolume> read_vdb(const std::string& path, const std::string& grid, size_t max_bytes,
+                                      std::string& error) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+        error = path + ": no such file";
+        return std::nullopt;
+    }
+    try {
+        initialise_openvdb();
+        openvdb::io::File file(path);
+        file.open(false);
+        std::vector<std::string> names;
+        for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+        if (names.empty()) {
+            error = path + ": the VDB file has no grids";
+            return std::nullopt;
+        }
+        std::string name = grid.empty() ? names.front() : grid;
+        if (std::find(names.begin(), names.end(), name) == names.end()) {
+            std::string list;
+            for (const auto& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
+            error = path + ": the VDB file has no grid '" + name + "' (it has " + list + ")";
+            return std::nullopt;
+        }
+        const openvdb::GridBase::Ptr header = file.readGridMetadata(name);
+        int channels = 0;
+        if (header->isType<openvdb::FloatGrid>())
+            channels = 1;
+        else if (header->isType<openvdb::Vec3SGrid>())
+            channels = 3;
+        if (channels == 0) {
+            error = path + ": grid '" + name + "' holds " + header->valueType() +
+                    " values; only float and vec3s grids can be sampled";
+            return std::nullopt;
+        }
+        const openvdb::math::Transform& xf = header->transform();
+        const auto affine = xf.baseMap()->getAffineMap();
+        const openvdb::math::Mat4d m = affine->getMat4();
+        bool axis_aligned = xf.isLinear();
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                if (r != c && m(r, c) != 0.0) axis_aligned = false;
+        for (int a = 0; a < 3; ++a)
+            if (!(m(a, a) > 0.0) || !std::isfinite(m(a, a))) axis_aligned = false;
+        if (!axis_aligned) {
+            error =
+                path + ": grid '" + name +
+                "' has a rotated, non-linear or mirrored transform; only axis-aligned grids can be sampled";
+            return std::nullopt;
+        }
+
+        auto too_big = [&](double bytes) {
+            if (bytes <= static_cast<double>(max_bytes)) return false;
+            error = path + ": grid '" + name + "' needs " +
+                    std::to_string(static_cast<long long>(bytes) >> 20) +
+                    " MiB as dense voxels, more than the " + std::to_string(max_bytes >> 20) +
+                    " MiB a volume node may load";
+            return true;
+        };
+        std::optional<CoordBBox> domain = bake_domain(*header);
+        if (!domain) {
+            const auto lo = (*header)["file_bbox_min"], hi = (*header)["file_bbox_max"];
+            if (lo && hi && lo->typeName() == openvdb::Vec3IMetadata::staticTypeName() &&
+                hi->typeName() == openvdb::Vec3IMetadata::staticTypeName()) {
+                const auto a = static_cast<openvdb::Vec3IMetadata&>(*lo).value();
+                const auto b = static_cast<openvdb::Vec3IMetadata&>(*hi).value();
+                domain = CoordBBox(Coord(a), Coord(b));
+            }
+        }
+        if (const auto mem = (*header)["file_mem_bytes"];
+            mem && mem->typeName() == openvdb::Int64Metadata::staticTypeName() &&
+            too_big(static_cast<double>(static_cast<openvdb::Int64Metadata&>(*mem).value()) / 2))
+            return std::nullopt;
+        auto dense_bytes = [&](const CoordBBox& b) {
+            const auto d = b.dim();
+            return static_cast<double>(d.x()) * d.y() * d.z() * channels * sizeof(float);
+        };
+        if (domain && (domain->empty() || too_big(dense_bytes(*domain)))) {
+            if (domain->empty()) error = path + ": grid '" + name + "' has no active voxels";
+            return std::nullopt;
+        }
+
+        const openvdb::GridBase::Ptr g = file.readGrid(name);
+        file.close();
+        if (!domain) {
+            domain = g->evalActiveVoxelBoundingBox();
+            if (domain->empty()) {
+                error = path + ": grid '" + name + "' has no active voxels";
+                return std::nullopt;
+            }
+            if (too_big(dense_bytes(*domain))) return std::nullopt;
+        }
+        const auto dim = domain->dim();
+        SampledVolume out;
+        out.voxels =
+            Volume(static_cast<int>(dim.x()), static_cast<int>(dim.y()), static_cast<int>(dim.z()), channels);
+        if (channels == 1)
+            densify(*openvdb::gridConstPtrCast<openvdb::FloatGrid>(g), *domain, out.voxels);
+        else
+            densify(*openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(g), *domain, out.voxels);
+        const openvdb::Vec3d origin = xf.indexToWorld(domain->min());
+        for (int a = 0; a < 3; ++a) {
+            out.origin[a] = origin[a];
+            out.step[a] = m(a, a);
+        }
+        out.description = "grid '" + name + "' of " + path + ", " + std::to_string(dim.x()) + "x" +
+                          std::to_string(dim.y()) + "x" + std::to_string(dim.z());
+        return out;
+    } catch (const std::exception& e) {
+        error = path + ": not a readable OpenVDB file (" + e.what() + ")";
+        return std::nullopt;
+    }
+}
+
+}  // namespace texgraph
