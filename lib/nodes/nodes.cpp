@@ -11,6 +11,7 @@ const NodeRegistry& builtin_nodes() {
         register_color_nodes(r);
         register_coords_nodes(r);
         register_solid_nodes(r);
+        register_image_nodes(r);
         return r;
     }();
     return registry;

@@ -1,5 +1,7 @@
-// Solid (volumetric) texture family: functions of the 3D point, such as marble's bands.
+// Solid (volumetric) texture family: functions of the 3D point, such as marble's bands and
+// the spherical falloff of a cloud.
 
+#include <algorithm>
 #include <cmath>
 
 #include "nodes/nodes.hpp"
@@ -36,9 +38,58 @@ private:
     float m_waves[3];
 };
 
+/// 1 inside the sphere's core, a smoothstep down to 0 at its radius.
+class SphereNode final : public NodeImpl {
+public:
+    explicit SphereNode(const NodeArgs& a) {
+        const auto c = a.vector("center");
+        for (int k = 0; k < 3; ++k) m_center[k] = static_cast<float>(c[k]);
+        m_radius = static_cast<float>(a.number("radius"));
+        m_inner = m_radius * (1.0f - static_cast<float>(a.number("softness")));
+    }
+
+    void eval(EvalContext&, const Block& b, const Value& out) const override {
+        float* o = out.mutable_plane(0);
+        const float width = m_radius - m_inner;
+        for (size_t i = 0; i < b.n; ++i) {
+            const float dx = b.x[i] - m_center[0], dy = b.y[i] - m_center[1], dz = b.z[i] - m_center[2];
+            const float d = std::sqrt(dx * dx + dy * dy + dz * dz);
+            if (!(width > 0.0f)) {  // a hard edge
+                o[i] = d < m_radius ? 1.0f : 0.0f;
+                continue;
+            }
+            const float t = std::clamp((m_radius - d) / width, 0.0f, 1.0f);
+            o[i] = t * t * (3.0f - 2.0f * t);
+        }
+    }
+
+private:
+    float m_center[3];
+    float m_radius, m_inner;
+};
+
 }  // namespace
 
 void register_solid_nodes(NodeRegistry& r) {
+    {
+        NodeType t;
+        t.name = "sphere";
+        t.group = "solid";
+        t.description =
+            "A spherical falloff, the envelope of a cloud or a puff of smoke: 1 within (1 - softness) * "
+            "radius of the centre, a smoothstep down to 0 at the radius, 0 beyond. A 2D bake sees its "
+            "z = 0 cross-section.";
+        t.fields = {
+            vector_field("center", {0.5, 0.5, 0.5}, -1e6, 1e6, "Centre of the sphere, [x, y, z]."),
+            number_field("radius", 0.5, 1e-6, 1e6, "Radius: the value is 0 from here out."),
+            number_field("softness", 0.5, 0.0, 1.0,
+                         "Fraction of the radius over which the value falls from 1 to 0 (0: a hard edge)."),
+        };
+        t.fixed_output = InputType::Float;
+        t.tileable = false;
+        t.create = [](const NodeArgs& a) { return std::make_unique<SphereNode>(a); };
+        r.add(std::move(t));
+    }
     NodeType t;
     t.name = "bands";
     t.group = "solid";
