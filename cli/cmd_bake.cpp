@@ -1,4 +1,5 @@
-// texgraph bake GRAPH.json --size 1024 -o marble.png: evaluate a graph into image files.
+// texgraph bake GRAPH.json --size 1024 -o marble.png: evaluate a graph into image files
+// (a 3D --size WxHxD bakes a volume instead: bake_volume.cpp).
 
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <set>
 
 #include "bake/bake.hpp"
+#include "bake_volume.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
@@ -32,6 +34,7 @@ struct BakeArgs {
     int threads = 0;
     int tile_size = 64;
     bool quiet = false;
+    VolumeFlags volume;  // 3D bakes only
 };
 
 bool parse_size(const std::string& s, int& w, int& h) {
@@ -49,43 +52,22 @@ bool parse_size(const std::string& s, int& w, int& h) {
     return parse_int(s.substr(0, x), w) && parse_int(s.substr(x + 1), h);
 }
 
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
-        s.replace(p, from.size(), to);
-    return s;
-}
-
-size_t physical_memory() {
-    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
-}
-
-class ProgressBar {
-public:
-    explicit ProgressBar(bool enabled) : m_enabled(enabled) {}
-    void update(size_t done, size_t total) {
-        if (!m_enabled || total == 0) return;
-        const int percent = static_cast<int>(100 * done / total);
-        if (percent == m_last) return;
-        m_last = percent;
-        constexpr int kWidth = 40;
-        const int filled = percent * kWidth / 100;
-        std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################",
-                     kWidth - filled, "", percent);
-        if (done == total) std::fputc('\n', stderr);
-        std::fflush(stderr);
-    }
-
-private:
-    bool m_enabled;
-    int m_last = -1;
-};
-
 int run_bake(const BakeArgs& a) {
+    if (is_volume_size(a.size))
+        return run_volume_bake(
+            {a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet, a.volume});
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
-        print_error("--size: expected W or WxH with sides in [1, " + std::to_string(kMaxSide) +
-                    "] (e.g. 1024 or 2048x1024), got '" + a.size + "'");
+        print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
+                    "] (e.g. 1024, 2048x1024 or 128x128x128), got '" + a.size + "'");
+        return kExitBadInput;
+    }
+    if (const std::string flag = a.volume.first_given(); !flag.empty()) {
+        print_error(flag + ": only 3D bakes take it (give --size WxHxD, e.g. 128x128x128)");
+        return kExitBadInput;
+    }
+    if (fs::path(a.output_path).extension() == ".vdb") {
+        print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
         return kExitBadInput;
     }
     const auto program = load_graph(a.graph);
@@ -235,10 +217,10 @@ Run add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     auto* cmd = app.add_subcommand("bake", "Bake a graph's outputs into image files");
     cmd->add_option("graph", args->graph, "Graph file (JSON)")->required();
-    cmd->add_option("--size", args->size, "Image size: W or WxH (default 512)");
+    cmd->add_option("--size", args->size, "Image size W or WxH (default 512), or volume size WxHxD");
     cmd->add_option("-o,--output-path", args->output_path,
                     "Output file; {output} is replaced by each output's name. The extension picks the "
-                    "format (.png, .tif, .exr, .jpg, .tga, .hdr)")
+                    "format (.png, .tif, .exr, .jpg, .tga, .hdr; .vdb for volumes)")
         ->required();
     cmd->add_option("--bit-depth", args->bit_depth,
                     "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
@@ -250,6 +232,21 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
+    auto& vol = args->volume;
+    cmd->add_option("--bounds", vol.bounds,
+                    "3D bakes: the box x0,y0,z0,x1,y1,z1 to bake (default 0,0,0,1,1,1)");
+    cmd->add_option(
+        "--volume-format", vol.format,
+        "3D bakes: vdb (OpenVDB grids), atlas (slices tiled in one image, with a .json sidecar) or "
+        "stack (one image per slice, NAME.z0000.EXT); default: vdb for .vdb, else atlas");
+    cmd->add_option("--vdb-tolerance", vol.tolerance,
+                    "VDB: voxels within this of 0 become inactive background (default 0)");
+    cmd->add_option("--vdb-compression", vol.compression, "VDB: none, zip or blosc (default blosc)");
+    cmd->add_flag("--vdb-half", vol.half, "VDB: store floats as 16-bit halves");
+    cmd->add_option("--slab-depth", vol.slab_depth,
+                    "3D bakes: z slices baked at a time (default: about 64 MiB of voxels; results do not "
+                    "depend on it)")
+        ->check(CLI::Range(1, 65536));
     return [args] { return run_bake(*args); };
 }
 

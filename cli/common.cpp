@@ -1,5 +1,8 @@
 #include "common.hpp"
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -10,6 +13,30 @@
 namespace texgraph::cli {
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
+    return s;
+}
+
+size_t physical_memory() {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
+}
+
+void ProgressBar::update(size_t done, size_t total) {
+    if (!m_enabled || total == 0) return;
+    const int percent = static_cast<int>(100 * done / total);
+    if (percent == m_last) return;
+    m_last = percent;
+    constexpr int kWidth = 40;
+    const int filled = percent * kWidth / 100;
+    std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################",
+                 kWidth - filled, "", percent);
+    if (done == total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+}
 
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings) {
     constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;

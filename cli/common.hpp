@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the subcommands: exit codes, loading graphs, printing diagnostics.
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -19,5 +20,22 @@ std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings
 
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
+
+/// s with every `from` replaced by `to`.
+std::string replace_all(std::string s, const std::string& from, const std::string& to);
+
+/// Bytes of RAM of this machine (8 GiB when it cannot be told).
+size_t physical_memory();
+
+/// A progress bar on stderr, "[####    ]  42%", redrawn when the percentage changes.
+class ProgressBar {
+public:
+    explicit ProgressBar(bool enabled) : m_enabled(enabled) {}
+    void update(size_t done, size_t total);
+
+private:
+    bool m_enabled;
+    int m_last = -1;
+};
 
 }  // namespace texgraph::cli

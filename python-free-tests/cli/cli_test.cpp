@@ -457,7 +457,7 @@ TEST(Cli, BakeRejectsBadSizes) {
         const auto r = texgraph("bake " + quote(graph) + " --size " + quote(size) + " -o " +
                                 quote((out / "{output}.png").string()));
         EXPECT_EQ(r.status, kExitBadInput) << r.err;
-        EXPECT_TRUE(contains(r.err, "--size: expected W or WxH with sides in [1, 65536]") ||
+        EXPECT_TRUE(contains(r.err, "--size: expected W, WxH or WxHxD with sides in [1, 65536]") ||
                     (size.empty() && !r.err.empty()))
             << r.err;
         EXPECT_EQ(list_dir(out), std::vector<std::string>{});

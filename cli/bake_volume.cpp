@@ -1,0 +1,484 @@
+// texgraph bake GRAPH.json --size 128x128x128 -o cloud.vdb: 3D bakes.
+//
+// The volume is baked in slabs of z slices (VolumeBakeOptions::z_begin/z_end, which give
+// the same voxels as a one-piece bake), and each slab goes straight into its destination:
+// sparse VDB grids, the tiles of an atlas, or the files of a stack. A VDB bake therefore
+// never holds the dense volume. Every file is written under a temporary name and renamed
+// into place only when all of them are complete.
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "bake/bake.hpp"
+#include "bake_volume.hpp"
+#include "common.hpp"
+#include "image/image_io.hpp"
+#include "volume/atlas.hpp"
+#include "volume/vdb.hpp"
+
+#include <unistd.h>
+
+namespace texgraph::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxSide = 65536;
+/// Memory for one slab of all outputs, when --slab-depth is not given.
+constexpr size_t kSlabBytes = size_t{64} << 20;
+
+enum class VolumeFormat { Vdb, Atlas, Stack };
+const char* format_name(VolumeFormat f) {
+    return f == VolumeFormat::Vdb ? "vdb" : f == VolumeFormat::Atlas ? "atlas" : "stack";
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+    std::vector<std::string> parts;
+    size_t start = 0;
+    for (size_t p = s.find(sep); p != std::string::npos; p = s.find(sep, start)) {
+        parts.push_back(s.substr(start, p - start));
+        start = p + 1;
+    }
+    parts.push_back(s.substr(start));
+    return parts;
+}
+
+bool parse_side(const std::string& t, int& v) {
+    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoi(t);
+    return v >= 1 && v <= kMaxSide;
+}
+
+bool parse_number(const std::string& t, double& v) {
+    if (t.empty() || std::isspace(static_cast<unsigned char>(t[0]))) return false;
+    char* end = nullptr;
+    v = std::strtod(t.c_str(), &end);
+    return end == t.c_str() + t.size() && std::isfinite(v);
+}
+
+bool parse_bounds(const std::string& s, std::array<double, 6>& b) {
+    const auto parts = split(s, ',');
+    if (parts.size() != 6) return false;
+    for (int i = 0; i < 6; ++i)
+        if (!parse_number(parts[i], b[i])) return false;
+    return b[0] < b[3] && b[1] < b[4] && b[2] < b[5];
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext;
+}
+
+/// FNV-1a, 64-bit: identifies the graph file's exact bytes in the output's metadata.
+std::string fnv1a64(const std::string& bytes) {
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+std::string join_numbers(const std::array<double, 6>& v) {
+    std::ostringstream s;
+    s.precision(17);
+    for (size_t i = 0; i < v.size(); ++i) s << (i ? "," : "") << v[i];
+    return s.str();
+}
+
+/// One file (VDB) or one set of files (atlas + sidecar, stack) to write.
+struct FileJob {
+    std::string path;
+    std::vector<const ProgramOutput*> outputs;  // VDB: one grid each; atlas, stack: exactly one
+    WriteOptions write;                         // atlas, stack
+};
+
+}  // namespace
+
+std::string VolumeFlags::first_given() const {
+    if (!bounds.empty()) return "--bounds";
+    if (!format.empty()) return "--volume-format";
+    if (!tolerance.empty()) return "--vdb-tolerance";
+    if (!compression.empty()) return "--vdb-compression";
+    if (half) return "--vdb-half";
+    if (slab_depth != 0) return "--slab-depth";
+    return "";
+}
+
+bool is_volume_size(const std::string& size) { return std::count(size.begin(), size.end(), 'x') == 2; }
+
+int run_volume_bake(const VolumeBakeArgs& a) {
+    const VolumeFlags& v = a.volume;
+    int n[3] = {0, 0, 0};
+    {
+        const auto parts = split(a.size, 'x');
+        if (parts.size() != 3 || !parse_side(parts[0], n[0]) || !parse_side(parts[1], n[1]) ||
+            !parse_side(parts[2], n[2])) {
+            print_error("--size: expected WxHxD with sides in [1, " + std::to_string(kMaxSide) +
+                        "] for a 3D bake (e.g. 128x128x128), got '" + a.size + "'");
+            return kExitBadInput;
+        }
+    }
+    const int W = n[0], H = n[1], D = n[2];
+    std::array<double, 6> bounds{0, 0, 0, 1, 1, 1};
+    if (!v.bounds.empty() && !parse_bounds(v.bounds, bounds)) {
+        print_error(
+            "--bounds: expected x0,y0,z0,x1,y1,z1 (six finite numbers with x0 < x1, y0 < y1 and z0 < z1), "
+            "got '" +
+            v.bounds + "'");
+        return kExitBadInput;
+    }
+
+    // The format: --volume-format, else the extension (.vdb: VDB; an image: atlas).
+    const std::string ext = lower_extension(a.output_path);
+    VolumeFormat format = ext == ".vdb" ? VolumeFormat::Vdb : VolumeFormat::Atlas;
+    if (v.format == "vdb") {
+        format = VolumeFormat::Vdb;
+    } else if (v.format == "atlas") {
+        format = VolumeFormat::Atlas;
+    } else if (v.format == "stack") {
+        format = VolumeFormat::Stack;
+    } else if (!v.format.empty()) {
+        print_error("--volume-format: expected vdb, atlas or stack, got '" + v.format + "'");
+        return kExitBadInput;
+    }
+    if (format == VolumeFormat::Vdb && ext != ".vdb") {
+        print_error(a.output_path + ": --volume-format vdb writes .vdb files (use -o NAME.vdb)");
+        return kExitBadInput;
+    }
+    if (format != VolumeFormat::Vdb) {
+        if (ext == ".vdb") {
+            print_error(a.output_path + ": a " + std::string(format_name(format)) +
+                        " is written as images (.exr, .png, .tif, ...), not .vdb");
+            return kExitBadInput;
+        }
+        if (!format_for_path(a.output_path)) {
+            print_error(a.output_path +
+                        ": unsupported volume format (use .vdb, or an image format for --volume-format atlas "
+                        "or stack: .png, .tif, .exr, .jpg, .tga, .hdr)");
+            return kExitBadInput;
+        }
+        for (const auto& [flag, given] :
+             {std::pair<const char*, bool>{"--vdb-tolerance", !v.tolerance.empty()},
+              {"--vdb-compression", !v.compression.empty()},
+              {"--vdb-half", v.half}})
+            if (given) {
+                print_error(std::string(flag) + ": applies to .vdb output only, not to --volume-format " +
+                            format_name(format));
+                return kExitBadInput;
+            }
+    } else if (!a.bit_depth.empty()) {
+        print_error(
+            "--bit-depth: applies to atlas and stack output; VDB grids hold floats (halves on disk with "
+            "--vdb-half)");
+        return kExitBadInput;
+    }
+    double tolerance = 0.0;
+    if (!v.tolerance.empty() && (!parse_number(v.tolerance, tolerance) || tolerance < 0.0)) {
+        print_error("--vdb-tolerance: expected a number >= 0, got '" + v.tolerance + "'");
+        return kExitBadInput;
+    }
+    VdbCompression compression = VdbCompression::Blosc;
+    if (!v.compression.empty()) {
+        const auto c = parse_vdb_compression(v.compression);
+        if (!c) {
+            print_error("--vdb-compression: expected none, zip or blosc, got '" + v.compression + "'");
+            return kExitBadInput;
+        }
+        compression = *c;
+    }
+    if (v.slab_depth < 0) {
+        print_error("--slab-depth: expected a number of slices >= 1, got " + std::to_string(v.slab_depth));
+        return kExitBadInput;
+    }
+    std::optional<BitDepth> depth;
+    if (!a.bit_depth.empty()) {
+        depth = parse_bit_depth(a.bit_depth);
+        if (!depth) {
+            print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
+            return kExitBadInput;
+        }
+    }
+
+    const auto program = load_graph(a.graph);
+    if (!program) return kExitBadInput;
+
+    // Which outputs, into which files: a VDB file takes every output as a grid unless -o
+    // has {output}; atlases and stacks take one output each, as 2D bakes do.
+    std::vector<const ProgramOutput*> selected;
+    for (const auto& name : a.outputs) {
+        const ProgramOutput* o = program->output(name);
+        if (!o) {
+            std::string names;
+            for (const auto& p : program->outputs()) names += (names.empty() ? "" : ", ") + p.name;
+            print_error("--output: the graph has no output '" + name + "' (it has: " + names + ")");
+            return kExitBadInput;
+        }
+        if (std::find(selected.begin(), selected.end(), o) == selected.end()) selected.push_back(o);
+    }
+    const bool placeholder = a.output_path.find("{output}") != std::string::npos;
+    const bool one_file = format == VolumeFormat::Vdb && !placeholder;
+    if (selected.size() > 1 && !placeholder && !one_file) {
+        print_error("--output names " + std::to_string(selected.size()) +
+                    " outputs but -o has no {output} to " +
+                    "tell their files apart (e.g. -o out/{output}.exr)");
+        return kExitBadInput;
+    }
+    if (selected.empty()) {
+        if (placeholder || one_file || program->outputs().size() == 1) {
+            for (const auto& o : program->outputs()) selected.push_back(&o);
+        } else {
+            selected.push_back(&program->outputs().front());
+            if (!a.quiet)
+                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name
+                          << "' only; put {output} in -o (e.g. -o out/{output}.exr) to bake the others too\n";
+        }
+    }
+
+    std::vector<FileJob> jobs;
+    if (one_file) {
+        jobs.push_back({a.output_path, selected, {}});
+    } else {
+        for (const auto* o : selected)
+            jobs.push_back({replace_all(a.output_path, "{output}", o->name), {o}, {}});
+    }
+    std::set<std::string> paths;
+    const fs::path graph_path = fs::absolute(a.graph).lexically_normal();
+    for (auto& j : jobs) {
+        std::vector<std::string> written = {j.path};
+        if (format == VolumeFormat::Atlas) written.push_back(atlas_sidecar_path(j.path));
+        if (format == VolumeFormat::Stack) written = {stack_slice_path(j.path, 0, D)};
+        for (const auto& p : written) {
+            const fs::path abs = fs::absolute(p).lexically_normal();
+            if (abs == graph_path) {
+                print_error(p + ": refusing to overwrite the graph file");
+                return kExitBadInput;
+            }
+            if (!paths.insert(abs.string()).second) {
+                print_error(p + ": two outputs would write the same file");
+                return kExitBadInput;
+            }
+        }
+        if (format == VolumeFormat::Vdb) continue;
+        const auto f = format_for_path(j.path);
+        const bool srgb = j.outputs[0]->color_space == ColorSpace::Srgb;
+        j.write.depth = depth.value_or(f->default_depth(srgb));
+        j.write.srgb = srgb;
+        if (!f->supports(j.write.depth)) {
+            print_error(j.path + ": " + f->name + " cannot store --bit-depth " +
+                        bit_depth_name(j.write.depth));
+            return kExitBadInput;
+        }
+    }
+
+    // Memory: one slab of every output, plus the whole atlas images (and their encoded
+    // copies) for atlases. VDB grids grow with their active voxels only.
+    size_t channels = 0;
+    for (const auto* o : selected) channels += static_cast<size_t>(channel_count(o->type));
+    const size_t slice_bytes = static_cast<size_t>(W) * H * channels * sizeof(float);
+    int slab = v.slab_depth;
+    if (slab == 0)
+        slab = std::max<int>(8, static_cast<int>(kSlabBytes / std::max<size_t>(slice_bytes, 1)) / 8 * 8);
+    slab = std::min(slab, D);
+    const AtlasLayout layout = AtlasLayout::for_volume(W, H, D);
+    size_t bytes = slice_bytes * static_cast<size_t>(slab);
+    if (format == VolumeFormat::Atlas)
+        bytes += static_cast<size_t>(layout.width()) * layout.height() * channels * sizeof(float) * 2;
+    const size_t limit = physical_memory() / 2;
+    if (bytes > limit ||
+        (format == VolumeFormat::Atlas && (layout.width() > kMaxSide || layout.height() > kMaxSide))) {
+        print_error(
+            "a " + a.size + " " + format_name(format) + " bake needs about " + std::to_string(bytes >> 20) +
+            " MiB" +
+            (bytes > limit
+                 ? ", more than half of this machine's memory (" + std::to_string(limit >> 20) + " MiB)"
+                 : ", and its atlas would be wider than " + std::to_string(kMaxSide) + " pixels") +
+            (format == VolumeFormat::Atlas ? "; try --volume-format stack or vdb"
+                                           : "; try a smaller --slab-depth"));
+        return kExitBadInput;
+    }
+
+    // Metadata: the graph file, its hash, and the bake settings.
+    std::string graph_bytes;
+    {
+        std::ifstream in(a.graph, std::ios::binary);
+        std::ostringstream s;
+        s << in.rdbuf();
+        graph_bytes = s.str();
+    }
+    std::map<std::string, std::string> metadata = {
+        {"texgraph:version", "0.1.0"},
+        {"texgraph:graph", a.graph},
+        {"texgraph:graph_hash", fnv1a64(graph_bytes)},
+        {"texgraph:size", std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(D)},
+        {"texgraph:bounds", join_numbers(bounds)},
+    };
+    if (format == VolumeFormat::Vdb) {
+        std::ostringstream t;
+        t << tolerance;
+        metadata["texgraph:vdb_tolerance"] = t.str();
+        metadata["texgraph:vdb_half"] = v.half ? "true" : "false";
+        metadata["texgraph:vdb_compression"] = vdb_compression_name(compression);
+    }
+
+    std::vector<std::unique_ptr<VdbWriter>> writers;
+    std::vector<Image> atlases;
+    for (auto& j : jobs) {
+        if (format == VolumeFormat::Vdb) {
+            std::vector<VdbGridSpec> grids;
+            for (const auto* o : j.outputs) {
+                const int nc = channel_count(o->type);
+                // A single grid takes the name renderers look for; several keep their outputs' names.
+                const std::string name = j.outputs.size() == 1 ? (nc == 3 ? "Cd" : "density") : o->name;
+                grids.push_back({name, nc});
+            }
+            VdbWriteOptions w;
+            w.width = W;
+            w.height = H;
+            w.depth = D;
+            w.bounds = bounds;
+            w.tolerance = static_cast<float>(tolerance);
+            w.half = v.half;
+            w.compression = compression;
+            w.threads = a.threads;
+            w.metadata = metadata;
+            std::string outputs;
+            for (const auto* o : j.outputs) outputs += (outputs.empty() ? "" : ",") + o->name;
+            w.metadata["texgraph:outputs"] = outputs;
+            writers.push_back(std::make_unique<VdbWriter>(std::move(grids), std::move(w)));
+        } else {
+            j.write.metadata = metadata;
+            j.write.metadata["texgraph:output"] = j.outputs[0]->name;
+            if (format == VolumeFormat::Atlas)
+                atlases.emplace_back(layout.width(), layout.height(), channel_count(j.outputs[0]->type));
+        }
+        const fs::path parent = fs::path(j.path).parent_path();
+        std::error_code ec;
+        if (!parent.empty()) fs::create_directories(parent, ec);
+        if (ec) {
+            print_error(parent.string() + ": cannot create the output folder: " + ec.message());
+            return kExitFailure;
+        }
+    }
+
+    VolumeBakeOptions opts;
+    opts.width = W;
+    opts.height = H;
+    opts.depth = D;
+    opts.bounds = bounds;
+    opts.threads = a.threads;
+    for (const auto* o : selected) opts.outputs.push_back(o->name);
+    ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
+    int z0 = 0;
+    opts.progress = [&](size_t done, size_t) {
+        bar.update(static_cast<size_t>(z0) + done, static_cast<size_t>(D));
+    };
+
+    WriteTransaction files;
+    std::string error;
+    std::vector<BakedVolume> baked;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (z0 = 0; z0 < D; z0 += slab) {
+        opts.z_begin = z0;
+        opts.z_end = std::min(D, z0 + slab);
+        bake_3d(*program, opts, baked);
+        for (size_t jn = 0; jn < jobs.size(); ++jn) {
+            const FileJob& j = jobs[jn];
+            for (size_t g = 0; g < j.outputs.size(); ++g) {
+                const auto it = std::find_if(baked.begin(), baked.end(),
+                                             [&](const BakedVolume& b) { return b.output == j.outputs[g]; });
+                const Volume& vol = it->volume;
+                if (format == VolumeFormat::Vdb) {
+                    writers[jn]->add_slab(g, vol, z0);
+                } else if (format == VolumeFormat::Atlas) {
+                    place_slices(vol, z0, layout, atlases[jn]);
+                } else {
+                    Image slice = Image::uninitialized(W, H, vol.channels());
+                    for (int s = 0; s < vol.depth(); ++s) {
+                        std::copy_n(vol.voxel(0, 0, s), slice.size(), slice.data());
+                        if (!files.write(slice, stack_slice_path(j.path, z0 + s, D), j.write, error)) {
+                            print_error(error);
+                            return kExitFailure;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    baked.clear();
+
+    std::vector<std::string> summary;
+    const std::string dims = std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(D);
+    for (size_t jn = 0; jn < jobs.size(); ++jn) {
+        const FileJob& j = jobs[jn];
+        if (format == VolumeFormat::Vdb) {
+            VdbWriter& w = *writers[jn];
+            if (!files.write_with(
+                    j.path,
+                    [&](const std::string& tmp, std::string& err) { return w.write(tmp, j.path, err); },
+                    error)) {
+                print_error(error);
+                return kExitFailure;
+            }
+            std::string grids;
+            for (const auto& s : w.stats())
+                grids += (grids.empty() ? "" : ", ") +
+                         ("'" + s.name + "' " + std::to_string(s.active_voxels) + " active voxels");
+            summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
+                              (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
+            continue;
+        }
+        const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
+        const std::string encoding = std::string(bit_depth_name(j.write.depth)) + (integer ? "-bit " : " ") +
+                                     (j.write.srgb && integer ? "sRGB" : "linear");
+        if (format == VolumeFormat::Atlas) {
+            AtlasSidecar side;
+            side.layout = layout;
+            side.image = fs::path(j.path).filename().string();
+            side.output = j.outputs[0]->name;
+            side.graph = fs::path(a.graph).filename().string();
+            side.color_space = j.write.srgb && integer ? "srgb" : "linear";
+            side.channels = channel_count(j.outputs[0]->type);
+            side.bounds = bounds;
+            if (!files.write(atlases[jn], j.path, j.write, error) ||
+                !files.write_text(atlas_sidecar_text(side), atlas_sidecar_path(j.path), error)) {
+                print_error(error);
+                return kExitFailure;
+            }
+            summary.push_back("wrote " + j.path + " (" + dims + " as " + std::to_string(layout.columns) +
+                              "x" + std::to_string(layout.rows) + " tiles of " + std::to_string(W) + "x" +
+                              std::to_string(H) + ", " + encoding + ") and " + atlas_sidecar_path(j.path));
+        } else {
+            summary.push_back("wrote " + std::to_string(D) + " slices " + stack_slice_path(j.path, 0, D) +
+                              " .. " + stack_slice_path(j.path, D - 1, D) + " (" + std::to_string(W) + "x" +
+                              std::to_string(H) + ", " + encoding + ")");
+        }
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!files.commit(error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    if (!a.quiet) {
+        for (const auto& line : summary) std::cout << line << "\n";
+        std::cout << "baked in " << seconds << " s\n";
+    }
+    return kExitOk;
+}
+
+}  // namespace texgraph::cli

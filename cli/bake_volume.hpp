@@ -1,0 +1,40 @@
+#pragma once
+// texgraph bake with a 3D --size: volumes as OpenVDB files, slice atlases or image stacks.
+
+#include <string>
+#include <vector>
+
+namespace texgraph::cli {
+
+/// The flags of `texgraph bake` that only 3D bakes take ("" or 0: not given).
+struct VolumeFlags {
+    std::string bounds;       // --bounds x0,y0,z0,x1,y1,z1
+    std::string format;       // --volume-format vdb|atlas|stack
+    std::string tolerance;    // --vdb-tolerance T
+    std::string compression;  // --vdb-compression none|zip|blosc
+    bool half = false;        // --vdb-half
+    int slab_depth = 0;       // --slab-depth N
+
+    /// The first of these flags that was given, for "only with a 3D --size" errors.
+    std::string first_given() const;
+};
+
+/// Everything `texgraph bake` parsed, for a 3D bake.
+struct VolumeBakeArgs {
+    std::string graph;
+    std::string size;
+    std::string output_path;
+    std::string bit_depth;
+    std::vector<std::string> outputs;
+    int threads = 0;
+    bool quiet = false;
+    VolumeFlags volume;
+};
+
+/// Whether --size names three dimensions (WxHxD).
+bool is_volume_size(const std::string& size);
+
+/// Bakes a volume; returns the exit code (after printing errors).
+int run_volume_bake(const VolumeBakeArgs& args);
+
+}  // namespace texgraph::cli
