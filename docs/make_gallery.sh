@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Rebakes docs/gallery/ from samples/: each sample's first colour output at 256x256, and a
-# contact sheet docs/gallery/samples.png. Needs build/texgraph and oiiotool.
+# contact sheet docs/gallery/samples.png. Volume samples (samples/*_volume.json) show their
+# middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
+# [0.49, 0.51]), grey copied into R, G, B. Needs build/texgraph and oiiotool.
 # Usage: docs/make_gallery.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +13,15 @@ for graph in samples/*.json; do
   name=$(basename "$graph" .json)
   # The first output whose node gives a colour: bake every output, keep the sRGB PNGs.
   tmp=$(mktemp -d)
+  if [[ "$name" == *_volume ]]; then
+    build/texgraph bake "$graph" --size 256x256x1 --bounds 0,0,0.49,1,1,0.51 --volume-format stack \
+      --bit-depth 8 -o "$tmp/slice.png" --quiet
+    oiiotool "$tmp/slice.z0000.png" --ch Y,Y,Y --chnames R,G,B -o "$out/$name.png"
+    rm -rf "$tmp"
+    sheet+=("$out/$name.png")
+    echo "gallery: $out/$name.png"
+    continue
+  fi
   build/texgraph bake "$graph" --size 256 -o "$tmp/{output}.png" --quiet
   first=""
   for f in "$tmp"/*.png; do
