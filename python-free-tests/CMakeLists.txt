@@ -9,12 +9,16 @@ add_executable(texgraph_tests
   nodes/fractal_test.cpp
   bake/bake_test.cpp
   image/image_io_test.cpp
+  volume/vdb_test.cpp
+  volume/atlas_test.cpp
+  nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
 )
-target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main)
+target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main
+                      OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(texgraph_tests PRIVATE
   TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -269,7 +269,7 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         openvdb::io::File file(path);
         file.open(false);
         std::vector<std::string> names;
-        for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+        for (const auto& g : *file.readAllGridMetadata()) names.push_back(g->getName());  // in file order
         if (names.empty()) {
             error = path + ": the VDB file has no grids";
             return std::nullopt;

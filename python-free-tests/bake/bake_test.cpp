@@ -186,5 +186,48 @@ TEST(Bake3D, TheZeroSliceOfTheUnitBoxIsThe2DBakeOfThatSlice) {
             ASSERT_NEAR(v[k].volume.data()[i], img[k].image.data()[i], 1e-5);
 }
 
+TEST(Bake3D, SlabsGiveTheSameBitsAsAOnePieceBake) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = 19;
+    o.height = 13;
+    o.depth = 11;
+    o.bounds = {-0.3, 0.1, 0.2, 1.7, 0.9, 0.6};
+    std::vector<BakedVolume> whole;
+    bake_3d(*p, o, whole);
+    for (int slab : {1, 3, 4, 11}) {
+        SCOPED_TRACE("slab depth " + std::to_string(slab));
+        std::vector<BakedVolume> part;
+        for (int z0 = 0; z0 < o.depth; z0 += slab) {
+            VolumeBakeOptions s = o;
+            s.z_begin = z0;
+            s.z_end = std::min(o.depth, z0 + slab);
+            s.threads = 1 + z0 % 2;
+            bake_3d(*p, s, part);
+            ASSERT_EQ(part.size(), whole.size());
+            for (size_t k = 0; k < part.size(); ++k) {
+                const Volume& v = part[k].volume;
+                ASSERT_EQ(v.depth(), s.z_end - s.z_begin);
+                ASSERT_EQ(std::memcmp(v.data(), whole[k].volume.voxel(0, 0, z0), v.size() * sizeof(float)), 0)
+                    << "output " << k << ", slab at z " << z0;
+            }
+        }
+    }
+}
+
+TEST(Bake3D, RejectsSlabsOutsideTheDepth) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = o.height = o.depth = 4;
+    std::vector<BakedVolume> v;
+    for (const auto& [b, e] : {std::pair{-1, 2}, {2, 2}, {3, 5}, {4, -1}}) {
+        o.z_begin = b;
+        o.z_end = e;
+        EXPECT_THROW(bake_3d(*p, o, v), std::invalid_argument) << b << " " << e;
+    }
+}
+
 }  // namespace
 }  // namespace texgraph
