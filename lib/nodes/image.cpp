@@ -92,7 +92,9 @@ void register_image_nodes(NodeRegistry& r) {
         string_field("path",
                      "The volume file, relative to the graph file: a .vdb, or an atlas image (.png, .exr, "
                      "...) with its sidecar beside it (atlas.png.json)."),
-        optional_string_field("grid", "", "The VDB grid to sample; empty: the file's first grid."),
+        optional_string_field(
+            "grid", "",
+            "The VDB grid to sample; empty: 'density' if the file has one, else its first grid by name."),
         enum_field("channels", "float", {"float", "color"},
                    "What the volume holds: 'float' (a float grid, a greyscale atlas) or 'color' (a vec3s "
                    "grid, an RGB atlas)."),

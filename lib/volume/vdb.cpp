@@ -269,12 +269,18 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         openvdb::io::File file(path);
         file.open(false);
         std::vector<std::string> names;
-        for (const auto& g : *file.readAllGridMetadata()) names.push_back(g->getName());  // in file order
+        for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
         if (names.empty()) {
             error = path + ": the VDB file has no grids";
             return std::nullopt;
         }
-        std::string name = grid.empty() ? names.front() : grid;
+        // OpenVDB lists grids by name, not in file order: without a name, take the grid
+        // renderers look for first, density, else the first name.
+        std::sort(names.begin(), names.end());
+        std::string name = grid;
+        if (name.empty())
+            name =
+                std::find(names.begin(), names.end(), "density") != names.end() ? "density" : names.front();
         if (std::find(names.begin(), names.end(), name) == names.end()) {
             std::string list;
             for (const auto& n : names) list += (list.empty() ? "'" : ", '") + n + "'";

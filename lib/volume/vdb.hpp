@@ -72,9 +72,9 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
-/// Reads one grid (`grid`, or the first when empty) of a .vdb file into a dense volume over
-/// its bake domain (the texgraph:size metadata when present, else the active bounding
-/// box). See read_volume_file for errors.
+/// Reads one grid (`grid`; when empty, 'density' if there is one, else the first by name)
+/// of a .vdb file into a dense volume over its bake domain (the texgraph:size metadata when
+/// present, else the active bounding box). See read_volume_file for errors.
 std::optional<SampledVolume> read_vdb(const std::string& path, const std::string& grid, size_t max_bytes,
                                       std::string& error);
 

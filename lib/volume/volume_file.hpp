@@ -24,7 +24,8 @@ struct SampledVolume {
 /// 280^3 colours). Larger ones are refused before their voxels are read.
 inline constexpr size_t kMaxSampledVolumeBytes = size_t{256} << 20;
 
-/// Reads `path` by its extension: .vdb (grid `grid`, or the file's first grid when empty)
+/// Reads `path` by its extension: .vdb (grid `grid`; when empty, 'density' if the file has
+/// one, else its first grid by name)
 /// or a slice atlas image with its sidecar `path + ".json"`. Returns nullopt and sets
 /// error (naming the file, without the path itself) when the file is missing, unreadable,
 /// corrupt, not axis-aligned or larger than max_bytes as dense floats. Thread-safe.

@@ -212,7 +212,7 @@ TEST(VdbRead, DensifiesTheBakeDomainAndPlacesItInWorldSpace) {
     EXPECT_EQ(v->voxels.width(), 10) << "the whole bake, although its corners may be inactive";
     EXPECT_EQ(v->voxels.height(), 6);
     EXPECT_EQ(v->voxels.depth(), 5);
-    EXPECT_EQ(v->voxels.channels(), 1) << "the first grid is density";
+    EXPECT_EQ(v->voxels.channels(), 1) << "density is the default grid";
     EXPECT_NEAR(v->origin[0], -1 + 0.5 / 10 * 2, 1e-12);
     EXPECT_NEAR(v->step[1], 0.1, 1e-12);
     EXPECT_NEAR(v->origin[2], 2.05, 1e-12);
@@ -230,13 +230,14 @@ TEST(VdbRead, ReportsMissingGridsHugeGridsAndBadFilesWithoutCrashing) {
     const std::string path = write_vdb(b, 16, {});
     std::string error;
     EXPECT_FALSE(read_vdb(path, "smoke", kMaxSampledVolumeBytes, error));
-    EXPECT_NE(error.find("has no grid 'smoke' (it has 'density', 'Cd')"), std::string::npos) << error;
+    EXPECT_NE(error.find("has no grid 'smoke' (it has 'Cd', 'density')"), std::string::npos) << error;
     EXPECT_FALSE(read_vdb(path, "density", 1000, error));
     EXPECT_NE(error.find("a volume node may load"), std::string::npos) << error;
     EXPECT_FALSE(read_vdb(path + ".missing", "", kMaxSampledVolumeBytes, error));
     EXPECT_NE(error.find("no such file"), std::string::npos) << error;
 
-    // Garbage, an empty file and truncations of a good file at several lengths.
+    // Garbage, an empty file and truncations of a good file at several lengths. Cd is
+    // stored after density, so every truncation cuts it; density may survive the later ones.
     std::ifstream in(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::string bad = (fs::path(test::temp_dir()) / "bad.vdb").string();
@@ -246,8 +247,11 @@ TEST(VdbRead, ReportsMissingGridsHugeGridsAndBadFilesWithoutCrashing) {
         SCOPED_TRACE(content.size());
         std::ofstream(bad, std::ios::binary) << content;
         error.clear();
-        EXPECT_FALSE(read_vdb(bad, "", kMaxSampledVolumeBytes, error));
+        EXPECT_FALSE(read_vdb(bad, "Cd", kMaxSampledVolumeBytes, error));
         EXPECT_NE(error.find(bad), std::string::npos) << error;
+        if (!read_vdb(bad, "density", kMaxSampledVolumeBytes, error)) {
+            EXPECT_NE(error.find(bad), std::string::npos) << error;
+        }
     }
 }
 
