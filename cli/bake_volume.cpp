@@ -163,8 +163,8 @@ int run_volume_bake(const VolumeBakeArgs& a) {
     }
     if (format != VolumeFormat::Vdb) {
         if (ext == ".vdb") {
-            print_error(a.output_path + ": a " + std::string(format_name(format)) +
-                        " is written as images (.exr, .png, .tif, ...), not .vdb");
+            print_error(a.output_path + ": --volume-format " + std::string(format_name(format)) +
+                        " writes images (.exr, .png, .tif, ...), not .vdb");
             return kExitBadInput;
         }
         if (!format_for_path(a.output_path)) {

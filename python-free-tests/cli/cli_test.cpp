@@ -555,6 +555,105 @@ TEST(Cli, BakeOfMissingGraphFileExits2) {
     EXPECT_EQ(list_dir(dir), std::vector<std::string>{});
 }
 
+// --- 3D bakes (their own suite, so that ctest runs them beside Cli) ------------------------
+
+TEST(CliVolume, AtlasAndStackBakesWriteTheirImagesAndSidecar) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    // 10 slices: 4 x 3 tiles of 12 x 8, the last two tiles unused.
+    auto r = texgraph("bake " + quote(graph) + " --size 12x8x10 --bounds 0,0,0,2,1,1 -q -o " +
+                      quote((out / "{output}.png").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    EXPECT_EQ(list_dir(out),
+              (std::vector<std::string>{"albedo.png", "albedo.png.json", "height.png", "height.png.json"}));
+    const Image albedo = read_ok(out / "albedo.png");
+    EXPECT_EQ(albedo.width(), 4 * 12);
+    EXPECT_EQ(albedo.height(), 3 * 8);
+    EXPECT_EQ(albedo.channels(), 3);
+    const auto side = nlohmann::json::parse(read_file(out / "albedo.png.json"));
+    EXPECT_EQ(side["columns"], 4);
+    EXPECT_EQ(side["rows"], 3);
+    EXPECT_EQ(side["slices"], 10);
+    EXPECT_EQ(side["tile_width"], 12);
+    EXPECT_EQ(side["color_space"], "srgb");
+    EXPECT_EQ(nlohmann::json::parse(read_file(out / "height.png.json"))["color_space"], "linear");
+    EXPECT_EQ(side["bounds"][3], 2.0);
+    EXPECT_EQ(albedo.pixel(3 * 12 + 5, 2 * 8 + 5)[0], 0.0f) << "unused tiles are 0";
+
+    // A stack of the same volume: slice k of the stack is tile k of the atlas.
+    const fs::path stack = dir / "stack";
+    r = texgraph("bake " + quote(graph) +
+                 " --size 12x8x10 --bounds 0,0,0,2,1,1 --volume-format stack "
+                 "--output height --bit-depth float -q -o " +
+                 quote((stack / "h.exr").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    std::vector<std::string> expected;
+    for (int k = 0; k < 10; ++k) expected.push_back("h.z000" + std::to_string(k) + ".exr");
+    EXPECT_EQ(list_dir(stack), expected);
+    const Image height_atlas = read_ok(out / "height.png");
+    const Image slice7 = read_ok(stack / "h.z0007.exr");
+    ASSERT_EQ(slice7.width(), 12);
+    for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < 12; ++i)  // 16-bit PNG against float EXR
+            ASSERT_NEAR(height_atlas.pixel(3 * 12 + i, 1 * 8 + j)[0], slice7.pixel(i, j)[0], 1e-4);
+}
+
+TEST(CliVolume, BakeRejectsBadVolumeInputsWithExit2AndWritesNothing) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const std::string g = "bake " + quote(graph) + " ";
+    const std::string vdb = " -o " + quote((out / "v.vdb").string());
+    const std::string png = " -o " + quote((out / "{output}.png").string());
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {g + "--size 16x16x0" + vdb, "--size: expected WxHxD with sides in [1, 65536] for a 3D bake"},
+        {g + "--size 16x16x" + vdb, "--size: expected WxHxD"},
+        {g + "--size 16x70000x4" + vdb, "--size: expected WxHxD"},
+        {g + "--size 8x8x8 --bounds 0,0,0,1,1" + vdb, "--bounds: expected x0,y0,z0,x1,y1,z1"},
+        {g + "--size 8x8x8 --bounds 1,0,0,0,1,1" + vdb, "x0 < x1, y0 < y1 and z0 < z1), got '1,0,0,0,1,1'"},
+        {g + "--size 8x8x8 --bounds 0,0,0,1,1,nan" + vdb, "--bounds: expected"},
+        {g + "--size 16 --bounds 0,0,0,1,1,1" + png, "--bounds: only 3D bakes take it"},
+        {g + "--size 16" + vdb, "a .vdb volume needs a 3D --size WxHxD"},
+        {g + "--size 8x8x8 --volume-format atlas" + vdb,
+         "--volume-format atlas writes images (.exr, .png, .tif, ...), not .vdb"},
+        {g + "--size 8x8x8 --volume-format vdb" + png, "--volume-format vdb writes .vdb files"},
+        {g + "--size 8x8x8 --volume-format cube" + vdb,
+         "--volume-format: expected vdb, atlas or stack, got 'cube'"},
+        {g + "--size 8x8x8 --vdb-half" + png, "--vdb-half: applies to .vdb output only"},
+        {g + "--size 8x8x8 --vdb-tolerance -1" + vdb, "--vdb-tolerance: expected a number >= 0, got '-1'"},
+        {g + "--size 8x8x8 --vdb-compression lz4" + vdb, "--vdb-compression: expected none, zip or blosc"},
+        {g + "--size 8x8x8 --bit-depth half" + vdb, "--bit-depth: applies to atlas and stack output"},
+        {g + "--size 8x8x8 --output height --output albedo" + " -o " + quote((out / "a.png").string()),
+         "-o has no {output}"},
+        {g + "--size 8x8x8 --bit-depth float" + png, "PNG cannot store --bit-depth float"},
+    };
+    for (const auto& [args, message] : cases) {
+        SCOPED_TRACE(args);
+        const auto r = texgraph(args);
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_TRUE(contains(r.err, message)) << r.err;
+        EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+    }
+}
+
+TEST(CliVolume, AVolumeNodeWithAMissingFileIsALocatedErrorWithExit2) {
+    const fs::path dir = test::temp_dir();
+    const fs::path graph = dir / "uses_volume.json";
+    write_file(graph,
+               "{\"texgraph\": 1,\n \"nodes\": {\"v\": {\"type\": \"volume\",\n   \"path\": \"gone.vdb\"}},\n"
+               " \"outputs\": {\"out\": \"v\"}}\n");
+    const auto r =
+        texgraph("bake " + quote(graph.string()) + " --size 8x8x8 -o " + quote((dir / "o.vdb").string()));
+    EXPECT_EQ(r.status, kExitBadInput);
+    EXPECT_TRUE(contains(r.err, graph.string() +
+                                    ":3:12: error: node 'v' (volume): field 'path' cannot load " +
+                                    (dir / "gone.vdb").string() + ": no such file"))
+        << r.err;
+    EXPECT_EQ(list_dir(dir), std::vector<std::string>{"uses_volume.json"});
+}
+
 // --- validate -----------------------------------------------------------------------------
 
 TEST(Cli, ValidatePrintsEveryErrorWithLocation) {

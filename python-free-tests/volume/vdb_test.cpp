@@ -255,5 +255,56 @@ TEST(VdbRead, ReportsMissingGridsHugeGridsAndBadFilesWithoutCrashing) {
     }
 }
 
+TEST(VdbCli, BakeWritesNamedGridsWithTheGraphAndSettingsInTheMetadata) {
+    // One process, two files: the single-output sample (one grid, 'density') and a graph of
+    // two outputs (one grid each, named after them).
+    const fs::path dir = test::temp_dir();
+    const fs::path sample = fs::path(TEXGRAPH_SOURCE_DIR) / "samples" / "cloud_volume.json";
+    const fs::path two = dir / "two.json";
+    std::ofstream(two) << kGraph;
+    const std::string bin = TEXGRAPH_BINARY;
+    std::string output;
+    ASSERT_EQ(test::run_command(bin + " bake " + sample.string() + " --size 24x20x16 -q -o " +
+                                    (dir / "c.vdb").string() + " && " + bin + " bake " + two.string() +
+                                    " --size 16x16x16 --bounds -1,-1,-1,1,1,1 --vdb-tolerance 0.1 --vdb-half "
+                                    "--vdb-compression zip -q -o " +
+                                    (dir / "t.vdb").string(),
+                                &output),
+              0)
+        << output;
+
+    openvdb::MetaMap::Ptr meta;
+    const auto c = read_grids((dir / "c.vdb").string(), &meta);
+    ASSERT_EQ(c->size(), 1u);
+    const auto density = grid_named<openvdb::FloatGrid>(c, "density");
+    ASSERT_TRUE(density);
+    EXPECT_EQ(density->getGridClass(), openvdb::GRID_FOG_VOLUME);
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:graph"), sample.string());
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:size"), "24x20x16");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:bounds"), "0,0,0,1,1,1");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:vdb_compression"), "blosc");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:graph_hash").rfind("fnv1a64:", 0), 0u);
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:graph_hash").size(), 8u + 16u);
+    EXPECT_EQ(density->metaValue<std::string>("texgraph:outputs"), "density");
+    EXPECT_GT(density->activeVoxelCount(), 100u);
+    EXPECT_LT(density->activeVoxelCount(), 24u * 20 * 16) << "the cloud's outside is empty";
+    const openvdb::Vec3d p = density->transform().indexToWorld(openvdb::Coord(0, 0, 0));
+    EXPECT_NEAR(p.x(), 0.5 / 24, 1e-12);
+    EXPECT_NEAR(p.z(), 0.5 / 16, 1e-12);
+
+    const auto t = read_grids((dir / "t.vdb").string(), &meta);
+    ASSERT_EQ(t->size(), 2u);
+    const auto d2 = grid_named<openvdb::FloatGrid>(t, "density");
+    const auto tint = grid_named<openvdb::Vec3SGrid>(t, "tint");
+    ASSERT_TRUE(d2 && tint);
+    EXPECT_TRUE(d2->saveFloatAsHalf());
+    for (auto it = d2->cbeginValueOn(); it; ++it) ASSERT_GT(*it, 0.1f - 1e-3f);
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:vdb_tolerance"), "0.1");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:vdb_half"), "true");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:vdb_compression"), "zip");
+    EXPECT_EQ(meta->metaValue<std::string>("texgraph:bounds"), "-1,-1,-1,1,1,1");
+    EXPECT_NEAR(tint->transform().indexToWorld(openvdb::Coord(15, 15, 15)).y(), 1 - 1.0 / 16, 1e-12);
+}
+
 }  // namespace
 }  // namespace texgraph
