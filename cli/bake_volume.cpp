@@ -438,7 +438,8 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             std::string grids;
             for (const auto& s : w.stats())
                 grids += (grids.empty() ? "" : ", ") +
-                         ("'" + s.name + "' " + std::to_string(s.active_voxels) + " active voxels");
+                         ("'" + s.name + "' " + std::to_string(s.active_voxels) + " active voxels, " +
+                          std::to_string(s.memory_bytes >> 20) + " MiB in memory");
             summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
                               (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
             continue;

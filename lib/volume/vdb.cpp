@@ -67,8 +67,10 @@ openvdb::math::Transform::Ptr bake_transform(const VdbWriteOptions& o) {
     return openvdb::math::Transform::createLinearTransform(m);
 }
 
-/// Turns one slab into leaf nodes of `grid`: leaves are found or made serially, filled in
-/// parallel (each by one task), and the new ones with active voxels added to the tree.
+/// Turns one slab into leaf nodes of `grid`, one layer of leaves (8 slices) at a time so that
+/// the new leaves never hold more than a layer beyond the grid: leaves are found or made
+/// serially, filled in parallel (each by one task), and the new ones with active voxels
+/// added to the tree.
 template <class GridT>
 void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::task_arena& arena) {
     using Traits = GridTraits<GridT>;
@@ -82,8 +84,9 @@ void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::
 
     std::vector<LeafT*> leaves;
     std::vector<std::unique_ptr<LeafT>> fresh;  // owned until handed to the tree
-    const int lz0 = z0 - ((z0 % kDim) + kDim) % kDim;
-    for (int lz = lz0; lz < z1; lz += kDim)
+    for (int lz = z0 - ((z0 % kDim) + kDim) % kDim; lz < z1; lz += kDim) {
+        leaves.clear();
+        fresh.clear();
         for (int ly = 0; ly < H; ly += kDim)
             for (int lx = 0; lx < W; lx += kDim) {
                 const Coord origin(lx, ly, lz);
@@ -94,25 +97,27 @@ void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::
                     leaves.push_back(fresh.back().get());
                 }
             }
-    arena.execute([&] {
-        tbb::parallel_for(size_t{0}, leaves.size(), [&](size_t t) {
-            LeafT& leaf = *leaves[t];
-            const Coord o = leaf.origin();
-            for (int z = std::max(o.z(), z0); z < std::min(o.z() + kDim, z1); ++z)
-                for (int y = o.y(); y < std::min(o.y() + kDim, H); ++y)
-                    for (int x = o.x(); x < std::min(o.x() + kDim, W); ++x) {
-                        const ValueT v = Traits::value(slab.voxel(x, y, z - z0));
-                        const openvdb::Index offset = LeafT::coordToOffset(Coord(x, y, z));
-                        // Inactive voxels hold the background exactly, so pruning is lossless.
-                        if (Traits::magnitude(v) > tolerance)
-                            leaf.setValueOn(offset, v);
-                        else
-                            leaf.setValueOff(offset, zero);
-                    }
+        const int za = std::max(lz, z0), zb = std::min(lz + kDim, z1);
+        arena.execute([&] {
+            tbb::parallel_for(size_t{0}, leaves.size(), [&](size_t t) {
+                LeafT& leaf = *leaves[t];
+                const Coord o = leaf.origin();
+                for (int z = za; z < zb; ++z)
+                    for (int y = o.y(); y < std::min(o.y() + kDim, H); ++y)
+                        for (int x = o.x(); x < std::min(o.x() + kDim, W); ++x) {
+                            const ValueT v = Traits::value(slab.voxel(x, y, z - z0));
+                            const openvdb::Index offset = LeafT::coordToOffset(Coord(x, y, z));
+                            // Inactive voxels hold the background exactly, so pruning is lossless.
+                            if (Traits::magnitude(v) > tolerance)
+                                leaf.setValueOn(offset, v);
+                            else
+                                leaf.setValueOff(offset, zero);
+                        }
+            });
         });
-    });
-    for (auto& leaf : fresh)
-        if (!leaf->isEmpty()) tree.addLeaf(leaf.release());
+        for (auto& leaf : fresh)
+            if (!leaf->isEmpty()) tree.addLeaf(leaf.release());
+    }
 }
 
 /// The grid's domain: the bake's index box when texgraph wrote it, else its active box.

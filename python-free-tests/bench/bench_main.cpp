@@ -2,19 +2,24 @@
 //   BM_Kernel_*: the noise kernel alone on the grid;
 //   BM_Graph_*:  a graph file through the compiler, evaluator and bake, one thread;
 //   BM_Bake_*:   whole sample bakes on every core;
+//   BM_Volume_*: 3D bakes with their export (VDB), slab by slab as `texgraph bake` does;
 //   BM_libnoise_*: libnoise (a peer) on the same grid, when CMake found it.
 // Grids: 1024^2 samples for 2D, 128^3 for 3D, frequency 0.02 per sample, lacunarity 2,
 // gain 0.5. Items per second are samples per second.
 
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "bake/bake.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/perlin.hpp"
+#include "volume/vdb.hpp"
 
 #ifdef TEXGRAPH_HAVE_LIBNOISE
 #include <noise.h>
@@ -182,6 +187,48 @@ BENCHMARK_CAPTURE(BM_Bake_Sample, clouds, "clouds.json")
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// samples/cloud_volume.json baked at N^3 over the unit box on every core, in slabs of about
+// 64 MiB (as `texgraph bake` does), each slab inserted into a sparse FloatGrid, then written
+// with Blosc to a temporary .vdb: bake + export, as `texgraph bake --size NxNxN -o x.vdb`.
+void BM_Volume_CloudToVdb(benchmark::State& state) {
+    std::ifstream in(std::string(TEXGRAPH_SOURCE_DIR) + "/samples/cloud_volume.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    const auto p = compile_or_die(text.str());
+    const int n = static_cast<int>(state.range(0));
+    const int slab =
+        std::min(n, std::max(8, static_cast<int>((size_t{64} << 20) / (size_t{4} * n * n)) / 8 * 8));
+    const std::string path =
+        (std::filesystem::temp_directory_path() / ("texgraph-bench-" + std::to_string(::getpid()) + ".vdb"))
+            .string();
+    uint64_t active = 0;
+    for (auto _ : state) {
+        VdbWriteOptions w;
+        w.width = w.height = w.depth = n;
+        VdbWriter writer({{"density", 1}}, w);
+        VolumeBakeOptions o;
+        o.width = o.height = o.depth = n;
+        std::vector<BakedVolume> volumes;
+        for (int z0 = 0; z0 < n; z0 += slab) {
+            o.z_begin = z0;
+            o.z_end = std::min(n, z0 + slab);
+            bake_3d(*p, o, volumes);
+            writer.add_slab(0, volumes[0].volume, z0);
+        }
+        std::string error;
+        if (!writer.write(path, path, error)) {
+            state.SkipWithError(error.c_str());
+            break;
+        }
+        active = writer.stats()[0].active_voxels;
+    }
+    std::filesystem::remove(path);
+    state.SetItemsProcessed(state.iterations() * n * n * n);
+    state.counters["active_voxels"] = static_cast<double>(active);
+}
+BENCHMARK(BM_Volume_CloudToVdb)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Volume_CloudToVdb)->Arg(512)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 #ifdef TEXGRAPH_HAVE_LIBNOISE
 void libnoise_3d(benchmark::State& state, int octaves) {
