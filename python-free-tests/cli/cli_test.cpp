@@ -597,6 +597,17 @@ TEST(CliVolume, AtlasAndStackBakesWriteTheirImagesAndSidecar) {
     for (int j = 0; j < 8; ++j)
         for (int i = 0; i < 12; ++i)  // 16-bit PNG against float EXR
             ASSERT_NEAR(height_atlas.pixel(3 * 12 + i, 1 * 8 + j)[0], slice7.pixel(i, j)[0], 1e-4);
+
+    // The atlas joins a graph through a volume node (path relative to the graph file):
+    // baked again over the same box, it gives the same atlas back.
+    write_file(out / "resample.json", R"({"texgraph": 1, "tileable": false,
+        "nodes": {"v": {"type": "volume", "path": "height.png", "wrap": "clamp"}}, "outputs": {"h": "v"}})");
+    r = texgraph("bake " + quote((out / "resample.json").string()) +
+                 " --size 12x8x10 --bounds 0,0,0,2,1,1 -q -o " + quote((dir / "again.png").string()));
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    const Image again = read_ok(dir / "again.png");
+    ASSERT_EQ(again.width(), height_atlas.width());
+    for (size_t i = 0; i < again.size(); ++i) ASSERT_NEAR(again.data()[i], height_atlas.data()[i], 1e-4) << i;
 }
 
 TEST(CliVolume, BakeRejectsBadVolumeInputsWithExit2AndWritesNothing) {
