@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -22,6 +23,25 @@ bool same_path(const std::string& a, const std::string& b) {
 }
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
+    return s;
+}
+
+void ProgressBar::update(size_t done, size_t total) {
+    if (!m_enabled || total == 0) return;
+    const int percent = static_cast<int>(100 * done / total);
+    if (percent == m_last) return;
+    m_last = percent;
+    constexpr int kWidth = 40;
+    const int filled = percent * kWidth / 100;
+    std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################",
+                 kWidth - filled, "", percent);
+    if (done == total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+}
 
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings) {
     constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;

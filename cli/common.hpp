@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the subcommands: exit codes, loading graphs, printing diagnostics.
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -20,12 +21,26 @@ std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
 
-/// Bytes of physical memory (8 GiB when the system does not say).
+/// s with every `from` replaced by `to`.
+std::string replace_all(std::string s, const std::string& from, const std::string& to);
+
+/// Bytes of RAM of this machine (8 GiB when it cannot be told).
 size_t physical_memory();
 /// The most memory one run may plan to use: half the machine's memory.
 inline size_t memory_budget() { return physical_memory() / 2; }
 
 /// Whether two paths name the same file (after making them absolute and normal).
 bool same_path(const std::string& a, const std::string& b);
+
+/// A progress bar on stderr, "[####    ]  42%", redrawn when the percentage changes.
+class ProgressBar {
+public:
+    explicit ProgressBar(bool enabled) : m_enabled(enabled) {}
+    void update(size_t done, size_t total);
+
+private:
+    bool m_enabled;
+    int m_last = -1;
+};
 
 }  // namespace texgraph::cli

@@ -11,13 +11,18 @@ add_executable(texgraph_tests
   image/image_io_test.cpp
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
+  volume/vdb_test.cpp
+  volume/atlas_test.cpp
+  nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
 )
-# OpenImageIO directly too: tests check written textures with its TextureSystem.
-target_link_libraries(texgraph_tests PRIVATE texgraph_bake OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
+# OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
+# TextureSystem and written volumes with OpenVDB.
+target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main
+                      OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(texgraph_tests PRIVATE
   TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

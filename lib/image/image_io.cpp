@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -296,6 +297,35 @@ bool WriteTransaction::write_bytes(const void* data, size_t size, const std::str
     if (f) ok = std::fclose(f) == 0 && ok;
     if (!ok) {
         error = path + ": write failed";
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        return false;
+    }
+    m_files.emplace_back(tmp.string(), path);
+    return true;
+}
+
+bool WriteTransaction::write_text(const std::string& text, const std::string& path, std::string& error) {
+    return write_with(
+        path,
+        [&](const std::string& tmp, std::string& err) {
+            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+            out << text;
+            out.close();
+            if (!out) {
+                err = path + ": write failed";
+                return false;
+            }
+            return true;
+        },
+        error);
+}
+
+bool WriteTransaction::write_with(const std::string& path,
+                                  const std::function<bool(const std::string&, std::string&)>& writer,
+                                  std::string& error) {
+    const fs::path tmp = temporary_name(fs::path(path));
+    if (!writer(tmp.string(), error)) {
         std::error_code ec;
         fs::remove(tmp, ec);
         return false;
