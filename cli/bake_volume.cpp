@@ -24,6 +24,8 @@
 #include "bake_volume.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
+#include "mip/mip_pyramid.hpp"
 #include "volume/atlas.hpp"
 #include "volume/vdb.hpp"
 
@@ -39,9 +41,19 @@ constexpr int kMaxSide = 65536;
 /// Memory for one slab of all outputs, when --slab-depth is not given.
 constexpr size_t kSlabBytes = size_t{64} << 20;
 
-enum class VolumeFormat { Vdb, Atlas, Stack };
+enum class VolumeFormat { Vdb, Atlas, Stack, Dds };
 const char* format_name(VolumeFormat f) {
-    return f == VolumeFormat::Vdb ? "vdb" : f == VolumeFormat::Atlas ? "atlas" : "stack";
+    switch (f) {
+        case VolumeFormat::Vdb:
+            return "vdb";
+        case VolumeFormat::Atlas:
+            return "atlas";
+        case VolumeFormat::Stack:
+            return "stack";
+        case VolumeFormat::Dds:
+            return "dds";
+    }
+    return "?";
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -146,22 +158,64 @@ int run_volume_bake(const VolumeBakeArgs& a) {
 
     // The format: --volume-format, else the extension (.vdb: VDB; an image: atlas).
     const std::string ext = lower_extension(a.output_path);
-    VolumeFormat format = ext == ".vdb" ? VolumeFormat::Vdb : VolumeFormat::Atlas;
-    if (v.format == "vdb") {
+    VolumeFormat format = ext == ".vdb"   ? VolumeFormat::Vdb
+                          : ext == ".dds" ? VolumeFormat::Dds
+                                          : VolumeFormat::Atlas;
+    if (v.format == "dds") {
+        format = VolumeFormat::Dds;
+    } else if (v.format == "vdb") {
         format = VolumeFormat::Vdb;
     } else if (v.format == "atlas") {
         format = VolumeFormat::Atlas;
     } else if (v.format == "stack") {
         format = VolumeFormat::Stack;
     } else if (!v.format.empty()) {
-        print_error("--volume-format: expected vdb, atlas or stack, got '" + v.format + "'");
+        print_error("--volume-format: expected vdb, atlas, stack or dds, got '" + v.format + "'");
         return kExitBadInput;
     }
     if (format == VolumeFormat::Vdb && ext != ".vdb") {
         print_error(a.output_path + ": --volume-format vdb writes .vdb files (use -o NAME.vdb)");
         return kExitBadInput;
     }
-    if (format != VolumeFormat::Vdb) {
+    if ((format == VolumeFormat::Dds) != (ext == ".dds")) {
+        print_error(a.output_path + (format == VolumeFormat::Dds
+                                         ? ": --volume-format dds writes .dds files (use -o NAME.dds)"
+                                         : ": .dds volume textures need --volume-format dds (or none)"));
+        return kExitBadInput;
+    }
+    // Mip chains: only DDS volume textures hold them.
+    const auto mip_filter = parse_mip_filter(a.mip_filter);
+    if (!mip_filter) {
+        print_error("--mip-filter: expected box, triangle, kaiser or lanczos3, got '" + a.mip_filter + "'");
+        return kExitBadInput;
+    }
+    std::optional<WrapMode> wrap;
+    if (!a.wrap.empty() && !(wrap = parse_wrap_mode(a.wrap))) {
+        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
+        return kExitBadInput;
+    }
+    std::optional<DdsFormat> dds_format;
+    if (!a.dds_format.empty() && !(dds_format = parse_dds_format(a.dds_format))) {
+        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
+        return kExitBadInput;
+    }
+    if (a.mips && format != VolumeFormat::Dds) {
+        print_error("--mips: a 3D bake holds mip levels only as a DDS volume texture (-o NAME.dds)");
+        return kExitBadInput;
+    }
+    if (a.mip_mode != "filter") {
+        print_error("--mip-mode " + a.mip_mode + ": 3D bakes filter their mip levels (--mip-mode filter)");
+        return kExitBadInput;
+    }
+    if (!a.mips && (a.mip_filter != "box" || !a.wrap.empty())) {
+        print_error("--mip-filter and --wrap apply to mip pyramids: add --mips");
+        return kExitBadInput;
+    }
+    if (format != VolumeFormat::Dds && dds_format) {
+        print_error("--dds-format: the output " + a.output_path + " is not a .dds file");
+        return kExitBadInput;
+    }
+    if (format != VolumeFormat::Vdb && format != VolumeFormat::Dds) {
         if (ext == ".vdb") {
             print_error(a.output_path + ": --volume-format " + std::string(format_name(format)) +
                         " writes images (.exr, .png, .tif, ...), not .vdb");
@@ -275,6 +329,19 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             }
         }
         if (format == VolumeFormat::Vdb) continue;
+        if (format == VolumeFormat::Dds) {
+            const bool srgb = j.outputs[0]->color_space == ColorSpace::Srgb;
+            j.write.srgb = srgb;
+            j.write.depth = depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16);
+            const int nc = channel_count(j.outputs[0]->type);
+            if (dds_format.value_or(default_dds_format(nc, srgb, j.write.depth)) == DdsFormat::R16 &&
+                nc != 1) {
+                print_error(j.path + ": --dds-format r16 holds one channel, and output '" +
+                            j.outputs[0]->name + "' is a colour");
+                return kExitBadInput;
+            }
+            continue;
+        }
         const auto f = format_for_path(j.path);
         const bool srgb = j.outputs[0]->color_space == ColorSpace::Srgb;
         j.write.depth = depth.value_or(f->default_depth(srgb));
@@ -299,6 +366,8 @@ int run_volume_bake(const VolumeBakeArgs& a) {
     size_t bytes = slice_bytes * static_cast<size_t>(slab);
     if (format == VolumeFormat::Atlas)
         bytes += static_cast<size_t>(layout.width()) * layout.height() * channels * sizeof(float) * 2;
+    if (format == VolumeFormat::Dds)  // the whole volume, its pyramid (8/7) and the file's bytes
+        bytes += static_cast<size_t>(W) * H * D * channels * sizeof(float) * 3;
     const size_t limit = physical_memory() / 2;
     if (bytes > limit ||
         (format == VolumeFormat::Atlas && (layout.width() > kMaxSide || layout.height() > kMaxSide))) {
@@ -309,6 +378,7 @@ int run_volume_bake(const VolumeBakeArgs& a) {
                  ? ", more than half of this machine's memory (" + std::to_string(limit >> 20) + " MiB)"
                  : ", and its atlas would be wider than " + std::to_string(kMaxSide) + " pixels") +
             (format == VolumeFormat::Atlas ? "; try --volume-format stack or vdb"
+             : format == VolumeFormat::Dds ? "; DDS volume textures hold the whole volume, try a smaller size"
                                            : "; try a smaller --slab-depth"));
         return kExitBadInput;
     }
@@ -338,6 +408,7 @@ int run_volume_bake(const VolumeBakeArgs& a) {
 
     std::vector<std::unique_ptr<VdbWriter>> writers;
     std::vector<Image> atlases;
+    std::vector<MipPyramid> volumes;  // DDS: the whole volume, in its pyramid's level 0
     for (auto& j : jobs) {
         if (format == VolumeFormat::Vdb) {
             std::vector<VdbGridSpec> grids;
@@ -366,6 +437,8 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             j.write.metadata["texgraph:output"] = j.outputs[0]->name;
             if (format == VolumeFormat::Atlas)
                 atlases.emplace_back(layout.width(), layout.height(), channel_count(j.outputs[0]->type));
+            if (format == VolumeFormat::Dds)
+                volumes.emplace_back(W, H, D, channel_count(j.outputs[0]->type), a.mips ? 0 : 1);
         }
         const fs::path parent = fs::path(j.path).parent_path();
         std::error_code ec;
@@ -407,6 +480,10 @@ int run_volume_bake(const VolumeBakeArgs& a) {
                     writers[jn]->add_slab(g, vol, z0);
                 } else if (format == VolumeFormat::Atlas) {
                     place_slices(vol, z0, layout, atlases[jn]);
+                } else if (format == VolumeFormat::Dds) {
+                    const size_t slice = static_cast<size_t>(W) * H * vol.channels();
+                    std::copy_n(vol.data(), vol.size(),
+                                volumes[jn].data(0) + static_cast<size_t>(z0) * slice);
                 } else {
                     Image slice = Image::uninitialized(W, H, vol.channels());
                     for (int s = 0; s < vol.depth(); ++s) {
@@ -442,6 +519,30 @@ int run_volume_bake(const VolumeBakeArgs& a) {
                           std::to_string(s.memory_bytes >> 20) + " MiB in memory");
             summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
                               (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
+            continue;
+        }
+        if (format == VolumeFormat::Dds) {
+            MipPyramid& p = volumes[jn];
+            if (a.mips) {
+                MipOptions mo;
+                mo.filter = *mip_filter;
+                mo.wrap = wrap.value_or(program->tileable() ? WrapMode::Repeat : WrapMode::Clamp);
+                mo.threads = a.threads;
+                fill_mip_levels(p, mo);
+            }
+            MipWriteOptions mw;
+            mw.file = j.write;
+            mw.dds = dds_format;
+            std::vector<std::string> written;
+            if (!write_mip_pyramid(files, p, j.path, mw, written, error)) {
+                print_error(error);
+                return kExitFailure;
+            }
+            const DdsFormat f =
+                dds_format.value_or(default_dds_format(p.channels(), j.write.srgb, j.write.depth));
+            summary.push_back("wrote " + j.path + " (" + dims + " DDS volume texture, " + dds_format_name(f) +
+                              ", " + std::to_string(p.levels()) +
+                              (p.levels() == 1 ? " level)" : " mip levels)"));
             continue;
         }
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;

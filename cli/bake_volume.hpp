@@ -9,7 +9,7 @@ namespace texgraph::cli {
 /// The flags of `texgraph bake` that only 3D bakes take ("" or 0: not given).
 struct VolumeFlags {
     std::string bounds;       // --bounds x0,y0,z0,x1,y1,z1
-    std::string format;       // --volume-format vdb|atlas|stack
+    std::string format;       // --volume-format vdb|atlas|stack|dds
     std::string tolerance;    // --vdb-tolerance T
     std::string compression;  // --vdb-compression none|zip|blosc
     bool half = false;        // --vdb-half
@@ -29,6 +29,12 @@ struct VolumeBakeArgs {
     int threads = 0;
     bool quiet = false;
     VolumeFlags volume;
+    // Mip chains (DDS volume textures only)
+    bool mips = false;
+    std::string mip_filter = "box";
+    std::string mip_mode = "filter";
+    std::string wrap;
+    std::string dds_format;
 };
 
 /// Whether --size names three dimensions (WxHxD).

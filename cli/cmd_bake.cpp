@@ -62,9 +62,13 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }
 
 int run_bake(const BakeArgs& a) {
+    if (is_volume_size(a.size) && a.level_files) {
+        print_error("--level-files: a 3D bake's mip levels go into one DDS volume texture");
+        return kExitBadInput;
+    }
     if (is_volume_size(a.size))
-        return run_volume_bake(
-            {a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet, a.volume});
+        return run_volume_bake({a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet,
+                                a.volume, a.mips, a.mip_filter, a.mip_mode, a.wrap, a.dds_format});
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
         print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +

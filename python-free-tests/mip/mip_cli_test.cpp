@@ -3,10 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
+#include "bake/bake.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "test_util.hpp"
@@ -135,6 +140,55 @@ TEST(MipCli, BakeWritesPyramidsInEveryContainer) {
     ASSERT_EQ(r.status, 0) << r.output;
     for (int k = 0; k < 5; ++k) EXPECT_TRUE(fs::exists(level_file_name(dir + "/ramp.png", k))) << k;
     EXPECT_FALSE(fs::exists(level_file_name(dir + "/ramp.png", 5)));
+}
+
+TEST(MipCli, VolumeBakesBecomeDdsVolumeTexturesWithMips) {
+    const std::string dir = test::temp_dir();
+    const std::string cloud = (kSourceDir / "samples/cloud_volume.json").string();
+    CommandResult r =
+        texgraph("bake " + cloud + " --size 16x16x8 -q --mips --output density -o " + dir + "/v.dds");
+    ASSERT_EQ(r.status, 0) << r.output;
+    std::FILE* f = std::fopen((dir + "/v.dds").c_str(), "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<uint8_t> b(1 << 16);
+    b.resize(std::fread(b.data(), 1, b.size(), f));
+    std::fclose(f);
+    auto u32 = [&](size_t at) {
+        return b[at] | b[at + 1] << 8 | b[at + 2] << 16 | static_cast<uint32_t>(b[at + 3]) << 24;
+    };
+    ASSERT_GE(b.size(), 128u);
+    EXPECT_EQ(u32(24), 8u);          // depth
+    EXPECT_EQ(u32(28), 5u);          // 16x16x8, 8x8x4, 4x4x2, 2x2x1, 1x1x1
+    EXPECT_EQ(u32(112), 0x200000u);  // DDSCAPS2_VOLUME
+    EXPECT_EQ(u32(80), 0x20000u);    // r16 (luminance) for a float output
+    EXPECT_EQ(b.size(), 128u + 2u * (16 * 16 * 8 + 8 * 8 * 4 + 4 * 4 * 2 + 2 * 2 + 1));
+    // Level 0 holds the bake, voxel for voxel (x fastest, then y, then z).
+    std::ifstream in(cloud);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto program = test::compile_ok(text);
+    ASSERT_TRUE(program);
+    VolumeBakeOptions o;
+    o.width = o.height = 16;
+    o.depth = 8;
+    o.outputs = {"density"};
+    std::vector<BakedVolume> baked;
+    bake_3d(*program, o, baked);
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 16; y += 5)
+            for (int x = 0; x < 16; x += 3) {
+                const size_t at = 128 + 2 * (static_cast<size_t>(z) * 256 + y * 16 + x);
+                const float v = std::clamp(*baked[0].volume.voxel(x, y, z), 0.0f, 1.0f);
+                ASSERT_EQ(b[at] | b[at + 1] << 8, static_cast<int>(v * 65535.0f + 0.5f))
+                    << x << "," << y << "," << z;
+            }
+    // Without --mips, one level; --mips with other volume formats is refused.
+    r = texgraph("bake " + cloud + " --size 8x8x8 -q --output density -o " + dir + "/one.dds");
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(fs::file_size(dir + "/one.dds"), 128u + 2u * 512);
+    r = texgraph("bake " + cloud + " --size 8x8x8 --mips -o " + dir + "/v.vdb");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("only as a DDS volume texture"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/v.vdb"));
 }
 
 /// PSNR of b against a (peak 1).
