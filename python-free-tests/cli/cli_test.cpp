@@ -631,7 +631,7 @@ TEST(CliVolume, BakeRejectsBadVolumeInputsWithExit2AndWritesNothing) {
          "--volume-format atlas writes images (.exr, .png, .tif, ...), not .vdb"},
         {g + "--size 8x8x8 --volume-format vdb" + png, "--volume-format vdb writes .vdb files"},
         {g + "--size 8x8x8 --volume-format cube" + vdb,
-         "--volume-format: expected vdb, atlas or stack, got 'cube'"},
+         "--volume-format: expected vdb, atlas, stack or dds, got 'cube'"},
         {g + "--size 8x8x8 --vdb-half" + png, "--vdb-half: applies to .vdb output only"},
         {g + "--size 8x8x8 --vdb-tolerance -1" + vdb, "--vdb-tolerance: expected a number >= 0, got '-1'"},
         {g + "--size 8x8x8 --vdb-compression lz4" + vdb, "--vdb-compression: expected none, zip or blosc"},
