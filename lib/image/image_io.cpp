@@ -353,6 +353,46 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
     return t.write(img, path, options, error) && t.commit(error);
 }
 
+namespace {
+
+/// Reads the whole first subimage of `in` (opened on `path`) as float. Large scanline EXR
+/// files are read in horizontal bands, each by its own reader on its own thread:
+/// OpenImageIO reads a scanline file chunk by chunk, so OpenEXR's thread pool would
+/// otherwise decompress one chunk at a time.
+bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std::string& error) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const int nc = spec.nchannels;
+    const size_t row = static_cast<size_t>(spec.width) * nc;
+    const int bands = std::min<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
+                                    spec.height / 256);
+    if (bands < 2 || spec.tile_width != 0 || std::string(in.format_name()) != "openexr") {
+        if (in.read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, dst)) return true;
+        error = path + ": cannot read image: " + in.geterror();
+        return false;
+    }
+    std::vector<std::string> errors(static_cast<size_t>(bands));
+    std::vector<std::thread> threads;
+    for (int b = 0; b < bands; ++b)
+        threads.emplace_back([&, b] {
+            // Bands start on multiples of 64 rows, a multiple of every EXR chunk height.
+            const int y0 = spec.y + spec.height * b / bands / 64 * 64;
+            const int y1 = b + 1 == bands ? spec.y + spec.height : spec.y + spec.height * (b + 1) / bands / 64 * 64;
+            auto reader = OIIO::ImageInput::open(path);
+            if (!reader || !reader->read_scanlines(0, 0, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT,
+                                                   dst + static_cast<size_t>(y0 - spec.y) * row))
+                errors[static_cast<size_t>(b)] = reader ? reader->geterror() : OIIO::geterror();
+        });
+    for (auto& t : threads) t.join();
+    for (const auto& e : errors)
+        if (!e.empty()) {
+            error = path + ": cannot read image: " + e;
+            return false;
+        }
+    return true;
+}
+
+}  // namespace
+
 bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
                      bool decode_srgb) {
     init_io_threads();
@@ -371,10 +411,7 @@ bool read_image_into(const std::string& path, float* dst, size_t floats, std::st
         error = path + ": the image changed size while it was being read";
         return false;
     }
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, dst)) {
-        error = path + ": cannot read image: " + in->geterror();
-        return false;
-    }
+    if (!read_pixels(path, *in, dst, error)) return false;
     const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
     if (decode_srgb && (cs == "sRGB" || cs.empty()) && spec.format.basetype != OIIO::TypeDesc::FLOAT &&
         spec.format.basetype != OIIO::TypeDesc::HALF) {

@@ -45,6 +45,22 @@ TEST(ImageIo, FloatExrRoundTripsExactly) {
     for (size_t i = 0; i < img.size(); ++i) EXPECT_EQ(back->data()[i], img.data()[i]);
 }
 
+TEST(ImageIo, LargeScanlineExrIsReadInBandsExactly) {
+    // Tall enough to be read in parallel bands (at least 512 rows), and a height that is
+    // not a multiple of the bands' 64-row alignment.
+    Image img(37, 1001, 2);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = static_cast<float>(i % 9973) * 0.25f - 7.0f;
+    const std::string path = test::temp_dir() + "/tall.exr";
+    WriteOptions o;
+    o.depth = BitDepth::Float;
+    std::string error;
+    ASSERT_TRUE(write_image(img, path, o, error)) << error;
+    const auto back = read_image(path, error);
+    ASSERT_TRUE(back) << error;
+    ASSERT_EQ(back->height(), 1001);
+    for (size_t i = 0; i < img.size(); ++i) ASSERT_EQ(back->data()[i], img.data()[i]) << i;
+}
+
 TEST(ImageIo, EightBitSrgbIsEncodedAndRounded) {
     const std::string path = test::temp_dir() + "/a.png";
     Image img(2, 1, 1);
