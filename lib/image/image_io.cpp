@@ -363,8 +363,8 @@ bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std:
     const OIIO::ImageSpec& spec = in.spec();
     const int nc = spec.nchannels;
     const size_t row = static_cast<size_t>(spec.width) * nc;
-    const int bands = std::min<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
-                                    spec.height / 256);
+    const int bands =
+        std::min<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), spec.height / 256);
     if (bands < 2 || spec.tile_width != 0 || std::string(in.format_name()) != "openexr") {
         if (in.read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, dst)) return true;
         error = path + ": cannot read image: " + in.geterror();
@@ -376,7 +376,8 @@ bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std:
         threads.emplace_back([&, b] {
             // Bands start on multiples of 64 rows, a multiple of every EXR chunk height.
             const int y0 = spec.y + spec.height * b / bands / 64 * 64;
-            const int y1 = b + 1 == bands ? spec.y + spec.height : spec.y + spec.height * (b + 1) / bands / 64 * 64;
+            const int y1 =
+                b + 1 == bands ? spec.y + spec.height : spec.y + spec.height * (b + 1) / bands / 64 * 64;
             auto reader = OIIO::ImageInput::open(path);
             if (!reader || !reader->read_scanlines(0, 0, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT,
                                                    dst + static_cast<size_t>(y0 - spec.y) * row))
