@@ -184,21 +184,13 @@ int run_volume_bake(const VolumeBakeArgs& a) {
         return kExitBadInput;
     }
     // Mip chains: only DDS volume textures hold them.
-    const auto mip_filter = parse_mip_filter(a.mip_filter);
-    if (!mip_filter) {
-        print_error("--mip-filter: expected box, triangle, kaiser or lanczos3, got '" + a.mip_filter + "'");
-        return kExitBadInput;
-    }
+    std::optional<MipFilter> mip_filter;
     std::optional<WrapMode> wrap;
-    if (!a.wrap.empty() && !(wrap = parse_wrap_mode(a.wrap))) {
-        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
-        return kExitBadInput;
-    }
     std::optional<DdsFormat> dds_format;
-    if (!a.dds_format.empty() && !(dds_format = parse_dds_format(a.dds_format))) {
-        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
+    if (!parse_mip_filter_flag("--mip-filter", a.mip_filter, mip_filter) || !parse_wrap_flag(a.wrap, wrap) ||
+        !parse_dds_format_flag(a.dds_format, dds_format))
         return kExitBadInput;
-    }
+    if (!mip_filter) mip_filter = MipFilter::Box;
     if (a.mips && format != VolumeFormat::Dds) {
         print_error("--mips: a 3D bake holds mip levels only as a DDS volume texture (-o NAME.dds)");
         return kExitBadInput;
@@ -261,48 +253,19 @@ int run_volume_bake(const VolumeBakeArgs& a) {
         return kExitBadInput;
     }
     std::optional<BitDepth> depth;
-    if (!a.bit_depth.empty()) {
-        depth = parse_bit_depth(a.bit_depth);
-        if (!depth) {
-            print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
-            return kExitBadInput;
-        }
-    }
+    if (!parse_bit_depth_flag(a.bit_depth, depth)) return kExitBadInput;
 
     const auto program = load_graph(a.graph);
     if (!program) return kExitBadInput;
 
     // Which outputs, into which files: a VDB file takes every output as a grid unless -o
     // has {output}; atlases and stacks take one output each, as 2D bakes do.
-    std::vector<const ProgramOutput*> selected;
-    for (const auto& name : a.outputs) {
-        const ProgramOutput* o = program->output(name);
-        if (!o) {
-            std::string names;
-            for (const auto& p : program->outputs()) names += (names.empty() ? "" : ", ") + p.name;
-            print_error("--output: the graph has no output '" + name + "' (it has: " + names + ")");
-            return kExitBadInput;
-        }
-        if (std::find(selected.begin(), selected.end(), o) == selected.end()) selected.push_back(o);
-    }
     const bool placeholder = a.output_path.find("{output}") != std::string::npos;
     const bool one_file = format == VolumeFormat::Vdb && !placeholder;
-    if (selected.size() > 1 && !placeholder && !one_file) {
-        print_error("--output names " + std::to_string(selected.size()) +
-                    " outputs but -o has no {output} to " +
-                    "tell their files apart (e.g. -o out/{output}.exr)");
-        return kExitBadInput;
-    }
-    if (selected.empty()) {
-        if (placeholder || one_file || program->outputs().size() == 1) {
-            for (const auto& o : program->outputs()) selected.push_back(&o);
-        } else {
-            selected.push_back(&program->outputs().front());
-            if (!a.quiet)
-                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name
-                          << "' only; put {output} in -o (e.g. -o out/{output}.exr) to bake the others too\n";
-        }
-    }
+    const auto chosen =
+        select_outputs(*program, a.outputs, a.output_path, one_file, a.quiet, "out/{output}.exr");
+    if (!chosen) return kExitBadInput;
+    const std::vector<const ProgramOutput*>& selected = *chosen;
 
     std::vector<FileJob> jobs;
     if (one_file) {

@@ -86,68 +86,24 @@ int run_bake(const BakeArgs& a) {
     const auto program = load_graph(a.graph);
     if (!program) return kExitBadInput;
 
-    std::vector<const ProgramOutput*> selected;
-    for (const auto& name : a.outputs) {
-        const ProgramOutput* o = program->output(name);
-        if (!o) {
-            std::string names;
-            for (const auto& p : program->outputs()) names += (names.empty() ? "" : ", ") + p.name;
-            print_error("--output: the graph has no output '" + name + "' (it has: " + names + ")");
-            return kExitBadInput;
-        }
-        selected.push_back(o);
-    }
-    const bool placeholder = a.output_path.find("{output}") != std::string::npos;
-    if (selected.size() > 1 && !placeholder) {
-        print_error("--output names " + std::to_string(selected.size()) +
-                    " outputs but -o has no {output} to tell their files apart (e.g. -o out/{output}.png)");
-        return kExitBadInput;
-    }
-    if (selected.empty()) {
-        if (placeholder || program->outputs().size() == 1) {
-            for (const auto& o : program->outputs()) selected.push_back(&o);
-        } else {
-            // One file and several outputs: the first output is the graph's main one.
-            selected.push_back(&program->outputs().front());
-            std::string others;
-            for (size_t k = 1; k < program->outputs().size(); ++k)
-                others += (others.empty() ? "'" : ", '") + program->outputs()[k].name + "'";
-            if (!a.quiet)
-                std::cerr << "texgraph: note: baking the first output '" << selected[0]->name
-                          << "' only; put {output} in -o "
-                          << "(e.g. -o out/{output}.png) to bake " << others << " too\n";
-        }
-    }
+    const auto chosen =
+        select_outputs(*program, a.outputs, a.output_path, false, a.quiet, "out/{output}.png");
+    if (!chosen) return kExitBadInput;
+    const std::vector<const ProgramOutput*>& selected = *chosen;
     std::optional<BitDepth> depth;
-    if (!a.bit_depth.empty()) {
-        depth = parse_bit_depth(a.bit_depth);
-        if (!depth) {
-            print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
-            return kExitBadInput;
-        }
-    }
-
-    const auto mip_filter = parse_mip_filter(a.mip_filter);
-    if (!mip_filter) {
-        print_error("--mip-filter: expected box, triangle, kaiser or lanczos3, got '" + a.mip_filter + "'");
+    std::optional<MipFilter> mip_filter;
+    std::optional<WrapMode> wrap;
+    std::optional<DdsFormat> dds_format;
+    if (!parse_bit_depth_flag(a.bit_depth, depth) ||
+        !parse_mip_filter_flag("--mip-filter", a.mip_filter, mip_filter) || !parse_wrap_flag(a.wrap, wrap) ||
+        !parse_dds_format_flag(a.dds_format, dds_format))
         return kExitBadInput;
-    }
     if (a.mip_mode != "filter" && a.mip_mode != "rebake") {
         print_error("--mip-mode: expected filter or rebake, got '" + a.mip_mode + "'");
         return kExitBadInput;
     }
-    const auto wrap = a.wrap.empty()
-                          ? std::optional<WrapMode>(program->tileable() ? WrapMode::Repeat : WrapMode::Clamp)
-                          : parse_wrap_mode(a.wrap);
-    if (!wrap) {
-        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
-        return kExitBadInput;
-    }
-    std::optional<DdsFormat> dds_format;
-    if (!a.dds_format.empty() && !(dds_format = parse_dds_format(a.dds_format))) {
-        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
-        return kExitBadInput;
-    }
+    if (!wrap) wrap = program->tileable() ? WrapMode::Repeat : WrapMode::Clamp;
+    if (!mip_filter) mip_filter = MipFilter::Box;
     const bool explicit_mips =
         a.mip_mode != "filter" || a.mip_filter != "box" || !a.wrap.empty() || a.level_files;
     if (explicit_mips && !a.mips) {

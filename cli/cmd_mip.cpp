@@ -31,28 +31,17 @@ struct MipArgs {
 };
 
 int run_mip(const MipArgs& a) {
-    const auto filter = parse_mip_filter(a.filter);
-    if (!filter) {
-        print_error("--filter: expected box, triangle, kaiser or lanczos3, got '" + a.filter + "'");
+    std::optional<MipFilter> filter;
+    std::optional<WrapMode> wrap;
+    std::optional<BitDepth> depth;
+    std::optional<DdsFormat> dds;
+    if (!parse_mip_filter_flag("--filter", a.filter, filter) || !parse_wrap_flag(a.wrap, wrap) ||
+        !parse_bit_depth_flag(a.bit_depth, depth) || !parse_dds_format_flag(a.dds_format, dds))
         return kExitBadInput;
-    }
-    const auto wrap = parse_wrap_mode(a.wrap);
-    if (!wrap) {
-        print_error("--wrap: expected repeat, clamp or mirror, got '" + a.wrap + "'");
-        return kExitBadInput;
-    }
+    if (!filter) filter = MipFilter::Box;
+    if (!wrap) wrap = WrapMode::Repeat;
     if (a.colorspace != "auto" && a.colorspace != "srgb" && a.colorspace != "linear") {
         print_error("--colorspace: expected auto, srgb or linear, got '" + a.colorspace + "'");
-        return kExitBadInput;
-    }
-    std::optional<BitDepth> depth;
-    if (!a.bit_depth.empty() && !(depth = parse_bit_depth(a.bit_depth))) {
-        print_error("--bit-depth: expected 8, 16, half or float, got '" + a.bit_depth + "'");
-        return kExitBadInput;
-    }
-    std::optional<DdsFormat> dds;
-    if (!a.dds_format.empty() && !(dds = parse_dds_format(a.dds_format))) {
-        print_error("--dds-format: expected rgba8, rgba8_srgb, rgba16f or r16, got '" + a.dds_format + "'");
         return kExitBadInput;
     }
     const bool to_dds = is_dds_path(a.output);

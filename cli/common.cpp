@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,75 @@ size_t physical_memory() {
 bool same_path(const std::string& a, const std::string& b) {
     namespace fs = std::filesystem;
     return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
+}
+
+std::optional<std::vector<const ProgramOutput*>> select_outputs(const Program& program,
+                                                                const std::vector<std::string>& names,
+                                                                const std::string& output_path,
+                                                                bool all_in_one_file, bool quiet,
+                                                                const std::string& example) {
+    std::vector<const ProgramOutput*> selected;
+    for (const auto& name : names) {
+        const ProgramOutput* o = program.output(name);
+        if (!o) {
+            std::string all;
+            for (const auto& p : program.outputs()) all += (all.empty() ? "" : ", ") + p.name;
+            print_error("--output: the graph has no output '" + name + "' (it has: " + all + ")");
+            return std::nullopt;
+        }
+        if (std::find(selected.begin(), selected.end(), o) == selected.end()) selected.push_back(o);
+    }
+    const bool placeholder = output_path.find("{output}") != std::string::npos;
+    if (selected.size() > 1 && !placeholder && !all_in_one_file) {
+        print_error("--output names " + std::to_string(selected.size()) +
+                    " outputs but -o has no {output} to tell their files apart (e.g. -o " + example + ")");
+        return std::nullopt;
+    }
+    if (!selected.empty()) return selected;
+    if (placeholder || all_in_one_file || program.outputs().size() == 1) {
+        for (const auto& o : program.outputs()) selected.push_back(&o);
+        return selected;
+    }
+    // One file and several outputs: the first output is the graph's main one.
+    selected.push_back(&program.outputs().front());
+    std::string others;
+    for (size_t k = 1; k < program.outputs().size(); ++k)
+        others += (others.empty() ? "'" : ", '") + program.outputs()[k].name + "'";
+    if (!quiet)
+        std::cerr << "texgraph: note: baking the first output '" << selected[0]->name
+                  << "' only; put {output} in -o (e.g. -o " << example << ") to bake " << others << " too\n";
+    return selected;
+}
+
+namespace {
+
+template <class T, class Parse>
+bool parse_choice(const std::string& flag, const std::string& value, Parse parse, const char* choices,
+                  std::optional<T>& out) {
+    out.reset();
+    if (value.empty()) return true;
+    out = parse(value);
+    if (out) return true;
+    print_error(flag + ": expected " + choices + ", got '" + value + "'");
+    return false;
+}
+
+}  // namespace
+
+bool parse_bit_depth_flag(const std::string& value, std::optional<BitDepth>& out) {
+    return parse_choice("--bit-depth", value, parse_bit_depth, "8, 16, half or float", out);
+}
+
+bool parse_mip_filter_flag(const std::string& flag, const std::string& value, std::optional<MipFilter>& out) {
+    return parse_choice(flag, value, parse_mip_filter, "box, triangle, kaiser or lanczos3", out);
+}
+
+bool parse_wrap_flag(const std::string& value, std::optional<WrapMode>& out) {
+    return parse_choice("--wrap", value, parse_wrap_mode, "repeat, clamp or mirror", out);
+}
+
+bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& out) {
+    return parse_choice("--dds-format", value, parse_dds_format, "rgba8, rgba8_srgb, rgba16f or r16", out);
 }
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }

@@ -3,9 +3,14 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "graph/program.hpp"
+#include "image/image_io.hpp"
+#include "mip/dds.hpp"
+#include "mip/mip_pyramid.hpp"
 
 namespace texgraph::cli {
 
@@ -17,6 +22,24 @@ inline constexpr int kExitBadInput = 2;
 /// Reads and compiles a graph file, printing every diagnostic to stderr. Returns null (after
 /// printing) when the file cannot be read or has errors.
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings = true);
+
+/// The outputs a bake writes: those named by --output (each once, in the order given), or
+/// every output when -o has {output} or `all_in_one_file` (a VDB file of grids), or else the
+/// graph's first output, with a note naming the others (unless `quiet`). `example` is an
+/// output path with {output} for the messages. nullopt after printing an error.
+std::optional<std::vector<const ProgramOutput*>> select_outputs(const Program& program,
+                                                                const std::vector<std::string>& names,
+                                                                const std::string& output_path,
+                                                                bool all_in_one_file, bool quiet,
+                                                                const std::string& example);
+
+/// Flag values shared by several commands. An empty value leaves `out` empty (the flag was
+/// not given); a value that is not one of the choices prints
+/// "FLAG: expected CHOICES, got 'VALUE'" and returns false.
+bool parse_bit_depth_flag(const std::string& value, std::optional<BitDepth>& out);
+bool parse_mip_filter_flag(const std::string& flag, const std::string& value, std::optional<MipFilter>& out);
+bool parse_wrap_flag(const std::string& value, std::optional<WrapMode>& out);
+bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& out);
 
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
