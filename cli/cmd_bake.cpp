@@ -187,6 +187,25 @@ int run_bake(const BakeArgs& a) {
         pyramids = bake_2d_pyramids(*program, opts);
     else
         images = bake_2d(*program, opts);
+    // A value that is not finite would go into the files as garbage (or be clamped
+    // silently): report the pixel and the node that made it, and write nothing.
+    if (!rebake) {
+        if (const auto bad = find_non_finite(*program, images)) {
+            const char* what = bad->nan ? "NaN" : "infinity";
+            const std::string where = " at pixel (" + std::to_string(bad->x) + ", " + std::to_string(bad->y) +
+                                      ") of output '" + bad->output->name + "'; nothing was written";
+            if (bad->node >= 0) {
+                const ProgramNode& n = program->nodes()[static_cast<size_t>(bad->node)];
+                // Located like the compiler's diagnostics: file:line:column: error: node ...
+                std::cerr << a.graph << ":" << n.loc.line << ":" << n.loc.column << ": error: node '" << n.id
+                          << "' (" << n.type->name << "): makes " << what << " from finite inputs" << where
+                          << "\n";
+            } else {
+                print_error(a.graph + ": output '" + bad->output->name + "' is a constant " + what + where);
+            }
+            return kExitBadInput;
+        }
+    }
     if (a.mips && !rebake) {
         for (const auto& b : images) {
             MipOptions mo;

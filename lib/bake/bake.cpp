@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -276,6 +277,49 @@ std::vector<BakedPyramid> bake_2d_pyramids(const Program& program, const BakeOpt
         if (options.progress) options.progress(static_cast<size_t>(k + 1), static_cast<size_t>(levels));
     }
     return result;
+}
+
+std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images) {
+    for (const BakedImage& b : images) {
+        const Image& img = b.image;
+        const float* p = img.data();
+        size_t i = 0;
+        while (i < img.size() && std::isfinite(p[i])) ++i;
+        if (i == img.size()) continue;
+        NonFinite f;
+        f.output = b.output;
+        const size_t texel = i / static_cast<size_t>(img.channels());
+        f.x = static_cast<int>(texel % static_cast<size_t>(img.width()));
+        f.y = static_cast<int>(texel / static_cast<size_t>(img.width()));
+        f.nan = std::isnan(p[i]);
+        // Evaluate every node at that pixel's centre, as the bake did (a planar block).
+        EvalContext ctx(program);
+        const size_t n = noise::kBlockGranule;
+        std::vector<float> xs(n, (static_cast<float>(f.x) + 0.5f) / static_cast<float>(img.width()));
+        std::vector<float> ys(n, (static_cast<float>(f.y) + 0.5f) / static_cast<float>(img.height()));
+        std::vector<float> zs(n, 0.0f);
+        Block block = ctx.block(xs.data(), ys.data(), zs.data(), n);
+        block.z_const = true;
+        // Only the nodes this output depends on (program order lists inputs first).
+        std::vector<bool> feeds(program.nodes().size(), false);
+        if (!b.output->source.is_constant()) feeds[static_cast<size_t>(b.output->source.node)] = true;
+        for (int k = static_cast<int>(program.nodes().size()) - 1; k >= 0; --k)
+            if (feeds[static_cast<size_t>(k)])
+                for (int in : program.nodes()[static_cast<size_t>(k)].inputs)
+                    feeds[static_cast<size_t>(in)] = true;
+        for (int k = 0; k < static_cast<int>(program.nodes().size()) && f.node < 0; ++k) {
+            if (!feeds[static_cast<size_t>(k)]) continue;
+            const Value v = ctx.eval(k, block);
+            for (int c = 0; c < v.channels(); ++c)
+                if (!std::isfinite(v.plane(c)[0])) {
+                    f.node = k;
+                    f.nan = std::isnan(v.plane(c)[0]);
+                    break;
+                }
+        }
+        return f;
+    }
+    return std::nullopt;
 }
 
 }  // namespace texgraph

@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,20 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
 /// The same into `dst`, reusing its images when their outputs and sizes already match
 /// (repeated bakes then allocate nothing).
 void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& dst);
+
+/// Where a bake made a value that is not finite (NaN or infinity), and which node made it.
+struct NonFinite {
+    const ProgramOutput* output = nullptr;
+    int x = 0, y = 0;  // the pixel
+    int node = -1;     // the program node that makes it from finite inputs; -1: a constant
+    bool nan = true;   // NaN, or else an infinity
+};
+
+/// The first pixel (in row order, outputs in order) of `images` that is not finite, with
+/// the node that produced it: the graph is evaluated again at that pixel and the first node
+/// in evaluation order whose value there is not finite is the one that made it, since all
+/// its inputs are finite. nullopt when every pixel is finite.
+std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images);
 
 struct BakedPyramid {
     const ProgramOutput* output = nullptr;

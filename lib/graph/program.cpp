@@ -770,6 +770,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
             n.type->bandwidth ? n.type->bandwidth(n.args, n.args.input_bandwidth) : n.args.input_bandwidth;
         // Resolve connections to program indices, or to the constants they folded into.
         bool all_constant = true;
+        std::vector<int> node_inputs;
         for (const auto& c : n.connections) {
             const int src = m_index[c.target];
             InputRef& in = n.args.m_inputs[c.field];
@@ -780,6 +781,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
             } else {
                 in.node = m_nodes[src].program_index;
                 all_constant = false;
+                node_inputs.push_back(in.node);
             }
         }
         for (auto& [name, in] : n.args.m_inputs)
@@ -788,6 +790,8 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         ProgramNode pn;
         pn.id = n.id;
         pn.type = n.type;
+        pn.loc = n.loc;
+        pn.inputs = std::move(node_inputs);
         pn.output = n.output;
         pn.impl = n.type->create(n.args);
         n.program_index = static_cast<int>(nodes.size());

@@ -44,6 +44,8 @@ struct CompileOptions {
 
 struct ProgramNode {
     std::string id;
+    SourceLoc loc;            // where the node is declared in the graph file
+    std::vector<int> inputs;  // the program nodes its inputs come from (not folded constants)
     const NodeType* type = nullptr;
     ValueType output = ValueType::Float;
     std::unique_ptr<NodeImpl> impl;

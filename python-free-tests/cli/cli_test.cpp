@@ -795,5 +795,30 @@ TEST(Cli, HelpAndVersionExit0) {
     EXPECT_TRUE(contains(version.out, "texgraph")) << version.out;
 }
 
+TEST(Cli, NonFiniteValuesAreReportedWithTheNodeThatMadeThem) {
+    // x * 1e30 is finite; times 1e30 again overflows to infinity, and infinity minus itself
+    // is NaN downstream. The node to blame is the one that made infinity from finite inputs.
+    const fs::path dir = test::temp_dir();
+    write_file(dir / "overflow.json", R"({
+  "texgraph": 1,
+  "tileable": false,
+  "nodes": {
+    "x": {"type": "position", "axis": "x"},
+    "big": {"type": "multiply", "a": "x", "b": 1e30},
+    "huge": {"type": "multiply", "a": "big", "b": 1e30},
+    "diff": {"type": "subtract", "a": "huge", "b": "huge"}
+  },
+  "outputs": {"ok": "x", "height": "diff"}
+})");
+    const auto r = texgraph("bake " + quote((dir / "overflow.json").string()) + " --size 8 -o " +
+                            quote((dir / "out" / "{output}.exr").string()));
+    EXPECT_EQ(r.status, kExitBadInput) << r.err;
+    EXPECT_TRUE(contains(r.err,
+                         "overflow.json:7:5: error: node 'huge' (multiply): makes infinity from finite "
+                         "inputs at pixel (0, 0) of output 'height'; nothing was written"))
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out" / "ok.exr")) << "no output is written, not even the finite one";
+}
+
 }  // namespace
 }  // namespace texgraph

@@ -425,7 +425,9 @@ TEST(MipFiles, OpenImageIOsTextureSystemSamplesTheLevels) {
     std::vector<std::string> written;
     ASSERT_TRUE(write_pyramid(p, path, o, written));
 
-    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+    // The shared texture system, never destroyed: OpenImageIO 2.4's TextureSystem::destroy
+    // deletes through the wrong type (AddressSanitizer reports new-delete-type-mismatch).
+    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
     int resolution[2] = {0, 0};
     ASSERT_TRUE(ts->get_texture_info(OIIO::ustring(path), 0, OIIO::ustring("resolution"),
                                      OIIO::TypeDesc(OIIO::TypeDesc::INT, 2), resolution));
@@ -442,7 +444,6 @@ TEST(MipFiles, OpenImageIOsTextureSystemSamplesTheLevels) {
     v = -1.0f;
     ASSERT_TRUE(ts->texture(OIIO::ustring(path), opt, 2.5f / 8, 5.5f / 8, 8.0f / 64, 0, 0, 8.0f / 64, 1, &v));
     EXPECT_NEAR(v, p.data(3)[5 * 8 + 2], 1e-6);
-    OIIO::TextureSystem::destroy(ts);
 }
 
 TEST(MipFiles, LevelFilesAreNamedByLevel) {
