@@ -331,15 +331,16 @@ int run_volume_bake(const VolumeBakeArgs& a) {
         bytes += static_cast<size_t>(layout.width()) * layout.height() * channels * sizeof(float) * 2;
     if (format == VolumeFormat::Dds)  // the whole volume, its pyramid (8/7) and the file's bytes
         bytes += static_cast<size_t>(W) * H * D * channels * sizeof(float) * 3;
-    const size_t limit = physical_memory() / 2;
+    const auto max_memory = parse_max_memory(a.max_memory);
+    if (!max_memory) return kExitBadInput;
+    const size_t limit = *max_memory;
     if (bytes > limit ||
         (format == VolumeFormat::Atlas && (layout.width() > kMaxSide || layout.height() > kMaxSide))) {
         print_error(
             "a " + a.size + " " + format_name(format) + " bake needs about " + std::to_string(bytes >> 20) +
             " MiB" +
-            (bytes > limit
-                 ? ", more than half of this machine's memory (" + std::to_string(limit >> 20) + " MiB)"
-                 : ", and its atlas would be wider than " + std::to_string(kMaxSide) + " pixels") +
+            (bytes > limit ? ", " + memory_limit_text(limit)
+                           : ", and its atlas would be wider than " + std::to_string(kMaxSide) + " pixels") +
             (format == VolumeFormat::Atlas ? "; try --volume-format stack or vdb"
              : format == VolumeFormat::Dds ? "; DDS volume textures hold the whole volume, try a smaller size"
                                            : "; try a smaller --slab-depth"));

@@ -35,6 +35,7 @@ struct VolumeBakeArgs {
     std::string mip_mode = "filter";
     std::string wrap;
     std::string dds_format;
+    std::string max_memory;  // --max-memory, "" for the default
 };
 
 /// Whether --size names three dimensions (WxHxD).

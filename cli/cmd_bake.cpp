@@ -43,7 +43,8 @@ struct BakeArgs {
     std::string wrap;  // default: repeat for tileable graphs, clamp otherwise
     std::string dds_format;
     bool level_files = false;
-    VolumeFlags volume;  // 3D bakes only
+    std::string max_memory;  // --max-memory, "" for the default
+    VolumeFlags volume;      // 3D bakes only
 };
 
 bool parse_size(const std::string& s, int& w, int& h) {
@@ -68,7 +69,8 @@ int run_bake(const BakeArgs& a) {
     }
     if (is_volume_size(a.size))
         return run_volume_bake({a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet,
-                                a.volume, a.mips, a.mip_filter, a.mip_mode, a.wrap, a.dds_format});
+                                a.volume, a.mips, a.mip_filter, a.mip_mode, a.wrap, a.dds_format,
+                                a.max_memory});
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
         print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
@@ -162,12 +164,12 @@ int run_bake(const BakeArgs& a) {
         if (a.mips) bytes += MipPyramid::total_floats(w, h, 1, channel_count(o->type)) * sizeof(float);
         jobs.push_back(std::move(j));
     }
-    const size_t limit = memory_budget();
-    if (bytes > limit) {
+    const auto limit = parse_max_memory(a.max_memory);
+    if (!limit) return kExitBadInput;
+    if (bytes > *limit) {
         print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " +
                     std::to_string(jobs.size()) + " output(s) needs about " + std::to_string(bytes >> 20) +
-                    " MiB, more than half of this machine's memory (" + std::to_string(limit >> 20) +
-                    " MiB)");
+                    " MiB, " + memory_limit_text(*limit));
         return kExitBadInput;
     }
 
@@ -318,6 +320,9 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
+    cmd->add_option("--max-memory", args->max_memory,
+                    "Refuse bakes that need more memory than this: 512M, 4G, ... (default: half of this "
+                    "machine's memory)");
     cmd->add_flag("--mips", args->mips,
                   "Write each output's mip pyramid: one tiled mipmapped file for .exr/.tif, the full "
                   "chain for .dds, one file per level (name.mip0.png, ...) otherwise");

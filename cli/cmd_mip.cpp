@@ -26,6 +26,7 @@ struct MipArgs {
     bool level_files = false;
     int tile_size = 64;
     std::string compression = "zip";
+    std::string max_memory;
     int threads = 0;
     bool quiet = false;
 };
@@ -38,6 +39,8 @@ int run_mip(const MipArgs& a) {
     if (!parse_mip_filter_flag("--filter", a.filter, filter) || !parse_wrap_flag(a.wrap, wrap) ||
         !parse_bit_depth_flag(a.bit_depth, depth) || !parse_dds_format_flag(a.dds_format, dds))
         return kExitBadInput;
+    const auto limit = parse_max_memory(a.max_memory);
+    if (!limit) return kExitBadInput;
     if (!filter) filter = MipFilter::Box;
     if (!wrap) wrap = WrapMode::Repeat;
     if (a.colorspace != "auto" && a.colorspace != "srgb" && a.colorspace != "linear") {
@@ -70,11 +73,10 @@ int run_mip(const MipArgs& a) {
         MipPyramid::total_floats(info->width, info->height, 1, info->channels) * sizeof(float);
     // The pyramid, and an encoded copy of its largest level while it is written.
     const size_t bytes = pyramid_bytes + Image::bytes_for(info->width, info->height, info->channels);
-    if (bytes > memory_budget()) {
+    if (bytes > *limit) {
         print_error(a.input + ": a " + std::to_string(info->width) + "x" + std::to_string(info->height) +
-                    " image's pyramid needs about " + std::to_string(bytes >> 20) +
-                    " MiB, more than half of this machine's memory (" +
-                    std::to_string(memory_budget() >> 20) + " MiB)");
+                    " image's pyramid needs about " + std::to_string(bytes >> 20) + " MiB, " +
+                    memory_limit_text(*limit));
         return kExitBadInput;
     }
     const bool srgb = a.colorspace == "auto" ? info->srgb : a.colorspace == "srgb";
@@ -155,6 +157,9 @@ Run add_mip_command(CLI::App& app) {
                     "none, ...");
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
+    cmd->add_option("--max-memory", args->max_memory,
+                    "Refuse inputs whose pyramid needs more memory than this: 512M, 4G, ... (default: half "
+                    "of this machine's memory)");
     cmd->add_flag("-q,--quiet", args->quiet, "No summary");
     return [args] { return run_mip(*args); };
 }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,34 @@ namespace texgraph::cli {
 size_t physical_memory() {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && page > 0 ? static_cast<size_t>(pages) * static_cast<size_t>(page) : size_t{8} << 30;
+}
+
+std::optional<size_t> parse_max_memory(const std::string& value) {
+    if (value.empty()) return physical_memory() / 2;
+    size_t digits = 0;
+    while (digits < value.size() && std::isdigit(static_cast<unsigned char>(value[digits]))) ++digits;
+    std::string unit = value.substr(digits);
+    for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();  // "GB", "GiB" -> "G", "Gi"
+    if (unit.size() > 1 && unit.back() == 'I') unit.pop_back();
+    const std::string units = "KMGT";
+    const size_t power = unit.empty() ? 0 : units.find(unit) + 1;
+    if (digits == 0 || digits > 12 || (unit.size() > 1) || (!unit.empty() && power == 0)) {
+        print_error("--max-memory: expected a size such as 512M, 4G or 1073741824, got '" + value + "'");
+        return std::nullopt;
+    }
+    size_t bytes = std::stoull(value.substr(0, digits));
+    for (size_t k = 0; k < power; ++k) bytes *= 1024;
+    if (bytes == 0) {
+        print_error("--max-memory: must be more than 0, got '" + value + "'");
+        return std::nullopt;
+    }
+    return bytes;
+}
+
+std::string memory_limit_text(size_t limit) {
+    return "more than --max-memory allows (" + std::to_string(limit >> 20) +
+           " MiB; the default is half of this machine's memory)";
 }
 
 bool same_path(const std::string& a, const std::string& b) {

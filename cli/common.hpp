@@ -49,8 +49,12 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 
 /// Bytes of RAM of this machine (8 GiB when it cannot be told).
 size_t physical_memory();
-/// The most memory one run may plan to use: half the machine's memory.
-inline size_t memory_budget() { return physical_memory() / 2; }
+/// The most memory one run may plan to use: `--max-memory` (a number of bytes with an
+/// optional K, M, G or T suffix, powers of 1024: "512M", "4G"), or when it is empty half of
+/// the machine's memory. nullopt after printing an error for a value that is not a size.
+std::optional<size_t> parse_max_memory(const std::string& value);
+/// "more than --max-memory allows (N MiB, half of this machine's memory by default)".
+std::string memory_limit_text(size_t limit);
 
 /// Whether two paths name the same file (after making them absolute and normal).
 bool same_path(const std::string& a, const std::string& b);

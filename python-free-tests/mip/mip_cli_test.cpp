@@ -86,6 +86,17 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
         {"bake " + (kSourceDir / "samples/clouds.json").string() + " -o " + dir +
              "/c.png --mip-filter kaiser",
          "add --mips"},
+        // Memory limits (--max-memory) for image bakes, volume bakes and pyramids.
+        {"bake " + (kSourceDir / "samples/marble.json").string() + " --size 2048 --max-memory 8M -o " + dir +
+             "/m.png",
+         "MiB, more than --max-memory allows (8 MiB;"},
+        {"bake " + (kSourceDir / "samples/cloud_volume.json").string() +
+             " --size 64x64x64 --max-memory 1M --mips -o " + dir + "/v.dds",
+         "more than --max-memory allows (1 MiB;"},
+        {"mip " + dir + "/in.png -o " + dir + "/o.exr --max-memory 100",
+         "more than --max-memory allows (0 MiB;"},
+        {"mip " + dir + "/in.png -o " + dir + "/o.exr --max-memory 12X",
+         "--max-memory: expected a size such as 512M, 4G or 1073741824, got '12X'"},
     };
     for (const Case& c : cases) {
         const CommandResult r = texgraph(c.args);
