@@ -8,6 +8,7 @@ add_executable(texgraph_tests
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp
   bake/bake_test.cpp
+  bake/soak_test.cpp
   image/image_io_test.cpp
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
