@@ -275,17 +275,13 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             jobs.push_back({replace_all(a.output_path, "{output}", o->name), {o}, {}});
     }
     std::set<std::string> paths;
-    const fs::path graph_path = fs::absolute(a.graph).lexically_normal();
     for (auto& j : jobs) {
         std::vector<std::string> written = {j.path};
         if (format == VolumeFormat::Atlas) written.push_back(atlas_sidecar_path(j.path));
         if (format == VolumeFormat::Stack) written = {stack_slice_path(j.path, 0, D)};
         for (const auto& p : written) {
             const fs::path abs = fs::absolute(p).lexically_normal();
-            if (abs == graph_path) {
-                print_error(p + ": refusing to overwrite the graph file");
-                return kExitBadInput;
-            }
+            if (!check_not_an_input(p, a.graph, *program)) return kExitBadInput;
             if (!paths.insert(abs.string()).second) {
                 print_error(p + ": two outputs would write the same file");
                 return kExitBadInput;

@@ -154,10 +154,7 @@ int run_bake(const BakeArgs& a) {
             print_error(j.path + ": two outputs would write the same file");
             return kExitBadInput;
         }
-        if (same_path(j.path, a.graph)) {
-            print_error(j.path + ": refusing to overwrite the graph file");
-            return kExitBadInput;
-        }
+        if (!check_not_an_input(j.path, a.graph, *program)) return kExitBadInput;
         j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
         j.write.metadata["texgraph:output"] = o->name;
         bytes += Image::bytes_for(w, h, channel_count(o->type)) * 2;  // float image + encoded copy

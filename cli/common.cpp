@@ -42,6 +42,19 @@ std::optional<size_t> parse_max_memory(const std::string& value) {
     return bytes;
 }
 
+bool check_not_an_input(const std::string& output, const std::string& graph, const Program& program) {
+    if (same_path(output, graph)) {
+        print_error(output + ": refusing to overwrite the graph file");
+        return false;
+    }
+    for (const auto& f : program.input_files())
+        if (same_path(output, f.path)) {
+            print_error(output + ": refusing to overwrite a file the graph reads (node '" + f.node + "')");
+            return false;
+        }
+    return true;
+}
+
 std::string memory_limit_text(size_t limit) {
     return "more than --max-memory allows (" + std::to_string(limit >> 20) +
            " MiB; the default is half of this machine's memory)";

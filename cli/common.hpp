@@ -59,6 +59,10 @@ std::string memory_limit_text(size_t limit);
 /// Whether two paths name the same file (after making them absolute and normal).
 bool same_path(const std::string& a, const std::string& b);
 
+/// False (after printing an error) when `output` would overwrite the graph file or a file
+/// one of its nodes reads.
+bool check_not_an_input(const std::string& output, const std::string& graph, const Program& program);
+
 /// A progress bar on stderr, "[####    ]  42%", redrawn when the percentage changes.
 class ProgressBar {
 public:

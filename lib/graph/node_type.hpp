@@ -145,6 +145,9 @@ struct NodeType {
     /// needs and returns it (kept in NodeArgs::resource), or reports an error through the
     /// reporter. Empty: nothing to load.
     std::function<std::shared_ptr<const void>(const NodeArgs&, NodeReporter&)> load;
+    /// For nodes that read files: the paths they read (resolved as `load` resolves them),
+    /// so that a bake can refuse to write over its own inputs.
+    std::function<std::vector<std::string>(const NodeArgs&)> input_files;
     std::function<std::unique_ptr<NodeImpl>(const NodeArgs&)> create;
 
     const FieldSpec* field(const std::string& n) const;

@@ -855,6 +855,9 @@ std::unique_ptr<Program> Compiler::run() {
         n.args.resource = n.type->load(n.args, r);
         if (!n.args.resource && !r.failed) r.error("", "could not load its data");
         if (r.failed) n.ok = false;
+        if (n.type->input_files)
+            for (auto& f : n.type->input_files(n.args))
+                m_program->m_input_files.push_back({std::move(f), n.id});
     }
     if (m_diags.has_errors()) return nullptr;
     analyse_periods(order, used);

@@ -64,6 +64,13 @@ public:
     const std::vector<ProgramOutput>& outputs() const { return m_outputs; }
     const ProgramOutput* output(std::string_view name) const;
     bool tileable() const { return m_tileable; }
+    /// A file a node of the program reads, and the node's id.
+    struct InputFile {
+        std::string path;
+        std::string node;
+    };
+    /// Every file the program's nodes read (the `volume` node's path, ...).
+    const std::vector<InputFile>& input_files() const { return m_input_files; }
     /// The graph file's path, as given to compile().
     const std::string& path() const { return m_path; }
 
@@ -71,6 +78,7 @@ private:
     friend class Compiler;
     std::string m_path;
     bool m_tileable = true;
+    std::vector<InputFile> m_input_files;
     std::vector<ProgramNode> m_nodes;
     std::vector<ProgramOutput> m_outputs;
     std::vector<std::unique_ptr<float[]>> m_constants;

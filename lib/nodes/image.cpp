@@ -12,6 +12,13 @@ namespace texgraph {
 
 namespace {
 
+/// The node's `path`, relative paths taken from the graph file's folder.
+std::filesystem::path resolved_path(const NodeArgs& a) {
+    std::filesystem::path path(a.string("path"));
+    if (path.is_relative() && !a.base_dir.empty()) path = std::filesystem::path(a.base_dir) / path;
+    return path;
+}
+
 /// Trilinear sampling of a dense volume. Voxel centres sit at integer positions of the
 /// continuous index f = (p - origin) / step; outside the volume, `repeat` wraps around its
 /// box and clamp holds the edge voxels.
@@ -108,9 +115,9 @@ void register_image_nodes(NodeRegistry& r) {
         if (a.tileable && a.choice("wrap") == "clamp")
             rep.warning("wrap", "'clamp' makes the texture stop tiling (use 'repeat')");
     };
+    t.input_files = [](const NodeArgs& a) { return std::vector<std::string>{resolved_path(a).string()}; };
     t.load = [](const NodeArgs& a, NodeReporter& rep) -> std::shared_ptr<const void> {
-        std::filesystem::path path(a.string("path"));
-        if (path.is_relative() && !a.base_dir.empty()) path = std::filesystem::path(a.base_dir) / path;
+        const std::filesystem::path path = resolved_path(a);
         std::string error;
         auto v = read_volume_file(path.string(), a.string("grid"), kMaxSampledVolumeBytes, error);
         if (!v) {

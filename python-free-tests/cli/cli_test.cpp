@@ -820,5 +820,19 @@ TEST(Cli, NonFiniteValuesAreReportedWithTheNodeThatMadeThem) {
     EXPECT_FALSE(fs::exists(dir / "out" / "ok.exr")) << "no output is written, not even the finite one";
 }
 
+TEST(Cli, BakesRefuseToOverwriteTheFilesTheGraphReads) {
+    const fs::path dir = test::temp_dir();
+    fs::copy_file(kSourceDir / "python-free-tests/data/volume/noise16.vdb", dir / "in.vdb");
+    write_file(dir / "reads.json", R"({"texgraph": 1, "nodes": {"v": {"type": "volume", "path": "in.vdb"}},
+                                      "outputs": {"density": "v"}})");
+    const auto before = fs::file_size(dir / "in.vdb");
+    // (2D bakes run the same check, cli/common.cpp check_not_an_input.)
+    const auto r = texgraph("bake " + quote((dir / "reads.json").string()) + " --size 8x8x8 -o " +
+                            quote((dir / "in.vdb").string()));
+    EXPECT_EQ(r.status, kExitBadInput) << r.err;
+    EXPECT_TRUE(contains(r.err, "in.vdb: refusing to overwrite a file the graph reads (node 'v')")) << r.err;
+    EXPECT_EQ(fs::file_size(dir / "in.vdb"), before);
+}
+
 }  // namespace
 }  // namespace texgraph
