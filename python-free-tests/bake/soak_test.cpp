@@ -79,8 +79,14 @@ TEST(Soak, RepeatedBakesAreBitIdenticalAndMemoryStaysFlat) {
     }
     // The rounds after the warm-up allocate and free the same buffers again: growth beyond a
     // few MiB (allocator slack, thread-local scratch of new worker threads) would be a leak.
+    // Under AddressSanitizer freed memory sits in its quarantine, so resident memory grows by
+    // design there; LeakSanitizer checks for leaks in that build instead.
+#if defined(__SANITIZE_ADDRESS__)
+    (void)rss_after_warmup;
+#else
     const size_t growth = resident_bytes() > rss_after_warmup ? resident_bytes() - rss_after_warmup : 0;
     EXPECT_LT(growth, size_t{8} << 20) << "resident memory grew by " << (growth >> 10) << " KiB";
+#endif
 }
 
 }  // namespace
