@@ -532,15 +532,7 @@ int run_volume_bake(const VolumeBakeArgs& a) {
         }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!files.commit(error)) {
-        print_error(error);
-        return kExitFailure;
-    }
-    if (!a.quiet) {
-        for (const auto& line : summary) std::cout << line << "\n";
-        std::cout << "baked in " << seconds << " s\n";
-    }
-    return kExitOk;
+    return commit_and_report(files, summary, seconds, a.quiet);
 }
 
 }  // namespace texgraph::cli

@@ -284,16 +284,7 @@ int run_bake(const BakeArgs& a) {
         }
         summary.push_back("wrote " + j.path + " (" + what + ")");
     }
-    std::string error;
-    if (!files.commit(error)) {
-        print_error(error);
-        return kExitFailure;
-    }
-    if (!a.quiet) {
-        for (const auto& line : summary) std::cout << line << "\n";
-        std::cout << "baked in " << seconds << " s\n";
-    }
-    return kExitOk;
+    return commit_and_report(files, summary, seconds, a.quiet);
 }
 
 }  // namespace

@@ -134,6 +134,20 @@ bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& o
     return parse_choice("--dds-format", value, parse_dds_format, "rgba8, rgba8_srgb, rgba16f or r16", out);
 }
 
+int commit_and_report(WriteTransaction& files, const std::vector<std::string>& summary, double seconds,
+                      bool quiet) {
+    std::string error;
+    if (!files.commit(error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    if (!quiet) {
+        for (const auto& line : summary) std::cout << line << "\n";
+        std::cout << "baked in " << seconds << " s\n";
+    }
+    return kExitOk;
+}
+
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
