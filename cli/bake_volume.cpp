@@ -400,13 +400,7 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             if (format == VolumeFormat::Dds)
                 volumes.emplace_back(W, H, D, channel_count(j.outputs[0]->type), a.mips ? 0 : 1);
         }
-        const fs::path parent = fs::path(j.path).parent_path();
-        std::error_code ec;
-        if (!parent.empty()) fs::create_directories(parent, ec);
-        if (ec) {
-            print_error(parent.string() + ": cannot create the output folder: " + ec.message());
-            return kExitFailure;
-        }
+        if (!create_parent_folder(j.path)) return kExitFailure;
     }
 
     VolumeBakeOptions opts;

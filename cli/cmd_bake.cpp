@@ -222,13 +222,7 @@ int run_bake(const BakeArgs& a) {
     WriteTransaction files;
     std::vector<std::string> summary;
     for (const Job& j : jobs) {
-        const fs::path parent = fs::path(j.path).parent_path();
-        std::error_code ec;
-        if (!parent.empty()) fs::create_directories(parent, ec);
-        if (ec) {
-            print_error(parent.string() + ": cannot create the output folder: " + ec.message());
-            return kExitFailure;
-        }
+        if (!create_parent_folder(j.path)) return kExitFailure;
         std::string error;
         const int nc = channel_count(j.output->type);
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;

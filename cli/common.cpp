@@ -134,6 +134,15 @@ bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& o
     return parse_choice("--dds-format", value, parse_dds_format, "rgba8, rgba8_srgb, rgba16f or r16", out);
 }
 
+bool create_parent_folder(const std::string& path) {
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (!ec) return true;
+    print_error(parent.string() + ": cannot create the output folder: " + ec.message());
+    return false;
+}
+
 int commit_and_report(WriteTransaction& files, const std::vector<std::string>& summary, double seconds,
                       bool quiet) {
     std::string error;

@@ -41,6 +41,9 @@ bool parse_mip_filter_flag(const std::string& flag, const std::string& value, st
 bool parse_wrap_flag(const std::string& value, std::optional<WrapMode>& out);
 bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& out);
 
+/// Creates the folder `path` goes in, when it has one. False after printing an error.
+bool create_parent_folder(const std::string& path);
+
 /// The end of a bake: renames every written file into place, then (unless `quiet`) prints
 /// the summary lines and the time. Returns the exit code.
 int commit_and_report(WriteTransaction& files, const std::vector<std::string>& summary, double seconds,

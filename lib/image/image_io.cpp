@@ -394,53 +394,66 @@ bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std:
 
 }  // namespace
 
-bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
-                     bool decode_srgb) {
+namespace {
+
+/// Opens `path` for reading, or sets error.
+std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path, std::string& error) {
     init_io_threads();
     auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        error = path + ": cannot read image: " + OIIO::geterror();
-        return false;
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-        error = path + ": not a 2D image";
-        return false;
-    }
+    if (!in) error = path + ": cannot read image: " + OIIO::geterror();
+    return in;
+}
+
+/// Whether the open file is a 2D image, else sets error.
+bool is_2d(const std::string& path, const OIIO::ImageSpec& spec, std::string& error) {
+    if (spec.width > 0 && spec.height > 0 && spec.nchannels > 0 && spec.depth <= 1) return true;
+    error = path + ": not a 2D image";
+    return false;
+}
+
+/// Whether the file's data is sRGB-encoded: integer data tagged sRGB, or not tagged at all.
+bool presumed_srgb(const OIIO::ImageSpec& spec) {
+    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+    const auto base = spec.format.basetype;
+    return (cs == "sRGB" || cs.empty()) && base != OIIO::TypeDesc::FLOAT && base != OIIO::TypeDesc::HALF;
+}
+
+/// Reads the open 2D file into `floats` floats at dst, decoding sRGB data when asked.
+bool read_into(const std::string& path, OIIO::ImageInput& in, float* dst, size_t floats, std::string& error,
+               bool decode_srgb) {
+    const OIIO::ImageSpec& spec = in.spec();
     const int nc = spec.nchannels;
     if (static_cast<size_t>(spec.width) * spec.height * nc != floats) {
         error = path + ": the image changed size while it was being read";
         return false;
     }
-    if (!read_pixels(path, *in, dst, error)) return false;
-    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    if (decode_srgb && (cs == "sRGB" || cs.empty()) && spec.format.basetype != OIIO::TypeDesc::FLOAT &&
-        spec.format.basetype != OIIO::TypeDesc::HALF) {
+    if (!read_pixels(path, in, dst, error)) return false;
+    if (decode_srgb && presumed_srgb(spec)) {
         for (size_t i = 0; i < floats; ++i)
             if (static_cast<int>(i % nc) != spec.alpha_channel) dst[i] = srgb_decode(dst[i]);
     }
     return true;
 }
 
+}  // namespace
+
+bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
+                     bool decode_srgb) {
+    const auto in = open_input(path, error);
+    return in && is_2d(path, in->spec(), error) && read_into(path, *in, dst, floats, error, decode_srgb);
+}
+
 std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb) {
-    const auto info = read_image_info(path, error);
-    if (!info) return std::nullopt;
-    if (info->width <= 0 || info->height <= 0 || info->channels <= 0) {
-        error = path + ": not a 2D image";
-        return std::nullopt;
-    }
-    Image img = Image::uninitialized(info->width, info->height, info->channels);
-    if (!read_image_into(path, img.data(), img.size(), error, decode_srgb)) return std::nullopt;
+    const auto in = open_input(path, error);
+    if (!in || !is_2d(path, in->spec(), error)) return std::nullopt;
+    Image img = Image::uninitialized(in->spec().width, in->spec().height, in->spec().nchannels);
+    if (!read_into(path, *in, img.data(), img.size(), error, decode_srgb)) return std::nullopt;
     return img;
 }
 
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error) {
-    init_io_threads();
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        error = path + ": cannot read image: " + OIIO::geterror();
-        return std::nullopt;
-    }
+    const auto in = open_input(path, error);
+    if (!in) return std::nullopt;
     const OIIO::ImageSpec& spec = in->spec();
     ImageFileInfo info;
     info.width = spec.width;
@@ -452,9 +465,7 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
                  : base == OIIO::TypeDesc::UINT16 ? BitDepth::U16
                  : base == OIIO::TypeDesc::HALF   ? BitDepth::Half
                                                   : BitDepth::Float;
-    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    const bool integer = info.depth == BitDepth::U8 || info.depth == BitDepth::U16;
-    info.srgb = integer && (cs == "sRGB" || cs.empty());
+    info.srgb = presumed_srgb(spec);
     info.tile_width = spec.tile_width;
     info.tile_height = spec.tile_height;
     info.wrapmodes = spec.get_string_attribute("wrapmodes");
@@ -467,21 +478,14 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
 }
 
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {
-    init_io_threads();
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        error = path + ": cannot read image: " + OIIO::geterror();
-        return std::nullopt;
-    }
+    const auto in = open_input(path, error);
+    if (!in) return std::nullopt;
     if (!in->seek_subimage(0, level)) {
         error = path + ": has no mip level " + std::to_string(level);
         return std::nullopt;
     }
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-        error = path + ": not a 2D image";
-        return std::nullopt;
-    }
+    if (!is_2d(path, spec, error)) return std::nullopt;
     Image img(spec.width, spec.height, spec.nchannels);
     if (!in->read_image(0, level, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data())) {
         error = path + ": cannot read image: " + in->geterror();

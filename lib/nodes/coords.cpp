@@ -68,6 +68,10 @@ public:
         }
     }
 
+    /// How much the transform stretches distances into its input's coordinates (the longest
+    /// image of a unit step): it scales sample spacings and frequencies.
+    float stretch() const { return m_stretch; }
+
     /// The domain period the input sees: each input axis takes the period of the output axis
     /// it comes from, divided by the scale. (Exact for quarter turns; other rotations do not
     /// tile, and validation says so.)
@@ -169,10 +173,8 @@ void register_coords_nodes(NodeRegistry& r) {
             return std::vector<Period>{TransformNode(a).input_period(own)};
         };
         t.bandwidth = [](const NodeArgs& a, double inputs) {
-            // A feature of size d in the input becomes one of size d * |scale|.
-            double smallest = 1e300;
-            for (double v : a.vector("scale")) smallest = std::min(smallest, std::fabs(v));
-            return inputs / smallest;
+            // Samples `stretch` times further apart in the input: frequencies that much higher.
+            return inputs * TransformNode(a).stretch();
         };
         t.create = [](const NodeArgs& a) { return std::make_unique<TransformNode>(a); };
         r.add(std::move(t));

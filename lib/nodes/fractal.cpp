@@ -43,6 +43,8 @@ struct NoiseMoments {
 constexpr NoiseMoments kPlanarMoments{0.2039f, 0.0632f};  // on the z = 0 plane (2D bakes)
 constexpr NoiseMoments kSolidMoments{0.2212f, 0.0737f};   // in 3D
 
+alignas(64) constexpr float kZeros[kMaxBlock] = {};  // a dropped octave's input
+
 /// The domain period octave i sees: the own period times lacunarity^i, with x and y
 /// swapped after an odd number of quarter turns.
 Period octave_period(const Period& own, double scale, double angle_rad) {
@@ -92,37 +94,13 @@ public:
             const Octave& o = m_octaves[i];
             const float keep =
                 b.spacing > 0.0f ? octave_fade(b.spacing * m_p.input_bandwidth * o.scale_d) : 1.0f;
-            if (keep < 1.0f) {
-                add_faded_octave(ctx, b, o, keep, moments, weight, out);
-                continue;
-            }
-            const Value v = octave_value(ctx, b, o);
-            const float amp = o.amplitude;
-            for (int c = 0; c < channels; ++c) {
-                const float* in = v.plane(c);
-                float* acc = out.mutable_plane(c);
-                switch (m_p.mode) {
-                    case FractalMode::Fbm:
-                        for (size_t k = 0; k < n; ++k) acc[k] += amp * in[k];
-                        break;
-                    case FractalMode::Turbulence:
-                        for (size_t k = 0; k < n; ++k) acc[k] += amp * std::fabs(in[k]);
-                        break;
-                    case FractalMode::Ridged: {
-                        // Musgrave's ridged multifractal: each octave's ridge is weighted by
-                        // the previous octave's, so ridges get detail and valleys stay smooth.
-                        float* w = weight.mutable_plane(c);
-                        const float off = m_p.ridge_offset, sharp = m_p.sharpness;
-                        for (size_t k = 0; k < n; ++k) {
-                            float s = off - std::fabs(in[k]);
-                            s = s * s * w[k];
-                            acc[k] += amp * s;
-                            w[k] = std::clamp(s * sharp, 0.0f, 1.0f);
-                        }
-                        break;
-                    }
-                }
-            }
+            // A band-limited bake fades octaves its spacing cannot carry; a dropped octave
+            // is not evaluated at all (zeros stand for it).
+            Value v;
+            if (keep > 0.0f) v = octave_value(ctx, b, o);
+            for (int c = 0; c < channels; ++c)
+                accumulate(keep > 0.0f ? v.plane(c) : kZeros, o.amplitude, keep, moments, n,
+                           weight.valid() ? weight.mutable_plane(c) : nullptr, out.mutable_plane(c));
         }
         if (m_norm != 1.0f)
             for (int c = 0; c < channels; ++c) {
@@ -158,41 +136,41 @@ private:
         return ctx.input(m_p.input, b);  // octave 0: shared with other consumers
     }
 
-    /// Octave o kept at `keep` in (0, 1) or dropped (0): the rest of its contribution is
-    /// replaced by its mean, for an input with Perlin noise's moments.
-    void add_faded_octave(EvalContext& ctx, const Block& b, const Octave& o, float keep,
-                          const NoiseMoments& moments, const Value& weight, const Value& out) const {
-        const size_t n = b.n;
-        Value v;
-        if (keep > 0.0f) v = octave_value(ctx, b, o);
-        const float amp = o.amplitude, drop = 1.0f - keep;
-        const float off = m_p.ridge_offset;
-        const float ridge_mean =
-            off * off - 2.0f * off * moments.abs_mean + moments.square_mean;  // E[(off - |n|)^2]
-        for (int c = 0; c < out.channels(); ++c) {
-            const float* in = keep > 0.0f ? v.plane(c) : nullptr;
-            float* acc = out.mutable_plane(c);
-            for (size_t k = 0; k < n; ++k) {
-                const float x = in ? in[k] : 0.0f;
-                switch (m_p.mode) {
-                    case FractalMode::Fbm:
-                        acc[k] += amp * keep * x;
-                        break;
-                    case FractalMode::Turbulence:
-                        acc[k] += amp * (keep * std::fabs(x) + drop * moments.abs_mean);
-                        break;
-                    case FractalMode::Ridged: {
-                        float* w = weight.mutable_plane(c);
-                        const float r = off - std::fabs(x);
-                        const float s = (keep * r * r + drop * ridge_mean) * w[k];
-                        acc[k] += amp * s;
-                        w[k] = std::clamp(s * m_p.sharpness, 0.0f, 1.0f);
-                        break;
-                    }
+    /// Adds one octave, `in` weighted by `amp`, to `acc`. The octave counts at `keep` in
+    /// [0, 1] (1 unless a band-limited bake fades it); the rest of it is replaced by its mean,
+    /// for an input with Perlin noise's moments. With keep = 1 the arithmetic is exactly the
+    /// plain sum (the faded terms are exact zeros).
+    void accumulate(const float* in, float amp, float keep, const NoiseMoments& moments, size_t n, float* w,
+                    float* acc) const {
+        const float drop = 1.0f - keep;
+        switch (m_p.mode) {
+            case FractalMode::Fbm: {
+                const float a = amp * keep;
+                for (size_t k = 0; k < n; ++k) acc[k] += a * in[k];
+                break;
+            }
+            case FractalMode::Turbulence: {
+                const float a = amp * keep, mean = amp * drop * moments.abs_mean;
+                for (size_t k = 0; k < n; ++k) acc[k] += a * std::fabs(in[k]) + mean;
+                break;
+            }
+            case FractalMode::Ridged: {
+                // Musgrave's ridged multifractal: each octave's ridge is weighted by the
+                // previous octave's, so ridges get detail and valleys stay smooth.
+                const float off = m_p.ridge_offset, sharp = m_p.sharpness;
+                const float mean = drop * (off * off - 2.0f * off * moments.abs_mean +
+                                           moments.square_mean);  // E[(off - |n|)^2]
+                for (size_t k = 0; k < n; ++k) {
+                    const float r = off - std::fabs(in[k]);
+                    const float s = (keep * r * r + mean) * w[k];
+                    acc[k] += amp * s;
+                    w[k] = std::clamp(s * sharp, 0.0f, 1.0f);
                 }
+                break;
             }
         }
     }
+
     FractalParams m_p;
     std::vector<Octave> m_octaves;
     float m_norm = 1.0f;
