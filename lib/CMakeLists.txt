@@ -13,6 +13,8 @@ add_library(texgraph_graph STATIC
   nodes/coords.cpp
   nodes/solid.cpp
   nodes/image.cpp
+  nodes/pattern.cpp
+  nodes/bombing.cpp
 )
 # The image family's volume node reads files through texgraph_volume.
 target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_volume)

@@ -2,11 +2,18 @@
 add_executable(texgraph_tests
   test_util.cpp
   noise/perlin_test.cpp
+  noise/simplex_test.cpp
+  noise/value_test.cpp
+  noise/cellular_test.cpp
   graph/json_test.cpp
   graph/eval_test.cpp
   graph/mutation_test.cpp
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp
+  nodes/solid_test.cpp
+  nodes/pattern_test.cpp
+  nodes/color_test.cpp
+  nodes/bombing_test.cpp
   bake/bake_test.cpp
   bake/soak_test.cpp
   image/image_io_test.cpp

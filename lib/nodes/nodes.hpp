@@ -13,6 +13,8 @@ void register_color_nodes(NodeRegistry& registry);
 void register_coords_nodes(NodeRegistry& registry);
 void register_solid_nodes(NodeRegistry& registry);
 void register_image_nodes(NodeRegistry& registry);
+void register_pattern_nodes(NodeRegistry& registry);
+void register_bombing_nodes(NodeRegistry& registry);
 
 /// Every built-in node type (built on first use; thread-safe; lives for the program).
 const NodeRegistry& builtin_nodes();

@@ -1,0 +1,3 @@
+// Benchmarks of the noise family (issue 4); filled in by its own change.
+
+#include <benchmark/benchmark.h>

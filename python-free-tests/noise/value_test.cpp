@@ -1,0 +1,1 @@
+// Tests for issue 4's value work; filled in by its own change.
