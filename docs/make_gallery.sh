@@ -2,7 +2,10 @@
 # Rebakes docs/gallery/ from samples/: each sample's first colour output at 256x256, and a
 # contact sheet docs/gallery/samples.png. Volume samples (samples/*_volume.json) show their
 # middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
-# [0.49, 0.51]), grey copied into R, G, B. Needs build/texgraph and oiiotool.
+# [0.49, 0.51]), grey copied into R, G, B. The solid textures (list below) also get
+# NAME_cuts.png: three orthogonal cuts through a 128^3 bake of the unit box (z = 0.5, y = 0.5,
+# x = 0.5), side by side, showing that the pattern runs through the volume. Needs
+# build/texgraph and oiiotool.
 # Usage: docs/make_gallery.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +37,26 @@ for graph in samples/*.json; do
   sheet+=("$out/$name.png")
   echo "gallery: $out/$name.png"
 done
+# Solid textures: cuts through the volume. The xz cut stacks row 64 of every z slice, the
+# yz cut column 64.
+for name in marble wood granite clouds; do
+  graph=samples/$name.json
+  [ -f "$graph" ] || continue
+  tmp=$(mktemp -d)
+  build/texgraph bake "$graph" --size 128x128x128 --volume-format stack --output albedo --bit-depth 8 \
+    -o "$tmp/s.png" --quiet
+  xz=(); yz=()
+  for k in $(seq -f %04g 0 127); do
+    xz+=("$tmp/s.z$k.png" --cut 128x1+0+64)
+    yz+=("$tmp/s.z$k.png" --cut 1x128+64+0)
+  done
+  oiiotool "${xz[@]}" --mosaic 1x128 -o "$tmp/xz.png"
+  oiiotool "${yz[@]}" --mosaic 128x1 -o "$tmp/yz.png"
+  oiiotool "$tmp/s.z0064.png" "$tmp/xz.png" "$tmp/yz.png" --mosaic 3x1 -o "$out/${name}_cuts.png"
+  rm -rf "$tmp"
+  echo "gallery: $out/${name}_cuts.png"
+done
+
 oiiotool "${sheet[@]}" --mosaic "${#sheet[@]}x1" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 

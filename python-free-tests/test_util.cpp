@@ -20,6 +20,23 @@ std::unique_ptr<Program> compile_ok(const std::string& text) {
     return p;
 }
 
+std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
+                               const std::vector<float>& z, bool planar, int channel, size_t output) {
+    EvalContext ctx(p);
+    std::vector<float> out;
+    for (size_t first = 0; first < x.size(); first += kMaxBlock) {
+        Block b = ctx.block(x.data() + first, y.data() + first, z.data() + first,
+                            std::min(kMaxBlock, x.size() - first));
+        if (planar) {
+            b.z_const = true;
+            b.z_value = z[first];
+        }
+        const Value v = ctx.input(p.outputs().at(output).source, b);
+        out.insert(out.end(), v.plane(channel), v.plane(channel) + b.n);
+    }
+    return out;
+}
+
 Diagnostics compile_diags(const std::string& text, const std::string& path) {
     Diagnostics diags(path);
     compile_text(text, path, builtin_nodes(), diags);

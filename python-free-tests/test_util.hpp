@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "graph/program.hpp"
 
@@ -14,6 +15,14 @@ std::unique_ptr<Program> compile_ok(const std::string& text);
 
 /// Compiles and returns the diagnostics (for tests that expect errors).
 Diagnostics compile_diags(const std::string& text, const std::string& path = "test.json");
+
+/// Evaluates output `output` of a program at the given points, in blocks of kMaxBlock,
+/// channel `channel` of it. With `planar`, every z must be equal and the blocks say so (as
+/// a 2D bake's do), so nodes take their 2D paths. Point counts must be multiples of
+/// noise::kBlockGranule (16).
+std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
+                               const std::vector<float>& z, bool planar = false, int channel = 0,
+                               size_t output = 0);
 
 /// A fresh empty directory under the system temp dir, unique per test.
 std::string temp_dir();

@@ -7,13 +7,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "nodes/lattice.hpp"
 #include "nodes/nodes.hpp"
+#include "noise/hash.hpp"
+#include "noise/perlin.hpp"
 
 namespace texgraph {
 
 namespace {
 
-enum class FractalMode { Fbm, Turbulence, Ridged };
+enum class FractalMode { Fbm, Turbulence, Billow, Ridged };
 
 struct FractalParams {
     FractalMode mode = FractalMode::Fbm;
@@ -154,6 +157,12 @@ private:
                 for (size_t k = 0; k < n; ++k) acc[k] += a * std::fabs(in[k]) + mean;
                 break;
             }
+            case FractalMode::Billow: {
+                // |input| folded to [-1, 1]: rounded puffs with sharp creases between them.
+                const float a = 2.0f * amp * keep, mean = amp * drop * (2.0f * moments.abs_mean - 1.0f);
+                for (size_t k = 0; k < n; ++k) acc[k] += a * std::fabs(in[k]) - amp * keep + mean;
+                break;
+            }
             case FractalMode::Ridged: {
                 // Musgrave's ridged multifractal: each octave's ridge is weighted by the
                 // previous octave's, so ridges get detail and valleys stay smooth.
@@ -243,6 +252,204 @@ NodeType fractal_type(const char* name, FractalMode mode, const char* descriptio
     return t;
 }
 
+// ---- domain_warp ----------------------------------------------------------------------
+
+/// Warp noise settings: component c of octave i is Perlin noise with its own seed at
+/// frequency * lacunarity^i * p, weighted by gain^i.
+struct WarpParams {
+    std::array<double, 3> frequency{};
+    int octaves = 1;
+    double lacunarity = 2.0;
+    double gain = 0.5;
+    uint32_t seed = 0;
+    bool tileable = true;
+};
+
+WarpParams warp_params(const NodeArgs& a) {
+    WarpParams w;
+    const auto f = a.vector("frequency");
+    w.tileable = a.tileable;
+    for (int k = 0; k < 3; ++k) w.frequency[k] = a.tileable ? tiling_frequency(f[k]) : f[k];
+    w.octaves = a.integer("octaves");
+    w.lacunarity = effective_lacunarity(a);
+    w.gain = a.number("gain");
+    w.seed = static_cast<uint32_t>(a.integer("seed"));
+    return w;
+}
+
+/// The seed of displacement component c: decorrelated from the others and from a perlin
+/// node with the same seed.
+uint32_t component_seed(uint32_t seed, int c) {
+    return static_cast<uint32_t>(noise::mix64((uint64_t{seed} << 8) ^ (0x5741u + static_cast<unsigned>(c))));
+}
+
+/// The lattice periods of octave i at domain period d.
+std::array<int, 3> warp_octave_periods(const WarpParams& w, int i, const Period& d) {
+    std::array<int, 3> period{noise::kMaxPeriod, noise::kMaxPeriod, noise::kMaxPeriod};
+    if (!w.tileable) return period;
+    const double scale = std::pow(w.lacunarity, i);
+    for (int k = 0; k < 3; ++k) period[k] = lattice_period(w.frequency[k] * scale * d[k]);
+    return period;
+}
+
+/// How much the warp stretches its input's coordinates, as an estimate: 1 plus strength
+/// times the typical gradient of the displacement (Perlin noise's gradient is about twice
+/// its frequency). It scales the input's sample spacing and bandwidth.
+double warp_stretch(const NodeArgs& a) {
+    const WarpParams w = warp_params(a);
+    double f = 0.0;
+    for (double v : w.frequency) f = std::max(f, std::fabs(v));
+    double grad = 0.0, scale = 1.0, amp = 1.0;
+    for (int i = 0; i < w.octaves; ++i, scale *= w.lacunarity, amp *= w.gain) grad += 2.0 * f * scale * amp;
+    return 1.0 + std::fabs(a.number("strength")) * grad;
+}
+
+/// The distinct lattices a warp needs: one per (component, lattice period); every octave
+/// at every announced domain period points at one of them.
+struct WarpPlan {
+    std::vector<std::pair<int, noise::PerlinParams>> lattices;  // (component, params)
+    struct PeriodEntry {
+        Period domain;
+        std::vector<std::array<size_t, 3>> octave_lattice;  // [octave][component]
+    };
+    std::vector<PeriodEntry> by_period;
+};
+
+WarpPlan plan_warp(const NodeArgs& a) {
+    const WarpParams w = warp_params(a);
+    WarpPlan plan;
+    std::vector<Period> periods = a.periods;
+    if (periods.empty()) periods.push_back({1.0, 1.0, 1.0});
+    for (const Period& d : periods) {
+        WarpPlan::PeriodEntry e{d, {}};
+        for (int i = 0; i < w.octaves; ++i) {
+            std::array<size_t, 3> idx{};
+            for (int c = 0; c < 3; ++c) {
+                noise::PerlinParams prm;
+                for (int k = 0; k < 3; ++k) prm.frequency[k] = static_cast<float>(w.frequency[k]);
+                prm.period = warp_octave_periods(w, i, d);
+                idx[c] = plan.lattices.size();
+                for (size_t j = 0; j < plan.lattices.size(); ++j)
+                    if (plan.lattices[j].first == c && plan.lattices[j].second.period == prm.period)
+                        idx[c] = j;
+                if (idx[c] == plan.lattices.size()) plan.lattices.push_back({c, prm});
+            }
+            e.octave_lattice.push_back(idx);
+        }
+        plan.by_period.push_back(std::move(e));
+    }
+    return plan;
+}
+
+/// input(p + strength * D(p)), where D is a vector of fBm Perlin noises, one per axis (x
+/// and y only in a 2D bake, so the input stays on its plane).
+class DomainWarpNode final : public NodeImpl {
+public:
+    explicit DomainWarpNode(const NodeArgs& a)
+        : m_input(a.input("input")),
+          m_strength(static_cast<float>(a.number("strength"))),
+          m_stretch(static_cast<float>(warp_stretch(a))),
+          m_tileable(a.tileable) {
+        const WarpParams w = warp_params(a);
+        WarpPlan plan = plan_warp(a);
+        for (const auto& [c, prm] : plan.lattices)
+            m_lattices.push_back(std::make_unique<noise::PerlinLattice>(component_seed(w.seed, c), prm));
+        m_by_period = std::move(plan.by_period);
+        double scale = 1.0, amp = 1.0;
+        for (int i = 0; i < w.octaves; ++i, scale *= w.lacunarity, amp *= w.gain) {
+            m_scales.push_back(static_cast<float>(scale));
+            m_amps.push_back(static_cast<float>(amp));
+        }
+    }
+
+    void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
+        const WarpPlan::PeriodEntry& e = entry_for(b.period);
+        const int axes = b.z_const ? 2 : 3;
+        Block moved = ctx.derive(b, b.z_const, b.z_value, b.period, m_stretch);
+        const float* src[3] = {b.x, b.y, b.z};
+        Value octave = ctx.alloc(1);
+        float* o = octave.mutable_plane(0);
+        for (int c = 0; c < 3; ++c) {
+            float* dst = moved.storage.mutable_plane(c);
+            std::copy_n(src[c], b.n, dst);
+            if (c >= axes) continue;
+            for (size_t i = 0; i < m_scales.size(); ++i) {
+                const noise::PerlinLattice& lat = *m_lattices[e.octave_lattice[i][c]];
+                if (b.z_const)
+                    noise::perlin_block_planar(lat, b.x, b.y, b.z_value, b.n, o, m_scales[i]);
+                else
+                    noise::perlin_block(lat, b.x, b.y, b.z, b.n, o, m_scales[i]);
+                const float a = m_strength * m_amps[i];
+                for (size_t k = 0; k < b.n; ++k) dst[k] += a * o[k];
+            }
+        }
+        const Value v = ctx.input(m_input, moved);
+        for (int c = 0; c < out.channels(); ++c) std::copy_n(v.plane(c), b.n, out.mutable_plane(c));
+    }
+
+private:
+    const WarpPlan::PeriodEntry& entry_for(const Period& p) const {
+        if (m_tileable)
+            for (const auto& e : m_by_period)
+                if (same_period(e.domain, p)) return e;
+        return m_by_period.front();
+    }
+
+    InputRef m_input;
+    float m_strength;
+    float m_stretch;
+    bool m_tileable;
+    std::vector<std::unique_ptr<noise::PerlinLattice>> m_lattices;
+    std::vector<WarpPlan::PeriodEntry> m_by_period;
+    std::vector<float> m_scales, m_amps;
+};
+
+NodeType domain_warp_type() {
+    NodeType t;
+    t.name = "domain_warp";
+    t.group = "fractal";
+    t.description =
+        "Domain warping: evaluates its input at p + strength * D(p), where each component of the "
+        "displacement D is an fBm of Perlin noise (its own seed per axis; x and y only in a 2D "
+        "bake). Swirls, folds and flowing distortion of any texture. In a tileable graph the "
+        "warp noise's frequency and lacunarity are rounded to integers, so a tiling input stays "
+        "tiling.";
+    t.fields = {
+        required_input("input", InputType::Any, "The texture to warp."),
+        number_field("strength", 0.1, -16.0, 16.0,
+                     "Displacement scale, in units of the coordinates per unit of noise."),
+        vector_field("frequency", {4, 4, 4}, -256, 256,
+                     "Lattice cells per unit of the warp noise, a number or per axis [x, y, z]."),
+        integer_field("octaves", 3, 1, 8, "Octaves of the warp noise."),
+        number_field("lacunarity", 2.0, 1.0, 16.0,
+                     "Frequency ratio between warp octaves (rounded to an integer in a tileable graph)."),
+        number_field("gain", 0.5, 0.0, 1.0, "Amplitude ratio between warp octaves."),
+        seed_field(),
+    };
+    t.fixed_output = InputType::Any;
+    t.check = [](const NodeArgs& a, NodeReporter& r) {
+        if (!a.tileable) return;
+        check_tiling_frequency(a, r, "frequency", "the warp");
+        const double l = a.number("lacunarity");
+        if (l != std::round(l))
+            r.warning("lacunarity", "is rounded to " + format_field_number(effective_lacunarity(a)) +
+                                        " so that every warp octave tiles");
+        const WarpParams w = warp_params(a);
+        for (double v : w.frequency)
+            if (std::fabs(v) * std::pow(w.lacunarity, w.octaves - 1) > 1099511627776.0)
+                return r.error("octaves", "make the warp noise's frequency too high to resolve");
+    };
+    t.memory_bytes = [](const NodeArgs& a) {
+        size_t bytes = 0;
+        for (const auto& [c, prm] : plan_warp(a).lattices)
+            bytes += noise::PerlinLattice::table_bytes(prm.period);
+        return bytes;
+    };
+    t.bandwidth = [](const NodeArgs& a, double inputs) { return inputs * warp_stretch(a); };
+    t.create = [](const NodeArgs& a) { return std::make_unique<DomainWarpNode>(a); };
+    return t;
+}
+
 }  // namespace
 
 void register_fractal_nodes(NodeRegistry& registry) {
@@ -250,10 +457,14 @@ void register_fractal_nodes(NodeRegistry& registry) {
                               "Fractional Brownian motion: sum of gain^i * input(lacunarity^i * p)."));
     registry.add(fractal_type("turbulence", FractalMode::Turbulence,
                               "Perlin's turbulence: sum of gain^i * |input(lacunarity^i * p)|."));
+    registry.add(fractal_type("billow", FractalMode::Billow,
+                              "Billowy noise: sum of gain^i * (2 |input(lacunarity^i * p)| - 1), rounded "
+                              "puffs (clouds, cotton, rocks) with creases where the input crosses zero."));
     registry.add(fractal_type("ridged", FractalMode::Ridged,
                               "Musgrave's ridged multifractal: octave i adds gain^i * w_i * (offset - "
                               "|input(lacunarity^i * p)|)^2, where the weight w_i is the previous "
                               "octave's value times sharpness, clamped to [0, 1] (w_0 = 1)."));
+    registry.add(domain_warp_type());
 }
 
 }  // namespace texgraph
