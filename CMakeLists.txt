@@ -13,6 +13,7 @@ option(TEXGRAPH_WERROR "Treat compiler warnings as errors" OFF)
 option(TEXGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TEXGRAPH_BUILD_TESTS "Build the tests" ON)
 option(TEXGRAPH_BUILD_BENCH "Build the benchmarks" ON)
+option(TEXGRAPH_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -29,6 +30,15 @@ target_compile_options(texgraph_options INTERFACE -Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(texgraph_options INTERFACE -Wno-restrict)
+endif()
+if(TEXGRAPH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TEXGRAPH_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  set(TEXGRAPH_SANITIZE ON)
+  # Coverage instrumentation for libFuzzer in every texgraph target; the fuzz binaries link
+  # the fuzzer's main themselves.
+  target_compile_options(texgraph_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 if(TEXGRAPH_WERROR)
   target_compile_options(texgraph_options INTERFACE -Werror)
@@ -48,9 +58,13 @@ target_include_directories(texgraph_options INTERFACE ${PROJECT_SOURCE_DIR} ${PR
 
 add_subdirectory(noise)
 add_subdirectory(lib)
-add_subdirectory(cli)
+if(TEXGRAPH_BUILD_TESTS OR NOT TEXGRAPH_FUZZ)
+  add_subdirectory(cli)
+endif()
 
 if(TEXGRAPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(python-free-tests)
+elseif(TEXGRAPH_FUZZ)
+  add_subdirectory(python-free-tests/fuzz)
 endif()

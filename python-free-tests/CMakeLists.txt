@@ -17,6 +17,7 @@ add_executable(texgraph_tests
   bake/bake_test.cpp
   bake/soak_test.cpp
   image/image_io_test.cpp
+  image/allocation_guard_test.cpp
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
   volume/vdb_test.cpp
@@ -44,6 +45,8 @@ add_custom_command(TARGET texgraph_tests POST_BUILD
   BYPRODUCTS ${suites_file}
   COMMENT "Listing test suites for CTest")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites_file})
+
+add_subdirectory(fuzz)
 
 if(TEXGRAPH_BUILD_BENCH)
   add_subdirectory(bench)

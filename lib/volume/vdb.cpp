@@ -13,7 +13,10 @@
 #include <cmath>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
+
+#include "image/allocation_guard.hpp"
 
 namespace texgraph {
 
@@ -269,8 +272,14 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         error = path + ": no such file";
         return std::nullopt;
     }
+    const size_t file_bytes = fs::file_size(path, ec);
     try {
         initialise_openvdb();
+        // OpenVDB allocates lengths read from the file before reading them: no single
+        // allocation of a well-formed grid's parts (nodes of at most 32^3 entries, buffers
+        // of at most the file's size) comes near this, a corrupt length does.
+        std::optional<AllocationGuard> guard(std::in_place,
+                                             std::max<size_t>(size_t{64} << 20, 2 * file_bytes));
         openvdb::io::File file(path);
         file.open(false);
         std::vector<std::string> names;
@@ -352,6 +361,7 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
 
         const openvdb::GridBase::Ptr g = file.readGrid(name);
         file.close();
+        guard.reset();
         if (!domain) {
             domain = g->evalActiveVoxelBoundingBox();
             if (domain->empty()) {
@@ -376,8 +386,17 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         out.description = "grid '" + name + "' of " + path + ", " + std::to_string(dim.x()) + "x" +
                           std::to_string(dim.y()) + "x" + std::to_string(dim.z());
         return out;
+    } catch (const std::bad_alloc&) {
+        error =
+            path + ": not a readable OpenVDB file (corrupt: it asks for more memory than its size can hold)";
+        return std::nullopt;
     } catch (const std::exception& e) {
-        error = path + ": not a readable OpenVDB file (" + e.what() + ")";
+        // OpenVDB quotes what it read from the file, which may be anything of any length.
+        std::string what = e.what();
+        if (what.size() > 160) what = what.substr(0, 160) + "...";
+        for (char& c : what)
+            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+        error = path + ": not a readable OpenVDB file (" + what + ")";
         return std::nullopt;
     }
 }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <filesystem>
@@ -253,6 +254,25 @@ TEST(VdbRead, ReportsMissingGridsHugeGridsAndBadFilesWithoutCrashing) {
             EXPECT_NE(error.find(bad), std::string::npos) << error;
         }
     }
+}
+
+TEST(VdbRead, ACorruptLengthIsAnErrorNotAHugeAllocation) {
+    // Found by fuzz_volume_vdb: one inserted byte makes a string length in the file about
+    // 4 GiB, which OpenVDB allocates and fills before reading it (the peak resident memory
+    // would jump by 4 GiB). The reader's AllocationGuard refuses the allocation.
+    const std::string path =
+        TEXGRAPH_SOURCE_DIR "/python-free-tests/fuzz/corpus/volume_vdb/huge_string_length.vdb";
+    auto peak_kib = [] {
+        rusage u{};
+        getrusage(RUSAGE_SELF, &u);
+        return u.ru_maxrss;
+    };
+    const long before = peak_kib();
+    std::string error;
+    EXPECT_FALSE(read_vdb(path, "", kMaxSampledVolumeBytes, error));
+    EXPECT_NE(error.find("huge_string_length.vdb: not a readable OpenVDB file"), std::string::npos) << error;
+    EXPECT_LT(peak_kib() - before, 1L << 20) << "KiB";
+    EXPECT_LT(error.size(), 400u);
 }
 
 TEST(VdbCli, BakeWritesNamedGridsWithTheGraphAndSettingsInTheMetadata) {

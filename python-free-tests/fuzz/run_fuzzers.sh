@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Fuzzes every libFuzzer target of a TEXGRAPH_FUZZ build for a bounded time each, starting
+# from the same seeds as the replay tests (CMakeLists.txt here). New inputs go to a scratch
+# corpus, never into the repository. Exits non-zero on the first crash, leak, sanitizer
+# report, timeout or out-of-memory; the failing input is kept in the artifacts folder and
+# belongs in corpus/NAME/ once fixed (as a regression input).
+# Usage: python-free-tests/fuzz/run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET] [ARTIFACTS_DIR]
+set -euo pipefail
+build=${1:?usage: run_fuzzers.sh BUILD_DIR [SECONDS] [ARTIFACTS_DIR]}
+seconds=${2:-60}
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+artifacts=${3:-$(mktemp -d /tmp/texgraph-fuzz-artifacts.XXXXXX)}
+mkdir -p "$artifacts"
+data=$root/python-free-tests/data
+
+declare -A seeds=(
+  [graph]="$here/corpus/graph $root/samples $data/good $data/bad"
+  [atlas_sidecar]="$here/corpus/atlas_sidecar"
+  [volume_vdb]="$here/corpus/volume_vdb $data/volume"
+)
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export LSAN_OPTIONS=suppressions=$root/python-free-tests/lsan.supp
+
+for name in graph atlas_sidecar volume_vdb; do
+  scratch=$(mktemp -d /tmp/texgraph-fuzz-corpus.XXXXXX)
+  echo "fuzz: $name for ${seconds}s"
+  # shellcheck disable=SC2086  # the seed folders are separate arguments
+  "$build/python-free-tests/fuzz/fuzz_$name" "$scratch" ${seeds[$name]} \
+    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -artifact_prefix="$artifacts/$name-" -print_final_stats=1 2>"$artifacts/$name.log" || {
+    tail -n 60 "$artifacts/$name.log"
+    echo "fuzz: $name FAILED; the input is in $artifacts/" >&2
+    exit 1
+  }
+  grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$artifacts/$name.log" | sed "s/^/fuzz: $name /"
+  rm -rf "$scratch"
+done
+echo "fuzz: all targets ran ${seconds}s without a finding"
