@@ -39,6 +39,13 @@ add_library(texgraph_volume STATIC
   volume/atlas.cpp
   volume/volume_file.cpp
 )
+# OpenVDB's readers (header code, compiled here) load bools and enums straight from the file,
+# so a corrupt file is undefined behaviour inside OpenVDB that texgraph cannot prevent
+# (found by fuzz_volume_vdb: corpus/volume_vdb/invalid_bool.vdb). The sanitizers skip those
+# two checks in this file only; allocation sizes are bounded (allocation_guard.hpp).
+if(TEXGRAPH_SANITIZE)
+  set_source_files_properties(volume/vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=bool;-fno-sanitize=enum")
+endif()
 target_link_libraries(texgraph_volume PUBLIC texgraph_image
                       PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
 

@@ -4,6 +4,7 @@
 #include "volume/vdb.hpp"
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>
 #include <tbb/parallel_for.h>
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -37,14 +39,12 @@ template <class GridT>
 struct GridTraits;
 template <>
 struct GridTraits<openvdb::FloatGrid> {
-    static constexpr int kChannels = 1;
     static float value(const float* p) { return p[0]; }
     static float magnitude(float v) { return std::fabs(v); }
     static void store(float v, float* dst) { dst[0] = v; }
 };
 template <>
 struct GridTraits<openvdb::Vec3SGrid> {
-    static constexpr int kChannels = 3;
     static openvdb::Vec3s value(const float* p) { return {p[0], p[1], p[2]}; }
     static float magnitude(const openvdb::Vec3s& v) {
         return std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
@@ -280,16 +280,24 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         // of at most the file's size) comes near this, a corrupt length does.
         std::optional<AllocationGuard> guard(std::in_place,
                                              std::max<size_t>(size_t{64} << 20, 2 * file_bytes));
-        openvdb::io::File file(path);
-        file.open(false);
+        // A stream whose reads throw at the end of the file: OpenVDB loops over counts it
+        // reads from the file, and a corrupt count must end with the file, not run for
+        // billions of iterations on failed reads.
+        std::ifstream in(path, std::ios::binary);
+        in.exceptions(std::ios::failbit | std::ios::badbit);
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
+        const openvdb::GridPtrVecPtr grids = stream.getGrids();
+        guard.reset();
         std::vector<std::string> names;
-        for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+        if (grids)
+            for (const auto& g : *grids)
+                if (g) names.push_back(g->getName());
         if (names.empty()) {
             error = path + ": the VDB file has no grids";
             return std::nullopt;
         }
-        // OpenVDB lists grids by name, not in file order: without a name, take the grid
-        // renderers look for first, density, else the first name.
+        // Without a name, take the grid renderers look for first, density, else the first
+        // name in sorted order (whatever the order in the file).
         std::sort(names.begin(), names.end());
         std::string name = grid;
         if (name.empty())
@@ -301,7 +309,9 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
             error = path + ": the VDB file has no grid '" + name + "' (it has " + list + ")";
             return std::nullopt;
         }
-        const openvdb::GridBase::Ptr header = file.readGridMetadata(name);
+        openvdb::GridBase::Ptr header;
+        for (const auto& g : *grids)
+            if (g && g->getName() == name) header = g;
         int channels = 0;
         if (header->isType<openvdb::FloatGrid>())
             channels = 1;
@@ -359,9 +369,7 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
             return std::nullopt;
         }
 
-        const openvdb::GridBase::Ptr g = file.readGrid(name);
-        file.close();
-        guard.reset();
+        const openvdb::GridBase::Ptr& g = header;
         if (!domain) {
             domain = g->evalActiveVoxelBoundingBox();
             if (domain->empty()) {
