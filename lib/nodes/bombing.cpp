@@ -1,9 +1,593 @@
-// Bombing family (issue 4): filled in by its own change.
+// Bombing family: stamps dropped at random on a grid of cells (texture bombing, after
+// Glanville, GPU Gems ch. 20, and Substance's Tile Sampler).
+//
+// The domain is cut into cells (`cells` per unit). Each cell holds up to `instances` bomb
+// slots; each slot drops a bomb with probability `density`, at a random position within
+// `jitter` of the cell centre, with a random rotation, scale, value and tint. Everything a
+// bomb is comes from a hash of (wrapped cell, instance, seed), so the pattern is a pure
+// function of the point. A bomb covers the unit square of its local coordinates: local
+// (0.5, 0.5) is its centre and a local unit is `scale` cells.
+//
+// Evaluation works on blocks, slot by slot: for a neighbour-cell offset and an instance,
+// every point computes its local coordinates in that neighbour's bomb, the points inside
+// the bomb's unit square are compacted into one derived block, the stamp input is evaluated
+// once for them, and their fragments are composited.
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
 
 #include "nodes/nodes.hpp"
+#include "noise/hash.hpp"
+#include "noise/perlin.hpp"
 
 namespace texgraph {
 
-void register_bombing_nodes(NodeRegistry&) {}
+namespace {
+
+enum class Shape { Disc, Square, Ellipse, Input };
+enum class Blend { Topmost, Max, Add };
+enum class Priority { Random, Value };
+enum class Output { Value, Mask, Random, Id };
+
+/// The stamp's domain period: its local coordinates are not tileable, but a stamp that is
+/// a lattice noise builds its tables for an announced period. With `stamp_offset` the bombs
+/// read the stamp at whole-number offsets in [0, kStampPeriod), which this period keeps
+/// distinct.
+constexpr double kStampPeriod = 16.0;
+/// The grid repeats every kUntiledCells cells when the graph is not tileable (ids and hashes
+/// need a finite index; 4096 cells are at least 16 units at the largest `cells`).
+constexpr int64_t kUntiledCells = 4096;
+/// Fragments kept per point for `topmost`: the highest-priority ones (down to the first
+/// opaque one). Deeper layers of semi-transparent bombs are dropped.
+constexpr int kMaxFragments = 8;
+
+double tiling_cells(double c) { return std::max(1.0, std::round(c)); }
+
+struct BombParams {
+    double cells = 8.0;
+    int instances = 1;
+    double density = 1.0, jitter = 1.0;
+    double rotation_min = 0.0, rotation_max = 0.0;
+    double scale_min = 1.0, scale_max = 1.0;
+    float value_variation = 0.0f, color_variation = 0.0f;
+    Shape shape = Shape::Disc;
+    float softness = 0.0f, aspect = 1.0f;
+    Priority priority = Priority::Random;
+    Blend blend = Blend::Topmost;
+    Output output = Output::Value;
+    bool volume = false;
+    bool stamp_offset = false;
+    bool tileable = true;
+    uint64_t seed = 0;
+    InputRef stamp;
+};
+
+BombParams bomb_params(const NodeArgs& a) {
+    BombParams p;
+    p.tileable = a.tileable;
+    p.cells = a.tileable ? tiling_cells(a.number("cells")) : a.number("cells");
+    p.instances = a.integer("instances");
+    p.density = a.number("density");
+    p.jitter = a.number("jitter");
+    p.rotation_min = a.number("rotation_min");
+    p.rotation_max = a.number("rotation_max");
+    p.scale_min = a.number("scale_min");
+    p.scale_max = a.number("scale_max");
+    p.value_variation = static_cast<float>(a.number("value_variation"));
+    p.color_variation = static_cast<float>(a.number("color_variation"));
+    const std::string& shape = a.choice("shape");
+    p.shape = shape == "disc"      ? Shape::Disc
+              : shape == "square"  ? Shape::Square
+              : shape == "ellipse" ? Shape::Ellipse
+                                   : Shape::Input;
+    p.softness = static_cast<float>(a.number("softness"));
+    p.aspect = static_cast<float>(a.number("aspect"));
+    p.priority = a.choice("priority") == "value" ? Priority::Value : Priority::Random;
+    const std::string& blend = a.choice("blend");
+    p.blend = blend == "max" ? Blend::Max : blend == "add" ? Blend::Add : Blend::Topmost;
+    const std::string& out = a.choice("output");
+    p.output = out == "mask"     ? Output::Mask
+               : out == "random" ? Output::Random
+               : out == "id"     ? Output::Id
+                                 : Output::Value;
+    p.volume = a.choice("domain") == "volume";
+    p.stamp_offset = a.flag("stamp_offset");
+    p.seed = static_cast<uint64_t>(a.integer("seed"));
+    p.stamp = a.input("stamp");
+    return p;
+}
+
+/// How many neighbour cells each way a point must visit so that no bomb that covers it is
+/// missed. A bomb of cell c has its centre at c + 0.5 + jitter * (u - 0.5), u in [0, 1), so
+/// within jitter / 2 of the cell centre on each axis. Its unit square, `scale` cells wide
+/// and rotated by theta about z, reaches scale / 2 * (|cos| + |sin|) <= scale * sqrt(2) / 2
+/// from its centre along x or y (scale / 2 without rotation, and along z, which bombs do
+/// not turn about). A point of cell p (anywhere in [p, p + 1)) is at most
+/// 0.5 + jitter / 2 + reach from the centre of cell p + d's bomb only if
+/// |d| <= 0.5 + jitter / 2 + reach, so d runs over [-D, D] with D that value's floor.
+struct Reach {
+    int xy = 1, z = 0;
+};
+
+Reach neighbour_reach(const BombParams& p) {
+    const bool turns = !(p.rotation_min == p.rotation_max && std::fmod(p.rotation_min, 90.0) == 0.0);
+    const double half = 0.5 * p.scale_max;
+    const double reach_xy = turns ? half * std::sqrt(2.0) : half;
+    Reach r;
+    r.xy = static_cast<int>(std::floor(0.5 + 0.5 * p.jitter + reach_xy));
+    r.z = p.volume ? static_cast<int>(std::floor(0.5 + 0.5 * p.jitter + half)) : 0;
+    return r;
+}
+
+/// A random float in [0, 1) with 24 bits (exact in float).
+inline float unit24(uint64_t bits) { return static_cast<float>(bits >> 40) * (1.0f / 16777216.0f); }
+
+/// One bomb, as its slot (wrapped cell, instance) and the seed decide.
+struct Bomb {
+    bool present = false;
+    float cx = 0, cy = 0, cz = 0;                             // centre, in cell units from the cell's corner
+    float m00 = 1, m01 = 0, m10 = 0, m11 = 1, inv_scale = 1;  // offset (cells) -> local
+    float ox = 0, oy = 0, oz = 0;                             // stamp offset
+    float value = 0;                                          // per-bomb random, [0, 1)
+    float gain[3] = {1, 1, 1};                                // value and colour variation
+    float id = 0;
+    uint64_t key = 0;  // priority: larger is on top
+};
+
+class BombNode final : public NodeImpl {
+public:
+    explicit BombNode(const BombParams& p) : m_p(p), m_reach(neighbour_reach(p)) {
+        m_needs_stamp = !p.stamp.is_constant() && (p.output == Output::Value || p.shape == Shape::Input);
+        m_stamp_stretch = static_cast<float>(p.cells / p.scale_min);
+    }
+
+    void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
+        const size_t n = b.n;
+        const ScratchLease lease{acquire()};
+        Scratch& s = *lease.s;
+        const bool volume = m_p.volume;
+        // Cells across the domain period: the grid wraps with it so that the texture tiles.
+        int64_t wrap[3];
+        for (int k = 0; k < 3; ++k)
+            wrap[k] =
+                m_p.tileable ? std::max<int64_t>(1, std::llround(m_p.cells * b.period[k])) : kUntiledCells;
+        const float cells = static_cast<float>(m_p.cells);
+        for (size_t i = 0; i < n; ++i) {
+            const float gx = b.x[i] * cells, gy = b.y[i] * cells;
+            const float fx = std::floor(gx), fy = std::floor(gy);
+            s.fx[i] = gx - fx;
+            s.fy[i] = gy - fy;
+            s.ci[i] = static_cast<int64_t>(fx);
+            s.cj[i] = static_cast<int64_t>(fy);
+            if (volume) {
+                const float gz = (b.z_const ? b.z_value : b.z[i]) * cells, fz = std::floor(gz);
+                s.fz[i] = gz - fz;
+                s.ck[i] = static_cast<int64_t>(fz);
+            } else {
+                s.fz[i] = 0.5f;
+                s.ck[i] = 0;
+            }
+        }
+        std::fill_n(s.best.begin(), n, uint64_t{0});
+        std::fill_n(s.front_value.begin(), n, 0.0f);
+        std::fill_n(s.front_id.begin(), n, 0.0f);
+        std::fill_n(s.count.begin(), n, 0);
+        std::fill_n(s.mask.begin(), n, 0.0f);
+        const int channels = out.channels();
+        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
+
+        const int dz_max = volume ? m_reach.z : 0;
+        for (int dz = -dz_max; dz <= dz_max; ++dz)
+            for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                    for (int inst = 0; inst < m_p.instances; ++inst)
+                        visit_slot(ctx, b, s, wrap, dx, dy, dz, inst, out);
+
+        finish(s, n, out);
+    }
+
+private:
+    struct Scratch {
+        std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
+        std::vector<int64_t> ci, cj, ck;
+        std::vector<uint64_t> best;
+        std::vector<int> count, sel, bomb_of;
+        std::vector<Bomb> bombs;
+        // Topmost fragments, kMaxFragments per point, sorted by key (front first).
+        std::vector<uint64_t> frag_key;
+        std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
+        bool in_use = false;
+    };
+
+    /// Per-thread scratch, one per nesting level (a stamp may itself contain a bomb node),
+    /// held for one eval() call.
+    struct ScratchLease {
+        Scratch* s;
+        ~ScratchLease() { s->in_use = false; }
+    };
+
+    static Scratch* acquire() {
+        thread_local std::vector<std::unique_ptr<Scratch>> pool;
+        for (auto& s : pool)
+            if (!s->in_use) {
+                s->in_use = true;
+                return s.get();
+            }
+        pool.push_back(std::make_unique<Scratch>());
+        pool.back()->in_use = true;
+        auto& s = *pool.back();
+        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.mask, &s.front_value, &s.front_id})
+            v->resize(kMaxBlock);
+        for (auto* v : {&s.ci, &s.cj, &s.ck}) v->resize(kMaxBlock);
+        s.best.resize(kMaxBlock);
+        s.count.resize(kMaxBlock);
+        s.sel.resize(kMaxBlock);
+        s.bomb_of.resize(kMaxBlock);
+        s.bombs.reserve(kMaxBlock);
+        s.frag_key.resize(kMaxBlock * kMaxFragments);
+        s.frag_a.resize(kMaxBlock * kMaxFragments);
+        s.frag_c.resize(3 * kMaxBlock * kMaxFragments);
+        return &s;
+    }
+
+    Bomb make_bomb(int64_t wx, int64_t wy, int64_t wz, const int64_t* wrap, int inst) const {
+        const uint64_t index =
+            static_cast<uint64_t>(wx) +
+            static_cast<uint64_t>(wrap[0]) *
+                (static_cast<uint64_t>(wy) + static_cast<uint64_t>(wrap[1]) * static_cast<uint64_t>(wz));
+        const uint64_t id = 1 + static_cast<uint64_t>(inst) + static_cast<uint64_t>(m_p.instances) * index;
+        noise::SplitMix64 rng(noise::mix64(id ^ noise::mix64(m_p.seed + 0x5bd1e995ull)));
+        Bomb bomb;
+        bomb.present = unit24(rng.next()) < m_p.density;
+        if (!bomb.present) return bomb;
+        const float j = static_cast<float>(m_p.jitter);
+        bomb.cx = 0.5f + j * (unit24(rng.next()) - 0.5f);
+        bomb.cy = 0.5f + j * (unit24(rng.next()) - 0.5f);
+        const float jz = unit24(rng.next());
+        bomb.cz = m_p.volume ? 0.5f + j * (jz - 0.5f) : 0.5f;
+        const double t = unit24(rng.next());
+        const double deg = m_p.rotation_min + (m_p.rotation_max - m_p.rotation_min) * t;
+        const double scale = m_p.scale_min + (m_p.scale_max - m_p.scale_min) * unit24(rng.next());
+        const double r = deg * M_PI / 180.0;
+        double c = std::cos(r), sn = std::sin(r);
+        if (std::fmod(deg, 90.0) == 0.0) {  // exact quarter turns keep square bombs square
+            c = std::round(c);
+            sn = std::round(sn);
+        }
+        const double inv = 1.0 / scale;
+        // local = R(-theta) * offset / scale + 0.5
+        bomb.m00 = static_cast<float>(c * inv);
+        bomb.m01 = static_cast<float>(sn * inv);
+        bomb.m10 = static_cast<float>(-sn * inv);
+        bomb.m11 = static_cast<float>(c * inv);
+        bomb.inv_scale = static_cast<float>(inv);
+        const uint64_t vbits = rng.next();
+        bomb.value = unit24(vbits);
+        const float v = 1.0f - m_p.value_variation * (1.0f - bomb.value);
+        for (float& g : bomb.gain) g = v * (1.0f - m_p.color_variation * (1.0f - unit24(rng.next())));
+        const uint64_t order = m_p.priority == Priority::Value ? (vbits >> 40) : (rng.next() >> 40);
+        bomb.key = (order << 32) | (id & 0xffffffffull);  // the id breaks ties: a strict order
+        bomb.id = static_cast<float>(id);
+        if (m_p.stamp_offset) {
+            const auto whole = [&] { return static_cast<float>(rng.next() >> 60); };  // [0, 16)
+            bomb.ox = whole();
+            bomb.oy = whole();
+            bomb.oz = m_p.volume ? whole() : 0.0f;
+        }
+        return bomb;
+    }
+
+    /// Coverage of the bomb's shape at local coordinates (in [0, 1] each).
+    float shape_alpha(float lx, float ly, float lz) const {
+        const float ux = 2.0f * lx - 1.0f, uy = 2.0f * ly - 1.0f, uz = m_p.volume ? 2.0f * lz - 1.0f : 0.0f;
+        float d;  // 1 on the shape's edge
+        switch (m_p.shape) {
+            case Shape::Disc:
+                d = std::sqrt(ux * ux + uy * uy + uz * uz);
+                break;
+            case Shape::Ellipse: {
+                const float ey = uy / m_p.aspect;
+                d = std::sqrt(ux * ux + ey * ey + uz * uz);
+                break;
+            }
+            default:
+                d = std::max({std::fabs(ux), std::fabs(uy), std::fabs(uz)});
+                break;
+        }
+        if (d > 1.0f) return 0.0f;
+        const float soft = m_p.softness;
+        if (soft <= 0.0f) return 1.0f;
+        // Fades from 1 at 1 - softness to 0 on the edge (smoothstep), inside the shape.
+        const float t = std::clamp((1.0f - d) / soft, 0.0f, 1.0f);
+        return t * t * (3.0f - 2.0f * t);
+    }
+
+    void visit_slot(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, int dx, int dy, int dz,
+                    int inst, const Value& out) const {
+        const size_t n = b.n;
+        const bool volume = m_p.volume;
+        s.bombs.clear();
+        size_t m = 0;
+        int64_t last[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+        Bomb bomb;
+        int bomb_index = -1;
+        for (size_t i = 0; i < n; ++i) {
+            const int64_t cx = s.ci[i] + dx, cy = s.cj[i] + dy, cz = s.ck[i] + dz;
+            if (cx != last[0] || cy != last[1] || cz != last[2]) {
+                last[0] = cx;
+                last[1] = cy;
+                last[2] = cz;
+                const auto wrapped = [](int64_t c, int64_t w) {
+                    const int64_t r = c % w;
+                    return r < 0 ? r + w : r;
+                };
+                bomb = make_bomb(wrapped(cx, wrap[0]), wrapped(cy, wrap[1]),
+                                 volume ? wrapped(cz, wrap[2]) : 0, wrap, inst);
+                bomb_index = -1;
+            }
+            if (!bomb.present) continue;
+            const float ox = s.fx[i] - static_cast<float>(dx) - bomb.cx;
+            const float oy = s.fy[i] - static_cast<float>(dy) - bomb.cy;
+            const float lx = bomb.m00 * ox + bomb.m01 * oy + 0.5f;
+            const float ly = bomb.m10 * ox + bomb.m11 * oy + 0.5f;
+            const float lz =
+                volume ? (s.fz[i] - static_cast<float>(dz) - bomb.cz) * bomb.inv_scale + 0.5f : 0.5f;
+            if (!(lx >= 0.0f && lx <= 1.0f && ly >= 0.0f && ly <= 1.0f && lz >= 0.0f && lz <= 1.0f)) continue;
+            if (bomb_index < 0) {
+                bomb_index = static_cast<int>(s.bombs.size());
+                s.bombs.push_back(bomb);
+            }
+            s.sel[m] = static_cast<int>(i);
+            s.lx[m] = lx;
+            s.ly[m] = ly;
+            s.lz[m] = lz;
+            s.bomb_of[m] = bomb_index;
+            ++m;
+        }
+        if (m == 0) return;
+
+        // The stamp, only at the points this slot's bombs cover, in their local coordinates.
+        Value stamp;
+        if (m_needs_stamp) {
+            const size_t padded =
+                (m + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+            Block local =
+                ctx.derive(b, !volume, 0.0f, {kStampPeriod, kStampPeriod, kStampPeriod}, m_stamp_stretch);
+            local.n = padded;
+            float* x = local.storage.mutable_plane(0);
+            float* y = local.storage.mutable_plane(1);
+            float* z = local.storage.mutable_plane(2);
+            for (size_t k = 0; k < m; ++k) {
+                const Bomb& bk = s.bombs[static_cast<size_t>(s.bomb_of[k])];
+                x[k] = s.lx[k] + bk.ox;
+                y[k] = s.ly[k] + bk.oy;
+                z[k] = volume ? s.lz[k] + bk.oz : 0.0f;
+            }
+            for (size_t k = m; k < padded; ++k) {
+                x[k] = x[m - 1];
+                y[k] = y[m - 1];
+                z[k] = z[m - 1];
+            }
+            stamp = ctx.input(m_p.stamp, local);
+        } else if (m_p.stamp.is_constant()) {
+            stamp = ctx.input(m_p.stamp, b);  // costs nothing
+        }
+        // Not evaluated: a constant (read at index 0), or not needed for this output.
+        const bool constant_stamp = !m_needs_stamp;
+        const bool has_stamp = stamp.valid();
+
+        const int channels = out.channels();
+        const bool want_colour = m_p.output == Output::Value;
+        for (size_t k = 0; k < m; ++k) {
+            const Bomb& bk = s.bombs[static_cast<size_t>(s.bomb_of[k])];
+            const size_t si = constant_stamp ? 0 : k;
+            float a = shape_alpha(s.lx[k], s.ly[k], s.lz[k]);
+            if (m_p.shape == Shape::Input && has_stamp) {
+                const float lum = stamp.channels() == 3
+                                      ? 0.2126f * stamp.plane(0)[si] + 0.7152f * stamp.plane(1)[si] +
+                                            0.0722f * stamp.plane(2)[si]
+                                      : stamp.plane(0)[si];
+                a *= std::clamp(lum, 0.0f, 1.0f);
+            }
+            if (!(a > 0.0f)) continue;
+            const size_t i = static_cast<size_t>(s.sel[k]);
+            if (bk.key > s.best[i]) {
+                s.best[i] = bk.key;
+                s.front_value[i] = bk.value;
+                s.front_id[i] = bk.id;
+            }
+            float c[3] = {0, 0, 0};
+            if (want_colour)
+                for (int ch = 0; ch < channels; ++ch)
+                    c[ch] = (has_stamp ? stamp.plane(ch)[si] : 1.0f) * bk.gain[ch];
+            switch (m_p.blend) {
+                case Blend::Max:
+                    s.mask[i] = std::max(s.mask[i], a);
+                    for (int ch = 0; ch < channels && want_colour; ++ch) {
+                        float* o = out.mutable_plane(ch);
+                        o[i] = std::max(o[i], c[ch] * a);
+                    }
+                    break;
+                case Blend::Add:
+                    s.mask[i] += a;
+                    for (int ch = 0; ch < channels && want_colour; ++ch)
+                        out.mutable_plane(ch)[i] += c[ch] * a;
+                    break;
+                case Blend::Topmost:
+                    insert_fragment(s, i, bk.key, a, c);
+                    break;
+            }
+        }
+    }
+
+    /// Adds a fragment to point i's list, kept sorted front first, cut after the first opaque
+    /// fragment and at kMaxFragments: what is dropped could never show, or is the deepest
+    /// layer. The list is the same whatever order the fragments come in.
+    static void insert_fragment(Scratch& s, size_t i, uint64_t key, float a, const float* c) {
+        uint64_t* keys = &s.frag_key[i * kMaxFragments];
+        float* as = &s.frag_a[i * kMaxFragments];
+        float* cs = &s.frag_c[3 * i * kMaxFragments];
+        int count = s.count[i];
+        int pos = 0;
+        while (pos < count && keys[pos] > key) ++pos;
+        if (pos > 0 && as[pos - 1] >= 1.0f) return;  // behind an opaque fragment
+        if (pos >= kMaxFragments) return;
+        const int last = std::min(count, kMaxFragments - 1);
+        for (int k = last; k > pos; --k) {
+            keys[k] = keys[k - 1];
+            as[k] = as[k - 1];
+            std::memcpy(cs + 3 * k, cs + 3 * (k - 1), 3 * sizeof(float));
+        }
+        keys[pos] = key;
+        as[pos] = a;
+        std::memcpy(cs + 3 * pos, c, 3 * sizeof(float));
+        count = last + 1;
+        if (a >= 1.0f) count = pos + 1;
+        s.count[i] = count;
+    }
+
+    void finish(Scratch& s, size_t n, const Value& out) const {
+        switch (m_p.output) {
+            case Output::Random:
+                std::copy_n(s.front_value.begin(), n, out.mutable_plane(0));
+                break;
+            case Output::Id:
+                std::copy_n(s.front_id.begin(), n, out.mutable_plane(0));
+                break;
+            case Output::Mask:
+                if (m_p.blend == Blend::Topmost)
+                    composite(s, n, nullptr, 0, out.mutable_plane(0));
+                else
+                    std::copy_n(s.mask.begin(), n, out.mutable_plane(0));
+                break;
+            case Output::Value:
+                if (m_p.blend == Blend::Topmost)
+                    for (int ch = 0; ch < out.channels(); ++ch)
+                        composite(s, n, &s.frag_c, ch, out.mutable_plane(ch));
+                break;
+        }
+    }
+
+    /// Over-compositing of each point's fragments, back to front, over a zero background:
+    /// channel `ch` of the colours, or the coverage when `colours` is null.
+    static void composite(const Scratch& s, size_t n, const std::vector<float>* colours, int ch, float* dst) {
+        for (size_t i = 0; i < n; ++i) {
+            float acc = 0.0f;
+            for (int k = s.count[i] - 1; k >= 0; --k) {
+                const size_t f = i * kMaxFragments + static_cast<size_t>(k);
+                const float a = s.frag_a[f];
+                const float v = colours ? (*colours)[3 * f + static_cast<size_t>(ch)] : 1.0f;
+                acc = acc * (1.0f - a) + v * a;
+            }
+            dst[i] = acc;
+        }
+    }
+
+    BombParams m_p;
+    Reach m_reach;
+    bool m_needs_stamp = false;
+    float m_stamp_stretch = 1.0f;
+};
+
+ValueType bomb_output_type(const NodeArgs& a) {
+    if (a.choice("output") != "value") return ValueType::Float;
+    const bool colour = a.input("stamp").type == ValueType::Color || a.number("color_variation") > 0.0;
+    return colour ? ValueType::Color : ValueType::Float;
+}
+
+void check_bomb(const NodeArgs& a, NodeReporter& r) {
+    if (a.number("scale_min") > a.number("scale_max"))
+        r.error("scale_max", "must be at least scale_min (" + format_field_number(a.number("scale_min")) +
+                                 "), got " + format_field_number(a.number("scale_max")));
+    if (a.number("rotation_min") > a.number("rotation_max"))
+        r.error("rotation_max", "must be at least rotation_min (" +
+                                    format_field_number(a.number("rotation_min")) + "), got " +
+                                    format_field_number(a.number("rotation_max")));
+    if (a.tileable && tiling_cells(a.number("cells")) != a.number("cells"))
+        r.warning("cells", "is rounded to " + format_field_number(tiling_cells(a.number("cells"))) +
+                               " so that the texture tiles (set \"tileable\": false to keep it)");
+}
+
+}  // namespace
+
+void register_bombing_nodes(NodeRegistry& registry) {
+    NodeType t;
+    t.name = "bomb";
+    t.group = "bombing";
+    t.description =
+        "Texture bombing (Glanville, GPU Gems ch. 20; Substance's Tile Sampler): a grid of `cells` "
+        "per unit, each dropping up to `instances` bombs with probability `density`, at a random "
+        "position (`jitter`), rotation, scale, value and tint. A bomb covers a square `scale` cells "
+        "wide; its look is its shape times the `stamp` input, which is evaluated in the bomb's "
+        "local coordinates: (0.5, 0.5) at its centre, the unit square its extent (z = 0 in the "
+        "plane, local z in a volume). Overlaps follow `priority` and `blend`. `output` picks the "
+        "colour or value (0 where there is no bomb), the coverage mask (in [0, 1]; up to "
+        "`instances` times more with `add`), the front bomb's random value in [0, 1) or its id (a "
+        "whole number from 1, 0 where there is no bomb; exact below 2^24). In a tileable graph the "
+        "cell grid wraps with the tile, so bombs across an edge reappear on the other side.";
+    t.fields = {
+        number_field("cells", 8, 1, 256,
+                     "Grid cells per unit along each axis; rounded to an integer in tileable graphs."),
+        integer_field("instances", 1, 1, 16, "Bomb slots per cell."),
+        number_field("density", 1, 0, 1, "Probability that a slot drops its bomb."),
+        number_field("jitter", 1, 0, 1,
+                     "Random offset of a bomb from its cell centre, as a fraction of the cell (0: centred)."),
+        number_field("rotation_min", 0, -3600, 3600, "Smallest rotation about z, in degrees."),
+        number_field("rotation_max", 360, -3600, 3600,
+                     "Largest rotation about z, in degrees (>= rotation_min)."),
+        number_field("scale_min", 0.5, 0.01, 4,
+                     "Smallest bomb size: the width of its square (a disc's diameter) in cells."),
+        number_field("scale_max", 1, 0.01, 4, "Largest bomb size, in cells (>= scale_min)."),
+        number_field("value_variation", 0, 0, 1,
+                     "Random darkening per bomb: the value is multiplied by 1 - value_variation * (1 - "
+                     "random)."),
+        number_field("color_variation", 0, 0, 1,
+                     "Random tint per bomb: each channel is multiplied by 1 - color_variation * (1 - u), u "
+                     "uniform per channel. Above 0 the value output is a colour."),
+        enum_field("shape", "disc", {"disc", "square", "ellipse", "input"},
+                   "The bomb's shape within its square: a disc (sphere), the square (cube), an ellipse "
+                   "(ellipsoid) of `aspect`, or `input`: the square with the stamp (clamped to [0, 1], "
+                   "luminance for colours) as its coverage."),
+        number_field(
+            "softness", 0.1, 0, 1,
+            "Width of the soft edge, as a fraction of the shape's radius, inside the shape (0: hard)."),
+        number_field("aspect", 0.5, 0.05, 1, "Height over width of the ellipse (y over x, before rotation)."),
+        input_field("stamp", InputType::Any, 1.0,
+                    "The bomb's look, evaluated in its local coordinates (a noise, a pattern, an image, a "
+                    "sub-graph); multiplies the shape. Its domain period is 16 (it need not tile)."),
+        bool_field("stamp_offset", false,
+                   "Shift each bomb's local coordinates by random whole numbers in [0, 16), so a noise "
+                   "stamp differs from bomb to bomb."),
+        enum_field("priority", "random", {"random", "value"},
+                   "Which bomb lies on top: a random order, or the bomb with the higher random value "
+                   "(the brighter one with value_variation). Ties go to the larger id."),
+        enum_field("blend", "topmost", {"topmost", "max", "add"},
+                   "How overlapping bombs combine: painted over each other in priority order, the "
+                   "maximum, or the sum."),
+        enum_field("output", "value", {"value", "mask", "random", "id"},
+                   "What the node gives: the bombs' colour or value, their coverage, or the front "
+                   "bomb's random value or id."),
+        enum_field("domain", "plane", {"plane", "volume"},
+                   "plane: bombs on a 2D grid in (x, y), the same at every z (2D bakes); volume: bombs in "
+                   "a 3D grid of cells (spheres, cubes, ellipsoids), for 3D bakes."),
+        integer_field("seed", 0, 0, 2147483647, "Random seed of the bombs' placement and variation."),
+    };
+    t.output_type = bomb_output_type;
+    t.check = check_bomb;
+    t.input_periods = [](const NodeArgs&, const Period&) {
+        return std::vector<Period>{{kStampPeriod, kStampPeriod, kStampPeriod}};
+    };
+    t.bandwidth = [](const NodeArgs& a, double inputs) {
+        // The stamp is read cells / scale_min local units per unit; the shapes themselves hold
+        // about one cycle per local unit (more at hard edges).
+        const double cells = a.tileable ? tiling_cells(a.number("cells")) : a.number("cells");
+        return std::max(inputs, 1.0) * cells / a.number("scale_min");
+    };
+    t.create = [](const NodeArgs& a) { return std::make_unique<BombNode>(bomb_params(a)); };
+    registry.add(std::move(t));
+}
 
 }  // namespace texgraph

@@ -1,1 +1,316 @@
-// Tests for issue 4's bombing work; filled in by its own change.
+// The bomb node against analytic areas, its own outputs and the relations between its
+// blend modes.
+//
+// Sizes are in cells: a bomb of scale s is s cells wide, so with one bomb per cell and no
+// overlap the covered fraction is the shape's area in cells^2 (pi s^2 / 4 for a disc),
+// whatever `cells` is.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "bake/bake.hpp"
+#include "test_util.hpp"
+
+namespace texgraph {
+namespace {
+
+std::string bomb_graph(const std::string& fields, bool tileable = true, const std::string& extra_nodes = "") {
+    return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") +
+           R"(, "nodes": {)" + extra_nodes + R"("b": {"type": "bomb")" + fields +
+           R"(}}, "outputs": {"out": "b"}})";
+}
+
+Image bake(const std::string& graph, int size = 512) {
+    auto p = test::compile_ok(graph);
+    if (!p) return Image();
+    BakeOptions o;
+    o.width = o.height = size;
+    o.threads = 2;
+    auto images = bake_2d(*p, o);
+    return std::move(images.at(0).image);
+}
+
+double mean(const Image& img) {
+    double sum = 0.0;
+    for (size_t i = 0; i < img.size(); ++i) sum += img.data()[i];
+    return img.size() ? sum / static_cast<double>(img.size()) : 0.0;
+}
+
+/// Output 0 of a program at explicit 2D points (a planar block, as a 2D bake makes).
+std::vector<float> eval_planar(const Program& p, const std::vector<float>& x, const std::vector<float>& y) {
+    EvalContext ctx(p);
+    std::vector<float> out;
+    const std::vector<float> z(kMaxBlock, 0.0f);
+    for (size_t first = 0; first < x.size(); first += kMaxBlock) {
+        const size_t n = std::min(kMaxBlock, x.size() - first);  // tests pass multiples of 16
+        Block b = ctx.block(x.data() + first, y.data() + first, z.data(), n);
+        b.z_const = true;
+        const Value v = ctx.input(p.outputs()[0].source, b);
+        out.insert(out.end(), v.plane(0), v.plane(0) + n);
+    }
+    return out;
+}
+
+// A hard-edged bomb at the centre of every cell, not rotated: nothing overlaps, so the
+// mask's mean is the shape's area in cells^2.
+TEST(Bomb, CoverageOfCentredShapesIsTheirArea) {
+    const std::string fixed =
+        R"(, "cells": 4, "jitter": 0, "rotation_max": 0, "scale_min": 0.75, "scale_max": 0.75, "softness": 0,
+           "output": "mask")";
+    const double s = 0.75;
+    // Squares 96 pixels wide fall on pixel edges; the curved edges' quantisation stays well
+    // below 0.2% at 512^2 with 16 bombs.
+    EXPECT_NEAR(mean(bake(bomb_graph(fixed + R"(, "shape": "disc")"))), M_PI * s * s / 4, 2e-3);
+    EXPECT_NEAR(mean(bake(bomb_graph(fixed + R"(, "shape": "square")"))), s * s, 2e-3);
+    EXPECT_NEAR(mean(bake(bomb_graph(fixed + R"(, "shape": "ellipse", "aspect": 0.5)"))), M_PI * s * s / 8,
+                2e-3);
+}
+
+TEST(Bomb, CoverageGrowsWithDensityAndIsZeroWithoutBombs) {
+    const std::string fixed =
+        R"(, "cells": 8, "instances": 4, "scale_min": 0.3, "scale_max": 0.6, "output": "mask")";
+    double previous = -1.0;
+    for (double d : {0.0, 0.1, 0.3, 0.6, 1.0}) {
+        const double m = mean(bake(bomb_graph(fixed + ", \"density\": " + std::to_string(d)), 256));
+        SCOPED_TRACE(d);
+        if (d == 0.0) {
+            EXPECT_EQ(m, 0.0);
+        } else {
+            EXPECT_GT(m, previous + 0.02);
+        }
+        previous = m;
+    }
+}
+
+// One bomb in the whole tile (cells = 1), a square of side 0.8 turned by 30 degrees: it
+// reaches 0.8 / 2 * (cos 30 + sin 30) = 0.546 from its centre along each axis, so it always
+// crosses its cell's borders (and the tile's: it wraps), and its copies one tile apart do
+// not overlap it. Its coverage is its area wherever the jitter puts it.
+TEST(Bomb, RotatedSquareCrossingCellBordersKeepsItsArea) {
+    for (int seed : {1, 2, 3, 4, 5}) {
+        SCOPED_TRACE(seed);
+        const Image img =
+            bake(bomb_graph(R"(, "cells": 1, "shape": "square", "rotation_min": 30, "rotation_max": 30,
+            "scale_min": 0.8, "scale_max": 0.8, "softness": 0, "output": "mask", "seed": )" +
+                            std::to_string(seed)));
+        EXPECT_NEAR(mean(img), 0.64, 2e-3);
+    }
+}
+
+// With `add`, the mask counts the bombs over each point; its mean over the tile is the sum of
+// the bombs' areas divided by the tile's, exactly (every bomb lies in the tile once, up to
+// wrapping). Bombs 3.9 cells wide at any angle need the widest neighbour search (3 cells
+// each way): a bomb cut at a cell border would lower the sum.
+TEST(Bomb, LargeRotatedBombsAreNeverCut) {
+    for (const char* shape : {"square", "disc"}) {
+        SCOPED_TRACE(shape);
+        const double s = 3.9;
+        const double area = std::string(shape) == "square" ? s * s : M_PI * s * s / 4;
+        const Image img = bake(bomb_graph(std::string(R"(, "cells": 3, "instances": 2, "blend": "add",
+            "scale_min": 3.9, "scale_max": 3.9, "softness": 0, "output": "mask", "shape": ")") +
+                                          shape + "\""));
+        EXPECT_NEAR(mean(img), 2 * area, 2 * area * 3e-3);
+    }
+}
+
+TEST(Bomb, RandomValueIsConstantOverEachBombAndIdsAreDistinct) {
+    // Centred, separate discs: 64 bombs, each its own region.
+    const std::string fixed =
+        R"(, "cells": 8, "jitter": 0, "scale_min": 0.7, "scale_max": 0.7, "softness": 0.2)";
+    const Image ids = bake(bomb_graph(fixed + R"(, "output": "id")"), 256);
+    const Image rnd = bake(bomb_graph(fixed + R"(, "output": "random")"), 256);
+    const Image mask = bake(bomb_graph(fixed + R"(, "output": "mask")"), 256);
+    std::map<float, float> value_of;
+    std::set<float> values;
+    for (size_t i = 0; i < ids.size(); ++i) {
+        const float id = ids.data()[i];
+        ASSERT_EQ(id == 0.0f, mask.data()[i] == 0.0f) << i;  // an id exactly where there is a bomb
+        if (id == 0.0f) {
+            EXPECT_EQ(rnd.data()[i], 0.0f);
+            continue;
+        }
+        EXPECT_EQ(id, std::floor(id));
+        const auto [it, fresh] = value_of.emplace(id, rnd.data()[i]);
+        if (fresh) values.insert(rnd.data()[i]);
+        ASSERT_EQ(it->second, rnd.data()[i]) << "bomb " << id << " changes its random value";
+    }
+    EXPECT_EQ(value_of.size(), 64u);  // one id per bomb
+    EXPECT_EQ(values.size(), 64u);    // and a random value of its own (24 bits: no collision here)
+    for (float v : values) {
+        EXPECT_GE(v, 0.0f);
+        EXPECT_LT(v, 1.0f);
+    }
+}
+
+TEST(Bomb, BlendAddIsAtLeastMaxWhichIsAtLeastTopmost) {
+    const std::string fixed =
+        R"(, "cells": 5, "instances": 4, "scale_min": 0.5, "scale_max": 1.5, "value_variation": 0.8, "seed": 9)";
+    for (const char* softness : {"0", "0.5"}) {
+        SCOPED_TRACE(softness);
+        const std::string f = fixed + ", \"softness\": " + softness;
+        const Image add = bake(bomb_graph(f + R"(, "blend": "add")"), 128);
+        const Image max = bake(bomb_graph(f + R"(, "blend": "max")"), 128);
+        const Image top = bake(bomb_graph(f + R"(, "blend": "topmost")"), 128);
+        const Image add_m = bake(bomb_graph(f + R"(, "blend": "add", "output": "mask")"), 128);
+        const Image max_m = bake(bomb_graph(f + R"(, "blend": "max", "output": "mask")"), 128);
+        const Image top_m = bake(bomb_graph(f + R"(, "blend": "topmost", "output": "mask")"), 128);
+        size_t overlaps = 0;
+        for (size_t i = 0; i < add.size(); ++i) {
+            ASSERT_GE(add.data()[i], max.data()[i]) << i;
+            ASSERT_GE(add_m.data()[i], max_m.data()[i]) << i;
+            // Painting over keeps at least the most opaque layer: 1 - prod(1 - a) >= max a.
+            ASSERT_GE(top_m.data()[i], max_m.data()[i] - 1e-6f) << i;
+            ASSERT_LE(top_m.data()[i], 1.0f + 1e-6f) << i;
+            if (softness[0] == '0' && softness[1] == '\0') {
+                // Hard edges: the front bomb alone shows, no brighter than the brightest.
+                ASSERT_GE(max.data()[i], top.data()[i]) << i;
+                ASSERT_EQ(top_m.data()[i], max_m.data()[i]) << i;
+            }
+            overlaps += add_m.data()[i] > 1.5f;
+        }
+        EXPECT_GT(overlaps, add.size() / 10);  // the relations were tested where bombs overlap
+        EXPECT_GT(mean(add), mean(max) + 0.05);
+    }
+}
+
+// priority "value": the bomb with the higher random value lies on top. With value_variation
+// 1 a bomb's value is its random value, so with hard edges the front bomb is the brightest:
+// topmost equals max, and equals the random output.
+TEST(Bomb, PriorityByValuePutsTheBrightestBombOnTop) {
+    const std::string common =
+        R"(, "cells": 5, "instances": 4, "scale_min": 0.6, "scale_max": 1.4, "value_variation": 1, "softness": 0,
+           "seed": 4)";
+    const std::string fixed = common + R"(, "priority": "value")";
+    const Image top = bake(bomb_graph(fixed), 128);
+    const Image max = bake(bomb_graph(fixed + R"(, "blend": "max")"), 128);
+    const Image rnd = bake(bomb_graph(fixed + R"(, "output": "random")"), 128);
+    const Image random_order = bake(bomb_graph(common), 128);
+    size_t differs = 0;
+    for (size_t i = 0; i < top.size(); ++i) {
+        ASSERT_EQ(top.data()[i], max.data()[i]) << i;
+        ASSERT_EQ(top.data()[i], rnd.data()[i]) << i;
+        differs += random_order.data()[i] != top.data()[i];
+    }
+    EXPECT_GT(differs, top.size() / 50);  // a random order puts other bombs in front
+}
+
+// The stamp sees the bomb's local coordinates: (0.5, 0.5) at its centre, one local unit per
+// `scale` cells, turned with the bomb.
+TEST(Bomb, StampIsEvaluatedInLocalCoordinates) {
+    for (int rotation : {0, 90, 30}) {
+        SCOPED_TRACE(rotation);
+        const std::string r = std::to_string(rotation);
+        auto p = test::compile_ok(bomb_graph(R"(, "cells": 4, "jitter": 0, "scale_min": 0.8, "scale_max": 0.8,
+            "softness": 0, "shape": "square", "stamp": "px", "rotation_min": )" +
+                                                 r + ", \"rotation_max\": " + r,
+                                             true, R"("px": {"type": "position", "axis": "x"}, )"));
+        ASSERT_TRUE(p);
+        // Points around the centre of cell (1, 2), at (0.375, 0.625).
+        std::vector<float> x, y;
+        std::vector<std::pair<float, float>> offsets;  // in cells
+        for (int i = 0; i < 16; ++i) {
+            const float ox = 0.05f * static_cast<float>(i % 4) - 0.07f,
+                        oy = 0.04f * static_cast<float>(i / 4) - 0.06f;
+            offsets.push_back({ox, oy});
+            x.push_back(0.375f + ox / 4);
+            y.push_back(0.625f + oy / 4);
+        }
+        const auto v = eval_planar(*p, x, y);
+        const double th = rotation * M_PI / 180;
+        for (size_t i = 0; i < v.size(); ++i) {
+            const auto [ox, oy] = offsets[i];
+            // Local x = (R(-theta) offset).x / scale + 0.5.
+            const double expect = (std::cos(th) * ox + std::sin(th) * oy) / 0.8 + 0.5;
+            EXPECT_NEAR(v[i], expect, 1e-5) << i;
+        }
+    }
+}
+
+TEST(Bomb, StampShapeUsesTheStampAsCoverage) {
+    const std::string fixed =
+        R"(, "cells": 4, "jitter": 0, "rotation_max": 0, "scale_min": 0.5, "scale_max": 0.5,
+        "softness": 0, "shape": "input", "output": "mask")";
+    EXPECT_NEAR(mean(bake(bomb_graph(fixed + R"(, "stamp": 0.5)"), 256)), 0.5 * 0.25, 1e-4);
+    EXPECT_NEAR(mean(bake(bomb_graph(fixed + R"(, "stamp": 2)"), 256)), 0.25, 1e-4);  // clamped to 1
+}
+
+// Bombs that cross the tile's edge reappear on the other side: the same bomb (same id) on
+// both sides of u = 0, and every value equal one tile away.
+TEST(Bomb, BombsCrossingTheTileEdgeWrap) {
+    const std::string fields =
+        R"(, "cells": 3, "instances": 3, "scale_min": 1, "scale_max": 1.6, "output": "id")";
+    auto p = test::compile_ok(bomb_graph(fields));
+    ASSERT_TRUE(p);
+    std::vector<float> xl, xr, y, xl1, y1;
+    for (int i = 0; i < 256; ++i) {
+        const float yy = (static_cast<float>(i) + 0.5f) / 256;
+        xl.push_back(-0.002f);
+        xr.push_back(0.002f);
+        xl1.push_back(0.998f);
+        y.push_back(yy);
+    }
+    const auto left = eval_planar(*p, xl, y), right = eval_planar(*p, xr, y),
+               far_left = eval_planar(*p, xl1, y);
+    size_t same_bomb = 0;
+    for (size_t i = 0; i < left.size(); ++i) {
+        same_bomb += left[i] != 0.0f && left[i] == right[i];
+        EXPECT_EQ(left[i], far_left[i]) << i;  // -0.002 and 0.998 are one tile apart
+    }
+    EXPECT_GT(same_bomb, left.size() / 2);
+}
+
+// In a volume, discs are spheres: centred, separate spheres 0.8 cells wide fill
+// pi / 6 * 0.8^3 of it. The 3D bake evaluates slices (planar blocks at each z), as
+// `texgraph bake --depth` does.
+TEST(Bomb, VolumeBombsAreSpheres) {
+    auto p = test::compile_ok(bomb_graph(R"(, "domain": "volume", "cells": 2, "jitter": 0, "scale_min": 0.8,
+        "scale_max": 0.8, "softness": 0, "output": "mask")"));
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = o.height = o.depth = 128;  // spheres 51.2 voxels wide
+    o.threads = 2;
+    std::vector<BakedVolume> v;
+    bake_3d(*p, o, v);
+    const Volume& vol = v.at(0).volume;
+    double sum = 0.0;
+    for (size_t i = 0; i < vol.size(); ++i) sum += vol.data()[i];
+    EXPECT_NEAR(sum / static_cast<double>(vol.size()), M_PI / 6 * 0.8 * 0.8 * 0.8, 2e-3);
+    // Slices differ (z matters), unlike the plane domain.
+    EXPECT_EQ(*vol.voxel(32, 32, 32), 1.0f);  // a centre
+    EXPECT_EQ(*vol.voxel(32, 32, 4), 0.0f);   // above it, in the same cell
+}
+
+TEST(Bomb, OutputIsAColourForColourStampsAndColourVariation) {
+    auto grey = test::compile_ok(bomb_graph(""));
+    auto tinted = test::compile_ok(bomb_graph(R"(, "color_variation": 0.5)"));
+    auto stamped = test::compile_ok(bomb_graph(R"(, "stamp": [1, 0.5, 0.25])"));
+    auto mask = test::compile_ok(bomb_graph(R"(, "stamp": [1, 0.5, 0.25], "output": "mask")"));
+    ASSERT_TRUE(grey && tinted && stamped && mask);
+    EXPECT_EQ(grey->outputs()[0].type, ValueType::Float);
+    EXPECT_EQ(tinted->outputs()[0].type, ValueType::Color);
+    EXPECT_EQ(stamped->outputs()[0].type, ValueType::Color);
+    EXPECT_EQ(mask->outputs()[0].type, ValueType::Float);
+}
+
+TEST(Bomb, ReportsRangesThatAreBackwards) {
+    const auto d = test::compile_diags(bomb_graph(R"(, "scale_min": 2, "scale_max": 1, "rotation_min": 10,
+        "rotation_max": -10)"));
+    ASSERT_EQ(d.error_count(), 2u) << d.format();
+    EXPECT_EQ(d.items()[0].field, "scale_max");
+    EXPECT_EQ(d.items()[1].field, "rotation_max");
+}
+
+TEST(Bomb, RoundsCellsInTileableGraphsWithAWarning) {
+    const auto d = test::compile_diags(bomb_graph(R"(, "cells": 4.4)"));
+    ASSERT_EQ(d.items().size(), 1u) << d.format();
+    EXPECT_EQ(d.items()[0].severity, Severity::Warning);
+    EXPECT_EQ(d.items()[0].field, "cells");
+    EXPECT_NE(d.items()[0].message.find("rounded to 4"), std::string::npos);
+    EXPECT_TRUE(test::compile_diags(bomb_graph(R"(, "cells": 4.4)", false)).items().empty());
+}
+
+}  // namespace
+}  // namespace texgraph
