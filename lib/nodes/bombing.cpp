@@ -43,6 +43,14 @@ constexpr int64_t kUntiledCells = 4096;
 /// Fragments kept per point for `topmost`: the highest-priority ones (down to the first
 /// opaque one). Deeper layers of semi-transparent bombs are dropped.
 constexpr int kMaxFragments = 8;
+/// The most bombs a block's table holds (a compact block of a bake needs a few dozen).
+constexpr int64_t kMaxTable = 4096;
+
+/// c modulo w, in [0, w).
+inline int64_t wrapped(int64_t c, int64_t w) {
+    const int64_t r = c % w;
+    return r < 0 ? r + w : r;
+}
 
 double tiling_cells(double c) { return std::max(1.0, std::round(c)); }
 
@@ -130,9 +138,10 @@ struct Bomb {
     bool present = false;
     float cx = 0, cy = 0, cz = 0;                             // centre, in cell units from the cell's corner
     float m00 = 1, m01 = 0, m10 = 0, m11 = 1, inv_scale = 1;  // offset (cells) -> local
-    float ox = 0, oy = 0, oz = 0;                             // stamp offset
-    float value = 0;                                          // per-bomb random, [0, 1)
-    float gain[3] = {1, 1, 1};                                // value and colour variation
+    float ex = 0, ey = 0, ez = 0;  // half extents of its axis-aligned box, in cells
+    float ox = 0, oy = 0, oz = 0;  // stamp offset
+    float value = 0;               // per-bomb random, [0, 1)
+    float gain[3] = {1, 1, 1};     // value and colour variation
     float id = 0;
     uint64_t key = 0;  // priority: larger is on top
 };
@@ -179,23 +188,78 @@ public:
         const int channels = out.channels();
         for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
 
+        // Runs of consecutive points in one cell (a bake's rows hold many): a run meets one
+        // bomb per slot, and skips the slot when that bomb's box misses the run's box.
+        s.runs.clear();
+        for (size_t i = 0; i < n; ++i) {
+            if (s.runs.empty() || s.ci[i] != s.ci[i - 1] || s.cj[i] != s.cj[i - 1] || s.ck[i] != s.ck[i - 1])
+                s.runs.push_back({i, i, 0, s.fx[i], s.fx[i], s.fy[i], s.fy[i], s.fz[i], s.fz[i]});
+            Run& r = s.runs.back();
+            r.end = i + 1;
+            r.x0 = std::min(r.x0, s.fx[i]);
+            r.x1 = std::max(r.x1, s.fx[i]);
+            r.y0 = std::min(r.y0, s.fy[i]);
+            r.y1 = std::max(r.y1, s.fy[i]);
+            r.z0 = std::min(r.z0, s.fz[i]);
+            r.z1 = std::max(r.z1, s.fz[i]);
+        }
+        // The bombs of every cell the block's points can see, in one table, when the block is
+        // compact (as bakes make them): a slot finds a run's bomb at a fixed offset from the
+        // run's own entry. Scattered blocks make each bomb when they meet it.
         const int dz_max = volume ? m_reach.z : 0;
+        const int64_t lo[3] = {*std::min_element(s.ci.begin(), s.ci.begin() + n),
+                               *std::min_element(s.cj.begin(), s.cj.begin() + n),
+                               *std::min_element(s.ck.begin(), s.ck.begin() + n)};
+        const int64_t span[3] = {
+            *std::max_element(s.ci.begin(), s.ci.begin() + n) - lo[0] + 1 + 2 * m_reach.xy,
+            *std::max_element(s.cj.begin(), s.cj.begin() + n) - lo[1] + 1 + 2 * m_reach.xy,
+            *std::max_element(s.ck.begin(), s.ck.begin() + n) - lo[2] + 1 + 2 * dz_max};
+        const bool dense = span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
+        if (dense) {
+            s.table.clear();
+            for (int64_t c = 0; c < span[2]; ++c)
+                for (int64_t bb = 0; bb < span[1]; ++bb)
+                    for (int64_t a = 0; a < span[0]; ++a)
+                        for (int inst = 0; inst < m_p.instances; ++inst)
+                            s.table.push_back(make_bomb(wrapped(lo[0] - m_reach.xy + a, wrap[0]),
+                                                        wrapped(lo[1] - m_reach.xy + bb, wrap[1]),
+                                                        volume ? wrapped(lo[2] - dz_max + c, wrap[2]) : 0,
+                                                        wrap, inst));
+            for (Run& r : s.runs) {
+                const size_t i = r.begin;
+                r.base = (((s.ck[i] - lo[2]) * span[1] + (s.cj[i] - lo[1])) * span[0] + (s.ci[i] - lo[0])) *
+                         m_p.instances;
+            }
+        }
         for (int dz = -dz_max; dz <= dz_max; ++dz)
             for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
                 for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
-                    for (int inst = 0; inst < m_p.instances; ++inst)
-                        visit_slot(ctx, b, s, wrap, dx, dy, dz, inst, out);
+                    for (int inst = 0; inst < m_p.instances; ++inst) {
+                        const int64_t offset =
+                            (((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] + (dx + m_reach.xy)) *
+                                m_p.instances +
+                            inst;
+                        visit_slot(ctx, b, s, wrap, dx, dy, dz, inst, dense ? offset : -1, out);
+                    }
 
         finish(s, n, out);
     }
 
 private:
+    struct Run {
+        size_t begin, end;
+        int64_t base;                  // the run's cell's first entry in the table
+        float x0, x1, y0, y1, z0, z1;  // bounds of the points in the cell, in cell units
+    };
+
     struct Scratch {
+        std::vector<Run> runs;
         std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
         std::vector<int64_t> ci, cj, ck;
         std::vector<uint64_t> best;
-        std::vector<int> count, sel, bomb_of;
-        std::vector<Bomb> bombs;
+        std::vector<int> count, sel;
+        std::vector<const Bomb*> bomb_of;
+        std::vector<Bomb> bombs, table;
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
         std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
@@ -226,7 +290,9 @@ private:
         s.count.resize(kMaxBlock);
         s.sel.resize(kMaxBlock);
         s.bomb_of.resize(kMaxBlock);
-        s.bombs.reserve(kMaxBlock);
+        s.runs.reserve(kMaxBlock);
+        s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
+        s.table.reserve(kMaxTable);
         s.frag_key.resize(kMaxBlock * kMaxFragments);
         s.frag_a.resize(kMaxBlock * kMaxFragments);
         s.frag_c.resize(3 * kMaxBlock * kMaxFragments);
@@ -264,6 +330,10 @@ private:
         bomb.m10 = static_cast<float>(-sn * inv);
         bomb.m11 = static_cast<float>(c * inv);
         bomb.inv_scale = static_cast<float>(inv);
+        // A little over the exact box, so that rounding never cuts the edge.
+        bomb.ex = bomb.ey =
+            static_cast<float>(0.5 * scale * (std::fabs(c) + std::fabs(sn)) * (1 + 1e-5) + 1e-6);
+        bomb.ez = static_cast<float>(0.5 * scale * (1 + 1e-5) + 1e-6);
         const uint64_t vbits = rng.next();
         bomb.value = unit24(vbits);
         const float v = 1.0f - m_p.value_variation * (1.0f - bomb.value);
@@ -305,47 +375,46 @@ private:
         return t * t * (3.0f - 2.0f * t);
     }
 
+    /// One slot (neighbour offset and instance) for every point of the block. `offset` is
+    /// the slot's place in the dense table, or -1 to make bombs as they come.
     void visit_slot(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, int dx, int dy, int dz,
-                    int inst, const Value& out) const {
-        const size_t n = b.n;
+                    int inst, int64_t offset, const Value& out) const {
         const bool volume = m_p.volume;
         s.bombs.clear();
         size_t m = 0;
-        int64_t last[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-        Bomb bomb;
-        int bomb_index = -1;
-        for (size_t i = 0; i < n; ++i) {
-            const int64_t cx = s.ci[i] + dx, cy = s.cj[i] + dy, cz = s.ck[i] + dz;
-            if (cx != last[0] || cy != last[1] || cz != last[2]) {
-                last[0] = cx;
-                last[1] = cy;
-                last[2] = cz;
-                const auto wrapped = [](int64_t c, int64_t w) {
-                    const int64_t r = c % w;
-                    return r < 0 ? r + w : r;
-                };
-                bomb = make_bomb(wrapped(cx, wrap[0]), wrapped(cy, wrap[1]),
-                                 volume ? wrapped(cz, wrap[2]) : 0, wrap, inst);
-                bomb_index = -1;
+        const float fdx = static_cast<float>(dx), fdy = static_cast<float>(dy), fdz = static_cast<float>(dz);
+        for (const Run& r : s.runs) {
+            const Bomb* bomb;
+            if (offset >= 0) {
+                bomb = &s.table[static_cast<size_t>(r.base + offset)];
+            } else {
+                const size_t i = r.begin;
+                s.bombs.push_back(make_bomb(wrapped(s.ci[i] + dx, wrap[0]), wrapped(s.cj[i] + dy, wrap[1]),
+                                            volume ? wrapped(s.ck[i] + dz, wrap[2]) : 0, wrap, inst));
+                bomb = &s.bombs.back();
             }
-            if (!bomb.present) continue;
-            const float ox = s.fx[i] - static_cast<float>(dx) - bomb.cx;
-            const float oy = s.fy[i] - static_cast<float>(dy) - bomb.cy;
-            const float lx = bomb.m00 * ox + bomb.m01 * oy + 0.5f;
-            const float ly = bomb.m10 * ox + bomb.m11 * oy + 0.5f;
-            const float lz =
-                volume ? (s.fz[i] - static_cast<float>(dz) - bomb.cz) * bomb.inv_scale + 0.5f : 0.5f;
-            if (!(lx >= 0.0f && lx <= 1.0f && ly >= 0.0f && ly <= 1.0f && lz >= 0.0f && lz <= 1.0f)) continue;
-            if (bomb_index < 0) {
-                bomb_index = static_cast<int>(s.bombs.size());
-                s.bombs.push_back(bomb);
+            // The bomb's box, in the run's cell units, against the run's box.
+            const float bx = bomb->cx + fdx, by = bomb->cy + fdy, bz = bomb->cz + fdz;
+            if (!bomb->present || r.x1 < bx - bomb->ex || r.x0 > bx + bomb->ex || r.y1 < by - bomb->ey ||
+                r.y0 > by + bomb->ey || (volume && (r.z1 < bz - bomb->ez || r.z0 > bz + bomb->ez)))
+                continue;
+            const float m00 = bomb->m00, m01 = bomb->m01, m10 = bomb->m10, m11 = bomb->m11;
+            const float inv = bomb->inv_scale;
+            for (size_t i = r.begin; i < r.end; ++i) {
+                const float ox = s.fx[i] - bx, oy = s.fy[i] - by;
+                const float lx = m00 * ox + m01 * oy + 0.5f;
+                const float ly = m10 * ox + m11 * oy + 0.5f;
+                const float lz = volume ? (s.fz[i] - bz) * inv + 0.5f : 0.5f;
+                // Branch-free compaction: every point is written, those inside are kept.
+                const bool inside =
+                    (lx >= 0.0f) & (lx <= 1.0f) & (ly >= 0.0f) & (ly <= 1.0f) & (lz >= 0.0f) & (lz <= 1.0f);
+                s.sel[m] = static_cast<int>(i);
+                s.lx[m] = lx;
+                s.ly[m] = ly;
+                s.lz[m] = lz;
+                s.bomb_of[m] = bomb;
+                m += inside;
             }
-            s.sel[m] = static_cast<int>(i);
-            s.lx[m] = lx;
-            s.ly[m] = ly;
-            s.lz[m] = lz;
-            s.bomb_of[m] = bomb_index;
-            ++m;
         }
         if (m == 0) return;
 
@@ -361,7 +430,7 @@ private:
             float* y = local.storage.mutable_plane(1);
             float* z = local.storage.mutable_plane(2);
             for (size_t k = 0; k < m; ++k) {
-                const Bomb& bk = s.bombs[static_cast<size_t>(s.bomb_of[k])];
+                const Bomb& bk = *s.bomb_of[k];
                 x[k] = s.lx[k] + bk.ox;
                 y[k] = s.ly[k] + bk.oy;
                 z[k] = volume ? s.lz[k] + bk.oz : 0.0f;
@@ -382,7 +451,7 @@ private:
         const int channels = out.channels();
         const bool want_colour = m_p.output == Output::Value;
         for (size_t k = 0; k < m; ++k) {
-            const Bomb& bk = s.bombs[static_cast<size_t>(s.bomb_of[k])];
+            const Bomb& bk = *s.bomb_of[k];
             const size_t si = constant_stamp ? 0 : k;
             float a = shape_alpha(s.lx[k], s.ly[k], s.lz[k]);
             if (m_p.shape == Shape::Input && has_stamp) {
