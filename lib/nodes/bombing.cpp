@@ -164,15 +164,21 @@ public:
             wrap[k] =
                 m_p.tileable ? std::max<int64_t>(1, std::llround(m_p.cells * b.period[k])) : kUntiledCells;
         const float cells = static_cast<float>(m_p.cells);
+        // Cell coordinates beyond 2^40 cannot place a bomb anyway (nor can NaN): they are
+        // pinned, so the integer cell indices stay defined.
+        const auto grid = [cells](float v) {
+            const float g = v * cells;
+            return std::fabs(g) < 1099511627776.0f ? g : 0.0f;
+        };
         for (size_t i = 0; i < n; ++i) {
-            const float gx = b.x[i] * cells, gy = b.y[i] * cells;
+            const float gx = grid(b.x[i]), gy = grid(b.y[i]);
             const float fx = std::floor(gx), fy = std::floor(gy);
             s.fx[i] = gx - fx;
             s.fy[i] = gy - fy;
             s.ci[i] = static_cast<int64_t>(fx);
             s.cj[i] = static_cast<int64_t>(fy);
             if (volume) {
-                const float gz = (b.z_const ? b.z_value : b.z[i]) * cells, fz = std::floor(gz);
+                const float gz = grid(b.z_const ? b.z_value : b.z[i]), fz = std::floor(gz);
                 s.fz[i] = gz - fz;
                 s.ck[i] = static_cast<int64_t>(fz);
             } else {
@@ -214,7 +220,8 @@ public:
             *std::max_element(s.ci.begin(), s.ci.begin() + n) - lo[0] + 1 + 2 * m_reach.xy,
             *std::max_element(s.cj.begin(), s.cj.begin() + n) - lo[1] + 1 + 2 * m_reach.xy,
             *std::max_element(s.ck.begin(), s.ck.begin() + n) - lo[2] + 1 + 2 * dz_max};
-        const bool dense = span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
+        const bool dense = span[0] <= kMaxTable && span[1] <= kMaxTable && span[2] <= kMaxTable &&
+                           span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
         if (dense) {
             s.table.clear();
             for (int64_t c = 0; c < span[2]; ++c)

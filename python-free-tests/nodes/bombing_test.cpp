@@ -283,6 +283,26 @@ TEST(Bomb, VolumeBombsAreSpheres) {
     EXPECT_EQ(*vol.voxel(32, 32, 4), 0.0f);   // above it, in the same cell
 }
 
+// Spheres 1.8 cells wide, anywhere in their cells (jitter 1): with `add` the mask's mean is
+// the sum of their volumes, 2 * pi / 6 * 1.8^3 per cell, unless the neighbour search (2 cells
+// in x and y, 1 in z) cuts some.
+TEST(Bomb, LargeVolumeBombsAreNeverCut) {
+    auto p =
+        test::compile_ok(bomb_graph(R"(, "domain": "volume", "cells": 2, "instances": 2, "scale_min": 1.8,
+        "scale_max": 1.8, "softness": 0, "blend": "add", "output": "mask", "seed": 3)"));
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = o.height = o.depth = 64;
+    o.threads = 2;
+    std::vector<BakedVolume> v;
+    bake_3d(*p, o, v);
+    const Volume& vol = v.at(0).volume;
+    double sum = 0.0;
+    for (size_t i = 0; i < vol.size(); ++i) sum += vol.data()[i];
+    const double expect = 2 * M_PI / 6 * 1.8 * 1.8 * 1.8;
+    EXPECT_NEAR(sum / static_cast<double>(vol.size()), expect, expect * 5e-3);
+}
+
 TEST(Bomb, OutputIsAColourForColourStampsAndColourVariation) {
     auto grey = test::compile_ok(bomb_graph(""));
     auto tinted = test::compile_ok(bomb_graph(R"(, "color_variation": 0.5)"));
