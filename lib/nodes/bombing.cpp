@@ -112,10 +112,15 @@ BombParams bomb_params(const NodeArgs& a) {
 /// missed. A bomb of cell c has its centre at c + 0.5 + jitter * (u - 0.5), u in [0, 1), so
 /// within jitter / 2 of the cell centre on each axis. Its unit square, `scale` cells wide
 /// and rotated by theta about z, reaches scale / 2 * (|cos| + |sin|) <= scale * sqrt(2) / 2
-/// from its centre along x or y (scale / 2 without rotation, and along z, which bombs do
-/// not turn about). A point of cell p (anywhere in [p, p + 1)) is at most
-/// 0.5 + jitter / 2 + reach from the centre of cell p + d's bomb only if
-/// |d| <= 0.5 + jitter / 2 + reach, so d runs over [-D, D] with D that value's floor.
+/// from its centre along x or y (the diagonal of the turned square; scale / 2 when every
+/// bomb turns by the same quarter turns, and along z, which bombs do not turn about). A
+/// point of cell p, anywhere in [p, p + 1), is at least |d| - 0.5 - jitter / 2 from the
+/// centre of cell p + d's bomb along that axis, so that bomb can cover it only if
+/// |d| <= 0.5 + jitter / 2 + reach: d runs over [-D, D], D the floor of that bound.
+///
+/// This bounds the work per point: with scale_max <= 4 and 16 instances, at most 7^2 * 16
+/// = 784 slots in the plane and 7^3 * 16 = 5488 in a volume, most of them rejected per run
+/// of points by a box test.
 struct Reach {
     int xy = 1, z = 0;
 };
