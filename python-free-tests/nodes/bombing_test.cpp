@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
+#include <random>
 #include <set>
 
 #include "bake/bake.hpp"
@@ -260,6 +262,71 @@ TEST(Bomb, BombsCrossingTheTileEdgeWrap) {
         EXPECT_EQ(left[i], far_left[i]) << i;  // -0.002 and 0.998 are one tile apart
     }
     EXPECT_GT(same_bomb, left.size() / 2);
+}
+
+// The stamp's path too: a noise stamp at per-bomb offsets, tinted, in bombs that cross the
+// edge, matches one tile away.
+TEST(Bomb, StampedBombsMatchAcrossTheWrap) {
+    auto p = test::compile_ok(bomb_graph(R"(, "cells": 3, "instances": 3, "scale_min": 1, "scale_max": 1.6,
+        "stamp": "n", "stamp_offset": true, "color_variation": 0.5, "softness": 0.3)",
+                                         true, R"("n": {"type": "perlin", "frequency": 3}, )"));
+    ASSERT_TRUE(p);
+    constexpr size_t n = 256;
+    std::vector<float> x0(n), y0(n), x1(n), y1(n), z(n, 0.0f);
+    for (size_t i = 0; i < n; ++i) {
+        x0[i] = 0.01f * static_cast<float>(i % 8) - 0.04f;  // around the left edge
+        y0[i] = (static_cast<float>(i) + 0.5f) / n;
+        x1[i] = x0[i] + 1.0f;
+        y1[i] = y0[i] - 1.0f;
+    }
+    EvalContext ctx(*p);
+    Block a = ctx.block(x0.data(), y0.data(), z.data(), n), b = ctx.block(x1.data(), y1.data(), z.data(), n);
+    a.z_const = b.z_const = true;
+    const Value va = ctx.input(p->outputs()[0].source, a), vb = ctx.input(p->outputs()[0].source, b);
+    ASSERT_EQ(va.channels(), 3);
+    double covered = 0;
+    for (int c = 0; c < 3; ++c)
+        for (size_t i = 0; i < n; ++i) {
+            EXPECT_NEAR(va.plane(c)[i], vb.plane(c)[i], 1e-4) << c << " " << i;
+            covered += va.plane(c)[i] != 0.0f;
+        }
+    EXPECT_GT(covered, n);
+}
+
+// The result is a function of the point alone: scattered points in one block (too spread
+// for the block's bomb table) give the same bits as each point in a block of its own, and
+// bakes the same bits whatever the tiles and blocks.
+TEST(Bomb, ValuesDependOnThePointAlone) {
+    const std::string graph = bomb_graph(R"(, "cells": 64, "instances": 4, "scale_min": 0.5, "scale_max": 2,
+        "stamp": "n", "stamp_offset": true, "softness": 0.5, "value_variation": 0.5)",
+                                         true, R"("n": {"type": "perlin", "frequency": 2}, )");
+    auto p = test::compile_ok(graph);
+    ASSERT_TRUE(p);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<float> x(kMaxBlock), y(kMaxBlock);
+    for (size_t i = 0; i < kMaxBlock; ++i) {
+        x[i] = u(rng);
+        y[i] = u(rng);
+    }
+    const auto together = eval_planar(*p, x, y);
+    for (size_t i = 0; i < kMaxBlock; i += 37) {
+        const std::vector<float> xi(16, x[i]), yi(16, y[i]);
+        ASSERT_EQ(eval_planar(*p, xi, yi)[0], together[i]) << i;
+    }
+    BakeOptions o;
+    o.width = o.height = 96;
+    o.threads = 1;
+    const Image reference = std::move(bake_2d(*p, o).at(0).image);
+    o.threads = 2;
+    o.tile_size = 13;
+    o.block_size = 48;
+    const Image other = std::move(bake_2d(*p, o).at(0).image);
+    ASSERT_EQ(reference.size(), other.size());
+    EXPECT_EQ(std::memcmp(reference.data(), other.data(), reference.size() * sizeof(float)), 0);
+    size_t nonzero = 0;
+    for (size_t i = 0; i < reference.size(); ++i) nonzero += reference.data()[i] != 0.0f;
+    EXPECT_GT(nonzero, reference.size() / 2);
 }
 
 // In a volume, discs are spheres: centred, separate spheres 0.8 cells wide fill
