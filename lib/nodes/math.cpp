@@ -181,6 +181,46 @@ void register_math_nodes(NodeRegistry& r) {
         };
         r.add(std::move(t));
     }
+    {
+        NodeType t = math_type(
+            "smoothstep",
+            "Hermite smoothstep: t = clamp((input - edge0) / (edge1 - edge0), 0, 1), then t^2 (3 - 2t), "
+            "per channel; a step (0 below edge0, 1 from it on) where the edges are equal. Edges "
+            "reversed (edge0 > edge1) give a falling step.",
+            {required_input("input", InputType::Any, "The value."),
+             input_field("edge0", InputType::Any, 0.0, "Where the result leaves 0."),
+             input_field("edge1", InputType::Any, 1.0, "Where the result reaches 1.")});
+        t.create = [](const NodeArgs& a) {
+            return pointwise<3>({a.input("input"), a.input("edge0"), a.input("edge1")},
+                                [](float x, float e0, float e1) {
+                                    if (e0 == e1) return x < e0 ? 0.0f : 1.0f;
+                                    const float u = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+                                    return u * u * (3.0f - 2.0f * u);
+                                });
+        };
+        r.add(std::move(t));
+    }
+    {
+        NodeType t =
+            math_type("threshold",
+                      "1 where input > threshold, else 0, per channel. With a softness w > 0 the step is a "
+                      "smoothstep from threshold - w/2 to threshold + w/2 (0.5 at the threshold).",
+                      {required_input("input", InputType::Any, "The value."),
+                       input_field("threshold", InputType::Any, 0.5, "The level."),
+                       number_field("softness", 0.0, 0.0, 1e6, "Width of the soft step (0: a hard step).")});
+        t.create = [](const NodeArgs& a) {
+            const auto w = static_cast<float>(a.number("softness"));
+            if (w == 0.0f)
+                return pointwise<2>({a.input("input"), a.input("threshold")},
+                                    [](float x, float th) { return x > th ? 1.0f : 0.0f; });
+            const float inv = 1.0f / w;
+            return pointwise<2>({a.input("input"), a.input("threshold")}, [inv](float x, float th) {
+                const float u = std::clamp((x - th) * inv + 0.5f, 0.0f, 1.0f);
+                return u * u * (3.0f - 2.0f * u);
+            });
+        };
+        r.add(std::move(t));
+    }
 }
 
 }  // namespace texgraph
