@@ -29,8 +29,30 @@ int64_t cell_of(float v) {
     return static_cast<int64_t>(std::floor(c));
 }
 
+/// atan2(y, x) to within 3e-7 radians (a least-squares minimax fit of atan on [0, 1] by an
+/// odd polynomial of degree 13), several times cheaper than std::atan2: 5e-8 turns, far
+/// below what a 16-bit output resolves. Shapes only use it to pick a sector, where either
+/// neighbour gives the same distance anyway.
+float approx_atan2(float y, float x) {
+    const float ax = std::fabs(x), ay = std::fabs(y);
+    const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+    const float a = hi > 0.0f ? lo / hi : 0.0f, s = a * a;
+    float p = 0.00681584598f;
+    p = p * s - 0.0336163567f;
+    p = p * s + 0.0796375193f;
+    p = p * s - 0.132340915f;
+    p = p * s + 0.198080097f;
+    p = p * s - 0.333173892f;
+    p = p * s + 0.999996118f;
+    float r = p * a;
+    if (ay > ax) r = 1.57079637f - r;
+    if (x < 0.0f) r = 3.14159274f - r;
+    return y < 0.0f ? -r : r;
+}
+
 /// i mod m in [0, m), for m >= 1.
 int64_t wrap_index(int64_t i, int64_t m) {
+    if (static_cast<uint64_t>(i) < static_cast<uint64_t>(m)) return i;  // the common case: no division
     const int64_t r = i % m;
     return r < 0 ? r + m : r;
 }
@@ -76,12 +98,15 @@ public:
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         const Value va = ctx.input(m_a, b), vb = ctx.input(m_b, b);
-        // Cell indices wrap with the cells across the period; for an even count (and an
-        // integer period) that changes no parity, for an odd one it puts the seam between
+        // Cell indices wrap with the cells across the period. For an even number of cells
+        // that changes no parity (and is skipped); for an odd one it puts the seam between
         // two squares of one colour (check warns).
         int64_t wrap[3] = {0, 0, 0};
         if (m_tileable)
-            for (int k = 0; k < 3; ++k) wrap[k] = cells_across(m_n[k], b.period[k]);
+            for (int k = 0; k < 3; ++k) {
+                const int64_t cells = cells_across(m_n[k], b.period[k]);
+                wrap[k] = cells % 2 != 0 ? cells : 0;
+            }
         auto index = [&](int k, float v) {
             const int64_t i = cell_of(static_cast<float>(m_n[k]) * v);
             return wrap[k] ? wrap_index(i, wrap[k]) : i;
@@ -257,7 +282,7 @@ public:
                 break;
             case GradientMode::Angular:
                 for (size_t i = 0; i < b.n; ++i) {
-                    float t = std::atan2(b.y[i] - cy, b.x[i] - cx) * (1.0f / kTwoPi) - m_turn;
+                    float t = approx_atan2(b.y[i] - cy, b.x[i] - cx) * (1.0f / kTwoPi) - m_turn;
                     t -= std::floor(t);
                     o[i] = t < 1.0f ? t : 0.0f;  // -tiny - floor gives 1.0f: the same direction as 0
                 }
@@ -337,7 +362,6 @@ public:
                     : m_kind == ShapeKind::Star  ? a.integer("points")
                                                  : 1;
         const double sector = 2.0 * M_PI / m_sectors;
-        m_sector = static_cast<float>(sector);
         m_inv_sector = static_cast<float>(1.0 / sector);
         // Polygon: the edge of the sector about X', at the apothem, half as long as an edge.
         m_apothem = static_cast<float>(radius * std::cos(sector / 2));
@@ -346,6 +370,8 @@ public:
         const double inner = radius * a.number("inner_radius");
         m_bx = static_cast<float>(inner * std::cos(sector / 2));
         m_by = static_cast<float>(inner * std::sin(sector / 2));
+        const double edge2 = std::pow(m_bx - m_radius, 2) + std::pow(m_by, 2);
+        m_inv_edge2 = edge2 > 0.0 ? static_cast<float>(1.0 / edge2) : 0.0f;
         for (int s = 0; s < m_sectors; ++s) {
             // Rotations by -s sectors (polygon: -s - 1/2, so that the edge midpoint is on X').
             const double ang = -(s + (m_kind == ShapeKind::Polygon ? 0.5 : 0.0)) * sector;
@@ -355,55 +381,72 @@ public:
     }
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
-        float* o = out.mutable_plane(0);
+        switch (m_kind) {
+            case ShapeKind::Disc:
+                return eval_kind<ShapeKind::Disc>(b, out.mutable_plane(0));
+            case ShapeKind::Polygon:
+                return eval_kind<ShapeKind::Polygon>(b, out.mutable_plane(0));
+            case ShapeKind::Star:
+                return eval_kind<ShapeKind::Star>(b, out.mutable_plane(0));
+        }
+    }
+
+private:
+    template <ShapeKind K>
+    void eval_kind(const Block& b, float* o) const {
         const float px = static_cast<float>(b.period[0]), py = static_cast<float>(b.period[1]);
+        const float ipx = 1.0f / px, ipy = 1.0f / py;
         const float inv_soft = m_softness > 0.0f ? 1.0f / m_softness : 0.0f;
         for (size_t i = 0; i < b.n; ++i) {
             float dx = b.x[i] - m_cx, dy = b.y[i] - m_cy;
             if (m_tileable) {  // the nearest copy of the shape: one per domain period
-                dx -= px * std::round(dx / px);
-                dy -= py * std::round(dy / py);
+                dx -= px * std::floor(dx * ipx + 0.5f);
+                dy -= py * std::floor(dy * ipy + 0.5f);
             }
             const float u = m_cos * dx + m_sin * dy, v = -m_sin * dx + m_cos * dy;
-            const float sd = signed_distance(u, v);
+            const float sd = signed_distance<K>(u, v);
             o[i] =
                 m_softness > 0.0f ? std::clamp(0.5f - sd * inv_soft, 0.0f, 1.0f) : (sd < 0.0f ? 1.0f : 0.0f);
         }
     }
 
-private:
     /// Signed distance to the outline (negative inside) of the point (u, v) in the local frame.
+    template <ShapeKind K>
     float signed_distance(float u, float v) const {
-        if (m_kind == ShapeKind::Disc) return std::sqrt(u * u + v * v) - m_radius;
-        // Fold the point into the sector about X' (the outline is symmetric under its
-        // rotations and, within a sector, under the reflection v -> -v).
-        const float offset = m_kind == ShapeKind::Polygon ? 0.5f : 0.0f;
-        const float a = std::atan2(v, u) * m_inv_sector - offset;
-        int s = static_cast<int>(std::lround(a));
-        s = ((s % m_sectors) + m_sectors) % m_sectors;
-        const float x = m_turn_cos[s] * u - m_turn_sin[s] * v;
-        const float y = std::fabs(m_turn_sin[s] * u + m_turn_cos[s] * v);
-        if (m_kind == ShapeKind::Polygon) {
-            // The edge x = apothem, |y| <= half_edge; beyond its end the vertex is nearest.
-            if (y <= m_half_edge) return x - m_apothem;
-            const float ex = x - m_apothem, ey = y - m_half_edge;
-            return std::sqrt(ex * ex + ey * ey);
+        if constexpr (K == ShapeKind::Disc) {
+            return std::sqrt(u * u + v * v) - m_radius;
+        } else {
+            // Fold the point into the sector about X' (the outline is symmetric under its
+            // rotations and, within a sector, under the reflection v -> -v). The angle is in
+            // [-pi, pi], so the sector index is at most one period out of range.
+            const float offset = K == ShapeKind::Polygon ? 0.5f : 0.0f;
+            int s = static_cast<int>(std::floor(approx_atan2(v, u) * m_inv_sector - offset + 0.5f));
+            s += s < 0 ? m_sectors : 0;
+            s -= s >= m_sectors ? m_sectors : 0;
+            const float x = m_turn_cos[s] * u - m_turn_sin[s] * v;
+            const float y = std::fabs(m_turn_sin[s] * u + m_turn_cos[s] * v);
+            if constexpr (K == ShapeKind::Polygon) {
+                // The edge x = apothem, |y| <= half_edge; beyond its end the vertex is nearest.
+                if (y <= m_half_edge) return x - m_apothem;
+                const float ex = x - m_apothem, ey = y - m_half_edge;
+                return std::sqrt(ex * ex + ey * ey);
+            } else {
+                // Star: distance to the segment from A = (R, 0) to B; inside on the origin's side.
+                const float ex = m_bx - m_radius, ey = m_by;
+                const float wx = x - m_radius, wy = y;
+                const float t = std::clamp((wx * ex + wy * ey) * m_inv_edge2, 0.0f, 1.0f);
+                const float qx = wx - ex * t, qy = wy - ey * t;
+                const float d = std::sqrt(qx * qx + qy * qy);
+                return ex * wy - ey * wx > 0.0f ? -d : d;
+            }
         }
-        // Star: distance to the segment from A = (R, 0) to B; inside on the origin's side.
-        const float ex = m_bx - m_radius, ey = m_by;
-        const float wx = x - m_radius, wy = y;
-        const float ee = ex * ex + ey * ey;
-        const float t = ee > 0.0f ? std::clamp((wx * ex + wy * ey) / ee, 0.0f, 1.0f) : 0.0f;
-        const float qx = wx - ex * t, qy = wy - ey * t;
-        const float d = std::sqrt(qx * qx + qy * qy);
-        return ex * wy - ey * wx > 0.0f ? -d : d;
     }
 
     ShapeKind m_kind;
     bool m_tileable;
     float m_cx, m_cy, m_radius, m_softness, m_cos, m_sin;
     int m_sectors;
-    float m_sector, m_inv_sector, m_apothem, m_half_edge, m_bx, m_by;
+    float m_inv_sector, m_apothem, m_half_edge, m_bx, m_by, m_inv_edge2;
     std::vector<float> m_turn_cos, m_turn_sin;
 };
 

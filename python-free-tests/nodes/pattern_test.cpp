@@ -320,6 +320,25 @@ TEST(Gradient, AngularAtTheFourAxisDirections) {
     EXPECT_NEAR(value_at(*turned, 0.8f, 0.5f), 0.75f, 1e-6);
 }
 
+TEST(Gradient, AngularIsTheAngleInTurnsEverywhere) {
+    auto p = test::compile_ok(node_graph(R"("type": "gradient", "mode": "angular", "rotation": 30)", false));
+    ASSERT_TRUE(p);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> d(-1.0f, 2.0f);
+    Points pts;
+    for (int i = 0; i < 4000; ++i) pts.add(d(rng), d(rng));
+    const auto v = eval_at(*p, pts)[0];
+    for (size_t i = 0; i < pts.size(); ++i) {
+        double t = std::atan2(double(pts.y[i]) - 0.5, double(pts.x[i]) - 0.5) / (2 * M_PI) - 30.0 / 360.0;
+        t -= std::floor(t);
+        // Compare on the circle: 0.9999999 and 0 are the same direction.
+        const double diff = std::fabs(v[i] - t);
+        ASSERT_LT(std::min(diff, 1.0 - diff), 2e-7) << pts.x[i] << ", " << pts.y[i];
+        ASSERT_GE(v[i], 0.0f);
+        ASSERT_LT(v[i], 1.0f);
+    }
+}
+
 TEST(Gradient, WarnsWhereItDoesNotTile) {
     EXPECT_FALSE(has_warning(test::compile_diags(node_graph(R"("type": "gradient", "direction": [2, 1, 0])")),
                              "direction"));
