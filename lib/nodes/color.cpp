@@ -373,9 +373,10 @@ void register_color_nodes(NodeRegistry& r) {
             "Blends a foreground over a background: (1 - opacity) * background + opacity * "
             "B(background, foreground), per channel, with B the mode's function. The modes from normal "
             "to exclusion are the separable blend modes of W3C Compositing and Blending Level 1 (overlay "
-            "is hard_light with the layers swapped; soft_light is the W3C formula, not Photoshop's); add "
-            "and subtract are background + and - foreground, divide is background / foreground (0 where "
-            "that is not finite). Floats or colours.",
+            "is hard_light with the layers swapped; soft_light is the W3C and PDF formula, which departs "
+            "from Photoshop's for backgrounds below 0.25); add and subtract are background + and - "
+            "foreground, divide is background / foreground (0 where that is not finite). Floats or "
+            "colours.",
             {input_field("foreground", InputType::Any, 1.0, "The layer on top (the W3C source)."),
              input_field("background", InputType::Any, 0.0, "The layer below (the W3C backdrop)."),
              input_field(

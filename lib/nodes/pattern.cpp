@@ -137,7 +137,8 @@ void check_checker(const NodeArgs& a, NodeReporter& r) {
     const auto s = a.vector("squares");
     for (int k = 0; k < 3; ++k)
         if (static_cast<int64_t>(tiling_count(s[k])) % 2 != 0) {
-            r.warning("squares", "has an odd count (" + format_field_number(tiling_count(s[k])) +
+            r.warning("squares", std::string("has an odd count along ") + "xyz"[k] + " (" +
+                                     format_field_number(tiling_count(s[k])) +
                                      "): the texture tiles, but with two squares of one colour side by side "
                                      "across the seam (an even count alternates across it)");
             return;
@@ -573,8 +574,8 @@ void register_pattern_nodes(NodeRegistry& r) {
             "A gradient t, mapped to [0, 1] by 'extend'. linear: t = 0.5 + direction . (p - center) "
             "(t = u by default); radial: t = |p - center| / radius (spherical in 3D); angular: the "
             "angle of p about the centre in the xy plane, in turns from +x towards +y (clockwise on "
-            "screen, v runs downward), minus rotation, in [0, 1). Only linear gradients tile: with "
-            "extend 'repeat' and integer direction components, or 'mirror' and even ones.";
+            "screen, v runs downward), minus rotation / 360, in [0, 1). Only linear gradients tile: "
+            "with extend 'repeat' and integer direction components, or 'mirror' and even ones.";
         t.fields = {
             enum_field("mode", "linear", {"linear", "radial", "angular"}, "The kind of gradient."),
             vector_field("center", {0.5, 0.5, 0.0}, -1e6, 1e6,

@@ -190,8 +190,8 @@ TEST(Blend, FloatsBroadcastOverColours) {
 // ---------------------------------------------------------------------------------------
 
 TEST(Levels, MapsBlackAndWhitePointsWithGamma) {
-    auto p = graph(
-        R"("type": "levels", "input": "x", "in_low": 0.2, "in_high": 0.8, "gamma": 2, "out_low": 0.1, "out_high": 0.9)");
+    auto p = graph(R"("type": "levels", "input": "x", "in_low": 0.2, "in_high": 0.8, "gamma": 2,)"
+                   R"( "out_low": 0.1, "out_high": 0.9)");
     ASSERT_TRUE(p);
     const auto v = at_x(*p, {0.0f, 0.2f, 0.35f, 0.5f, 0.8f, 1.0f});
     const double expect[] = {0.1, 0.1, 0.1 + 0.8 * 0.5, 0.1 + 0.8 * std::sqrt(0.5), 0.9, 0.9};
