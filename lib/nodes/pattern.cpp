@@ -178,33 +178,36 @@ public:
         const int64_t rows_p = cells_across(m_rows, b.period[1]);
         const float c = static_cast<float>(m_columns), r = static_cast<float>(m_rows);
         const float w = 1.0f / c, h = 1.0f / r;
-        const float inv_bevel = m_bevel > 0.0f ? 1.0f / m_bevel : 0.0f;
+        // Locals, not members: the compiler cannot tell that writes to o leave them alone.
+        const float offset = m_offset, half_mortar = m_half_mortar, bevel = m_bevel, variation = m_variation;
+        const float inv_bevel = bevel > 0.0f ? 1.0f / bevel : 0.0f;
         const float inv_count = 1.0f / static_cast<float>(static_cast<double>(cols_p) * rows_p);
+        const bool tileable = m_tileable;
+        const BrickOutput output = m_output;
         float* o = out.mutable_plane(0);
         for (size_t i = 0; i < b.n; ++i) {
             const float fy = b.y[i] * r;
             const int64_t row = cell_of(fy);
             const int64_t row_w = wrap_index(row, rows_p);
             // Odd rows shift by `offset` bricks (running bond at 0.5).
-            const float fx = b.x[i] * c - ((m_tileable ? row_w : row) & 1 ? m_offset : 0.0f);
+            const float fx = b.x[i] * c - ((tileable ? row_w : row) & 1 ? offset : 0.0f);
             const int64_t col = cell_of(fx);
             const int64_t col_w = wrap_index(col, cols_p);
             // Distance to the brick cell's nearest edge, in texture units; the mortar takes
             // half its width from each side of a joint.
             const float lx = (fx - static_cast<float>(col)) * w, ly = (fy - static_cast<float>(row)) * h;
-            const float edge = std::min(std::min(lx, w - lx), std::min(ly, h - ly)) - m_half_mortar;
+            const float edge = std::min(std::min(lx, w - lx), std::min(ly, h - ly)) - half_mortar;
             const float mask =
-                m_bevel > 0.0f ? std::clamp(edge * inv_bevel, 0.0f, 1.0f) : (edge > 0.0f ? 1.0f : 0.0f);
-            switch (m_output) {
+                bevel > 0.0f ? std::clamp(edge * inv_bevel, 0.0f, 1.0f) : (edge > 0.0f ? 1.0f : 0.0f);
+            switch (output) {
                 case BrickOutput::Mask:
                     o[i] = mask;
                     break;
                 case BrickOutput::Random:
-                    o[i] = random(m_tileable ? col_w : col, m_tileable ? row_w : row);
+                    o[i] = random(tileable ? col_w : col, tileable ? row_w : row);
                     break;
                 case BrickOutput::Height:
-                    o[i] = mask *
-                           (1.0f - m_variation * random(m_tileable ? col_w : col, m_tileable ? row_w : row));
+                    o[i] = mask * (1.0f - variation * random(tileable ? col_w : col, tileable ? row_w : row));
                     break;
                 case BrickOutput::Id:
                     o[i] = static_cast<float>(row_w * cols_p + col_w) * inv_count;
@@ -342,16 +345,59 @@ void check_gradient(const NodeArgs& a, NodeReporter& r) {
 
 enum class ShapeKind { Disc, Polygon, Star };
 
+/// A shape's outline in its local frame, where X' points at the first vertex.
+struct ShapeGeometry {
+    float radius = 0.0f;
+    int sectors = 1;
+    float inv_sector = 0.0f;
+    float apothem = 0.0f, half_edge = 0.0f;        // polygon: the edge x = apothem, |y| <= half_edge
+    float bx = 0.0f, by = 0.0f, inv_edge2 = 0.0f;  // star: the inner vertex B, 1 / |B - A|^2
+    const float* turn_cos = nullptr;               // rotations by -s sectors
+    const float* turn_sin = nullptr;
+
+    /// Signed distance to the outline (negative inside) of the point (u, v).
+    template <ShapeKind K>
+    float signed_distance(float u, float v) const {
+        if constexpr (K == ShapeKind::Disc) {
+            return std::sqrt(u * u + v * v) - radius;
+        } else {
+            // Fold the point into the sector about X' (the outline is symmetric under its
+            // rotations and, within a sector, under the reflection v -> -v). The angle is in
+            // [-pi, pi], so the sector index is at most one period out of range.
+            const float offset = K == ShapeKind::Polygon ? 0.5f : 0.0f;
+            int s = static_cast<int>(std::floor(approx_atan2(v, u) * inv_sector - offset + 0.5f));
+            s += s < 0 ? sectors : 0;
+            s -= s >= sectors ? sectors : 0;
+            const float x = turn_cos[s] * u - turn_sin[s] * v;
+            const float y = std::fabs(turn_sin[s] * u + turn_cos[s] * v);
+            if constexpr (K == ShapeKind::Polygon) {
+                // Beyond the end of the edge the vertex is nearest.
+                if (y <= half_edge) return x - apothem;
+                const float ex = x - apothem, ey = y - half_edge;
+                return std::sqrt(ex * ex + ey * ey);
+            } else {
+                // Star: distance to the segment from A = (R, 0) to B; inside on the origin's side.
+                const float ex = bx - radius, ey = by;
+                const float wx = x - radius, wy = y;
+                const float t = std::clamp((wx * ex + wy * ey) * inv_edge2, 0.0f, 1.0f);
+                const float qx = wx - ex * t, qy = wy - ey * t;
+                const float d = std::sqrt(qx * qx + qy * qy);
+                return ex * wy - ey * wx > 0.0f ? -d : d;
+            }
+        }
+    }
+};
+
 class ShapeNode final : public NodeImpl {
 public:
+    ShapeNode(const ShapeNode&) = delete;  // m_geometry points into the tables
+    ShapeNode& operator=(const ShapeNode&) = delete;
     explicit ShapeNode(const NodeArgs& a) : m_tileable(a.tileable) {
         const std::string& k = a.choice("kind");
         m_kind = k == "polygon" ? ShapeKind::Polygon : k == "star" ? ShapeKind::Star : ShapeKind::Disc;
         const auto c = a.vector("center");
         m_cx = static_cast<float>(c[0]);
         m_cy = static_cast<float>(c[1]);
-        const double radius = a.number("size");
-        m_radius = static_cast<float>(radius);
         m_softness = static_cast<float>(a.number("softness"));
         // Local frame: X' points at the first vertex, which rotation 0 puts straight up in
         // the image (towards -v; v runs downward), and positive angles turn it clockwise on
@@ -359,26 +405,32 @@ public:
         const double rot = (a.number("rotation") - 90.0) * M_PI / 180.0;
         m_cos = static_cast<float>(std::cos(rot));
         m_sin = static_cast<float>(std::sin(rot));
-        m_sectors = m_kind == ShapeKind::Polygon ? a.integer("sides")
-                    : m_kind == ShapeKind::Star  ? a.integer("points")
-                                                 : 1;
-        const double sector = 2.0 * M_PI / m_sectors;
-        m_inv_sector = static_cast<float>(1.0 / sector);
+        const double radius = a.number("size");
+        const int sectors = m_kind == ShapeKind::Polygon ? a.integer("sides")
+                            : m_kind == ShapeKind::Star  ? a.integer("points")
+                                                         : 1;
+        const double sector = 2.0 * M_PI / sectors;
+        ShapeGeometry& g = m_geometry;
+        g.radius = static_cast<float>(radius);
+        g.sectors = sectors;
+        g.inv_sector = static_cast<float>(1.0 / sector);
         // Polygon: the edge of the sector about X', at the apothem, half as long as an edge.
-        m_apothem = static_cast<float>(radius * std::cos(sector / 2));
-        m_half_edge = static_cast<float>(radius * std::sin(sector / 2));
+        g.apothem = static_cast<float>(radius * std::cos(sector / 2));
+        g.half_edge = static_cast<float>(radius * std::sin(sector / 2));
         // Star: the edge from the outer point (R, 0) to the inner vertex B at half a sector.
         const double inner = radius * a.number("inner_radius");
-        m_bx = static_cast<float>(inner * std::cos(sector / 2));
-        m_by = static_cast<float>(inner * std::sin(sector / 2));
-        const double edge2 = std::pow(m_bx - m_radius, 2) + std::pow(m_by, 2);
-        m_inv_edge2 = edge2 > 0.0 ? static_cast<float>(1.0 / edge2) : 0.0f;
-        for (int s = 0; s < m_sectors; ++s) {
-            // Rotations by -s sectors (polygon: -s - 1/2, so that the edge midpoint is on X').
+        g.bx = static_cast<float>(inner * std::cos(sector / 2));
+        g.by = static_cast<float>(inner * std::sin(sector / 2));
+        const double edge2 = std::pow(g.bx - g.radius, 2) + std::pow(g.by, 2);
+        g.inv_edge2 = edge2 > 0.0 ? static_cast<float>(1.0 / edge2) : 0.0f;
+        for (int s = 0; s < sectors; ++s) {
+            // Polygon: by -s - 1/2 sectors, so that the edge midpoint is on X'.
             const double ang = -(s + (m_kind == ShapeKind::Polygon ? 0.5 : 0.0)) * sector;
             m_turn_cos.push_back(static_cast<float>(std::cos(ang)));
             m_turn_sin.push_back(static_cast<float>(std::sin(ang)));
         }
+        g.turn_cos = m_turn_cos.data();
+        g.turn_sin = m_turn_sin.data();
     }
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
@@ -395,59 +447,28 @@ public:
 private:
     template <ShapeKind K>
     void eval_kind(const Block& b, float* o) const {
+        // Locals, not members: the compiler cannot tell that writes to o leave them alone.
+        const ShapeGeometry g = m_geometry;
+        const float cx = m_cx, cy = m_cy, cs = m_cos, sn = m_sin, soft = m_softness;
         const float px = static_cast<float>(b.period[0]), py = static_cast<float>(b.period[1]);
         const float ipx = 1.0f / px, ipy = 1.0f / py;
-        const float inv_soft = m_softness > 0.0f ? 1.0f / m_softness : 0.0f;
+        const float inv_soft = soft > 0.0f ? 1.0f / soft : 0.0f;
+        const bool wrap = m_tileable;
         for (size_t i = 0; i < b.n; ++i) {
-            float dx = b.x[i] - m_cx, dy = b.y[i] - m_cy;
-            if (m_tileable) {  // the nearest copy of the shape: one per domain period
+            float dx = b.x[i] - cx, dy = b.y[i] - cy;
+            if (wrap) {  // the nearest copy of the shape: one per domain period
                 dx -= px * std::floor(dx * ipx + 0.5f);
                 dy -= py * std::floor(dy * ipy + 0.5f);
             }
-            const float u = m_cos * dx + m_sin * dy, v = -m_sin * dx + m_cos * dy;
-            const float sd = signed_distance<K>(u, v);
-            o[i] =
-                m_softness > 0.0f ? std::clamp(0.5f - sd * inv_soft, 0.0f, 1.0f) : (sd < 0.0f ? 1.0f : 0.0f);
-        }
-    }
-
-    /// Signed distance to the outline (negative inside) of the point (u, v) in the local frame.
-    template <ShapeKind K>
-    float signed_distance(float u, float v) const {
-        if constexpr (K == ShapeKind::Disc) {
-            return std::sqrt(u * u + v * v) - m_radius;
-        } else {
-            // Fold the point into the sector about X' (the outline is symmetric under its
-            // rotations and, within a sector, under the reflection v -> -v). The angle is in
-            // [-pi, pi], so the sector index is at most one period out of range.
-            const float offset = K == ShapeKind::Polygon ? 0.5f : 0.0f;
-            int s = static_cast<int>(std::floor(approx_atan2(v, u) * m_inv_sector - offset + 0.5f));
-            s += s < 0 ? m_sectors : 0;
-            s -= s >= m_sectors ? m_sectors : 0;
-            const float x = m_turn_cos[s] * u - m_turn_sin[s] * v;
-            const float y = std::fabs(m_turn_sin[s] * u + m_turn_cos[s] * v);
-            if constexpr (K == ShapeKind::Polygon) {
-                // The edge x = apothem, |y| <= half_edge; beyond its end the vertex is nearest.
-                if (y <= m_half_edge) return x - m_apothem;
-                const float ex = x - m_apothem, ey = y - m_half_edge;
-                return std::sqrt(ex * ex + ey * ey);
-            } else {
-                // Star: distance to the segment from A = (R, 0) to B; inside on the origin's side.
-                const float ex = m_bx - m_radius, ey = m_by;
-                const float wx = x - m_radius, wy = y;
-                const float t = std::clamp((wx * ex + wy * ey) * m_inv_edge2, 0.0f, 1.0f);
-                const float qx = wx - ex * t, qy = wy - ey * t;
-                const float d = std::sqrt(qx * qx + qy * qy);
-                return ex * wy - ey * wx > 0.0f ? -d : d;
-            }
+            const float sd = g.signed_distance<K>(cs * dx + sn * dy, -sn * dx + cs * dy);
+            o[i] = soft > 0.0f ? std::clamp(0.5f - sd * inv_soft, 0.0f, 1.0f) : (sd < 0.0f ? 1.0f : 0.0f);
         }
     }
 
     ShapeKind m_kind;
     bool m_tileable;
-    float m_cx, m_cy, m_radius, m_softness, m_cos, m_sin;
-    int m_sectors;
-    float m_inv_sector, m_apothem, m_half_edge, m_bx, m_by, m_inv_edge2;
+    float m_cx, m_cy, m_softness, m_cos, m_sin;
+    ShapeGeometry m_geometry;
     std::vector<float> m_turn_cos, m_turn_sin;
 };
 
