@@ -73,8 +73,9 @@ private:
 };
 
 /// HSV adjustment in the hexcone model (Smith 1978), written with the chroma c = max - min
-/// rather than s = c / max, so that it needs no division and is defined for any linear
-/// values: a colour is max - c + c * hexagon(hue) per channel.
+/// rather than s = c / max: a colour is max - c * hexagon(hue) per channel, with no division
+/// by max and no special case at black, so any linear values (negative, or above 1) come
+/// back unchanged at hue 0, saturation 1, value 1.
 class HsvAdjustNode final : public NodeImpl {
 public:
     HsvAdjustNode(InputRef input, InputRef hue, InputRef saturation, InputRef value)
