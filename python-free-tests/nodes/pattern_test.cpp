@@ -431,6 +431,11 @@ TEST(Shape, WrapsAroundTheTileOnlyInTileableGraphs) {
     EXPECT_EQ(value_at(*tiled, 0.02f, 0.5f), 1.0f);
     EXPECT_EQ(value_at(*single, 0.02f, 0.5f), 0.0f);
     EXPECT_EQ(value_at(*single, 0.9f, 0.5f), 1.0f);
+    // Wider than the tile: only the nearest copy counts, so the shape is cut, and check says so.
+    EXPECT_TRUE(has_warning(test::compile_diags(node_graph(R"("type": "shape", "size": 0.6)")), "size"));
+    EXPECT_FALSE(
+        has_warning(test::compile_diags(node_graph(R"("type": "shape", "size": 0.6)", false)), "size"));
+    EXPECT_FALSE(has_warning(test::compile_diags(node_graph(R"("type": "shape")")), "size"));
 }
 
 // ---------------------------------------------------------------------------------------
