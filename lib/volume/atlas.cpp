@@ -88,9 +88,11 @@ std::optional<SampledVolume> read_atlas(const std::string& path, size_t max_byte
         std::ifstream in(sidecar_path, std::ios::binary);
         const nlohmann::json j = nlohmann::json::parse(in);
         auto side = [&](const char* key) {
-            const int v = j.at(key).get<int>();
-            if (v < 1 || v > 65536) throw std::out_of_range(std::string("\"") + key + "\" is out of range");
-            return v;
+            // Range-checked as a number first: converting 1e90 to int is undefined.
+            const nlohmann::json& v = j.at(key);
+            if (!v.is_number_integer() || v.get<double>() < 1 || v.get<double>() > 65536)
+                throw std::out_of_range(std::string("\"") + key + "\" must be an integer in [1, 65536]");
+            return v.get<int>();
         };
         l.tile_width = side("tile_width");
         l.tile_height = side("tile_height");
