@@ -3,6 +3,12 @@ add_library(texgraph_noise STATIC
   hash.cpp
   perlin.cpp
   perlin_simd.cpp
+  simplex.cpp
+  simplex_simd.cpp
+  value.cpp
+  value_simd.cpp
+  cellular.cpp
+  cellular_simd.cpp
 )
 # Compile every attainable Highway target (scalar included) so that tests can run each one.
 target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)

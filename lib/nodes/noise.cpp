@@ -1,10 +1,17 @@
 // Noise family: lattice noises evaluated at the block's coordinates.
+//
+// perlin keeps Perlin's permutation tables (one per lattice period); simplex, value,
+// cellular and white_noise hash their lattice cells (noise/lattice_hash.hpp) and need no
+// tables, so any integer period works and their parameters are derived per block.
 
 #include <algorithm>
 #include <cmath>
 
 #include "nodes/nodes.hpp"
+#include "noise/cellular.hpp"
 #include "noise/perlin.hpp"
+#include "noise/simplex.hpp"
+#include "noise/value.hpp"
 
 namespace texgraph {
 
@@ -110,29 +117,167 @@ private:
     bool m_tileable = true;
 };
 
+/// Warns when a tileable graph rounds the `frequency` field to whole cells.
+void warn_if_frequency_rounded(const NodeArgs& a, NodeReporter& r) {
+    const auto f = a.vector("frequency");
+    bool rounded = false;
+    for (int k = 0; k < 3; ++k) rounded = rounded || tiling_frequency(f[k]) != f[k];
+    if (!rounded) return;
+    std::string to;
+    for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(tiling_frequency(f[k]));
+    const bool same = f[0] == f[1] && f[1] == f[2];
+    r.warning("frequency", "is rounded to " +
+                               (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
+                               " so that the texture tiles (set \"tileable\": false to keep it)");
+}
+
 void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
     if (!a.tileable) return;
     const auto f = a.vector("frequency");
-    bool rounded = false;
     for (int k = 0; k < 3; ++k) {
-        const double t = tiling_frequency(f[k]);
-        if (std::fabs(t) > noise::kMaxPeriod) {
+        if (std::fabs(tiling_frequency(f[k])) > noise::kMaxPeriod) {
             r.error("frequency",
                     "must be in [-256, 256] in a tileable graph (the lattice repeats every "
                     "256 cells), got " +
                         format_field_number(f[k]));
             return;
         }
-        rounded = rounded || t != f[k];
     }
-    if (rounded) {
-        std::string to;
-        for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(tiling_frequency(f[k]));
-        const bool same = f[0] == f[1] && f[1] == f[2];
-        r.warning("frequency", "is rounded to " +
-                                   (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
-                                   " so that the texture tiles (set \"tileable\": false to keep it)");
+    warn_if_frequency_rounded(a, r);
+}
+
+// --- Hash-based noises: simplex, value, cellular, white_noise ------------------------------
+
+/// The lattice period of a hash-based noise for `cells` lattice cells across the domain
+/// period: the rounded cell count, or, beyond kMaxHashPeriod (deep fractal octaves), a
+/// divisor of it below that found by removing its small prime factors. Any divisor keeps
+/// the noise periodic with the domain.
+int hash_lattice_period(double cells) {
+    if (!(std::fabs(cells) < 1e15)) return noise::kMaxHashPeriod;
+    long long c = std::max(1LL, std::llround(std::fabs(cells)));
+    while (c > noise::kMaxHashPeriod) {
+        long long d = 2;
+        while (d < 1000 && c % d != 0) ++d;
+        if (d == 1000) return noise::kMaxHashPeriod;  // no small factor: tiling is lost this deep
+        c /= d;
     }
+    return static_cast<int>(c);
+}
+
+/// The frequency a node uses: rounded to whole cells in a tileable graph.
+double used_frequency(const NodeArgs& a, double f) { return a.tileable ? tiling_frequency(f) : f; }
+
+/// The lattice parameters of a hash-based noise at the domain period `domain`.
+noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, bool has_offset) {
+    noise::LatticeParams p;
+    const auto f = a.vector("frequency");
+    const std::array<double, 3> o = has_offset ? a.vector("offset") : std::array<double, 3>{};
+    for (int k = 0; k < 3; ++k) {
+        const double fk = used_frequency(a, f[k]);
+        p.frequency[k] = static_cast<float>(fk);
+        p.offset[k] = static_cast<float>(o[k]);
+        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k]) : 0;
+    }
+    p.seed = static_cast<uint32_t>(a.integer("seed"));
+    return p;
+}
+
+/// The highest |frequency| the node uses, in lattice cells per unit.
+double max_frequency(const NodeArgs& a) {
+    double f = 0.0;
+    for (double v : a.vector("frequency")) f = std::max(f, std::fabs(used_frequency(a, v)));
+    return f;
+}
+
+void check_hash_frequency(const NodeArgs& a, NodeReporter& r) {
+    if (a.tileable) warn_if_frequency_rounded(a, r);
+}
+
+/// A hash-based noise node: Kernel::run(params, block, scale, out) evaluates the kernel with
+/// the lattice parameters of the block's domain period (computed per block: there are no
+/// tables to build, and an unannounced period still tiles).
+template <class Kernel>
+class HashNoiseNode final : public NodeImpl {
+public:
+    HashNoiseNode(const NodeArgs& a, Kernel kernel, bool has_offset)
+        : m_args(a), m_kernel(std::move(kernel)), m_has_offset(has_offset) {}
+
+    void eval(EvalContext&, const Block& b, const Value& out) const override {
+        m_kernel.run(hash_lattice(m_args, b.period, m_has_offset), b, 1.0f, out.mutable_plane(0));
+    }
+
+    void eval_scaled(EvalContext&, const Block& b, float scale, const Period& period,
+                     const Value& out) const override {
+        m_kernel.run(hash_lattice(m_args, period, m_has_offset), b, scale, out.mutable_plane(0));
+    }
+
+private:
+    NodeArgs m_args;
+    Kernel m_kernel;
+    bool m_has_offset;
+};
+
+struct SimplexKernel {
+    void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
+        if (b.z_const)
+            noise::simplex_block_planar(p, b.x, b.y, b.z_value, b.n, out, scale);
+        else
+            noise::simplex_block(p, b.x, b.y, b.z, b.n, out, scale);
+    }
+};
+
+struct ValueKernel {
+    void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
+        if (b.z_const)
+            noise::value_block_planar(p, b.x, b.y, b.z_value, b.n, out, scale);
+        else
+            noise::value_block(p, b.x, b.y, b.z, b.n, out, scale);
+    }
+};
+
+struct CellularKernel {
+    noise::CellularParams cell;
+    void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
+        noise::CellularParams c = cell;
+        c.lattice = p;
+        if (b.z_const)
+            noise::cellular_block_planar(c, b.x, b.y, b.z_value, b.n, out, scale);
+        else
+            noise::cellular_block(c, b.x, b.y, b.z, b.n, out, scale);
+    }
+};
+
+struct WhiteKernel {
+    void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
+        noise::white_block(p, b.x, b.y, b.z, b.n, out, scale);
+    }
+};
+
+template <class Kernel>
+std::unique_ptr<NodeImpl> make_hash_node(const NodeArgs& a, Kernel k, bool has_offset) {
+    return std::make_unique<HashNoiseNode<Kernel>>(a, std::move(k), has_offset);
+}
+
+noise::CellularMetric cellular_metric(const std::string& s) {
+    if (s == "manhattan") return noise::CellularMetric::Manhattan;
+    if (s == "chebyshev") return noise::CellularMetric::Chebyshev;
+    return noise::CellularMetric::Euclidean;
+}
+
+noise::CellularOutput cellular_output(const std::string& s) {
+    if (s == "f2") return noise::CellularOutput::F2;
+    if (s == "f2_minus_f1") return noise::CellularOutput::F2MinusF1;
+    if (s == "cell_value") return noise::CellularOutput::CellValue;
+    return noise::CellularOutput::F1;
+}
+
+FieldSpec frequency_field(double default_value, double max, const char* doc) {
+    return vector_field("frequency", {default_value, default_value, default_value}, -max, max, doc);
+}
+
+FieldSpec offset_field() {
+    return vector_field("offset", {0, 0, 0}, -1e6, 1e6,
+                        "Added to the lattice coordinates (in cells), a number or [x, y, z].");
 }
 
 }  // namespace
@@ -169,6 +314,106 @@ void register_noise_nodes(NodeRegistry& registry) {
     };
     perlin.create = [](const NodeArgs& a) { return std::make_unique<PerlinNode>(a); };
     registry.add(std::move(perlin));
+
+    NodeType simplex;
+    simplex.name = "simplex";
+    simplex.group = "noise";
+    simplex.description =
+        "Simplex noise at frequency * p + offset, in [-1, 1] (mean 0, standard deviation about 0.39): "
+        "gradient noise on the body-centred cubic lattice of Gustavson and McEwan's tiling simplex "
+        "noise (psrdnoise), whose tetrahedra give smoother, less grid-aligned features than perlin. "
+        "The lattice is axis-aligned, so in a tileable graph it repeats with the frequency rounded "
+        "to an integer on each axis. A 2D bake is the z = 0 slice of the volume.";
+    simplex.fields = {
+        frequency_field(
+            4, 4096,
+            "Lattice cells per unit (a cell holds two lattice points), a number or per axis [x, y, z]."),
+        offset_field(),
+        seed_field(),
+    };
+    simplex.check = check_hash_frequency;
+    simplex.bandwidth = [](const NodeArgs& a, double) {
+        // Gradient noise has its energy below one cycle per lattice spacing; the nearest
+        // points of this lattice are sqrt(3)/2 cells apart.
+        return max_frequency(a) * 2.0 / std::sqrt(3.0);
+    };
+    simplex.create = [](const NodeArgs& a) { return make_hash_node(a, SimplexKernel{}, true); };
+    registry.add(std::move(simplex));
+
+    NodeType value;
+    value.name = "value";
+    value.group = "noise";
+    value.description =
+        "Value (lattice) noise at frequency * p + offset, in [-1, 1] (mean 0): seeded random values "
+        "at the integer lattice points, uniform in [-1, 1), blended with Perlin's quintic fade. "
+        "Cheaper and blockier than gradient noise. In a tileable graph the lattice repeats with the "
+        "frequency rounded to an integer. A 2D bake is the z = 0 slice of the volume.";
+    value.fields = {
+        frequency_field(4, 4096, "Lattice cells per unit, a number or per axis [x, y, z]."),
+        offset_field(),
+        seed_field(),
+    };
+    value.check = check_hash_frequency;
+    value.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a); };
+    value.create = [](const NodeArgs& a) { return make_hash_node(a, ValueKernel{}, true); };
+    registry.add(std::move(value));
+
+    NodeType cellular;
+    cellular.name = "cellular";
+    cellular.group = "noise";
+    cellular.description =
+        "Worley (cellular) noise at frequency * p + offset: one feature point per lattice cell, "
+        "jittered inside its cell, and the distance (in cells) from p to the nearest (f1) and second "
+        "nearest (f2) points. f1 is at most sqrt(3) (euclidean), 3 (manhattan) or 1 (chebyshev); f2 "
+        "and f2 - f1 are non-negative; cell_value is the nearest cell's random value in [0, 1). In a "
+        "tileable graph the cells repeat with the frequency rounded to an integer. A 2D bake is the "
+        "z = 0 slice of the volume.";
+    cellular.fields = {
+        frequency_field(4, 4096, "Cells per unit, a number or per axis [x, y, z]."),
+        offset_field(),
+        number_field("jitter", 1.0, 0.0, 1.0,
+                     "How far a feature point may stray from its cell's centre: 0 is the regular "
+                     "grid of centres, 1 anywhere in the cell."),
+        enum_field("metric", "euclidean", {"euclidean", "manhattan", "chebyshev"},
+                   "Distance: euclidean (round cells), manhattan (diamonds) or chebyshev (squares)."),
+        enum_field("output", "f1", {"f1", "f2", "f2_minus_f1", "cell_value"},
+                   "What to output: f1, f2, f2_minus_f1 (0 on the cell borders) or cell_value (flat "
+                   "cells, a random value in [0, 1) each)."),
+        seed_field(),
+    };
+    cellular.check = check_hash_frequency;
+    cellular.bandwidth = [](const NodeArgs& a, double) {
+        // The cells' own scale; the creases of f1 and the steps of cell_value are sharper
+        // than any band limit.
+        return max_frequency(a);
+    };
+    cellular.create = [](const NodeArgs& a) {
+        CellularKernel k;
+        k.cell.jitter = static_cast<float>(a.number("jitter"));
+        k.cell.metric = cellular_metric(a.choice("metric"));
+        k.cell.output = cellular_output(a.choice("output"));
+        return make_hash_node(a, k, true);
+    };
+    registry.add(std::move(cellular));
+
+    NodeType white;
+    white.name = "white_noise";
+    white.group = "noise";
+    white.description =
+        "White noise: a seeded random value, uniform in [0, 1), for each cell floor(frequency * p) "
+        "(mean 0.5, variance 1/12), constant within a cell and independent between cells. Set "
+        "frequency to the bake size for one value per texel (texel centres fall in distinct cells). "
+        "In a tileable graph the cells repeat with the frequency rounded to an integer.";
+    white.fields = {
+        vector_field("frequency", {256, 256, 256}, 0, 1048576,
+                     "Cells per unit, a number or per axis [x, y, z]: the bake size gives one value "
+                     "per texel."),
+        seed_field(),
+    };
+    white.check = check_hash_frequency;
+    white.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a); };
+    white.create = [](const NodeArgs& a) { return make_hash_node(a, WhiteKernel{}, false); };
+    registry.add(std::move(white));
 }
 
 }  // namespace texgraph

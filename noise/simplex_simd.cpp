@@ -1,0 +1,156 @@
+// Block kernel of simplex noise (noise/simplex.hpp), compiled once per instruction set by
+// Google Highway and dispatched at run time. The EMU128 build of this code is the portable
+// path; noise/simplex.cpp holds the brute-force double reference the tests compare against.
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "noise/simplex_simd.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+
+#include "hwy/highway.h"
+#include "noise/lattice_simd-inl.h"
+#include "noise/simplex.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace texgraph::noise {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+using namespace lattice;  // NOLINT: the vector types of this file
+
+// Perlin's gradient number h (0..15) dotted with (x, y, z), without a table: u = h<8 ? x : y;
+// v = h<4 ? y : (h==12||h==14 ? x : z); signs from bits 0 and 1.
+HWY_INLINE VF grad(DF df, VI h, VF x, VF y, VF z) {
+    const DI di;
+    const VF u = hn::IfThenElse(hn::RebindMask(df, hn::Lt(h, hn::Set(di, 8))), x, y);
+    const auto h_lt4 = hn::RebindMask(df, hn::Lt(h, hn::Set(di, 4)));
+    const auto h_x = hn::RebindMask(df, hn::Eq(hn::And(h, hn::Set(di, 13)), hn::Set(di, 12)));
+    const VF v = hn::IfThenElse(h_lt4, y, hn::IfThenElse(h_x, x, z));
+    const VF su = hn::BitCast(df, hn::ShiftLeft<31>(hn::And(h, hn::Set(di, 1))));
+    const VF sv = hn::BitCast(df, hn::ShiftLeft<30>(hn::And(h, hn::Set(di, 2))));
+    return hn::Add(hn::Xor(u, su), hn::Xor(v, sv));
+}
+
+// One axis of the wrapping: the doubled coordinate of vertex 0, wrapped into [0, 2P) when
+// periodic, and the doubled period.
+struct WrapAxis {
+    VF two_p, inv_two_p;
+    bool periodic;
+};
+
+// Vertex k's doubled coordinate base + delta (delta in {-1, 0, 1, 2}) back in [0, 2P): one
+// fix-up each way suffices because 2P >= 2.
+HWY_INLINE VF shift_wrapped(DF df, VF base, VF delta, const WrapAxis& w) {
+    VF v = hn::Add(base, delta);
+    if (!w.periodic) return v;
+    v = hn::IfThenElse(hn::Ge(v, w.two_p), hn::Sub(v, w.two_p), v);
+    return hn::IfThenElse(hn::Lt(v, hn::Zero(df)), hn::Add(v, w.two_p), v);
+}
+
+template <bool kPlanar>
+void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+                 const float* HWY_RESTRICT zs, float z_value, size_t n, float* HWY_RESTRICT out,
+                 float scale) {
+    const DF df;
+    const DU du;
+    const DI di;
+    const size_t N = hn::Lanes(df);
+    const VF fx = hn::Set(df, prm.frequency[0] * scale), fy = hn::Set(df, prm.frequency[1] * scale),
+             fz = hn::Set(df, prm.frequency[2] * scale);
+    const VF ox = hn::Set(df, prm.offset[0]), oy = hn::Set(df, prm.offset[1]),
+             oz = hn::Set(df, prm.offset[2]);
+    WrapAxis wa[3];
+    for (int k = 0; k < 3; ++k) {
+        const int p =
+            prm.period[k] > 0 ? (prm.period[k] < kMaxHashPeriod ? prm.period[k] : kMaxHashPeriod) : 0;
+        wa[k].periodic = p > 0;
+        wa[k].two_p = hn::Set(df, 2.0f * static_cast<float>(p));
+        wa[k].inv_two_p = hn::Set(df, p > 0 ? 1.0f / (2.0f * static_cast<float>(p)) : 0.0f);
+    }
+    const VU key = hn::Set(du, seed_key(prm.seed));
+    const VU kx = hn::Set(du, kHashX), ky = hn::Set(du, kHashY), kz = hn::Set(du, kHashZ);
+    const VF one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f), r2 = hn::Set(df, 0.5f);
+    const VF zero = hn::Zero(df);
+    const VF planar_z = hn::Set(df, z_value);
+
+    for (size_t i = 0; i < n; i += N) {
+        const VF px = lattice_coord(df, hn::LoadU(df, xs + i), fx, ox);
+        const VF py = lattice_coord(df, hn::LoadU(df, ys + i), fy, oy);
+        const VF pz = lattice_coord(df, kPlanar ? planar_z : hn::LoadU(df, zs + i), fz, oz);
+        // Skew to (u, v, w) = M p; the cube cell and the fractions there.
+        const VF u = hn::Add(py, pz), v = hn::Add(px, pz), w = hn::Add(px, py);
+        const VF iu = hn::Floor(u), iv = hn::Floor(v), iw = hn::Floor(w);
+        const VF fu = hn::Sub(u, iu), fv = hn::Sub(v, iv), fw = hn::Sub(w, iw);
+        // Kuhn's tetrahedron of the cube: steps along the largest fraction, then the next.
+        const auto a = hn::Ge(fu, fv), b = hn::Ge(fv, fw), c = hn::Ge(fu, fw);
+        const auto na = hn::Not(a), nb = hn::Not(b), nc = hn::Not(c);
+        const VF ou1 = hn::IfThenElseZero(hn::And(a, c), one), ov1 = hn::IfThenElseZero(hn::And(na, b), one),
+                 ow1 = hn::IfThenElseZero(hn::And(nc, nb), one);
+        const VF ou2 = hn::IfThenElseZero(hn::Or(a, c), one), ov2 = hn::IfThenElseZero(hn::Or(na, b), one),
+                 ow2 = hn::IfThenElseZero(hn::Or(nc, nb), one);
+        // Doubled xyz coordinates of vertex 0 (2 M^-1 (iu, iv, iw)) and of the steps: a unit
+        // step along u is (-1, 1, 1) doubled, along v (1, -1, 1), along w (1, 1, -1).
+        const VF X0 = hn::Sub(hn::Add(iv, iw), iu), Y0 = hn::Sub(hn::Add(iu, iw), iv),
+                 Z0 = hn::Sub(hn::Add(iu, iv), iw);
+        const VF dX1 = hn::Sub(hn::Add(ov1, ow1), ou1), dY1 = hn::Sub(hn::Add(ou1, ow1), ov1),
+                 dZ1 = hn::Sub(hn::Add(ou1, ov1), ow1);
+        const VF dX2 = hn::Sub(hn::Add(ov2, ow2), ou2), dY2 = hn::Sub(hn::Add(ou2, ow2), ov2),
+                 dZ2 = hn::Sub(hn::Add(ou2, ov2), ow2);
+        // Position relative to vertex 0.
+        const VF rx = hn::NegMulAdd(half, X0, px), ry = hn::NegMulAdd(half, Y0, py),
+                 rz = hn::NegMulAdd(half, Z0, pz);
+        const VF WX = wa[0].periodic ? wrap(df, X0, wa[0].two_p, wa[0].inv_two_p) : X0;
+        const VF WY = wa[1].periodic ? wrap(df, Y0, wa[1].two_p, wa[1].inv_two_p) : Y0;
+        const VF WZ = wa[2].periodic ? wrap(df, Z0, wa[2].two_p, wa[2].inv_two_p) : Z0;
+
+        auto corner = [&](VF dX, VF dY, VF dZ) {
+            const VF dx = hn::NegMulAdd(half, dX, rx), dy = hn::NegMulAdd(half, dY, ry),
+                     dz = hn::NegMulAdd(half, dZ, rz);
+            VF t = hn::Sub(r2, hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx))));
+            t = hn::Max(t, zero);
+            const VF t2 = hn::Mul(t, t);
+            const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wa[0])), kx);
+            const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wa[1])), ky);
+            const VU hz = hn::Mul(int_bits(df, shift_wrapped(df, WZ, dZ, wa[2])), kz);
+            const VU h = finalize(du, hn::Add(hn::Add(key, hx), hn::Add(hy, hz)));
+            const VI g = hn::BitCast(di, hn::ShiftRight<28>(h));
+            return hn::Mul(hn::Mul(t2, t2), grad(df, g, dx, dy, dz));
+        };
+        VF sum = corner(zero, zero, zero);
+        sum = hn::Add(sum, corner(dX1, dY1, dZ1));
+        sum = hn::Add(sum, corner(dX2, dY2, dZ2));
+        sum = hn::Add(sum, corner(one, one, one));
+        hn::StoreU(hn::Mul(sum, hn::Set(df, static_cast<float>(kSimplexScale))), df, out + i);
+    }
+}
+
+void Simplex3(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+              const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out, float scale) {
+    SimplexImpl<false>(prm, xs, ys, zs, 0.0f, n, out, scale);
+}
+
+void SimplexPlanar(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+                   float z_value, size_t n, float* HWY_RESTRICT out, float scale) {
+    SimplexImpl<true>(prm, xs, ys, nullptr, z_value, n, out, scale);
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace texgraph::noise
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace texgraph::noise {
+
+HWY_EXPORT(Simplex3);
+HWY_EXPORT(SimplexPlanar);
+
+void simplex_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
+                   float* out, float scale) {
+    HWY_DYNAMIC_DISPATCH(Simplex3)(params, x, y, z, n, out, scale);
+}
+
+void simplex_block_planar(const LatticeParams& params, const float* x, const float* y, float z_value,
+                          size_t n, float* out, float scale) {
+    HWY_DYNAMIC_DISPATCH(SimplexPlanar)(params, x, y, z_value, n, out, scale);
+}
+
+}  // namespace texgraph::noise
+#endif  // HWY_ONCE
