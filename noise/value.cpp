@@ -40,29 +40,4 @@ double white_reference(uint32_t seed, double x, double y, double z, const std::a
     return unit_from_hash(lattice_hash(seed_key(seed), cell(x, 0), cell(y, 1), cell(z, 2)));
 }
 
-void white_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
-                 float* out, float scale) {
-    const uint32_t key = seed_key(params.seed);
-    const float fr[3] = {params.frequency[0] * scale, params.frequency[1] * scale,
-                         params.frequency[2] * scale};
-    // Per axis, the cell of a float lattice coordinate as an index, wrapped by the period.
-    auto cell = [&](float v, int a) -> uint32_t {
-        float c = std::floor(static_cast<float>(sanitize_lattice(v)));
-        const int p = params.period[a];
-        if (p > 0) {
-            const auto pf = static_cast<float>(p);
-            c -= std::floor(c / pf) * pf;
-            if (c >= pf) c -= pf;
-            if (c < 0.0f) c += pf;
-        }
-        return static_cast<uint32_t>(static_cast<int32_t>(c));
-    };
-    for (size_t i = 0; i < n; ++i) {
-        const uint32_t h = key + cell(fr[0] * x[i] + params.offset[0], 0) * kHashX +
-                           cell(fr[1] * y[i] + params.offset[1], 1) * kHashY +
-                           cell(fr[2] * z[i] + params.offset[2], 2) * kHashZ;
-        out[i] = static_cast<float>(finalize32(h) >> 8) * (1.0f / 16777216.0f);
-    }
-}
-
 }  // namespace texgraph::noise

@@ -44,8 +44,8 @@ void value_block_planar(const LatticeParams& params, const float* x, const float
 double white_reference(uint32_t seed, double x, double y, double z, const std::array<int, 3>& period = {});
 
 /// White noise at n points: out[i] = white value of the cell holding lattice coordinates
-/// frequency * scale * p + offset. A plain loop (one hash a point; the compiler vectorises
-/// it). Each output depends only on its own point; any input is safe.
+/// frequency * scale * p + offset. Highway dynamic dispatch, as value_block; n a multiple of
+/// kBlockGranule; each output depends only on its own point; any input is safe.
 void white_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
                  float* out, float scale = 1.0f);
 

@@ -105,6 +105,36 @@ void ValueFace(const LatticeParams& prm, const float* HWY_RESTRICT xs, const flo
     ValueImpl<true, true>(prm, xs, ys, nullptr, z_value, n, out, scale);
 }
 
+void White(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+           const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out, float scale) {
+    const DF df;
+    const DU du;
+    const size_t N = hn::Lanes(df);
+    VF freq[3], offset[3], period[3], inv_period[3];
+    bool periodic[3];
+    for (int a = 0; a < 3; ++a) {
+        freq[a] = hn::Set(df, prm.frequency[a] * scale);
+        offset[a] = hn::Set(df, prm.offset[a]);
+        const int p =
+            prm.period[a] > 0 ? (prm.period[a] < kMaxHashPeriod ? prm.period[a] : kMaxHashPeriod) : 0;
+        periodic[a] = p > 0;
+        period[a] = hn::Set(df, static_cast<float>(p));
+        inv_period[a] = hn::Set(df, p > 0 ? 1.0f / static_cast<float>(p) : 0.0f);
+    }
+    const VU hash_mul[3] = {hn::Set(du, kHashX), hn::Set(du, kHashY), hn::Set(du, kHashZ)};
+    const VU key = hn::Set(du, seed_key(prm.seed));
+    const float* HWY_RESTRICT in[3] = {xs, ys, zs};
+    for (size_t i = 0; i < n; i += N) {
+        VU h = key;
+        for (int a = 0; a < 3; ++a) {
+            VF c = hn::Floor(lattice_coord(df, hn::LoadU(df, in[a] + i), freq[a], offset[a]));
+            if (periodic[a]) c = wrap(df, c, period[a], inv_period[a]);
+            h = hn::Add(h, hn::Mul(int_bits(df, c), hash_mul[a]));
+        }
+        hn::StoreU(unit_float(df, finalize(du, h)), df, out + i);
+    }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace texgraph::noise
 HWY_AFTER_NAMESPACE();
@@ -115,6 +145,12 @@ namespace texgraph::noise {
 HWY_EXPORT(Value3);
 HWY_EXPORT(ValuePlanar);
 HWY_EXPORT(ValueFace);
+HWY_EXPORT(White);
+
+void white_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
+                 float* out, float scale) {
+    HWY_DYNAMIC_DISPATCH(White)(params, x, y, z, n, out, scale);
+}
 
 void value_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
                  float* out, float scale) {

@@ -203,7 +203,7 @@ TEST(WhiteNoise, IsConstantWithinACellAndRepeatsWithThePeriod) {
     EXPECT_NE(white_reference(1, 0.5, 0.5, 0.5), white_reference(2, 0.5, 0.5, 0.5));
 }
 
-TEST(WhiteNoise, BlockEqualsTheReference) {
+TEST(WhiteNoise, EveryTargetEqualsTheReference) {
     const size_t n = 2048;
     const Points pts = random_points(n, -3.0f, 3.0f, 8);
     LatticeParams prm;
