@@ -33,6 +33,31 @@ namespace texgraph::noise {
 /// Multiplies the raw sum of the vertex contributions.
 inline constexpr double kSimplexScale = 76.8;
 
+// 2D simplex noise on psrdnoise's 2D lattice: rows of points one cell apart at every
+// integer y, each row shifted by half a cell from the last, so that the lattice points are
+// (i - j/2, j) and the triangles (half cells of the skewed grid u = x + y/2, v = y) are
+// isosceles with base and height 1, slightly taller than equilateral. That keeps the rows
+// on integer y: the lattice repeats with any integer period in x and any even period in y
+// (an odd one would shift the rows by half a cell), and only those tile. Each point
+// contributes (0.8 - r^2)^4 (g . d), 0.8 being the squared height from a vertex of the base
+// to the opposite side, with g one of 16 unit vectors at angles (k + 1/2) 22.5 degrees
+// picked by the top four bits of the lattice hash of the point's doubled x and its row.
+// Values lie in [-1, 1]: a search over every gradient choice of a triangle's vertices puts
+// the largest at 0.9926 (two base vertices pulling together); the mean is 0.
+
+/// Multiplies the raw sum of the 2D vertex contributions.
+inline constexpr double kSimplex2Scale = 11.0;
+
+/// 2D simplex noise at lattice coordinates (x, y), in double, by brute force over every
+/// lattice point within the kernel radius. `period`: cells per period in x and y (y even;
+/// 0 for none).
+double simplex2_reference(uint32_t seed, double x, double y, const std::array<int, 2>& period = {});
+
+/// The 2D noise in blocks: out[i] at lattice coordinates frequency * scale * (x[i], y[i]) +
+/// offset (z components of the parameters unused). Same promises as simplex_block.
+void simplex2_block(const LatticeParams& params, const float* x, const float* y, size_t n, float* out,
+                    float scale = 1.0f);
+
 /// Simplex noise at lattice coordinates (x, y, z), in double precision, by brute force: the
 /// sum over every lattice point within the kernel's radius, found without the tetrahedra.
 /// The reference the block kernels are tested against. `period`: lattice cells per period

@@ -6,6 +6,9 @@
 #define HWY_TARGET_INCLUDE "noise/simplex_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
+#include <algorithm>
+#include <cmath>
+
 #include "hwy/highway.h"
 #include "noise/lattice_simd-inl.h"
 #include "noise/simplex.hpp"
@@ -29,20 +32,20 @@ HWY_INLINE VF grad(DF df, VI h, VF x, VF y, VF z) {
     return hn::Add(hn::Xor(u, su), hn::Xor(v, sv));
 }
 
-// One axis of the wrapping: the doubled coordinate of vertex 0, wrapped into [0, 2P) when
-// periodic, and the doubled period.
+// How one axis of vertex coordinates wraps: modulo `modulus` (the doubled period for
+// doubled coordinates) when periodic.
 struct WrapAxis {
-    VF two_p, inv_two_p;
+    VF modulus, inv_modulus;
     bool periodic;
 };
 
-// Vertex k's doubled coordinate base + delta (delta in {-1, 0, 1, 2}) back in [0, 2P): one
-// fix-up each way suffices because 2P >= 2.
+// A vertex coordinate base + delta (base wrapped, delta in {-1, 0, 1, 2}) back in
+// [0, modulus): one fix-up each way suffices because the moduli used are at least 2.
 HWY_INLINE VF shift_wrapped(DF df, VF base, VF delta, const WrapAxis& w) {
     VF v = hn::Add(base, delta);
     if (!w.periodic) return v;
-    v = hn::IfThenElse(hn::Ge(v, w.two_p), hn::Sub(v, w.two_p), v);
-    return hn::IfThenElse(hn::Lt(v, hn::Zero(df)), hn::Add(v, w.two_p), v);
+    v = hn::IfThenElse(hn::Ge(v, w.modulus), hn::Sub(v, w.modulus), v);
+    return hn::IfThenElse(hn::Lt(v, hn::Zero(df)), hn::Add(v, w.modulus), v);
 }
 
 template <bool kPlanar>
@@ -62,8 +65,8 @@ void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const f
         const int p =
             prm.period[k] > 0 ? (prm.period[k] < kMaxHashPeriod ? prm.period[k] : kMaxHashPeriod) : 0;
         wa[k].periodic = p > 0;
-        wa[k].two_p = hn::Set(df, 2.0f * static_cast<float>(p));
-        wa[k].inv_two_p = hn::Set(df, p > 0 ? 1.0f / (2.0f * static_cast<float>(p)) : 0.0f);
+        wa[k].modulus = hn::Set(df, 2.0f * static_cast<float>(p));
+        wa[k].inv_modulus = hn::Set(df, p > 0 ? 1.0f / (2.0f * static_cast<float>(p)) : 0.0f);
     }
     const VU key = hn::Set(du, seed_key(prm.seed));
     const VU kx = hn::Set(du, kHashX), ky = hn::Set(du, kHashY), kz = hn::Set(du, kHashZ);
@@ -97,9 +100,9 @@ void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const f
         // Position relative to vertex 0.
         const VF rx = hn::NegMulAdd(half, X0, px), ry = hn::NegMulAdd(half, Y0, py),
                  rz = hn::NegMulAdd(half, Z0, pz);
-        const VF WX = wa[0].periodic ? wrap(df, X0, wa[0].two_p, wa[0].inv_two_p) : X0;
-        const VF WY = wa[1].periodic ? wrap(df, Y0, wa[1].two_p, wa[1].inv_two_p) : Y0;
-        const VF WZ = wa[2].periodic ? wrap(df, Z0, wa[2].two_p, wa[2].inv_two_p) : Z0;
+        const VF WX = wa[0].periodic ? wrap(df, X0, wa[0].modulus, wa[0].inv_modulus) : X0;
+        const VF WY = wa[1].periodic ? wrap(df, Y0, wa[1].modulus, wa[1].inv_modulus) : Y0;
+        const VF WZ = wa[2].periodic ? wrap(df, Z0, wa[2].modulus, wa[2].inv_modulus) : Z0;
 
         auto corner = [&](VF dX, VF dY, VF dZ) {
             const VF dx = hn::NegMulAdd(half, dX, rx), dy = hn::NegMulAdd(half, dY, ry),
@@ -132,6 +135,85 @@ void SimplexPlanar(const LatticeParams& prm, const float* HWY_RESTRICT xs, const
     SimplexImpl<true>(prm, xs, ys, nullptr, z_value, n, out, scale);
 }
 
+// The 2D gradients (noise/simplex.cpp's gradient2) as float tables.
+struct Gradients2 {
+    alignas(64) float x[16];
+    alignas(64) float y[16];
+};
+
+const Gradients2& gradients2() {
+    static const Gradients2 g = [] {
+        Gradients2 t;
+        for (int k = 0; k < 16; ++k) {
+            const double a = (k + 0.5) * (2.0 * M_PI / 16.0);
+            t.x[k] = static_cast<float>(std::cos(a));
+            t.y[k] = static_cast<float>(std::sin(a));
+        }
+        return t;
+    }();
+    return g;
+}
+
+void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys, size_t n,
+              float* HWY_RESTRICT out, float scale) {
+    const DF df;
+    const DU du;
+    const DI di;
+    const size_t N = hn::Lanes(df);
+    const VF fx = hn::Set(df, prm.frequency[0] * scale), fy = hn::Set(df, prm.frequency[1] * scale);
+    const VF ox = hn::Set(df, prm.offset[0]), oy = hn::Set(df, prm.offset[1]);
+    // Doubled x wraps modulo 2 Px, rows modulo Py (even, so that one fix-up suffices for the
+    // steps of 0 and 1 rows as for the doubled steps of -1, 1 and 2).
+    WrapAxis wx, wy;
+    const int px = prm.period[0] > 0 ? std::min(prm.period[0], kMaxHashPeriod) : 0;
+    const int py = prm.period[1] > 0 ? std::min(prm.period[1], kMaxHashPeriod) : 0;
+    wx.periodic = px > 0;
+    wx.modulus = hn::Set(df, 2.0f * static_cast<float>(px));
+    wx.inv_modulus = hn::Set(df, px > 0 ? 1.0f / (2.0f * static_cast<float>(px)) : 0.0f);
+    wy.periodic = py > 0;
+    wy.modulus = hn::Set(df, static_cast<float>(py));
+    wy.inv_modulus = hn::Set(df, py > 0 ? 1.0f / static_cast<float>(py) : 0.0f);
+    const VU key = hn::Set(du, seed_key(prm.seed));
+    const VU kx = hn::Set(du, kHashX), ky = hn::Set(du, kHashY);
+    const VF one = hn::Set(df, 1.0f), two = hn::Set(df, 2.0f), half = hn::Set(df, 0.5f),
+             r2 = hn::Set(df, 0.8f);
+    const VF zero = hn::Zero(df), minus_one = hn::Set(df, -1.0f);
+    const Gradients2& grads = gradients2();
+
+    for (size_t i = 0; i < n; i += N) {
+        const VF px_ = lattice_coord(df, hn::LoadU(df, xs + i), fx, ox);
+        const VF py_ = lattice_coord(df, hn::LoadU(df, ys + i), fy, oy);
+        // Skew to (u, v) = (x + y/2, y); the triangle is the half of the unit square above or
+        // below its diagonal.
+        const VF u = hn::MulAdd(half, py_, px_);
+        const VF iu = hn::Floor(u), iv = hn::Floor(py_);
+        const auto lower = hn::Gt(hn::Sub(u, iu), hn::Sub(py_, iv));
+        // Vertex 0 at doubled x X0 = 2 iu - iv, row iv; the middle vertex a step (1, 0) in
+        // (u, v) (doubled x + 2) or (0, 1) (doubled x - 1, next row); the last (1, 1).
+        const VF X0 = hn::MulSub(two, iu, iv);
+        const VF dX1 = hn::IfThenElse(lower, two, minus_one), dY1 = hn::IfThenZeroElse(lower, one);
+        const VF rx = hn::NegMulAdd(half, X0, px_), ry = hn::Sub(py_, iv);
+        const VF WX = wx.periodic ? wrap(df, X0, wx.modulus, wx.inv_modulus) : X0;
+        const VF WY = wy.periodic ? wrap(df, iv, wy.modulus, wy.inv_modulus) : iv;
+
+        auto corner = [&](VF dX, VF dY) {
+            const VF dx = hn::NegMulAdd(half, dX, rx), dy = hn::Sub(ry, dY);
+            VF t = hn::Sub(r2, hn::MulAdd(dy, dy, hn::Mul(dx, dx)));
+            t = hn::Max(t, zero);
+            const VF t2 = hn::Mul(t, t);
+            const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wx)), kx);
+            const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wy)), ky);
+            const VI g = hn::BitCast(di, hn::ShiftRight<28>(finalize(du, hn::Add(key, hn::Add(hx, hy)))));
+            const VF gx = hn::GatherIndex(df, grads.x, g), gy = hn::GatherIndex(df, grads.y, g);
+            return hn::Mul(hn::Mul(t2, t2), hn::MulAdd(gy, dy, hn::Mul(gx, dx)));
+        };
+        VF sum = corner(zero, zero);
+        sum = hn::Add(sum, corner(dX1, dY1));
+        sum = hn::Add(sum, corner(one, one));
+        hn::StoreU(hn::Mul(sum, hn::Set(df, static_cast<float>(kSimplex2Scale))), df, out + i);
+    }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace texgraph::noise
 HWY_AFTER_NAMESPACE();
@@ -141,6 +223,12 @@ namespace texgraph::noise {
 
 HWY_EXPORT(Simplex3);
 HWY_EXPORT(SimplexPlanar);
+HWY_EXPORT(Simplex2);
+
+void simplex2_block(const LatticeParams& params, const float* x, const float* y, size_t n, float* out,
+                    float scale) {
+    HWY_DYNAMIC_DISPATCH(Simplex2)(params, x, y, n, out, scale);
+}
 
 void simplex_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
                    float* out, float scale) {

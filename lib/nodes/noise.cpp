@@ -117,18 +117,38 @@ private:
     bool m_tileable = true;
 };
 
-/// Warns when a tileable graph rounds the `frequency` field to whole cells.
+/// Whether a node is the 2D form of simplex noise (`dimensions` = "2d").
+bool two_dimensional(const NodeArgs& a) {
+    const auto it = a.m_choices.find("dimensions");
+    return it != a.m_choices.end() && it->second == "2d";
+}
+
+/// The frequency a node uses on `axis`: in a tileable graph rounded to whole cells, and for
+/// 2D simplex noise to an even number of rows in y (its rows repeat in pairs).
+double used_frequency(const NodeArgs& a, double f, int axis) {
+    if (!a.tileable) return f;
+    const double t = tiling_frequency(f);
+    if (axis == 1 && two_dimensional(a) && t != 0.0)
+        return std::copysign(std::max(2.0, 2.0 * std::round(std::fabs(f) / 2.0)), f);
+    return t;
+}
+
+/// Warns when a tileable graph rounds the `frequency` field.
 void warn_if_frequency_rounded(const NodeArgs& a, NodeReporter& r) {
     const auto f = a.vector("frequency");
     bool rounded = false;
-    for (int k = 0; k < 3; ++k) rounded = rounded || tiling_frequency(f[k]) != f[k];
+    for (int k = 0; k < 3; ++k) rounded = rounded || used_frequency(a, f[k], k) != f[k];
     if (!rounded) return;
     std::string to;
-    for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(tiling_frequency(f[k]));
-    const bool same = f[0] == f[1] && f[1] == f[2];
+    for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(used_frequency(a, f[k], k));
+    const bool same = used_frequency(a, f[0], 0) == used_frequency(a, f[1], 1) &&
+                      used_frequency(a, f[1], 1) == used_frequency(a, f[2], 2);
+    const std::string why = two_dimensional(a) && used_frequency(a, f[1], 1) != tiling_frequency(f[1])
+                                ? " (y to an even number: the 2D lattice's rows repeat in pairs)"
+                                : "";
     r.warning("frequency", "is rounded to " +
-                               (same ? format_field_number(tiling_frequency(f[0])) : "[" + to + "]") +
-                               " so that the texture tiles (set \"tileable\": false to keep it)");
+                               (same ? format_field_number(used_frequency(a, f[0], 0)) : "[" + to + "]") +
+                               " so that the texture tiles" + why + " (set \"tileable\": false to keep it)");
 }
 
 void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
@@ -149,23 +169,21 @@ void check_tiling_frequency(const NodeArgs& a, NodeReporter& r) {
 // --- Hash-based noises: simplex, value, cellular, white_noise ------------------------------
 
 /// The lattice period of a hash-based noise for `cells` lattice cells across the domain
-/// period: the rounded cell count, or, beyond kMaxHashPeriod (deep fractal octaves), a
-/// divisor of it below that found by removing its small prime factors. Any divisor keeps
-/// the noise periodic with the domain.
-int hash_lattice_period(double cells) {
-    if (!(std::fabs(cells) < 1e15)) return noise::kMaxHashPeriod;
+/// period: the rounded cell count, or, beyond `max` (deep fractal octaves), a divisor of it
+/// below that found by removing its small prime factors. Any divisor keeps the noise
+/// periodic with the domain; `even` keeps a factor 2 (the rows of 2D simplex noise).
+int hash_lattice_period(double cells, bool even = false, long long max = noise::kMaxHashPeriod) {
+    if (!(std::fabs(cells) < 1e15)) return static_cast<int>(max);
     long long c = std::max(1LL, std::llround(std::fabs(cells)));
-    while (c > noise::kMaxHashPeriod) {
+    if (even && c % 2 == 0) return 2 * hash_lattice_period(static_cast<double>(c / 2), false, max / 2);
+    while (c > max) {
         long long d = 2;
         while (d < 1000 && c % d != 0) ++d;
-        if (d == 1000) return noise::kMaxHashPeriod;  // no small factor: tiling is lost this deep
+        if (d == 1000) return static_cast<int>(max);  // no small factor: tiling is lost this deep
         c /= d;
     }
     return static_cast<int>(c);
 }
-
-/// The frequency a node uses: rounded to whole cells in a tileable graph.
-double used_frequency(const NodeArgs& a, double f) { return a.tileable ? tiling_frequency(f) : f; }
 
 /// The lattice parameters of a hash-based noise at the domain period `domain`.
 noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, bool has_offset) {
@@ -173,10 +191,10 @@ noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, bool 
     const auto f = a.vector("frequency");
     const std::array<double, 3> o = has_offset ? a.vector("offset") : std::array<double, 3>{};
     for (int k = 0; k < 3; ++k) {
-        const double fk = used_frequency(a, f[k]);
+        const double fk = used_frequency(a, f[k], k);
         p.frequency[k] = static_cast<float>(fk);
         p.offset[k] = static_cast<float>(o[k]);
-        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k]) : 0;
+        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k], k == 1 && two_dimensional(a)) : 0;
     }
     p.seed = static_cast<uint32_t>(a.integer("seed"));
     return p;
@@ -185,7 +203,9 @@ noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, bool 
 /// The highest |frequency| the node uses, in lattice cells per unit.
 double max_frequency(const NodeArgs& a) {
     double f = 0.0;
-    for (double v : a.vector("frequency")) f = std::max(f, std::fabs(used_frequency(a, v)));
+    const auto v = a.vector("frequency");
+    for (int k = 0; k < (two_dimensional(a) ? 2 : 3); ++k)
+        f = std::max(f, std::fabs(used_frequency(a, v[k], k)));
     return f;
 }
 
@@ -218,8 +238,11 @@ private:
 };
 
 struct SimplexKernel {
+    bool two_d = false;
     void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
-        if (b.z_const)
+        if (two_d)
+            noise::simplex2_block(p, b.x, b.y, b.n, out, scale);
+        else if (b.z_const)
             noise::simplex_block_planar(p, b.x, b.y, b.z_value, b.n, out, scale);
         else
             noise::simplex_block(p, b.x, b.y, b.z, b.n, out, scale);
@@ -319,25 +342,35 @@ void register_noise_nodes(NodeRegistry& registry) {
     simplex.name = "simplex";
     simplex.group = "noise";
     simplex.description =
-        "Simplex noise at frequency * p + offset, in [-1, 1] (mean 0, standard deviation about 0.39): "
-        "gradient noise on the body-centred cubic lattice of Gustavson and McEwan's tiling simplex "
-        "noise (psrdnoise), whose tetrahedra give smoother, less grid-aligned features than perlin. "
-        "The lattice is axis-aligned, so in a tileable graph it repeats with the frequency rounded "
-        "to an integer on each axis. A 2D bake is the z = 0 slice of the volume.";
+        "Simplex noise at frequency * p + offset, in [-1, 1] (mean 0; standard deviation about 0.39 "
+        "in 3D, 0.48 in 2D), on the lattices of Gustavson and McEwan's tiling simplex noise "
+        "(psrdnoise): in 3D the body-centred cubic lattice, whose tetrahedra give less grid-aligned "
+        "features than perlin, a 2D bake being its z = 0 slice; in 2D (dimensions \"2d\") a lattice "
+        "of triangles in the plane, z ignored, a volume bake extruding it. Both lattices are "
+        "axis-aligned, so in a tileable graph they repeat with the frequency rounded to an integer "
+        "on each axis (in 2D, y to an even number: its rows repeat in pairs).";
     simplex.fields = {
-        frequency_field(
-            4, 4096,
-            "Lattice cells per unit (a cell holds two lattice points), a number or per axis [x, y, z]."),
-        offset_field(),
+        frequency_field(4, 4096,
+                        "Lattice cells per unit, a number or per axis [x, y, z]. A 3D cell holds two "
+                        "lattice points, a 2D cell one."),
+        vector_field("offset", {0, 0, 0.25}, -1e6, 1e6,
+                     "Added to the lattice coordinates (in cells), a number or [x, y, z]. The default "
+                     "quarter cell in z keeps 2D bakes between the lattice's planes, where its slice "
+                     "shows no grid of lattice points."),
+        enum_field("dimensions", "3d", {"3d", "2d"},
+                   "3d: noise of (x, y, z); 2d: noise of (x, y) on a triangle lattice, cheaper and "
+                   "more even in a 2D bake, constant along z."),
         seed_field(),
     };
     simplex.check = check_hash_frequency;
     simplex.bandwidth = [](const NodeArgs& a, double) {
         // Gradient noise has its energy below one cycle per lattice spacing; the nearest
-        // points of this lattice are sqrt(3)/2 cells apart.
-        return max_frequency(a) * 2.0 / std::sqrt(3.0);
+        // points are sqrt(3)/2 cells apart in 3D, one cell in 2D.
+        return max_frequency(a) * (two_dimensional(a) ? 1.0 : 2.0 / std::sqrt(3.0));
     };
-    simplex.create = [](const NodeArgs& a) { return make_hash_node(a, SimplexKernel{}, true); };
+    simplex.create = [](const NodeArgs& a) {
+        return make_hash_node(a, SimplexKernel{two_dimensional(a)}, true);
+    };
     registry.add(std::move(simplex));
 
     NodeType value;

@@ -67,6 +67,10 @@ void graph_3d(benchmark::State& state, const std::string& node_json) {
 }
 
 void BM_Graph_Simplex2D(benchmark::State& s) { graph_2d(s, node("simplex", kFreq * k2D)); }
+// The 2D form (dimensions "2d"): three triangle vertices instead of four tetrahedron ones.
+void BM_Graph_Simplex2D_2d(benchmark::State& s) {
+    graph_2d(s, node("simplex", kFreq * k2D, R"(, "dimensions": "2d")"));
+}
 void BM_Graph_Simplex3D(benchmark::State& s) { graph_3d(s, node("simplex", kFreq * k3D)); }
 void BM_Graph_Cellular2D(benchmark::State& s) { graph_2d(s, node("cellular", kFreq * k2D)); }
 void BM_Graph_Cellular3D(benchmark::State& s) { graph_3d(s, node("cellular", kFreq * k3D)); }
@@ -79,6 +83,7 @@ void BM_Graph_Value3D(benchmark::State& s) { graph_3d(s, node("value", kFreq * k
 void BM_Graph_WhiteNoise2D(benchmark::State& s) { graph_2d(s, node("white_noise", k2D)); }
 
 BENCHMARK(BM_Graph_Simplex2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Simplex2D_2d)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Simplex3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Cellular2D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Cellular3D)->Unit(benchmark::kMillisecond);

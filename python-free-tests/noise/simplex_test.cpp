@@ -304,5 +304,103 @@ TEST(SimplexNode, TileableGraphRoundsTheFrequencyWithAWarning) {
     EXPECT_TRUE(quiet.items().empty()) << quiet.format();
 }
 
+// --- 2D ---------------------------------------------------------------------------------
+
+TEST(Simplex2Reference, IsZeroAtEveryLatticePoint) {
+    for (int i = -3; i < 3; ++i)
+        for (int j = -3; j < 3; ++j) EXPECT_EQ(simplex2_reference(4, i - 0.5 * j, j), 0.0) << i << " " << j;
+}
+
+TEST(Simplex2Reference, StatisticsOfTheDistribution) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> d(-500.0, 500.0);
+    double sum = 0, sum2 = 0, lo = 0, hi = 0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        const double v = simplex2_reference(7, d(rng), d(rng));
+        sum += v;
+        sum2 += v * v;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+    EXPECT_NEAR(mean, 0.0, 0.006);  // standard error 0.48 / sqrt(n) < 0.0011
+    EXPECT_GT(sd, 0.42);
+    EXPECT_LT(sd, 0.53);
+    EXPECT_GE(lo, -1.0);
+    EXPECT_LE(hi, 1.0);
+    EXPECT_GT(hi, 0.9);
+    EXPECT_LT(lo, -0.9);
+}
+
+TEST(Simplex2Reference, RepeatsWithAnIntegerPeriodInXAndAnEvenOneInY) {
+    for (const std::array<int, 2> period :
+         {std::array<int, 2>{3, 4}, std::array<int, 2>{1, 2}, std::array<int, 2>{7, 10}}) {
+        std::mt19937 rng(2);
+        std::uniform_real_distribution<double> d(-20.0, 20.0);
+        for (int i = 0; i < 500; ++i) {
+            const double x = d(rng), y = d(rng);
+            const double v = simplex2_reference(3, x, y, period);
+            EXPECT_NEAR(simplex2_reference(3, x + period[0], y, period), v, 1e-9);
+            EXPECT_NEAR(simplex2_reference(3, x, y - period[1], period), v, 1e-9);
+        }
+    }
+    // Half an even period in y moves the rows by half a cell: a different lattice position.
+    double moved = 0;
+    for (int i = 0; i < 50; ++i) {
+        const double x = 0.31 * i, y = 0.17 * i;
+        moved += std::fabs(simplex2_reference(3, x, y, {3, 4}) - simplex2_reference(3, x, y + 2, {3, 4}));
+    }
+    EXPECT_GT(moved, 1.0);
+}
+
+TEST(Simplex2Block, EveryTargetMatchesTheReference) {
+    const size_t n = 4096;
+    const Points pts = random_points(n, -30.0f, 30.0f, 4);
+    for (const std::array<int, 3> period :
+         {std::array<int, 3>{0, 0, 0}, std::array<int, 3>{5, 6, 0}, std::array<int, 3>{1, 2, 0}}) {
+        LatticeParams prm;
+        prm.frequency = {2.0f, 0.5f, 1.0f};
+        prm.period = period;
+        prm.seed = 9;
+        for_each_target([&] {
+            std::vector<float> out(n);
+            simplex2_block(prm, pts.x.data(), pts.y.data(), n, out.data());
+            double worst = 0;
+            for (size_t i = 0; i < n; ++i)
+                worst = std::max(worst, std::fabs(simplex2_reference(9, 2.0 * pts.x[i], 0.5 * pts.y[i],
+                                                                     {period[0], period[1]}) -
+                                                  out[i]));
+            EXPECT_LT(worst, 1e-5) << "period " << period[0];
+        });
+    }
+}
+
+TEST(SimplexNode, TwoDimensionalFormTilesWithItsRowsRoundedToEven) {
+    const Diagnostics d = test::compile_diags(R"({"texgraph": 1, "nodes": {
+        "n": {"type": "simplex", "frequency": [3, 5, 1], "dimensions": "2d"}}, "outputs": {"out": "n"}})");
+    ASSERT_FALSE(d.has_errors()) << d.format();
+    ASSERT_EQ(d.items().size(), 1u) << d.format();
+    EXPECT_NE(d.items()[0].message.find("[3, 6, 1]"), std::string::npos) << d.items()[0].message;
+    auto p = test::compile_ok(R"({"texgraph": 1, "nodes": {
+        "n": {"type": "simplex", "frequency": [3, 6, 1], "dimensions": "2d", "seed": 2},
+        "f": {"type": "fbm", "input": "n", "octaves": 4, "lacunarity": 3}},
+        "outputs": {"out": "f"}})");
+    ASSERT_TRUE(p);
+    constexpr size_t n = 64;
+    alignas(64) float x[2][n], y[2][n], z[n] = {};
+    for (size_t i = 0; i < n; ++i) {
+        x[0][i] = 0.011f + 0.0155f * i;
+        y[0][i] = 0.973f - 0.0147f * i;
+        x[1][i] = x[0][i] + 1.0f;
+        y[1][i] = y[0][i] - 1.0f;
+    }
+    EvalContext ctx(*p);
+    Block b0 = ctx.block(x[0], y[0], z, n), b1 = ctx.block(x[1], y[1], z, n);
+    b0.z_const = b1.z_const = true;
+    const Value v0 = ctx.input(p->outputs()[0].source, b0), v1 = ctx.input(p->outputs()[0].source, b1);
+    for (size_t i = 0; i < n; ++i) EXPECT_NEAR(v0.plane(0)[i], v1.plane(0)[i], 1e-3) << i;
+}
+
 }  // namespace
 }  // namespace texgraph::noise
