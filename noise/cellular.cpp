@@ -38,8 +38,11 @@ double cellular_distance(CellularMetric metric, double dx, double dy, double dz)
     return 0.0;
 }
 
-CellularSample cellular_reference(const CellularParams& params, double x, double y, double z) {
-    const double p[3] = {sanitize_lattice(x), sanitize_lattice(y), sanitize_lattice(z)};
+namespace {
+
+// The search of the block kernels (see cellular_simd.cpp) in `dims` dimensions.
+CellularSample search(const CellularParams& params, int dims, double x, double y, double z) {
+    const double p[3] = {sanitize_lattice(x), sanitize_lattice(y), dims == 3 ? sanitize_lattice(z) : 0.0};
     int64_t c[3];
     double f[3];
     for (int a = 0; a < 3; ++a) {
@@ -51,7 +54,7 @@ CellularSample cellular_reference(const CellularParams& params, double x, double
     auto visit = [&](int kx, int ky, int kz) {
         const FeaturePoint fp = cellular_feature_point(params, c[0] + kx, c[1] + ky, c[2] + kz);
         const double d = cellular_distance(params.metric, fp.position[0] - p[0], fp.position[1] - p[1],
-                                           fp.position[2] - p[2]);
+                                           dims == 3 ? fp.position[2] - p[2] : 0.0);
         if (d < s.f1) {
             s.f2 = s.f1;
             s.f1 = d;
@@ -60,26 +63,28 @@ CellularSample cellular_reference(const CellularParams& params, double x, double
             s.f2 = std::min(s.f2, d);
         }
     };
-    // The 3x3x3 block, then shells of growing radius R while some cell of the shell may
-    // be nearer than F2 (the argument is in cellular_simd.cpp).
-    for (int kz = -1; kz <= 1; ++kz)
+    // The 3x3x3 (3x3) block, then shells of growing radius R while some cell of the shell
+    // may be nearer than F2.
+    const int layer = dims == 3 ? 1 : 0;
+    for (int kz = -layer; kz <= layer; ++kz)
         for (int ky = -1; ky <= 1; ++ky)
             for (int kx = -1; kx <= 1; ++kx) visit(kx, ky, kz);
     for (int R = 2; R <= 5; ++R) {
-        bool need[3][2];
+        bool need[3][2] = {};
         bool any = false;
-        for (int a = 0; a < 3; ++a) {
+        for (int a = 0; a < dims; ++a) {
             need[a][0] = s.f2 > R - 1 + f[a];  // the slab k_a = -R
             need[a][1] = s.f2 > R - f[a];      // the slab k_a = +R
             any = any || need[a][0] || need[a][1];
         }
         if (!any) break;
-        for (int kz = -R; kz <= R; ++kz)
+        const int rz = dims == 3 ? R : 0;
+        for (int kz = -rz; kz <= rz; ++kz)
             for (int ky = -R; ky <= R; ++ky)
                 for (int kx = -R; kx <= R; ++kx) {
                     const int k[3] = {kx, ky, kz};
                     bool on_shell = false, skip = false;
-                    for (int a = 0; a < 3; ++a) {
+                    for (int a = 0; a < dims; ++a) {
                         if (k[a] == -R || k[a] == R) {
                             on_shell = true;
                             skip = skip || !need[a][k[a] == R ? 1 : 0];
@@ -89,6 +94,16 @@ CellularSample cellular_reference(const CellularParams& params, double x, double
                 }
     }
     return s;
+}
+
+}  // namespace
+
+CellularSample cellular_reference(const CellularParams& params, double x, double y, double z) {
+    return search(params, 3, x, y, z);
+}
+
+CellularSample cellular2_reference(const CellularParams& params, double x, double y) {
+    return search(params, 2, x, y, 0.0);
 }
 
 }  // namespace texgraph::noise

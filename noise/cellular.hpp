@@ -72,4 +72,17 @@ void cellular_block(const CellularParams& params, const float* x, const float* y
 void cellular_block_planar(const CellularParams& params, const float* x, const float* y, float z_value,
                            size_t n, float* out, float scale = 1.0f);
 
+// The 2D form: the noise of the plane itself, over the feature points of the cells (X, Y, 0)
+// with their z ignored (cellular_feature_point's x and y), distances in x and y only. What
+// 2D textures usually want: a slice of the volume noise shows cells of varied sizes, cut
+// through above and below their points.
+
+/// F1, F2 and the nearest cell's value of the 2D form at (x, y), in double.
+CellularSample cellular2_reference(const CellularParams& params, double x, double y);
+
+/// The 2D form in blocks: out[i] at lattice coordinates frequency * scale * (x[i], y[i]) +
+/// offset. Same promises as cellular_block.
+void cellular2_block(const CellularParams& params, const float* x, const float* y, size_t n, float* out,
+                     float scale = 1.0f);
+
 }  // namespace texgraph::noise

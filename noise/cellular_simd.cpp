@@ -15,7 +15,8 @@
 // never depends on its neighbours in the vector. The search ends at the first shell with
 // all six slabs skipped, and no later than R = 5: the two cells with the smallest largest
 // distance from p (p's own cell and its nearest face neighbour) bound F2 by 3.5 cells in
-// Manhattan (less in the other metrics), below that shell's bound of 4.
+// Manhattan (less in the other metrics), below that shell's bound of 4. The 2D form is the
+// same with two axes (F2 below 2.5 cells, the bound of shell 4 being 3).
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "noise/cellular_simd.cpp"
@@ -45,7 +46,9 @@ HWY_INLINE VF metric_distance(VF dx, VF dy, VF dz) {
     }
 }
 
-template <CellularMetric kMetric, CellularOutput kOutput>
+// kDims 3: the volume noise; 2: the plane's own noise, over the cells of the layer Z = 0 with
+// z ignored (the same argument with two axes).
+template <int kDims, CellularMetric kMetric, CellularOutput kOutput>
 void CellularImpl(const CellularParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
                   const float* HWY_RESTRICT zs, bool planar, float z_value, size_t n, float* HWY_RESTRICT out,
                   float scale) {
@@ -103,7 +106,9 @@ void CellularImpl(const CellularParams& prm, const float* HWY_RESTRICT xs, const
                                               hn::Add(term[1][ky + kMaxShell], term[2][kz + kMaxShell])));
             const VF dx = hn::MulAdd(jit, unit_float(df, h), rel[0][kx + kMaxShell]);
             const VF dy = hn::MulAdd(jit, unit_float(df, hn::Mul(h, draw_y)), rel[1][ky + kMaxShell]);
-            const VF dz = hn::MulAdd(jit, unit_float(df, hn::Mul(h, draw_z)), rel[2][kz + kMaxShell]);
+            const VF dz = kDims == 2
+                              ? hn::Zero(df)
+                              : hn::MulAdd(jit, unit_float(df, hn::Mul(h, draw_z)), rel[2][kz + kMaxShell]);
             const VF d = metric_distance<kMetric>(dx, dy, dz);
             const auto nearer = hn::Lt(d, best1);
             if constexpr (kNeedF2) best2 = hn::IfThenElse(nearer, best1, hn::Min(best2, d));
@@ -112,15 +117,16 @@ void CellularImpl(const CellularParams& prm, const float* HWY_RESTRICT xs, const
             best1 = hn::IfThenElse(nearer, d, best1);
         };
         for (int k = -1; k <= 1; ++k) fill(k);
-        for (int kz = -1; kz <= 1; ++kz)
+        constexpr int kLayer = kDims == 3 ? 1 : 0;  // z offsets -kLayer..kLayer
+        for (int kz = -kLayer; kz <= kLayer; ++kz)
             for (int ky = -1; ky <= 1; ++ky)
                 for (int kx = -1; kx <= 1; ++kx) visit(kx, ky, kz);
 
         for (int R = 2; R <= kMaxShell; ++R) {
             const VF worst = kNeedF2 ? best2 : best1;
-            bool need[3][2];
+            bool need[3][2] = {};
             bool any = false;
-            for (int a = 0; a < 3; ++a) {
+            for (int a = 0; a < kDims; ++a) {
                 VF lo = hn::Add(hn::Set(df, static_cast<float>(R - 1)), f[a]);  // slab k_a = -R
                 VF hi = hn::Sub(hn::Set(df, static_cast<float>(R)), f[a]);      // slab k_a = +R
                 if (kSquared) {
@@ -134,12 +140,13 @@ void CellularImpl(const CellularParams& prm, const float* HWY_RESTRICT xs, const
             if (!any) break;
             fill(-R);
             fill(R);
-            for (int kz = -R; kz <= R; ++kz)
+            const int rz = kDims == 3 ? R : 0;
+            for (int kz = -rz; kz <= rz; ++kz)
                 for (int ky = -R; ky <= R; ++ky)
                     for (int kx = -R; kx <= R; ++kx) {
                         const int k[3] = {kx, ky, kz};
                         bool on_shell = false, skip = false;
-                        for (int a = 0; a < 3; ++a)
+                        for (int a = 0; a < kDims; ++a)
                             if (k[a] == -R || k[a] == R) {
                                 on_shell = true;
                                 skip = skip || !need[a][k[a] == R ? 1 : 0];
@@ -162,36 +169,49 @@ void CellularImpl(const CellularParams& prm, const float* HWY_RESTRICT xs, const
     }
 }
 
-template <CellularMetric kMetric>
+template <int kDims, CellularMetric kMetric>
 void CellularMetricImpl(const CellularParams& prm, const float* xs, const float* ys, const float* zs,
                         bool planar, float z_value, size_t n, float* out, float scale) {
     switch (prm.output) {
         case CellularOutput::F1:
-            return CellularImpl<kMetric, CellularOutput::F1>(prm, xs, ys, zs, planar, z_value, n, out, scale);
+            return CellularImpl<kDims, kMetric, CellularOutput::F1>(prm, xs, ys, zs, planar, z_value, n, out,
+                                                                    scale);
         case CellularOutput::F2:
-            return CellularImpl<kMetric, CellularOutput::F2>(prm, xs, ys, zs, planar, z_value, n, out, scale);
+            return CellularImpl<kDims, kMetric, CellularOutput::F2>(prm, xs, ys, zs, planar, z_value, n, out,
+                                                                    scale);
         case CellularOutput::F2MinusF1:
-            return CellularImpl<kMetric, CellularOutput::F2MinusF1>(prm, xs, ys, zs, planar, z_value, n, out,
-                                                                    scale);
+            return CellularImpl<kDims, kMetric, CellularOutput::F2MinusF1>(prm, xs, ys, zs, planar, z_value,
+                                                                           n, out, scale);
         case CellularOutput::CellValue:
-            return CellularImpl<kMetric, CellularOutput::CellValue>(prm, xs, ys, zs, planar, z_value, n, out,
-                                                                    scale);
+            return CellularImpl<kDims, kMetric, CellularOutput::CellValue>(prm, xs, ys, zs, planar, z_value,
+                                                                           n, out, scale);
+    }
+}
+
+template <int kDims>
+void CellularDims(const CellularParams& prm, const float* xs, const float* ys, const float* zs, bool planar,
+                  float z_value, size_t n, float* out, float scale) {
+    switch (prm.metric) {
+        case CellularMetric::Euclidean:
+            return CellularMetricImpl<kDims, CellularMetric::Euclidean>(prm, xs, ys, zs, planar, z_value, n,
+                                                                        out, scale);
+        case CellularMetric::Manhattan:
+            return CellularMetricImpl<kDims, CellularMetric::Manhattan>(prm, xs, ys, zs, planar, z_value, n,
+                                                                        out, scale);
+        case CellularMetric::Chebyshev:
+            return CellularMetricImpl<kDims, CellularMetric::Chebyshev>(prm, xs, ys, zs, planar, z_value, n,
+                                                                        out, scale);
     }
 }
 
 void Cellular(const CellularParams& prm, const float* xs, const float* ys, const float* zs, bool planar,
               float z_value, size_t n, float* out, float scale) {
-    switch (prm.metric) {
-        case CellularMetric::Euclidean:
-            return CellularMetricImpl<CellularMetric::Euclidean>(prm, xs, ys, zs, planar, z_value, n, out,
-                                                                 scale);
-        case CellularMetric::Manhattan:
-            return CellularMetricImpl<CellularMetric::Manhattan>(prm, xs, ys, zs, planar, z_value, n, out,
-                                                                 scale);
-        case CellularMetric::Chebyshev:
-            return CellularMetricImpl<CellularMetric::Chebyshev>(prm, xs, ys, zs, planar, z_value, n, out,
-                                                                 scale);
-    }
+    CellularDims<3>(prm, xs, ys, zs, planar, z_value, n, out, scale);
+}
+
+void Cellular2(const CellularParams& prm, const float* xs, const float* ys, size_t n, float* out,
+               float scale) {
+    CellularDims<2>(prm, xs, ys, nullptr, true, 0.0f, n, out, scale);
 }
 
 }  // namespace HWY_NAMESPACE
@@ -202,6 +222,12 @@ HWY_AFTER_NAMESPACE();
 namespace texgraph::noise {
 
 HWY_EXPORT(Cellular);
+HWY_EXPORT(Cellular2);
+
+void cellular2_block(const CellularParams& params, const float* x, const float* y, size_t n, float* out,
+                     float scale) {
+    HWY_DYNAMIC_DISPATCH(Cellular2)(params, x, y, n, out, scale);
+}
 
 void cellular_block(const CellularParams& params, const float* x, const float* y, const float* z, size_t n,
                     float* out, float scale) {

@@ -117,37 +117,36 @@ private:
     bool m_tileable = true;
 };
 
-/// Whether a node is the 2D form of simplex noise (`dimensions` = "2d").
+/// Whether a node is in its 2D form (`dimensions` = "2d": simplex, cellular).
 bool two_dimensional(const NodeArgs& a) {
     const auto it = a.m_choices.find("dimensions");
     return it != a.m_choices.end() && it->second == "2d";
 }
 
-/// The frequency a node uses on `axis`: in a tileable graph rounded to whole cells, and for
-/// 2D simplex noise to an even number of rows in y (its rows repeat in pairs).
-double used_frequency(const NodeArgs& a, double f, int axis) {
+/// The frequency a node uses on `axis`: in a tileable graph rounded to whole cells, and with
+/// `even_rows` (2D simplex noise, whose rows repeat in pairs) to an even number in y.
+double used_frequency(const NodeArgs& a, double f, int axis, bool even_rows = false) {
     if (!a.tileable) return f;
     const double t = tiling_frequency(f);
-    if (axis == 1 && two_dimensional(a) && t != 0.0)
+    if (axis == 1 && even_rows && t != 0.0)
         return std::copysign(std::max(2.0, 2.0 * std::round(std::fabs(f) / 2.0)), f);
     return t;
 }
 
 /// Warns when a tileable graph rounds the `frequency` field.
-void warn_if_frequency_rounded(const NodeArgs& a, NodeReporter& r) {
+void warn_if_frequency_rounded(const NodeArgs& a, NodeReporter& r, bool even_rows = false) {
     const auto f = a.vector("frequency");
+    auto used = [&](int k) { return used_frequency(a, f[k], k, even_rows); };
     bool rounded = false;
-    for (int k = 0; k < 3; ++k) rounded = rounded || used_frequency(a, f[k], k) != f[k];
+    for (int k = 0; k < 3; ++k) rounded = rounded || used(k) != f[k];
     if (!rounded) return;
     std::string to;
-    for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(used_frequency(a, f[k], k));
-    const bool same = used_frequency(a, f[0], 0) == used_frequency(a, f[1], 1) &&
-                      used_frequency(a, f[1], 1) == used_frequency(a, f[2], 2);
-    const std::string why = two_dimensional(a) && used_frequency(a, f[1], 1) != tiling_frequency(f[1])
+    for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(used(k));
+    const bool same = used(0) == used(1) && used(1) == used(2);
+    const std::string why = even_rows && used(1) != tiling_frequency(f[1])
                                 ? " (y to an even number: the 2D lattice's rows repeat in pairs)"
                                 : "";
-    r.warning("frequency", "is rounded to " +
-                               (same ? format_field_number(used_frequency(a, f[0], 0)) : "[" + to + "]") +
+    r.warning("frequency", "is rounded to " + (same ? format_field_number(used(0)) : "[" + to + "]") +
                                " so that the texture tiles" + why + " (set \"tileable\": false to keep it)");
 }
 
@@ -185,32 +184,46 @@ int hash_lattice_period(double cells, bool even = false, long long max = noise::
     return static_cast<int>(c);
 }
 
+/// How a hash-based node reads its fields into lattice parameters.
+struct LatticeRule {
+    bool has_offset = true;
+    bool even_rows = false;  // 2D simplex noise: y periods even
+    bool two_d = false;      // x and y only
+};
+
 /// The lattice parameters of a hash-based noise at the domain period `domain`.
-noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, bool has_offset) {
+noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, const LatticeRule& rule) {
     noise::LatticeParams p;
     const auto f = a.vector("frequency");
-    const std::array<double, 3> o = has_offset ? a.vector("offset") : std::array<double, 3>{};
+    const std::array<double, 3> o = rule.has_offset ? a.vector("offset") : std::array<double, 3>{};
     for (int k = 0; k < 3; ++k) {
-        const double fk = used_frequency(a, f[k], k);
+        const double fk = used_frequency(a, f[k], k, rule.even_rows);
         p.frequency[k] = static_cast<float>(fk);
         p.offset[k] = static_cast<float>(o[k]);
-        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k], k == 1 && two_dimensional(a)) : 0;
+        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k], k == 1 && rule.even_rows) : 0;
     }
     p.seed = static_cast<uint32_t>(a.integer("seed"));
     return p;
 }
 
 /// The highest |frequency| the node uses, in lattice cells per unit.
-double max_frequency(const NodeArgs& a) {
+double max_frequency(const NodeArgs& a, const LatticeRule& rule) {
     double f = 0.0;
     const auto v = a.vector("frequency");
-    for (int k = 0; k < (two_dimensional(a) ? 2 : 3); ++k)
-        f = std::max(f, std::fabs(used_frequency(a, v[k], k)));
+    for (int k = 0; k < (rule.two_d ? 2 : 3); ++k)
+        f = std::max(f, std::fabs(used_frequency(a, v[k], k, rule.even_rows)));
     return f;
 }
 
+/// The rules of each hash-based node.
+LatticeRule simplex_rule(const NodeArgs& a) { return {true, two_dimensional(a), two_dimensional(a)}; }
+LatticeRule cellular_rule(const NodeArgs& a) { return {true, false, two_dimensional(a)}; }
+LatticeRule value_rule(const NodeArgs&) { return {}; }
+LatticeRule white_rule(const NodeArgs&) { return {false, false, false}; }
+
+template <LatticeRule (*kRule)(const NodeArgs&)>
 void check_hash_frequency(const NodeArgs& a, NodeReporter& r) {
-    if (a.tileable) warn_if_frequency_rounded(a, r);
+    if (a.tileable) warn_if_frequency_rounded(a, r, kRule(a).even_rows);
 }
 
 /// A hash-based noise node: Kernel::run(params, block, scale, out) evaluates the kernel with
@@ -219,22 +232,22 @@ void check_hash_frequency(const NodeArgs& a, NodeReporter& r) {
 template <class Kernel>
 class HashNoiseNode final : public NodeImpl {
 public:
-    HashNoiseNode(const NodeArgs& a, Kernel kernel, bool has_offset)
-        : m_args(a), m_kernel(std::move(kernel)), m_has_offset(has_offset) {}
+    HashNoiseNode(const NodeArgs& a, Kernel kernel, LatticeRule rule)
+        : m_args(a), m_kernel(std::move(kernel)), m_rule(rule) {}
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
-        m_kernel.run(hash_lattice(m_args, b.period, m_has_offset), b, 1.0f, out.mutable_plane(0));
+        m_kernel.run(hash_lattice(m_args, b.period, m_rule), b, 1.0f, out.mutable_plane(0));
     }
 
     void eval_scaled(EvalContext&, const Block& b, float scale, const Period& period,
                      const Value& out) const override {
-        m_kernel.run(hash_lattice(m_args, period, m_has_offset), b, scale, out.mutable_plane(0));
+        m_kernel.run(hash_lattice(m_args, period, m_rule), b, scale, out.mutable_plane(0));
     }
 
 private:
     NodeArgs m_args;
     Kernel m_kernel;
-    bool m_has_offset;
+    LatticeRule m_rule;
 };
 
 struct SimplexKernel {
@@ -260,10 +273,13 @@ struct ValueKernel {
 
 struct CellularKernel {
     noise::CellularParams cell;
+    bool two_d = false;
     void run(const noise::LatticeParams& p, const Block& b, float scale, float* out) const {
         noise::CellularParams c = cell;
         c.lattice = p;
-        if (b.z_const)
+        if (two_d)
+            noise::cellular2_block(c, b.x, b.y, b.n, out, scale);
+        else if (b.z_const)
             noise::cellular_block_planar(c, b.x, b.y, b.z_value, b.n, out, scale);
         else
             noise::cellular_block(c, b.x, b.y, b.z, b.n, out, scale);
@@ -277,8 +293,8 @@ struct WhiteKernel {
 };
 
 template <class Kernel>
-std::unique_ptr<NodeImpl> make_hash_node(const NodeArgs& a, Kernel k, bool has_offset) {
-    return std::make_unique<HashNoiseNode<Kernel>>(a, std::move(k), has_offset);
+std::unique_ptr<NodeImpl> make_hash_node(const NodeArgs& a, Kernel k, const LatticeRule& rule) {
+    return std::make_unique<HashNoiseNode<Kernel>>(a, std::move(k), rule);
 }
 
 noise::CellularMetric cellular_metric(const std::string& s) {
@@ -362,14 +378,14 @@ void register_noise_nodes(NodeRegistry& registry) {
                    "more even in a 2D bake, constant along z."),
         seed_field(),
     };
-    simplex.check = check_hash_frequency;
+    simplex.check = check_hash_frequency<simplex_rule>;
     simplex.bandwidth = [](const NodeArgs& a, double) {
         // Gradient noise has its energy below one cycle per lattice spacing; the nearest
         // points are sqrt(3)/2 cells apart in 3D, one cell in 2D.
-        return max_frequency(a) * (two_dimensional(a) ? 1.0 : 2.0 / std::sqrt(3.0));
+        return max_frequency(a, simplex_rule(a)) * (two_dimensional(a) ? 1.0 : 2.0 / std::sqrt(3.0));
     };
     simplex.create = [](const NodeArgs& a) {
-        return make_hash_node(a, SimplexKernel{two_dimensional(a)}, true);
+        return make_hash_node(a, SimplexKernel{two_dimensional(a)}, simplex_rule(a));
     };
     registry.add(std::move(simplex));
 
@@ -386,9 +402,9 @@ void register_noise_nodes(NodeRegistry& registry) {
         offset_field(),
         seed_field(),
     };
-    value.check = check_hash_frequency;
-    value.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a); };
-    value.create = [](const NodeArgs& a) { return make_hash_node(a, ValueKernel{}, true); };
+    value.check = check_hash_frequency<value_rule>;
+    value.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a, value_rule(a)); };
+    value.create = [](const NodeArgs& a) { return make_hash_node(a, ValueKernel{}, value_rule(a)); };
     registry.add(std::move(value));
 
     NodeType cellular;
@@ -400,7 +416,8 @@ void register_noise_nodes(NodeRegistry& registry) {
         "nearest (f2) points. f1 is at most sqrt(3) (euclidean), 3 (manhattan) or 1 (chebyshev); f2 "
         "and f2 - f1 are non-negative; cell_value is the nearest cell's random value in [0, 1). In a "
         "tileable graph the cells repeat with the frequency rounded to an integer. A 2D bake is the "
-        "z = 0 slice of the volume.";
+        "z = 0 slice of the volume, or with dimensions \"2d\" the plane's own cells (z ignored; f1 at "
+        "most sqrt(2), 2 or 1).";
     cellular.fields = {
         frequency_field(4, 4096, "Cells per unit, a number or per axis [x, y, z]."),
         offset_field(),
@@ -412,20 +429,24 @@ void register_noise_nodes(NodeRegistry& registry) {
         enum_field("output", "f1", {"f1", "f2", "f2_minus_f1", "cell_value"},
                    "What to output: f1, f2, f2_minus_f1 (0 on the cell borders) or cell_value (flat "
                    "cells, a random value in [0, 1) each)."),
+        enum_field("dimensions", "3d", {"3d", "2d"},
+                   "3d: cells of the volume (a 2D bake cuts them at z = 0, so they look of varied "
+                   "sizes); 2d: cells of the plane (x, y), three times cheaper, constant along z."),
         seed_field(),
     };
-    cellular.check = check_hash_frequency;
+    cellular.check = check_hash_frequency<cellular_rule>;
     cellular.bandwidth = [](const NodeArgs& a, double) {
         // The cells' own scale; the creases of f1 and the steps of cell_value are sharper
         // than any band limit.
-        return max_frequency(a);
+        return max_frequency(a, cellular_rule(a));
     };
     cellular.create = [](const NodeArgs& a) {
         CellularKernel k;
         k.cell.jitter = static_cast<float>(a.number("jitter"));
         k.cell.metric = cellular_metric(a.choice("metric"));
         k.cell.output = cellular_output(a.choice("output"));
-        return make_hash_node(a, k, true);
+        k.two_d = two_dimensional(a);
+        return make_hash_node(a, k, cellular_rule(a));
     };
     registry.add(std::move(cellular));
 
@@ -443,9 +464,9 @@ void register_noise_nodes(NodeRegistry& registry) {
                      "per texel."),
         seed_field(),
     };
-    white.check = check_hash_frequency;
-    white.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a); };
-    white.create = [](const NodeArgs& a) { return make_hash_node(a, WhiteKernel{}, false); };
+    white.check = check_hash_frequency<white_rule>;
+    white.bandwidth = [](const NodeArgs& a, double) { return max_frequency(a, white_rule(a)); };
+    white.create = [](const NodeArgs& a) { return make_hash_node(a, WhiteKernel{}, white_rule(a)); };
     registry.add(std::move(white));
 }
 

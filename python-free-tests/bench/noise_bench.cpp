@@ -73,6 +73,9 @@ void BM_Graph_Simplex2D_2d(benchmark::State& s) {
 }
 void BM_Graph_Simplex3D(benchmark::State& s) { graph_3d(s, node("simplex", kFreq * k3D)); }
 void BM_Graph_Cellular2D(benchmark::State& s) { graph_2d(s, node("cellular", kFreq * k2D)); }
+void BM_Graph_Cellular2D_2d(benchmark::State& s) {
+    graph_2d(s, node("cellular", kFreq * k2D, R"(, "dimensions": "2d")"));
+}
 void BM_Graph_Cellular3D(benchmark::State& s) { graph_3d(s, node("cellular", kFreq * k3D)); }
 void BM_Graph_Cellular2D_F2(benchmark::State& s) {
     graph_2d(s, node("cellular", kFreq * k2D, R"(, "output": "f2_minus_f1")"));
@@ -86,6 +89,7 @@ BENCHMARK(BM_Graph_Simplex2D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Simplex2D_2d)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Simplex3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Cellular2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_Cellular2D_2d)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Cellular3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Cellular2D_F2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Value2D)->Unit(benchmark::kMillisecond);

@@ -11,7 +11,9 @@
 #include <cstring>
 #include <random>
 
+#include "graph/program.hpp"
 #include "noise/perlin.hpp"
+#include "test_util.hpp"
 
 namespace texgraph::noise {
 namespace {
@@ -277,6 +279,96 @@ TEST(CellularBlock, AnyInputGivesFiniteValues) {
         cellular_block(prm, x.data(), y.data(), z.data(), x.size(), out.data());
         for (float v : out) EXPECT_TRUE(std::isfinite(v) && v >= 0.0f) << v;
     });
+}
+
+// --- 2D form ---------------------------------------------------------------------------
+
+TEST(Cellular2Reference, EqualsBruteForceOverTheCellsOfThePlane) {
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> d(-20.0, 20.0);
+    for (CellularMetric metric : kMetrics)
+        for (float jitter : {0.0f, 0.5f, 1.0f}) {
+            SCOPED_TRACE(std::string(metric_name(metric)) + " jitter " + std::to_string(jitter));
+            CellularParams prm;
+            prm.metric = metric;
+            prm.jitter = jitter;
+            prm.lattice.seed = 6;
+            prm.lattice.period = jitter == 0.5f ? std::array<int, 3>{3, 2, 0} : std::array<int, 3>{};
+            for (int i = 0; i < 1000; ++i) {
+                const double x = d(rng), y = d(rng);
+                const auto X = static_cast<int64_t>(std::floor(x)), Y = static_cast<int64_t>(std::floor(y));
+                double f1 = INFINITY, f2 = INFINITY;
+                for (int ky = -5; ky <= 5; ++ky)
+                    for (int kx = -5; kx <= 5; ++kx) {
+                        const FeaturePoint fp = cellular_feature_point(prm, X + kx, Y + ky, 0);
+                        const double dist =
+                            cellular_distance(metric, fp.position[0] - x, fp.position[1] - y, 0.0);
+                        if (dist < f1) {
+                            f2 = f1;
+                            f1 = dist;
+                        } else {
+                            f2 = std::min(f2, dist);
+                        }
+                    }
+                const CellularSample s = cellular2_reference(prm, x, y);
+                ASSERT_NEAR(s.f1, f1, 1e-12);
+                ASSERT_NEAR(s.f2, f2, 1e-12);
+            }
+        }
+}
+
+TEST(Cellular2Block, EveryTargetMatchesTheReference) {
+    const size_t n = 1024;
+    const Points pts = random_points(n, -12.0f, 12.0f, 16);
+    for (CellularMetric metric : kMetrics) {
+        CellularParams prm;
+        prm.metric = metric;
+        prm.lattice.frequency = {2.0f, 0.5f, 1.0f};
+        prm.lattice.period = {5, 2, 0};
+        prm.lattice.seed = 3;
+        std::vector<CellularSample> ref(n);
+        for (size_t i = 0; i < n; ++i) ref[i] = cellular2_reference(prm, 2.0 * pts.x[i], 0.5 * pts.y[i]);
+        for_each_target([&] {
+            for (CellularOutput output :
+                 {CellularOutput::F1, CellularOutput::F2MinusF1, CellularOutput::CellValue}) {
+                prm.output = output;
+                std::vector<float> out(n);
+                cellular2_block(prm, pts.x.data(), pts.y.data(), n, out.data());
+                for (size_t i = 0; i < n; ++i) {
+                    const CellularSample& r = ref[i];
+                    if (output == CellularOutput::CellValue && r.f2 - r.f1 < 1e-4) continue;
+                    const double want = output == CellularOutput::F1          ? r.f1
+                                        : output == CellularOutput::F2MinusF1 ? r.f2 - r.f1
+                                                                              : r.value;
+                    ASSERT_NEAR(out[i], want, 1e-5)
+                        << metric_name(metric) << " output " << int(output) << " " << i;
+                }
+            }
+        });
+    }
+}
+
+// Through the graph: the 2D form ignores z and tiles; the 3D form's plane path is its slice.
+TEST(CellularNode, TwoDimensionalFormIgnoresZAndTiles) {
+    auto p = test::compile_ok(R"({"texgraph": 1, "nodes": {
+        "c": {"type": "cellular", "frequency": [5, 3, 2], "dimensions": "2d", "output": "f2_minus_f1"}},
+        "outputs": {"out": "c"}})");
+    ASSERT_TRUE(p);
+    constexpr size_t n = 64;
+    alignas(64) float x[2][n], y[2][n], z[2][n];
+    for (size_t i = 0; i < n; ++i) {
+        x[0][i] = 0.013f + 0.0151f * i;
+        y[0][i] = 0.977f - 0.0149f * i;
+        z[0][i] = 0.0f;
+        x[1][i] = x[0][i] - 1.0f;
+        y[1][i] = y[0][i] + 1.0f;
+        z[1][i] = 0.3f + 0.05f * i;
+    }
+    EvalContext ctx(*p);
+    Block b0 = ctx.block(x[0], y[0], z[0], n), b1 = ctx.block(x[1], y[1], z[1], n);
+    b0.z_const = true;
+    const Value v0 = ctx.input(p->outputs()[0].source, b0), v1 = ctx.input(p->outputs()[0].source, b1);
+    for (size_t i = 0; i < n; ++i) EXPECT_NEAR(v0.plane(0)[i], v1.plane(0)[i], 1e-4) << i;
 }
 
 }  // namespace
