@@ -7,7 +7,6 @@
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
 #include <algorithm>
-#include <cmath>
 
 #include "hwy/highway.h"
 #include "noise/lattice_simd-inl.h"
@@ -135,23 +134,24 @@ void SimplexPlanar(const LatticeParams& prm, const float* HWY_RESTRICT xs, const
     SimplexImpl<true>(prm, xs, ys, nullptr, z_value, n, out, scale);
 }
 
-// The 2D gradients (noise/simplex.cpp's gradient2) as float tables.
-struct Gradients2 {
-    alignas(64) float x[16];
-    alignas(64) float y[16];
-};
-
-const Gradients2& gradients2() {
-    static const Gradients2 g = [] {
-        Gradients2 t;
-        for (int k = 0; k < 16; ++k) {
-            const double a = (k + 0.5) * (2.0 * M_PI / 16.0);
-            t.x[k] = static_cast<float>(std::cos(a));
-            t.y[k] = static_cast<float>(std::sin(a));
-        }
-        return t;
-    }();
-    return g;
+// The 2D gradient number k (0..15) dotted with (x, y), without a table: the unit vector at
+// (k + 1/2) 22.5 degrees is the one at (m + 1/2) 22.5 degrees, m = k & 3, turned by
+// (k >> 2) quarter turns. Within a quadrant cos and sin are c[m] and c[3 - m].
+HWY_INLINE VF grad2(DF df, VI k, VF x, VF y) {
+    const DI di;
+    auto bit = [&](int b) { return hn::RebindMask(df, hn::Ne(hn::And(k, hn::Set(di, b)), hn::Zero(di))); };
+    const float c0 = 0.98078528040323043f, c1 = 0.83146961230254524f, c2 = 0.55557023301960218f,
+                c3 = 0.19509032201612825f;
+    const auto b0 = bit(1), b1 = bit(2);
+    const VF c = hn::IfThenElse(b1, hn::IfThenElse(b0, hn::Set(df, c3), hn::Set(df, c2)),
+                                hn::IfThenElse(b0, hn::Set(df, c1), hn::Set(df, c0)));
+    const VF s = hn::IfThenElse(b1, hn::IfThenElse(b0, hn::Set(df, c0), hn::Set(df, c1)),
+                                hn::IfThenElse(b0, hn::Set(df, c2), hn::Set(df, c3)));
+    // A quarter turn maps (c, s) to (-s, c); two turns negate both.
+    const auto turn = bit(4);
+    const VF gx = hn::IfThenElse(turn, hn::Neg(s), c), gy = hn::IfThenElse(turn, c, s);
+    const VF sign = hn::BitCast(df, hn::ShiftLeft<28>(hn::And(k, hn::Set(di, 8))));  // bit 3 -> sign bit
+    return hn::Xor(hn::MulAdd(gy, y, hn::Mul(gx, x)), sign);
 }
 
 void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys, size_t n,
@@ -178,7 +178,6 @@ void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const floa
     const VF one = hn::Set(df, 1.0f), two = hn::Set(df, 2.0f), half = hn::Set(df, 0.5f),
              r2 = hn::Set(df, 0.8f);
     const VF zero = hn::Zero(df), minus_one = hn::Set(df, -1.0f);
-    const Gradients2& grads = gradients2();
 
     for (size_t i = 0; i < n; i += N) {
         const VF px_ = lattice_coord(df, hn::LoadU(df, xs + i), fx, ox);
@@ -204,8 +203,7 @@ void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const floa
             const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wx)), kx);
             const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wy)), ky);
             const VI g = hn::BitCast(di, hn::ShiftRight<28>(finalize(du, hn::Add(key, hn::Add(hx, hy)))));
-            const VF gx = hn::GatherIndex(df, grads.x, g), gy = hn::GatherIndex(df, grads.y, g);
-            return hn::Mul(hn::Mul(t2, t2), hn::MulAdd(gy, dy, hn::Mul(gx, dx)));
+            return hn::Mul(hn::Mul(t2, t2), grad2(df, g, dx, dy));
         };
         VF sum = corner(zero, zero);
         sum = hn::Add(sum, corner(dX1, dY1));
