@@ -142,7 +142,8 @@ void warn_if_frequency_rounded(const NodeArgs& a, NodeReporter& r, bool even_row
     if (!rounded) return;
     std::string to;
     for (int k = 0; k < 3; ++k) to += (k ? ", " : "") + format_field_number(used(k));
-    const bool same = used(0) == used(1) && used(1) == used(2);
+    // One number when the field was one number (and stays one: 2D rows may round apart).
+    const bool same = f[0] == f[1] && f[1] == f[2] && used(0) == used(1) && used(1) == used(2);
     const std::string why = even_rows && used(1) != tiling_frequency(f[1])
                                 ? " (y to an even number: the 2D lattice's rows repeat in pairs)"
                                 : "";
@@ -191,18 +192,38 @@ struct LatticeRule {
     bool two_d = false;      // x and y only
 };
 
-/// The lattice parameters of a hash-based noise at the domain period `domain`.
-noise::LatticeParams hash_lattice(const NodeArgs& a, const Period& domain, const LatticeRule& rule) {
-    noise::LatticeParams p;
+/// A hash-based node's lattice fields, read once.
+struct LatticeFields {
+    std::array<double, 3> frequency{};  // as used (rounded in tileable graphs)
+    std::array<float, 3> offset{};
+    uint32_t seed = 0;
+    bool tileable = true;
+    bool even_rows = false;
+};
+
+LatticeFields read_lattice(const NodeArgs& a, const LatticeRule& rule) {
+    LatticeFields l;
     const auto f = a.vector("frequency");
     const std::array<double, 3> o = rule.has_offset ? a.vector("offset") : std::array<double, 3>{};
     for (int k = 0; k < 3; ++k) {
-        const double fk = used_frequency(a, f[k], k, rule.even_rows);
-        p.frequency[k] = static_cast<float>(fk);
-        p.offset[k] = static_cast<float>(o[k]);
-        p.period[k] = a.tileable ? hash_lattice_period(fk * domain[k], k == 1 && rule.even_rows) : 0;
+        l.frequency[k] = used_frequency(a, f[k], k, rule.even_rows);
+        l.offset[k] = static_cast<float>(o[k]);
     }
-    p.seed = static_cast<uint32_t>(a.integer("seed"));
+    l.seed = static_cast<uint32_t>(a.integer("seed"));
+    l.tileable = a.tileable;
+    l.even_rows = rule.even_rows;
+    return l;
+}
+
+/// The lattice parameters at the domain period `domain`: the periods are the cells across it.
+noise::LatticeParams lattice_at(const LatticeFields& l, const Period& domain) {
+    noise::LatticeParams p;
+    for (int k = 0; k < 3; ++k) {
+        p.frequency[k] = static_cast<float>(l.frequency[k]);
+        p.offset[k] = l.offset[k];
+        p.period[k] = l.tileable ? hash_lattice_period(l.frequency[k] * domain[k], k == 1 && l.even_rows) : 0;
+    }
+    p.seed = l.seed;
     return p;
 }
 
@@ -232,22 +253,21 @@ void check_hash_frequency(const NodeArgs& a, NodeReporter& r) {
 template <class Kernel>
 class HashNoiseNode final : public NodeImpl {
 public:
-    HashNoiseNode(const NodeArgs& a, Kernel kernel, LatticeRule rule)
-        : m_args(a), m_kernel(std::move(kernel)), m_rule(rule) {}
+    HashNoiseNode(const NodeArgs& a, Kernel kernel, const LatticeRule& rule)
+        : m_lattice(read_lattice(a, rule)), m_kernel(std::move(kernel)) {}
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
-        m_kernel.run(hash_lattice(m_args, b.period, m_rule), b, 1.0f, out.mutable_plane(0));
+        m_kernel.run(lattice_at(m_lattice, b.period), b, 1.0f, out.mutable_plane(0));
     }
 
     void eval_scaled(EvalContext&, const Block& b, float scale, const Period& period,
                      const Value& out) const override {
-        m_kernel.run(hash_lattice(m_args, period, m_rule), b, scale, out.mutable_plane(0));
+        m_kernel.run(lattice_at(m_lattice, period), b, scale, out.mutable_plane(0));
     }
 
 private:
-    NodeArgs m_args;
+    LatticeFields m_lattice;
     Kernel m_kernel;
-    LatticeRule m_rule;
 };
 
 struct SimplexKernel {
