@@ -4,8 +4,9 @@
 //
 // hash(X, Y, Z) = finalize(key + X * kHashX + Y * kHashY + Z * kHashZ) in 32-bit unsigned
 // arithmetic, with key = low 32 bits of mix64(seed) and finalize = Chris Wellons' lowbias32.
-// The linear combination is injective on any box smaller than about 1600 cells a side; the
-// finaliser spreads neighbouring cells over all 32 bits. The block kernels compute the very
+// The linear combination takes distinct values on every cell of a 256^3 box and of a
+// 4096^2 plane (checked exhaustively), and the finaliser is a bijection, so nearby cells
+// never share a hash; it spreads neighbouring cells over all 32 bits. The block kernels compute the very
 // same bits (tests compare them), so a seed reproduces across targets and builds.
 
 #include <array>
