@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Rebakes docs/gallery/ from samples/: each sample's first colour output at 256x256, and a
-# contact sheet docs/gallery/samples.png. Volume samples (samples/*_volume.json) show their
-# middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
+# contact sheet docs/gallery/samples.png (five across). Volume samples (samples/*_volume.json)
+# show their middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
 # [0.49, 0.51]), grey copied into R, G, B. The solid textures (list below) also get
 # NAME_cuts.png: three orthogonal cuts through a 128^3 bake of the unit box (z = 0.5, y = 0.5,
 # x = 0.5), side by side, showing that the pattern runs through the volume. Needs
@@ -57,7 +57,8 @@ for name in marble wood granite clouds; do
   echo "gallery: $out/${name}_cuts.png"
 done
 
-oiiotool "${sheet[@]}" --mosaic "${#sheet[@]}x1" -o "$out/samples.png"
+rows=$(( (${#sheet[@]} + 4) / 5 ))
+oiiotool "${sheet[@]}" --mosaic "5x$rows" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 
 # Mip levels: level 3 of a 512x512 bake of marble, filtered (box) beside re-baked, each

@@ -168,7 +168,8 @@ FieldSpec optional_string_field(std::string name, std::string default_value, std
 
 FieldSpec seed_field() {
     return integer_field("seed", 0, 0, 2147483647,
-                         "Random seed. 0 is Perlin's own permutation; other seeds shuffle it.");
+                         "Random seed: the same seed gives the same texture, another seed another one "
+                         "(perlin's seed 0 is Perlin's own permutation).");
 }
 
 }  // namespace texgraph

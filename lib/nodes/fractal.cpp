@@ -429,7 +429,7 @@ NodeType domain_warp_type() {
     t.fixed_output = InputType::Any;
     t.check = [](const NodeArgs& a, NodeReporter& r) {
         if (!a.tileable) return;
-        check_tiling_frequency(a, r, "frequency", "the warp");
+        check_tiling_frequency(a, r, "the warp");
         const double l = a.number("lacunarity");
         if (l != std::round(l))
             r.warning("lacunarity", "is rounded to " + format_field_number(effective_lacunarity(a)) +
