@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include "nodes/nodes.hpp"
 
@@ -35,6 +36,18 @@ std::vector<float> eval_points(const Program& p, const std::vector<float>& x, co
         out.insert(out.end(), v.plane(channel), v.plane(channel) + b.n);
     }
     return out;
+}
+
+Points random_points(size_t n, float lo, float hi, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(lo, hi);
+    Points p;
+    for (size_t i = 0; i < n; ++i) {
+        p.x.push_back(d(rng));
+        p.y.push_back(d(rng));
+        p.z.push_back(d(rng));
+    }
+    return p;
 }
 
 Diagnostics compile_diags(const std::string& text, const std::string& path) {

@@ -1,11 +1,15 @@
 #pragma once
 // Helpers shared by the tests.
 
+#include <gtest/gtest.h>
+
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "graph/program.hpp"
+#include "noise/perlin.hpp"
 
 namespace texgraph::test {
 
@@ -23,6 +27,35 @@ Diagnostics compile_diags(const std::string& text, const std::string& path = "te
 std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
                                const std::vector<float>& z, bool planar = false, int channel = 0,
                                size_t output = 0);
+
+/// Points in structure-of-arrays form.
+struct Points {
+    std::vector<float> x, y, z;
+    void add(float px, float py = 0.0f, float pz = 0.0f) {
+        x.push_back(px);
+        y.push_back(py);
+        z.push_back(pz);
+    }
+    size_t size() const { return x.size(); }
+};
+
+/// n points uniform in [lo, hi)^3, the same for the same seed (std::mt19937).
+Points random_points(size_t n, float lo, float hi, uint32_t seed);
+
+/// Runs `f` once on every SIMD instruction set compiled in and usable on this CPU (forcing
+/// the kernels onto it), then restores the automatic choice.
+template <class F>
+void for_each_simd_target(F f) {
+    const auto targets = noise::simd_targets_available();
+    ASSERT_FALSE(targets.empty());
+    for (size_t t = 0; t < targets.size(); ++t) {
+        noise::simd_force_target(static_cast<int>(t));
+        SCOPED_TRACE(targets[t]);
+        EXPECT_STREQ(noise::simd_target_active(), targets[t]);
+        f();
+    }
+    noise::simd_force_target(-1);
+}
 
 /// A fresh empty directory under the system temp dir, unique per test.
 std::string temp_dir();

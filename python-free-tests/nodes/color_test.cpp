@@ -13,15 +13,8 @@
 namespace texgraph {
 namespace {
 
-struct Points {
-    std::vector<float> x, y, z;
-    void add(float px, float py = 0.0f, float pz = 0.0f) {
-        x.push_back(px);
-        y.push_back(py);
-        z.push_back(pz);
-    }
-    size_t size() const { return x.size(); }
-};
+using test::Points;
+using test::random_points;
 
 /// Channel planes of output 0 at 3D points (blocks padded to the SIMD granule).
 std::vector<std::vector<float>> eval_at(const Program& p, const Points& pts) {
@@ -59,14 +52,6 @@ std::vector<float> at_x(const Program& p, const std::vector<float>& xs) {
     Points pts;
     for (float x : xs) pts.add(x);
     return eval_at(p, pts)[0];
-}
-
-Points random_points(size_t n, float lo, float hi, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(lo, hi);
-    Points p;
-    for (size_t i = 0; i < n; ++i) p.add(d(rng), d(rng), d(rng));
-    return p;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -13,20 +13,11 @@ namespace {
 
 using test::eval_points;
 
-struct Cloud {
-    std::vector<float> x, y, z;
-};
+using Cloud = test::Points;
 
+/// n points uniform in [0, extent)^3.
 Cloud random_cloud(size_t n, float extent, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(0.0f, extent);
-    Cloud c;
-    for (size_t i = 0; i < n; ++i) {
-        c.x.push_back(d(rng));
-        c.y.push_back(d(rng));
-        c.z.push_back(d(rng));
-    }
-    return c;
+    return test::random_points(n, 0.0f, extent, seed);
 }
 
 std::string fractal_graph(const std::string& type, const std::string& fields, bool tileable = false) {

@@ -10,21 +10,9 @@
 namespace texgraph {
 namespace {
 
-struct Points {
-    std::vector<float> x, y, z;
-};
+using test::Points;
 
-Points random_points(size_t n, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(-1.0f, 2.0f);
-    Points p;
-    for (size_t i = 0; i < n; ++i) {
-        p.x.push_back(d(rng));
-        p.y.push_back(d(rng));
-        p.z.push_back(d(rng));
-    }
-    return p;
-}
+Points random_points(size_t n, uint32_t seed) { return test::random_points(n, -1.0f, 2.0f, seed); }
 
 std::vector<float> eval_node(const std::string& node, const Points& p) {
     auto prog = test::compile_ok(R"({"texgraph": 1, "tileable": false, "nodes": {"n": )" + node +

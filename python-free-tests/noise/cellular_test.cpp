@@ -18,17 +18,9 @@
 namespace texgraph::noise {
 namespace {
 
-template <class F>
-void for_each_target(F f) {
-    const auto targets = simd_targets_available();
-    ASSERT_FALSE(targets.empty());
-    for (size_t t = 0; t < targets.size(); ++t) {
-        simd_force_target(static_cast<int>(t));
-        SCOPED_TRACE(targets[t]);
-        f();
-    }
-    simd_force_target(-1);
-}
+using test::for_each_simd_target;
+using test::Points;
+using test::random_points;
 
 constexpr CellularMetric kMetrics[] = {CellularMetric::Euclidean, CellularMetric::Manhattan,
                                        CellularMetric::Chebyshev};
@@ -172,22 +164,6 @@ TEST(CellularReference, PeriodicNoiseRepeatsAndSeedsMatter) {
     EXPECT_GT(differ, 290);
 }
 
-struct Points {
-    std::vector<float> x, y, z;
-};
-
-Points random_points(size_t n, float lo, float hi, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(lo, hi);
-    Points p;
-    for (size_t i = 0; i < n; ++i) {
-        p.x.push_back(d(rng));
-        p.y.push_back(d(rng));
-        p.z.push_back(d(rng));
-    }
-    return p;
-}
-
 // Lattice coordinates exact in float (see simplex_test.cpp): frequencies 2, 1, 0.5.
 TEST(CellularBlock, EveryTargetMatchesTheReferenceForEveryOutput) {
     const size_t n = 1024;
@@ -203,7 +179,7 @@ TEST(CellularBlock, EveryTargetMatchesTheReferenceForEveryOutput) {
             std::vector<CellularSample> ref(n);
             for (size_t i = 0; i < n; ++i)
                 ref[i] = cellular_reference(prm, 2.0 * pts.x[i], pts.y[i], 0.5 * pts.z[i]);
-            for_each_target([&] {
+            for_each_simd_target([&] {
                 for (CellularOutput output : {CellularOutput::F1, CellularOutput::F2,
                                               CellularOutput::F2MinusF1, CellularOutput::CellValue}) {
                     prm.output = output;
@@ -234,7 +210,7 @@ TEST(CellularBlock, PlanarPathEqualsTheVolumeSliceOnEveryTarget) {
         prm.lattice.frequency = {8.0f, 8.0f, 8.0f};
         prm.lattice.period = {8, 8, 8};
         prm.output = CellularOutput::F2MinusF1;
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> planar(n), volume(n);
             cellular_block_planar(prm, pts.x.data(), pts.y.data(), z, n, planar.data());
             cellular_block(prm, pts.x.data(), pts.y.data(), zs.data(), n, volume.data());
@@ -251,7 +227,7 @@ TEST(CellularBlock, ResultOfAPointDoesNotDependOnItsNeighboursInTheBlock) {
     CellularParams prm;
     prm.output = CellularOutput::F2;
     prm.metric = CellularMetric::Manhattan;
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(n);
         cellular_block(prm, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
         for (size_t i = 0; i < n; i += 37) {
@@ -274,7 +250,7 @@ TEST(CellularBlock, AnyInputGivesFiniteValues) {
     CellularParams prm;
     prm.lattice.period = {3, 3, 3};
     prm.output = CellularOutput::F2;
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(x.size());
         cellular_block(prm, x.data(), y.data(), z.data(), x.size(), out.data());
         for (float v : out) EXPECT_TRUE(std::isfinite(v) && v >= 0.0f) << v;
@@ -328,7 +304,7 @@ TEST(Cellular2Block, EveryTargetMatchesTheReference) {
         prm.lattice.seed = 3;
         std::vector<CellularSample> ref(n);
         for (size_t i = 0; i < n; ++i) ref[i] = cellular2_reference(prm, 2.0 * pts.x[i], 0.5 * pts.y[i]);
-        for_each_target([&] {
+        for_each_simd_target([&] {
             for (CellularOutput output :
                  {CellularOutput::F1, CellularOutput::F2MinusF1, CellularOutput::CellValue}) {
                 prm.output = output;

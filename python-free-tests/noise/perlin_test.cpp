@@ -11,8 +11,14 @@
 #include <random>
 #include <set>
 
+#include "test_util.hpp"
+
 namespace texgraph::noise {
 namespace {
+
+using test::for_each_simd_target;
+using test::Points;
+using test::random_points;
 
 TEST(PerlinPermutation, SeedZeroIsPerlinsTable) {
     const Permutation p = make_permutation(0);
@@ -96,37 +102,6 @@ TEST(PerlinReference, StatisticsOfTheDistribution) {
     EXPECT_LE(hi, 1.0);
 }
 
-// Runs a test body on every instruction set that the kernels were compiled for and that
-// this CPU runs, restoring the automatic choice afterwards.
-template <class F>
-void for_each_target(F f) {
-    const auto targets = simd_targets_available();
-    ASSERT_FALSE(targets.empty());
-    for (size_t t = 0; t < targets.size(); ++t) {
-        simd_force_target(static_cast<int>(t));
-        SCOPED_TRACE(targets[t]);
-        EXPECT_STREQ(simd_target_active(), targets[t]);
-        f();
-    }
-    simd_force_target(-1);
-}
-
-struct Points {
-    std::vector<float> x, y, z;
-};
-
-Points random_points(size_t n, float lo, float hi, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(lo, hi);
-    Points p;
-    for (size_t i = 0; i < n; ++i) {
-        p.x.push_back(d(rng));
-        p.y.push_back(d(rng));
-        p.z.push_back(d(rng));
-    }
-    return p;
-}
-
 TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
     const size_t n = 4096;
     const Points pts = random_points(n, -40.0f, 40.0f, 4);
@@ -138,7 +113,7 @@ TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
             prm.offset = {0.25f, -3.0f, 11.5f};
             prm.period = period;
             const PerlinLattice lat(seed, prm);
-            for_each_target([&] {
+            for_each_simd_target([&] {
                 std::vector<float> out(n);
                 perlin_block(lat, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
                 double worst = 0;
@@ -158,7 +133,7 @@ TEST(PerlinBlock, EveryTargetMatchesTheReferenceIn3D) {
 TEST(PerlinBlock, EveryTargetReproducesPerlinsValue) {
     PerlinParams prm;  // frequency 1, offset 0, plain lattice
     const PerlinLattice lat(0, prm);
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> x(16, 3.14f), y(16, 42.0f), z(16, 7.0f), out(16);
         perlin_block(lat, x.data(), y.data(), z.data(), 16, out.data());
         for (float v : out) EXPECT_NEAR(v, 0.13691995878400012, 1e-5);
@@ -175,7 +150,7 @@ TEST(PerlinBlock, PlanarPathEqualsTheVolumeSliceOnEveryTarget) {
         prm.period = period;
         const PerlinLattice lat(5, prm);
         ASSERT_TRUE(lat.planar_fast_path(0.0f));
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> planar(n), volume(n);
             perlin_block_planar(lat, pts.x.data(), pts.y.data(), 0.0f, n, planar.data());
             perlin_block(lat, pts.x.data(), pts.y.data(), zero.data(), n, volume.data());

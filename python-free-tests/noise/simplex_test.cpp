@@ -18,34 +18,9 @@
 namespace texgraph::noise {
 namespace {
 
-// Runs a test body on every instruction set compiled in and usable here.
-template <class F>
-void for_each_target(F f) {
-    const auto targets = simd_targets_available();
-    ASSERT_FALSE(targets.empty());
-    for (size_t t = 0; t < targets.size(); ++t) {
-        simd_force_target(static_cast<int>(t));
-        SCOPED_TRACE(targets[t]);
-        f();
-    }
-    simd_force_target(-1);
-}
-
-struct Points {
-    std::vector<float> x, y, z;
-};
-
-Points random_points(size_t n, float lo, float hi, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(lo, hi);
-    Points p;
-    for (size_t i = 0; i < n; ++i) {
-        p.x.push_back(d(rng));
-        p.y.push_back(d(rng));
-        p.z.push_back(d(rng));
-    }
-    return p;
-}
+using test::for_each_simd_target;
+using test::Points;
+using test::random_points;
 
 TEST(SimplexReference, IsZeroAtEveryLatticePoint) {
     // Both halves of the body-centred cubic lattice: the own contribution vanishes there and
@@ -158,7 +133,7 @@ TEST(SimplexBlock, EveryTargetMatchesTheReference) {
             prm.frequency = {2.0f, 0.5f, 1.0f};
             prm.period = period;
             prm.seed = seed;
-            for_each_target([&] {
+            for_each_simd_target([&] {
                 std::vector<float> out(n);
                 simplex_block(prm, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
                 double worst = 0;
@@ -181,7 +156,7 @@ TEST(SimplexBlock, EveryTargetMatchesTheReferenceWithOffsets) {
     prm.offset = {0.25f, -0.75f, 1.5f};
     prm.period = {3, 0, 5};
     prm.seed = 5;
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(n);
         simplex_block(prm, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
         double worst = 0;
@@ -216,7 +191,7 @@ TEST(SimplexBlock, PlanarPathEqualsTheVolumeSliceOnEveryTarget) {
         LatticeParams prm;
         prm.frequency = {8.0f, 8.0f, 8.0f};
         prm.period = {8, 8, 8};
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> planar(n), volume(n);
             simplex_block_planar(prm, pts.x.data(), pts.y.data(), z, n, planar.data());
             simplex_block(prm, pts.x.data(), pts.y.data(), zs.data(), n, volume.data());
@@ -230,7 +205,7 @@ TEST(SimplexBlock, ResultOfAPointDoesNotDependOnItsPositionInTheBlock) {
     const Points pts = random_points(n, -10.0f, 10.0f, 6);
     LatticeParams prm;
     prm.seed = 1;
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(n), shifted(n + 16);
         simplex_block(prm, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
         std::vector<float> x(16, 0.5f), y(16, 0.5f), z(16, 0.5f);
@@ -253,7 +228,7 @@ TEST(SimplexBlock, AnyInputGivesFiniteValues) {
         }
     LatticeParams prm;
     prm.period = {3, 3, 3};
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(x.size());
         simplex_block(prm, x.data(), y.data(), z.data(), x.size(), out.data());
         for (float v : out) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 1.0f) << v;
@@ -363,7 +338,7 @@ TEST(Simplex2Block, EveryTargetMatchesTheReference) {
         prm.frequency = {2.0f, 0.5f, 1.0f};
         prm.period = period;
         prm.seed = 9;
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> out(n);
             simplex2_block(prm, pts.x.data(), pts.y.data(), n, out.data());
             double worst = 0;

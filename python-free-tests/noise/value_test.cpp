@@ -19,33 +19,9 @@
 namespace texgraph::noise {
 namespace {
 
-template <class F>
-void for_each_target(F f) {
-    const auto targets = simd_targets_available();
-    ASSERT_FALSE(targets.empty());
-    for (size_t t = 0; t < targets.size(); ++t) {
-        simd_force_target(static_cast<int>(t));
-        SCOPED_TRACE(targets[t]);
-        f();
-    }
-    simd_force_target(-1);
-}
-
-struct Points {
-    std::vector<float> x, y, z;
-};
-
-Points random_points(size_t n, float lo, float hi, uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> d(lo, hi);
-    Points p;
-    for (size_t i = 0; i < n; ++i) {
-        p.x.push_back(d(rng));
-        p.y.push_back(d(rng));
-        p.z.push_back(d(rng));
-    }
-    return p;
-}
+using test::for_each_simd_target;
+using test::Points;
+using test::random_points;
 
 TEST(ValueReference, PassesThroughTheLatticeValues) {
     for (int x = -3; x < 3; ++x)
@@ -118,7 +94,7 @@ TEST(ValueBlock, EveryTargetMatchesTheReference) {
         prm.frequency = {2.0f, 1.0f, 0.5f};  // exact lattice coordinates (see simplex_test.cpp)
         prm.period = period;
         prm.seed = 9;
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> out(n);
             value_block(prm, pts.x.data(), pts.y.data(), pts.z.data(), n, out.data());
             double worst = 0;
@@ -141,7 +117,7 @@ TEST(ValueBlock, PlanarPathsEqualTheVolumeSliceOnEveryTarget) {
         prm.frequency = {8.0f, 8.0f, 8.0f};
         prm.offset = {0.0f, 0.0f, oz};
         prm.period = {8, 8, 8};
-        for_each_target([&] {
+        for_each_simd_target([&] {
             std::vector<float> planar(n), volume(n);
             value_block_planar(prm, pts.x.data(), pts.y.data(), z, n, planar.data());
             value_block(prm, pts.x.data(), pts.y.data(), zs.data(), n, volume.data());
@@ -161,7 +137,7 @@ TEST(ValueBlock, AnyInputGivesFiniteValuesInRange) {
         }
     LatticeParams prm;
     prm.period = {3, 3, 3};
-    for_each_target([&] {
+    for_each_simd_target([&] {
         std::vector<float> out(x.size());
         value_block(prm, x.data(), y.data(), z.data(), x.size(), out.data());
         for (float v : out) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 1.0f) << v;
