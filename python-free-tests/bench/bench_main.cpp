@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
+#include "bench_util.hpp"
 #include "mip/mip_pyramid.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/perlin.hpp"
@@ -35,15 +36,7 @@ constexpr int k2D = 1024;
 constexpr int k3D = 128;
 constexpr float kFreq = 0.02f;
 
-std::unique_ptr<Program> compile_or_die(const std::string& text) {
-    Diagnostics d("bench.json");
-    auto p = compile_text(text, "bench.json", builtin_nodes(), d);
-    if (!p) {
-        std::fprintf(stderr, "%s", d.format().c_str());
-        std::abort();
-    }
-    return p;
-}
+using bench::compile_or_die;
 
 std::string perlin_graph(double freq, bool tileable, int octaves) {
     std::string nodes = R"("n": {"type": "perlin", "frequency": )" + std::to_string(freq) + "}";
@@ -95,35 +88,14 @@ void BM_Kernel_Perlin3D(benchmark::State& state) {
 // A graph over the 1024^2 grid through bake_2d on one thread. In uv units the frequency
 // 0.02 per sample is 20.48; tileable graphs use 20 (an integer period).
 void graph_2d(benchmark::State& state, bool tileable, int octaves) {
-    const auto p = compile_or_die(perlin_graph(tileable ? 20.0 : kFreq * k2D, tileable, octaves));
-    BakeOptions o;
-    o.width = o.height = k2D;
-    o.threads = 1;
-    std::vector<BakedImage> images;
-    bake_2d(*p, o, images);  // allocate (and fault in) the image once
-    for (auto _ : state) {
-        bake_2d(*p, o, images);
-        benchmark::DoNotOptimize(images[0].image.data());
-    }
-    state.SetItemsProcessed(state.iterations() * k2D * k2D);
-    state.SetLabel(noise::simd_target_active());
+    bench::time_bake_2d(state,
+                        *compile_or_die(perlin_graph(tileable ? 20.0 : kFreq * k2D, tileable, octaves)), k2D);
 }
 
 // A graph over the 128^3 grid of voxel centres through bake_3d on one thread.
 void graph_3d(benchmark::State& state, bool tileable, int octaves) {
     const double f = tileable ? 3.0 : kFreq * k3D;  // 2.56 cells across the box
-    const auto p = compile_or_die(perlin_graph(f, tileable, octaves));
-    VolumeBakeOptions o;
-    o.width = o.height = o.depth = k3D;
-    o.threads = 1;
-    std::vector<BakedVolume> volumes;
-    bake_3d(*p, o, volumes);
-    for (auto _ : state) {
-        bake_3d(*p, o, volumes);
-        benchmark::DoNotOptimize(volumes[0].volume.data());
-    }
-    state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
-    state.SetLabel(noise::simd_target_active());
+    bench::time_bake_3d(state, *compile_or_die(perlin_graph(f, tileable, octaves)), k3D);
 }
 
 void BM_Graph_Perlin2D(benchmark::State& s) { graph_2d(s, false, 0); }

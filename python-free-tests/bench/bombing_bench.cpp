@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bake/bake.hpp"
+#include "bench_util.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph {
@@ -16,28 +17,8 @@ namespace {
 
 constexpr int kSize = 1024;
 
-std::unique_ptr<Program> compile_bomb(const std::string& text) {
-    Diagnostics d("bombing_bench.json");
-    auto p = compile_text(text, "bombing_bench.json", builtin_nodes(), d);
-    if (!p) {
-        std::fprintf(stderr, "%s", d.format().c_str());
-        std::abort();
-    }
-    return p;
-}
-
 void bake_bomb(benchmark::State& state, const std::string& graph) {
-    const auto p = compile_bomb(graph);
-    BakeOptions o;
-    o.width = o.height = kSize;
-    o.threads = 1;
-    std::vector<BakedImage> images;
-    bake_2d(*p, o, images);  // allocate (and fault in) the image once
-    for (auto _ : state) {
-        bake_2d(*p, o, images);
-        benchmark::DoNotOptimize(images[0].image.data());
-    }
-    state.SetItemsProcessed(state.iterations() * kSize * kSize);
+    bench::time_bake_2d(state, *bench::compile_or_die(graph), kSize);
 }
 
 /// 16 cells per unit, `instances` rotated soft discs per cell, 0.5 to 1 cell wide, topmost.

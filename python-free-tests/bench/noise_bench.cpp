@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bake/bake.hpp"
+#include "bench_util.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/perlin.hpp"
 
@@ -20,15 +21,8 @@ constexpr int k3D = 128;
 constexpr double kFreq = 0.02;
 
 std::unique_ptr<Program> compile_graph(const std::string& node_json) {
-    const std::string text = R"({"texgraph": 1, "tileable": false, "nodes": {"n": )" + node_json +
-                             R"(}, "outputs": {"out": "n"}})";
-    Diagnostics d("noise_bench.json");
-    auto p = compile_text(text, "noise_bench.json", builtin_nodes(), d);
-    if (!p) {
-        std::fprintf(stderr, "%s", d.format().c_str());
-        std::abort();
-    }
-    return p;
+    return bench::compile_or_die(R"({"texgraph": 1, "tileable": false, "nodes": {"n": )" + node_json +
+                                 R"(}, "outputs": {"out": "n"}})");
 }
 
 /// A node of `type` with `extra` fields at `freq` cells per unit.
@@ -37,33 +31,11 @@ std::string node(const char* type, double freq, const char* extra = "") {
 }
 
 void graph_2d(benchmark::State& state, const std::string& node_json) {
-    const auto p = compile_graph(node_json);
-    BakeOptions o;
-    o.width = o.height = k2D;
-    o.threads = 1;
-    std::vector<BakedImage> images;
-    bake_2d(*p, o, images);  // allocate (and fault in) the image once
-    for (auto _ : state) {
-        bake_2d(*p, o, images);
-        benchmark::DoNotOptimize(images[0].image.data());
-    }
-    state.SetItemsProcessed(state.iterations() * k2D * k2D);
-    state.SetLabel(noise::simd_target_active());
+    bench::time_bake_2d(state, *compile_graph(node_json), k2D);
 }
 
 void graph_3d(benchmark::State& state, const std::string& node_json) {
-    const auto p = compile_graph(node_json);
-    VolumeBakeOptions o;
-    o.width = o.height = o.depth = k3D;
-    o.threads = 1;
-    std::vector<BakedVolume> volumes;
-    bake_3d(*p, o, volumes);
-    for (auto _ : state) {
-        bake_3d(*p, o, volumes);
-        benchmark::DoNotOptimize(volumes[0].volume.data());
-    }
-    state.SetItemsProcessed(state.iterations() * k3D * k3D * k3D);
-    state.SetLabel(noise::simd_target_active());
+    bench::time_bake_3d(state, *compile_graph(node_json), k3D);
 }
 
 void BM_Graph_Simplex2D(benchmark::State& s) { graph_2d(s, node("simplex", kFreq * k2D)); }
