@@ -21,21 +21,36 @@ std::unique_ptr<Program> compile_ok(const std::string& text) {
     return p;
 }
 
-std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
-                               const std::vector<float>& z, bool planar, int channel, size_t output) {
+std::vector<std::vector<float>> eval_channels(const Program& p, const Points& pts, bool planar,
+                                              size_t output) {
     EvalContext ctx(p);
-    std::vector<float> out;
-    for (size_t first = 0; first < x.size(); first += kMaxBlock) {
-        Block b = ctx.block(x.data() + first, y.data() + first, z.data() + first,
-                            std::min(kMaxBlock, x.size() - first));
+    const ProgramOutput& out_spec = p.outputs().at(output);
+    std::vector<std::vector<float>> out(channel_count(out_spec.type));
+    std::vector<float> x, y, z;
+    for (size_t first = 0; first < pts.size(); first += kMaxBlock) {
+        const size_t n = std::min(kMaxBlock, pts.size() - first);
+        const size_t padded = (n + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+        x.assign(pts.x.begin() + first, pts.x.begin() + first + n);
+        y.assign(pts.y.begin() + first, pts.y.begin() + first + n);
+        z.assign(pts.z.begin() + first, pts.z.begin() + first + n);
+        x.resize(padded, x.back());
+        y.resize(padded, y.back());
+        z.resize(padded, z.back());
+        Block b = ctx.block(x.data(), y.data(), z.data(), padded);
         if (planar) {
             b.z_const = true;
-            b.z_value = z[first];
+            b.z_value = z[0];
         }
-        const Value v = ctx.input(p.outputs().at(output).source, b);
-        out.insert(out.end(), v.plane(channel), v.plane(channel) + b.n);
+        const Value v = ctx.input(out_spec.source, b);
+        for (size_t c = 0; c < out.size(); ++c)
+            out[c].insert(out[c].end(), v.plane(static_cast<int>(c)), v.plane(static_cast<int>(c)) + n);
     }
     return out;
+}
+
+std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
+                               const std::vector<float>& z, bool planar, int channel, size_t output) {
+    return eval_channels(p, Points{x, y, z}, planar, output).at(static_cast<size_t>(channel));
 }
 
 Points random_points(size_t n, float lo, float hi, uint32_t seed) {

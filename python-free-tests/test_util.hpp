@@ -20,14 +20,6 @@ std::unique_ptr<Program> compile_ok(const std::string& text);
 /// Compiles and returns the diagnostics (for tests that expect errors).
 Diagnostics compile_diags(const std::string& text, const std::string& path = "test.json");
 
-/// Evaluates output `output` of a program at the given points, in blocks of kMaxBlock,
-/// channel `channel` of it. With `planar`, every z must be equal and the blocks say so (as
-/// a 2D bake's do), so nodes take their 2D paths. Point counts must be multiples of
-/// noise::kBlockGranule (16).
-std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
-                               const std::vector<float>& z, bool planar = false, int channel = 0,
-                               size_t output = 0);
-
 /// Points in structure-of-arrays form.
 struct Points {
     std::vector<float> x, y, z;
@@ -56,6 +48,18 @@ void for_each_simd_target(F f) {
     }
     noise::simd_force_target(-1);
 }
+
+/// Every channel plane of output `output` of a program at the points, evaluated in blocks
+/// of up to kMaxBlock points, each padded to noise::kBlockGranule by repeating its last
+/// point, as the bake does. With `planar` the blocks say that z is constant (as a 2D bake's
+/// do, at the block's first z), so nodes take their 2D paths.
+std::vector<std::vector<float>> eval_channels(const Program& p, const Points& pts, bool planar = false,
+                                              size_t output = 0);
+
+/// Channel `channel` of output `output` at the points given as x, y, z (see eval_channels).
+std::vector<float> eval_points(const Program& p, const std::vector<float>& x, const std::vector<float>& y,
+                               const std::vector<float>& z, bool planar = false, int channel = 0,
+                               size_t output = 0);
 
 /// A fresh empty directory under the system temp dir, unique per test.
 std::string temp_dir();

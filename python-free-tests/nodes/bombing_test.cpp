@@ -41,19 +41,9 @@ double mean(const Image& img) {
     return img.size() ? sum / static_cast<double>(img.size()) : 0.0;
 }
 
-/// Output 0 of a program at explicit 2D points (a planar block, as a 2D bake makes).
+/// Output 0 of a program at explicit 2D points (a planar block at z = 0, as a 2D bake makes).
 std::vector<float> eval_planar(const Program& p, const std::vector<float>& x, const std::vector<float>& y) {
-    EvalContext ctx(p);
-    std::vector<float> out;
-    const std::vector<float> z(kMaxBlock, 0.0f);
-    for (size_t first = 0; first < x.size(); first += kMaxBlock) {
-        const size_t n = std::min(kMaxBlock, x.size() - first);  // tests pass multiples of 16
-        Block b = ctx.block(x.data() + first, y.data() + first, z.data(), n);
-        b.z_const = true;
-        const Value v = ctx.input(p.outputs()[0].source, b);
-        out.insert(out.end(), v.plane(0), v.plane(0) + n);
-    }
-    return out;
+    return test::eval_points(p, x, y, std::vector<float>(x.size(), 0.0f), /*planar=*/true);
 }
 
 // A hard-edged bomb at the centre of every cell, not rotated: nothing overlaps, so the

@@ -16,26 +16,9 @@ namespace {
 using test::Points;
 using test::random_points;
 
-/// Channel planes of output 0 at 3D points (blocks padded to the SIMD granule).
+/// Channel planes of output 0 at 3D points.
 std::vector<std::vector<float>> eval_at(const Program& p, const Points& pts) {
-    EvalContext ctx(p);
-    const int channels = channel_count(p.outputs()[0].type);
-    std::vector<std::vector<float>> out(channels);
-    std::vector<float> x, y, z;
-    for (size_t first = 0; first < pts.size(); first += kMaxBlock) {
-        const size_t n = std::min(kMaxBlock, pts.size() - first);
-        const size_t padded = (n + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
-        x.assign(pts.x.begin() + first, pts.x.begin() + first + n);
-        y.assign(pts.y.begin() + first, pts.y.begin() + first + n);
-        z.assign(pts.z.begin() + first, pts.z.begin() + first + n);
-        x.resize(padded, x.back());
-        y.resize(padded, y.back());
-        z.resize(padded, z.back());
-        const Block b = ctx.block(x.data(), y.data(), z.data(), padded);
-        const Value v = ctx.input(p.outputs()[0].source, b);
-        for (int c = 0; c < channels; ++c) out[c].insert(out[c].end(), v.plane(c), v.plane(c) + n);
-    }
-    return out;
+    return test::eval_channels(p, pts);
 }
 
 /// A non-tileable graph (position does not tile) with x, y, z and xyz position nodes, plus

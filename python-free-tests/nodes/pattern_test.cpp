@@ -13,40 +13,13 @@
 namespace texgraph {
 namespace {
 
-struct Points {
-    std::vector<float> x, y, z;
-    void add(float px, float py, float pz = 0.0f) {
-        x.push_back(px);
-        y.push_back(py);
-        z.push_back(pz);
-    }
-    size_t size() const { return x.size(); }
-};
+using test::Points;
 
 /// Channel planes of output 0 at the points. `planar`: blocks of a 2D bake (z_const at
-/// z = 0, the z values are ignored); otherwise 3D points. Blocks are padded to the SIMD
-/// granule by repeating the last point, as the bake does.
-std::vector<std::vector<float>> eval_at(const Program& p, const Points& pts, bool planar = true) {
-    EvalContext ctx(p);
-    const int channels = channel_count(p.outputs()[0].type);
-    std::vector<std::vector<float>> out(channels);
-    std::vector<float> x, y, z;
-    for (size_t first = 0; first < pts.size(); first += kMaxBlock) {
-        const size_t n = std::min(kMaxBlock, pts.size() - first);
-        const size_t padded = (n + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
-        x.assign(pts.x.begin() + first, pts.x.begin() + first + n);
-        y.assign(pts.y.begin() + first, pts.y.begin() + first + n);
-        z.assign(pts.z.begin() + first, pts.z.begin() + first + n);
-        if (planar) std::fill(z.begin(), z.end(), 0.0f);
-        x.resize(padded, x.back());
-        y.resize(padded, y.back());
-        z.resize(padded, z.back());
-        Block b = ctx.block(x.data(), y.data(), z.data(), padded);
-        b.z_const = planar;
-        const Value v = ctx.input(p.outputs()[0].source, b);
-        for (int c = 0; c < channels; ++c) out[c].insert(out[c].end(), v.plane(c), v.plane(c) + n);
-    }
-    return out;
+/// z = 0, the z values are ignored); otherwise 3D points.
+std::vector<std::vector<float>> eval_at(const Program& p, Points pts, bool planar = true) {
+    if (planar) std::fill(pts.z.begin(), pts.z.end(), 0.0f);
+    return test::eval_channels(p, pts, planar);
 }
 
 /// Output 0 (channel 0) at one planar point.
