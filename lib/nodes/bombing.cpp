@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "nodes/lattice.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/hash.hpp"
 #include "noise/perlin.hpp"
@@ -52,8 +53,6 @@ inline int64_t wrapped(int64_t c, int64_t w) {
     return r < 0 ? r + w : r;
 }
 
-double tiling_cells(double c) { return std::max(1.0, std::round(c)); }
-
 struct BombParams {
     double cells = 8.0;
     int instances = 1;
@@ -76,7 +75,7 @@ struct BombParams {
 BombParams bomb_params(const NodeArgs& a) {
     BombParams p;
     p.tileable = a.tileable;
-    p.cells = a.tileable ? tiling_cells(a.number("cells")) : a.number("cells");
+    p.cells = a.tileable ? tiling_count(a.number("cells")) : a.number("cells");
     p.instances = a.integer("instances");
     p.density = a.number("density");
     p.jitter = a.number("jitter");
@@ -587,8 +586,8 @@ void check_bomb(const NodeArgs& a, NodeReporter& r) {
         r.error("rotation_max", "must be at least rotation_min (" +
                                     format_field_number(a.number("rotation_min")) + "), got " +
                                     format_field_number(a.number("rotation_max")));
-    if (a.tileable && tiling_cells(a.number("cells")) != a.number("cells"))
-        r.warning("cells", "is rounded to " + format_field_number(tiling_cells(a.number("cells"))) +
+    if (a.tileable && tiling_count(a.number("cells")) != a.number("cells"))
+        r.warning("cells", "is rounded to " + format_field_number(tiling_count(a.number("cells"))) +
                                " so that the texture tiles (set \"tileable\": false to keep it)");
 }
 
@@ -664,7 +663,7 @@ void register_bombing_nodes(NodeRegistry& registry) {
     t.bandwidth = [](const NodeArgs& a, double inputs) {
         // The stamp is read cells / scale_min local units per unit; the shapes themselves hold
         // about one cycle per local unit (more at hard edges).
-        const double cells = a.tileable ? tiling_cells(a.number("cells")) : a.number("cells");
+        const double cells = a.tileable ? tiling_count(a.number("cells")) : a.number("cells");
         return std::max(inputs, 1.0) * cells / a.number("scale_min");
     };
     t.create = [](const NodeArgs& a) { return std::make_unique<BombNode>(bomb_params(a)); };

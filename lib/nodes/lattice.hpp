@@ -17,6 +17,9 @@ inline double tiling_frequency(double f) {
     return std::copysign(std::max(1.0, std::round(std::fabs(f))), f);
 }
 
+/// A count of cells, squares or copies in a tileable graph: the nearest integer, at least 1.
+inline double tiling_count(double v) { return std::max(1.0, std::round(v)); }
+
 /// The lattice period for `cells` lattice cells across the domain period: the largest
 /// divisor of the (rounded) cell count that the 256-entry tables can hold. Any divisor
 /// keeps the noise periodic with the domain; the largest keeps repetition out of sight

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "nodes/lattice.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/hash.hpp"
 
@@ -56,9 +57,6 @@ int64_t wrap_index(int64_t i, int64_t m) {
     const int64_t r = i % m;
     return r < 0 ? r + m : r;
 }
-
-/// The count a tileable graph uses: the nearest integer, at least 1.
-double tiling_count(double v) { return std::max(1.0, std::round(v)); }
 
 /// Cells across a domain period of `period` for `count` cells per unit: what cell indices
 /// wrap with (at least 1).
