@@ -9,6 +9,7 @@ add_library(texgraph_noise STATIC
   value_simd.cpp
   cellular.cpp
   cellular_simd.cpp
+  bomb_simd.cpp
 )
 # Compile every attainable Highway target (scalar included) so that tests can run each one.
 target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)
@@ -16,3 +17,6 @@ target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)
 # look the permutation up in registers instead of gathering from tables.
 target_compile_definitions(texgraph_noise PRIVATE HWY_WANT_AVX3_DL)
 target_link_libraries(texgraph_noise PUBLIC texgraph_options hwy::hwy glm::glm)
+# Bombing's kernels promise their scalar references' results on every target: no fused
+# multiply-adds there.
+set_source_files_properties(bomb_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

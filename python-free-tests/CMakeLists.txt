@@ -5,6 +5,7 @@ add_executable(texgraph_tests
   noise/simplex_test.cpp
   noise/value_test.cpp
   noise/cellular_test.cpp
+  noise/bomb_test.cpp
   graph/json_test.cpp
   graph/eval_test.cpp
   graph/mutation_test.cpp

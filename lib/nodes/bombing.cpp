@@ -21,6 +21,7 @@
 
 #include "nodes/lattice.hpp"
 #include "nodes/nodes.hpp"
+#include "noise/bomb.hpp"
 #include "noise/hash.hpp"
 #include "noise/perlin.hpp"
 
@@ -155,6 +156,12 @@ public:
     explicit BombNode(const BombParams& p) : m_p(p), m_reach(neighbour_reach(p)) {
         m_needs_stamp = !p.stamp.is_constant() && (p.output == Output::Value || p.shape == Shape::Input);
         m_stamp_stretch = static_cast<float>(p.cells / p.scale_min);
+        m_shape.shape = p.shape == Shape::Disc      ? noise::BombShape::Disc
+                        : p.shape == Shape::Ellipse ? noise::BombShape::Ellipse
+                                                    : noise::BombShape::Square;  // `input` fills the square
+        m_shape.aspect = p.aspect;
+        m_shape.softness = p.softness;
+        m_shape.volume = p.volume;
     }
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
@@ -263,13 +270,21 @@ private:
         float x0, x1, y0, y1, z0, z1;  // bounds of the points in the cell, in cell units
     };
 
+    /// The compacted points [begin, end) that one bomb covers.
+    struct Segment {
+        size_t begin, end;
+        const Bomb* bomb;
+    };
+
     struct Scratch {
         std::vector<Run> runs;
         std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
         std::vector<int64_t> ci, cj, ck;
         std::vector<uint64_t> best;
-        std::vector<int> count, sel;
-        std::vector<const Bomb*> bomb_of;
+        std::vector<int> count;
+        std::vector<int32_t> sel;
+        std::vector<float> alpha;
+        std::vector<Segment> segments;
         std::vector<Bomb> bombs, table;
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
@@ -294,13 +309,15 @@ private:
         pool.push_back(std::make_unique<Scratch>());
         pool.back()->in_use = true;
         auto& s = *pool.back();
-        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.mask, &s.front_value, &s.front_id})
-            v->resize(kMaxBlock);
+        // The kernels' inputs and outputs (noise/bomb.hpp) need slack past the block.
+        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.alpha})
+            v->resize(kMaxBlock + noise::kBombSlack);
+        for (auto* v : {&s.mask, &s.front_value, &s.front_id}) v->resize(kMaxBlock);
         for (auto* v : {&s.ci, &s.cj, &s.ck}) v->resize(kMaxBlock);
         s.best.resize(kMaxBlock);
         s.count.resize(kMaxBlock);
-        s.sel.resize(kMaxBlock);
-        s.bomb_of.resize(kMaxBlock);
+        s.sel.resize(kMaxBlock + noise::kBombSlack);
+        s.segments.reserve(kMaxBlock);
         s.runs.reserve(kMaxBlock);
         s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
         s.table.reserve(kMaxTable);
@@ -361,37 +378,13 @@ private:
         return bomb;
     }
 
-    /// Coverage of the bomb's shape at local coordinates (in [0, 1] each).
-    float shape_alpha(float lx, float ly, float lz) const {
-        const float ux = 2.0f * lx - 1.0f, uy = 2.0f * ly - 1.0f, uz = m_p.volume ? 2.0f * lz - 1.0f : 0.0f;
-        float d;  // 1 on the shape's edge
-        switch (m_p.shape) {
-            case Shape::Disc:
-                d = std::sqrt(ux * ux + uy * uy + uz * uz);
-                break;
-            case Shape::Ellipse: {
-                const float ey = uy / m_p.aspect;
-                d = std::sqrt(ux * ux + ey * ey + uz * uz);
-                break;
-            }
-            default:
-                d = std::max({std::fabs(ux), std::fabs(uy), std::fabs(uz)});
-                break;
-        }
-        if (d > 1.0f) return 0.0f;
-        const float soft = m_p.softness;
-        if (soft <= 0.0f) return 1.0f;
-        // Fades from 1 at 1 - softness to 0 on the edge (smoothstep), inside the shape.
-        const float t = std::clamp((1.0f - d) / soft, 0.0f, 1.0f);
-        return t * t * (3.0f - 2.0f * t);
-    }
-
     /// One slot (neighbour offset and instance) for every point of the block. `offset` is
     /// the slot's place in the dense table, or -1 to make bombs as they come.
     void visit_slot(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, int dx, int dy, int dz,
                     int inst, int64_t offset, const Value& out) const {
         const bool volume = m_p.volume;
         s.bombs.clear();
+        s.segments.clear();
         size_t m = 0;
         const float fdx = static_cast<float>(dx), fdy = static_cast<float>(dy), fdz = static_cast<float>(dz);
         for (const Run& r : s.runs) {
@@ -409,23 +402,13 @@ private:
             if (!bomb->present || r.x1 < bx - bomb->ex || r.x0 > bx + bomb->ex || r.y1 < by - bomb->ey ||
                 r.y0 > by + bomb->ey || (volume && (r.z1 < bz - bomb->ez || r.z0 > bz + bomb->ez)))
                 continue;
-            const float m00 = bomb->m00, m01 = bomb->m01, m10 = bomb->m10, m11 = bomb->m11;
-            const float inv = bomb->inv_scale;
-            for (size_t i = r.begin; i < r.end; ++i) {
-                const float ox = s.fx[i] - bx, oy = s.fy[i] - by;
-                const float lx = m00 * ox + m01 * oy + 0.5f;
-                const float ly = m10 * ox + m11 * oy + 0.5f;
-                const float lz = volume ? (s.fz[i] - bz) * inv + 0.5f : 0.5f;
-                // Branch-free compaction: every point is written, those inside are kept.
-                const bool inside =
-                    (lx >= 0.0f) & (lx <= 1.0f) & (ly >= 0.0f) & (ly <= 1.0f) & (lz >= 0.0f) & (lz <= 1.0f);
-                s.sel[m] = static_cast<int>(i);
-                s.lx[m] = lx;
-                s.ly[m] = ly;
-                s.lz[m] = lz;
-                s.bomb_of[m] = bomb;
-                m += inside;
-            }
+            const noise::BombFrame frame{
+                bx, by, bz, bomb->m00, bomb->m01, bomb->m10, bomb->m11, bomb->inv_scale, volume};
+            const size_t count =
+                noise::bomb_cover(frame, &s.fx[r.begin], &s.fy[r.begin], &s.fz[r.begin], r.end - r.begin,
+                                  static_cast<int32_t>(r.begin), &s.lx[m], &s.ly[m], &s.lz[m], &s.sel[m]);
+            if (count > 0) s.segments.push_back({m, m + count, bomb});
+            m += count;
         }
         if (m == 0) return;
 
@@ -440,12 +423,12 @@ private:
             float* x = local.storage.mutable_plane(0);
             float* y = local.storage.mutable_plane(1);
             float* z = local.storage.mutable_plane(2);
-            for (size_t k = 0; k < m; ++k) {
-                const Bomb& bk = *s.bomb_of[k];
-                x[k] = s.lx[k] + bk.ox;
-                y[k] = s.ly[k] + bk.oy;
-                z[k] = volume ? s.lz[k] + bk.oz : 0.0f;
-            }
+            for (const Segment& g : s.segments)
+                for (size_t k = g.begin; k < g.end; ++k) {
+                    x[k] = s.lx[k] + g.bomb->ox;
+                    y[k] = s.ly[k] + g.bomb->oy;
+                    z[k] = volume ? s.lz[k] + g.bomb->oz : 0.0f;
+                }
             for (size_t k = m; k < padded; ++k) {
                 x[k] = x[m - 1];
                 y[k] = y[m - 1];
@@ -461,44 +444,49 @@ private:
 
         const int channels = out.channels();
         const bool want_colour = m_p.output == Output::Value;
-        for (size_t k = 0; k < m; ++k) {
-            const Bomb& bk = *s.bomb_of[k];
-            const size_t si = constant_stamp ? 0 : k;
-            float a = shape_alpha(s.lx[k], s.ly[k], s.lz[k]);
-            if (m_p.shape == Shape::Input && has_stamp) {
+        noise::bomb_alpha(m_shape, s.lx.data(), s.ly.data(), s.lz.data(), m, s.alpha.data());
+        if (m_p.shape == Shape::Input && has_stamp)
+            for (size_t k = 0; k < m; ++k) {
+                const size_t si = constant_stamp ? 0 : k;
                 const float lum = stamp.channels() == 3
                                       ? 0.2126f * stamp.plane(0)[si] + 0.7152f * stamp.plane(1)[si] +
                                             0.0722f * stamp.plane(2)[si]
                                       : stamp.plane(0)[si];
-                a *= std::clamp(lum, 0.0f, 1.0f);
+                s.alpha[k] *= std::clamp(lum, 0.0f, 1.0f);
             }
-            if (!(a > 0.0f)) continue;
-            const size_t i = static_cast<size_t>(s.sel[k]);
-            if (bk.key > s.best[i]) {
-                s.best[i] = bk.key;
-                s.front_value[i] = bk.value;
-                s.front_id[i] = bk.id;
-            }
-            float c[3] = {0, 0, 0};
-            if (want_colour)
-                for (int ch = 0; ch < channels; ++ch)
-                    c[ch] = (has_stamp ? stamp.plane(ch)[si] : 1.0f) * bk.gain[ch];
-            switch (m_p.blend) {
-                case Blend::Max:
-                    s.mask[i] = std::max(s.mask[i], a);
-                    for (int ch = 0; ch < channels && want_colour; ++ch) {
-                        float* o = out.mutable_plane(ch);
-                        o[i] = std::max(o[i], c[ch] * a);
-                    }
-                    break;
-                case Blend::Add:
-                    s.mask[i] += a;
-                    for (int ch = 0; ch < channels && want_colour; ++ch)
-                        out.mutable_plane(ch)[i] += c[ch] * a;
-                    break;
-                case Blend::Topmost:
-                    insert_fragment(s, i, bk.key, a, c);
-                    break;
+        for (const Segment& g : s.segments) {
+            const Bomb& bk = *g.bomb;
+            for (size_t k = g.begin; k < g.end; ++k) {
+                const size_t si = constant_stamp ? 0 : k;
+                const float a = s.alpha[k];
+                if (!(a > 0.0f)) continue;
+                const size_t i = static_cast<size_t>(s.sel[k]);
+                if (bk.key > s.best[i]) {
+                    s.best[i] = bk.key;
+                    s.front_value[i] = bk.value;
+                    s.front_id[i] = bk.id;
+                }
+                float c[3] = {0, 0, 0};
+                if (want_colour)
+                    for (int ch = 0; ch < channels; ++ch)
+                        c[ch] = (has_stamp ? stamp.plane(ch)[si] : 1.0f) * bk.gain[ch];
+                switch (m_p.blend) {
+                    case Blend::Max:
+                        s.mask[i] = std::max(s.mask[i], a);
+                        for (int ch = 0; ch < channels && want_colour; ++ch) {
+                            float* o = out.mutable_plane(ch);
+                            o[i] = std::max(o[i], c[ch] * a);
+                        }
+                        break;
+                    case Blend::Add:
+                        s.mask[i] += a;
+                        for (int ch = 0; ch < channels && want_colour; ++ch)
+                            out.mutable_plane(ch)[i] += c[ch] * a;
+                        break;
+                    case Blend::Topmost:
+                        insert_fragment(s, i, bk.key, a, c);
+                        break;
+                }
             }
         }
     }
@@ -570,6 +558,7 @@ private:
     Reach m_reach;
     bool m_needs_stamp = false;
     float m_stamp_stretch = 1.0f;
+    noise::BombShapeParams m_shape;
 };
 
 ValueType bomb_output_type(const NodeArgs& a) {

@@ -1,0 +1,57 @@
+#pragma once
+// Kernels of texture bombing (lib/nodes/bombing.cpp): which points of a run of points one
+// bomb covers, in the bomb's local coordinates, and the coverage of its built-in shapes.
+//
+// Common promises of this header:
+// - The vector kernels (Highway dynamic dispatch, as noise/perlin.hpp) give exactly the
+//   results of the scalar references below on every instruction set: they use the same
+//   operations in the same order (multiplies and adds are never fused, sqrt is exact).
+// - Each output depends only on its own point; any finite or non-finite input is safe.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace texgraph::noise {
+
+/// Slack, in elements, past the n points of the kernels' inputs (which vector loads may
+/// read) and past the counts of their outputs (which vector stores may write).
+inline constexpr size_t kBombSlack = 64;
+
+/// One bomb as the points of a run see it: its centre in the run's cell units, and the
+/// matrix taking an offset from the centre to the bomb's local coordinates.
+struct BombFrame {
+    float bx = 0, by = 0, bz = 0;
+    float m00 = 1, m01 = 0, m10 = 0, m11 = 1, inv_scale = 1;
+    bool volume = false;
+};
+
+/// Local coordinates of the points (fx[i], fy[i], fz[i]), i < n, seen from the bomb:
+///   lx = m00 * (fx - bx) + m01 * (fy - by) + 0.5,  ly = m10 * (fx - bx) + m11 * (fy - by) + 0.5,
+///   lz = (fz - bz) * inv_scale + 0.5 in a volume (0.5 otherwise).
+/// The points inside the unit box [0, 1]^3 are written, in order, to lx, ly, lz and their
+/// indices first + i to sel; returns how many. lz is written only in a volume. The inputs
+/// must be readable, and the outputs writable, kBombSlack elements past n.
+size_t bomb_cover(const BombFrame& bomb, const float* fx, const float* fy, const float* fz, size_t n,
+                  int32_t first, float* lx, float* ly, float* lz, int32_t* sel);
+size_t bomb_cover_reference(const BombFrame& bomb, const float* fx, const float* fy, const float* fz,
+                            size_t n, int32_t first, float* lx, float* ly, float* lz, int32_t* sel);
+
+enum class BombShape { Disc, Square, Ellipse };
+
+/// The coverage of a built-in shape at local coordinates: with u = 2l - 1 per axis
+/// (uz = 0 on a plane), d is |u| for a disc, |(ux, uy / aspect, uz)| for an ellipse and
+/// max |u_i| for a square; coverage is 0 for d > 1, 1 when softness is 0, and otherwise
+/// the smoothstep of t = clamp((1 - d) / softness, 0, 1): t * t * (3 - 2 t). lz is read only
+/// in a volume; inputs readable and alpha writable kBombSlack elements past n.
+struct BombShapeParams {
+    BombShape shape = BombShape::Disc;
+    float aspect = 1.0f;
+    float softness = 0.0f;
+    bool volume = false;
+};
+void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, const float* lz, size_t n,
+                float* alpha);
+void bomb_alpha_reference(const BombShapeParams& shape, const float* lx, const float* ly, const float* lz,
+                          size_t n, float* alpha);
+
+}  // namespace texgraph::noise
