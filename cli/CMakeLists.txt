@@ -6,6 +6,7 @@ add_executable(texgraph
   cmd_validate.cpp
   cmd_nodes.cpp
   cmd_mip.cpp
+  cmd_assemble.cpp
 )
 target_link_libraries(texgraph PRIVATE texgraph_bake CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The binary lands at build/texgraph, as README.md says.

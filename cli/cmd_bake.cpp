@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -44,6 +45,7 @@ struct BakeArgs {
     std::string dds_format;
     bool level_files = false;
     std::string max_memory;  // --max-memory, "" for the default
+    std::string region;      // --region x0,y0,x1,y1, "" for the whole image
     VolumeFlags volume;      // 3D bakes only
 };
 
@@ -62,9 +64,20 @@ bool parse_size(const std::string& s, int& w, int& h) {
     return parse_int(s.substr(0, x), w) && parse_int(s.substr(x + 1), h);
 }
 
+/// "x0,y0,x1,y1": pixels [x0, x1) x [y0, y1) of a w x h image, non-empty and inside it.
+bool parse_region(const std::string& s, int w, int h, std::array<int, 4>& out) {
+    char tail = 0;
+    if (std::sscanf(s.c_str(), "%d,%d,%d,%d%c", &out[0], &out[1], &out[2], &out[3], &tail) != 4) return false;
+    return out[0] >= 0 && out[1] >= 0 && out[0] < out[2] && out[1] < out[3] && out[2] <= w && out[3] <= h;
+}
+
 int run_bake(const BakeArgs& a) {
     if (is_volume_size(a.size) && a.level_files) {
         print_error("--level-files: a 3D bake's mip levels go into one DDS volume texture");
+        return kExitBadInput;
+    }
+    if (is_volume_size(a.size) && !a.region.empty()) {
+        print_error("--region: only 2D bakes take it (3D bakes split into slabs by themselves)");
         return kExitBadInput;
     }
     if (is_volume_size(a.size))
@@ -81,6 +94,28 @@ int run_bake(const BakeArgs& a) {
         print_error(flag + ": only 3D bakes take it (give --size WxHxD, e.g. 128x128x128)");
         return kExitBadInput;
     }
+    std::array<int, 4> region{0, 0, w, h};
+    if (!a.region.empty()) {
+        if (!parse_region(a.region, w, h, region)) {
+            print_error("--region: expected x0,y0,x1,y1 with 0 <= x0 < x1 <= " + std::to_string(w) +
+                        " and 0 <= y0 < y1 <= " + std::to_string(h) + " (pixels of the --size image), got '" +
+                        a.region + "'");
+            return kExitBadInput;
+        }
+        if (a.mips) {
+            print_error(
+                "--region: a region has no mip pyramid of its own; assemble the regions "
+                "(texgraph assemble), then make the pyramid (texgraph mip)");
+            return kExitBadInput;
+        }
+        if (is_dds_path(a.output_path)) {
+            print_error(
+                "--region: write regions as .exr, .tif or .png (they carry their place for texgraph "
+                "assemble), not .dds");
+            return kExitBadInput;
+        }
+    }
+    const int rw = region[2] - region[0], rh = region[3] - region[1];
     if (fs::path(a.output_path).extension() == ".vdb") {
         print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
         return kExitBadInput;
@@ -157,14 +192,21 @@ int run_bake(const BakeArgs& a) {
         if (!check_not_an_input(j.path, a.graph, *program)) return kExitBadInput;
         j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
         j.write.metadata["texgraph:output"] = o->name;
-        bytes += Image::bytes_for(w, h, channel_count(o->type)) * 2;  // float image + encoded copy
+        if (!a.region.empty()) {
+            // Where this region belongs, for texgraph assemble.
+            j.write.metadata["texgraph:size"] = std::to_string(w) + "x" + std::to_string(h);
+            j.write.metadata["texgraph:region"] = std::to_string(region[0]) + "," +
+                                                  std::to_string(region[1]) + "," +
+                                                  std::to_string(region[2]) + "," + std::to_string(region[3]);
+        }
+        bytes += Image::bytes_for(rw, rh, channel_count(o->type)) * 2;  // float image + encoded copy
         if (a.mips) bytes += MipPyramid::total_floats(w, h, 1, channel_count(o->type)) * sizeof(float);
         jobs.push_back(std::move(j));
     }
     const auto limit = parse_max_memory(a.max_memory);
     if (!limit) return kExitBadInput;
     if (bytes > *limit) {
-        print_error("a " + std::to_string(w) + "x" + std::to_string(h) + " bake of " +
+        print_error("a " + std::to_string(rw) + "x" + std::to_string(rh) + " bake of " +
                     std::to_string(jobs.size()) + " output(s) needs about " + std::to_string(bytes >> 20) +
                     " MiB, " + memory_limit_text(*limit));
         return kExitBadInput;
@@ -175,6 +217,7 @@ int run_bake(const BakeArgs& a) {
     opts.height = h;
     opts.threads = a.threads;
     opts.tile_size = a.tile_size;
+    opts.region = region;
     for (const auto* o : selected) opts.outputs.push_back(o->name);
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
@@ -189,7 +232,7 @@ int run_bake(const BakeArgs& a) {
     // A value that is not finite would go into the files as garbage (or be clamped
     // silently): report the pixel and the node that made it, and write nothing.
     if (!rebake) {
-        if (const auto bad = find_non_finite(*program, images)) {
+        if (const auto bad = find_non_finite(*program, images, &opts)) {
             const char* what = bad->nan ? "NaN" : "infinity";
             const std::string where = " at pixel (" + std::to_string(bad->x) + ", " + std::to_string(bad->y) +
                                       ") of output '" + bad->output->name + "'; nothing was written";
@@ -226,7 +269,7 @@ int run_bake(const BakeArgs& a) {
         std::string error;
         const int nc = channel_count(j.output->type);
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
-        std::string what = std::to_string(w) + "x" + std::to_string(h) + ", " + std::to_string(nc) +
+        std::string what = std::to_string(rw) + "x" + std::to_string(rh) + ", " + std::to_string(nc) +
                            (nc == 1 ? " channel, " : " channels, ");
         if (j.dds) {
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
@@ -319,6 +362,9 @@ Run add_bake_command(CLI::App& app) {
                     "For .dds outputs: rgba8, rgba8_srgb, rgba16f or r16 (default: from the output's "
                     "channels, colour space and bit depth)");
     cmd->add_flag("--level-files", args->level_files, "With --mips: one file per level, also for .exr/.tif");
+    cmd->add_option("--region", args->region,
+                    "Bake only pixels x0,y0,x1,y1 (x0 <= x < x1, y0 <= y < y1) of the --size image, for "
+                    "texgraph assemble");
     auto& vol = args->volume;
     cmd->add_option("--bounds", vol.bounds,
                     "3D bakes: the box x0,y0,z0,x1,y1,z1 to bake (default 0,0,0,1,1,1)");

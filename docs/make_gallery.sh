@@ -61,6 +61,33 @@ rows=$(( (${#sheet[@]} + 4) / 5 ))
 oiiotool "${sheet[@]}" --mosaic "5x$rows" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 
+# The node reference's pictures (docs/nodes.md): each node with its defaults, 96x96, from
+# `texgraph nodes --example TYPE`. Float outputs are stretched from their minimum (black) to
+# their maximum (white); colour outputs are shown as baked (sRGB).
+mkdir -p "$out/nodes"
+rm -f "$out"/nodes/*.png
+for type in $(build/texgraph nodes | grep -oE '^[a-z0-9_]+ \(' | tr -d ' ('); do
+  tmp=$(mktemp -d)
+  if ! build/texgraph nodes --example "$type" > "$tmp/g.json" 2>/dev/null; then
+    rm -rf "$tmp"
+    continue
+  fi
+  build/texgraph bake "$tmp/g.json" --size 96 --bit-depth float -o "$tmp/n.exr" --quiet
+  if oiiotool --info -v "$tmp/n.exr" | grep -q "channel list: R, G, B"; then
+    build/texgraph bake "$tmp/g.json" --size 96 -o "$out/nodes/$type.png" --quiet
+  else
+    lo=$(oiiotool --stats "$tmp/n.exr" | awk '/Stats Min:/ {print $3; exit}')
+    hi=$(oiiotool --stats "$tmp/n.exr" | awk '/Stats Max:/ {print $3; exit}')
+    if awk -v a="$lo" -v b="$hi" 'BEGIN {exit !(b - a > 1e-6)}'; then
+      oiiotool "$tmp/n.exr" --contrast:black="$lo":white="$hi":clamp=1 -d uint8 -o "$out/nodes/$type.png"
+    else
+      oiiotool "$tmp/n.exr" --clamp:min=0:max=1 -d uint8 -o "$out/nodes/$type.png"
+    fi
+  fi
+  rm -rf "$tmp"
+done
+echo "gallery: $(ls "$out"/nodes/*.png | wc -l) node pictures in $out/nodes/"
+
 # Mip levels: level 3 of a 512x512 bake of marble, filtered (box) beside re-baked, each
 # enlarged to 128x128 with nearest-neighbour so the texels show (docs/mipmaps.md).
 tmp=$(mktemp -d)

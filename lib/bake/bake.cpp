@@ -99,21 +99,28 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     const int W = options.width, H = options.height;
     if (W <= 0 || H <= 0) throw std::invalid_argument("bake size must be positive");
     if (static_cast<double>(W) * H * 3 > 1e12) throw std::invalid_argument("bake size is too large");
-    const int tile = std::clamp(options.tile_size, 1, std::max(W, H));
+    const int rx0 = options.region[0], ry0 = options.region[1];
+    const int rx1 = options.region[2] < 0 ? W : options.region[2],
+              ry1 = options.region[3] < 0 ? H : options.region[3];
+    if (rx0 < 0 || ry0 < 0 || rx1 > W || ry1 > H || rx0 >= rx1 || ry0 >= ry1)
+        throw std::invalid_argument("bake region must be a non-empty rectangle within the image");
+    const int RW = rx1 - rx0, RH = ry1 - ry0;
+    const int tile = std::clamp(options.tile_size, 1, std::max(RW, RH));
     const size_t block = block_length(options.block_size);
     const std::vector<const ProgramOutput*> wanted = wanted_outputs(program, options.outputs);
     bool reusable = result.size() == wanted.size();
     for (size_t k = 0; reusable && k < wanted.size(); ++k)
-        reusable = result[k].output == wanted[k] && result[k].image.width() == W &&
-                   result[k].image.height() == H &&
+        reusable = result[k].output == wanted[k] && result[k].image.width() == RW &&
+                   result[k].image.height() == RH &&
                    result[k].image.channels() == channel_count(wanted[k]->type);
     if (!reusable) {
         result.clear();
         for (const auto* o : wanted)
-            result.push_back({o, Image::uninitialized(W, H, channel_count(o->type))});
+            result.push_back({o, Image::uninitialized(RW, RH, channel_count(o->type))});
     }
 
-    const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
+    // Tiles cover the region; pixel coordinates are those of the whole grid.
+    const int tiles_x = (RW + tile - 1) / tile, tiles_y = (RH + tile - 1) / tile;
     const size_t tile_count = static_cast<size_t>(tiles_x) * tiles_y;
     const float spacing = options.band_limit ? 1.0f / static_cast<float>(std::min(W, H)) : 0.0f;
     std::atomic<size_t> done{0};
@@ -133,8 +140,9 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 
     auto bake_tile = [&](size_t t) {
         BakeThread& s = *states.local();
-        const int x0 = static_cast<int>(t % tiles_x) * tile, y0 = static_cast<int>(t / tiles_x) * tile;
-        const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
+        const int x0 = rx0 + static_cast<int>(t % tiles_x) * tile,
+                  y0 = ry0 + static_cast<int>(t / tiles_x) * tile;
+        const int x1 = std::min(rx1, x0 + tile), y1 = std::min(ry1, y0 + tile);
         Run runs[kMaxBlock];
         size_t nruns = 0, n = 0;
 
@@ -148,7 +156,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
                 for (size_t k = 0; k < nruns; ++k) {
                     const Run& run = runs[k];
                     interleave(v, run.offset, nc, static_cast<size_t>(run.len),
-                               r.image.pixel(run.x0, run.row));
+                               r.image.pixel(run.x0 - rx0, run.row - ry0));
                 }
             }
             n = 0;
@@ -279,7 +287,8 @@ std::vector<BakedPyramid> bake_2d_pyramids(const Program& program, const BakeOpt
     return result;
 }
 
-std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images) {
+std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images,
+                                         const BakeOptions* options) {
     for (const BakedImage& b : images) {
         const Image& img = b.image;
         const float* p = img.data();
@@ -289,14 +298,16 @@ std::optional<NonFinite> find_non_finite(const Program& program, const std::vect
         NonFinite f;
         f.output = b.output;
         const size_t texel = i / static_cast<size_t>(img.channels());
-        f.x = static_cast<int>(texel % static_cast<size_t>(img.width()));
-        f.y = static_cast<int>(texel / static_cast<size_t>(img.width()));
+        // The pixel in the whole grid (the image may be a region of it).
+        f.x = static_cast<int>(texel % static_cast<size_t>(img.width())) + (options ? options->region[0] : 0);
+        f.y = static_cast<int>(texel / static_cast<size_t>(img.width())) + (options ? options->region[1] : 0);
+        const int W = options ? options->width : img.width(), H = options ? options->height : img.height();
         f.nan = std::isnan(p[i]);
         // Evaluate every node at that pixel's centre, as the bake did (a planar block).
         EvalContext ctx(program);
         const size_t n = noise::kBlockGranule;
-        std::vector<float> xs(n, (static_cast<float>(f.x) + 0.5f) / static_cast<float>(img.width()));
-        std::vector<float> ys(n, (static_cast<float>(f.y) + 0.5f) / static_cast<float>(img.height()));
+        std::vector<float> xs(n, (static_cast<float>(f.x) + 0.5f) / static_cast<float>(W));
+        std::vector<float> ys(n, (static_cast<float>(f.y) + 0.5f) / static_cast<float>(H));
         std::vector<float> zs(n, 0.0f);
         Block block = ctx.block(xs.data(), ys.data(), zs.data(), n);
         block.z_const = true;

@@ -28,6 +28,10 @@ struct BakeOptions {
     size_t block_size = kMaxBlock;  // points per evaluation block (rounded to the SIMD granule)
     /// Names of the outputs to bake, empty for all of them.
     std::vector<std::string> outputs;
+    /// Bake only pixels [x0, x1) x [y0, y1) of the width x height grid (`--region`): the
+    /// images are (x1 - x0) x (y1 - y0), their pixel (0, 0) the grid's pixel (x0, y0), each
+    /// pixel the same bits as in the whole bake. x1 or y1 of -1: the grid's width or height.
+    std::array<int, 4> region{0, 0, -1, -1};
     /// Band-limit the bake to its resolution: fractal nodes fade out the octaves finer than
     /// the pixel spacing (1 / min(width, height)) can carry. Used by mip re-bakes.
     bool band_limit = false;
@@ -41,8 +45,8 @@ struct BakedImage {
     Image image;  // 1 channel for floats, 3 for colours; linear
 };
 
-/// Bakes the requested outputs. Throws std::invalid_argument for a size or output name
-/// that is not valid (callers check these first to report them well).
+/// Bakes the requested outputs. Throws std::invalid_argument for a size, region or output
+/// name that is not valid (callers check these first to report them well).
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options);
 
 /// The same into `dst`, reusing its images when their outputs and sizes already match
@@ -60,8 +64,10 @@ struct NonFinite {
 /// The first pixel (in row order, outputs in order) of `images` that is not finite, with
 /// the node that produced it: the graph is evaluated again at that pixel and the first node
 /// in evaluation order whose value there is not finite is the one that made it, since all
-/// its inputs are finite. nullopt when every pixel is finite.
-std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images);
+/// its inputs are finite. nullopt when every pixel is finite. `options` are the bake's (for
+/// a region; pixels are then those of the whole grid); null: the images are whole bakes.
+std::optional<NonFinite> find_non_finite(const Program& program, const std::vector<BakedImage>& images,
+                                         const BakeOptions* options = nullptr);
 
 struct BakedPyramid {
     const ProgramOutput* output = nullptr;

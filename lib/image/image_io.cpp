@@ -206,9 +206,10 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
     if (!format) return false;
     init_io_threads();
     const bool mipmapped = levels.size() > 1;
+    const bool tiled = mipmapped || (options.tiled && mipmapped_format(path));
     OIIO::ImageSpec spec = file_spec(levels[0], *format, options);
+    if (tiled) spec.tile_width = spec.tile_height = options.tile;
     if (mipmapped) {
-        spec.tile_width = spec.tile_height = options.tile;
         spec.attribute("textureformat", "Plain Texture");
         spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
     }
@@ -236,7 +237,7 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
                        : as_subimages ? OIIO::ImageOutput::AppendSubimage
                                       : OIIO::ImageOutput::AppendMIPLevel);
         // A tiled level goes in one call, so OpenEXR compresses its tiles in parallel.
-        if (ok && mipmapped)
+        if (ok && tiled)
             ok = out->write_tiles(0, levels[k].width, 0, levels[k].height, 0, 1, e.type, e.pixels);
         else if (ok)
             ok = out->write_image(e.type, e.pixels);
@@ -471,6 +472,11 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
     info.wrapmodes = spec.get_string_attribute("wrapmodes");
     info.textureformat = spec.get_string_attribute("textureformat");
     info.compression = spec.get_string_attribute("compression");
+    for (const auto& a : spec.extra_attribs) {
+        const std::string name = a.name().string();
+        if (name.rfind("texgraph:", 0) == 0 && a.type() == OIIO::TypeDesc::STRING)
+            info.texgraph[name] = a.get_string();
+    }
     int levels = 1;
     while (in->seek_subimage(0, levels)) ++levels;
     info.mip_levels = levels;

@@ -42,6 +42,9 @@ struct WriteOptions {
     /// borders ("periodic", "clamp", "mirror" or "black"), and the tile side.
     std::string wrap = "periodic";
     int tile = 64;
+    /// EXR and TIFF: write tiles of `tile` pixels even for a single level (mipmapped files
+    /// are always tiled).
+    bool tiled = false;
     /// EXR and TIFF compression, as OpenImageIO names it: "zip" (the default), "zip:1"
     /// (faster, larger), "piz", "rle", "none", ...
     std::string compression = "zip";
@@ -109,6 +112,7 @@ struct ImageFileInfo {
     int mip_levels = 1;
     int tile_width = 0, tile_height = 0;                // 0 for scanline files
     std::string wrapmodes, textureformat, compression;  // as OpenImageIO reports them
+    std::map<std::string, std::string> texgraph;        // the "texgraph:..." string metadata
 };
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error);
 

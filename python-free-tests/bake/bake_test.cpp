@@ -125,6 +125,68 @@ TEST(Bake, SelectsOutputsByName) {
     EXPECT_THROW(bake_2d(*p, o), std::invalid_argument);
 }
 
+TEST(Bake, RegionsAreCropsOfTheWholeBakeBitForBit) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    const int W = 97, H = 61;
+    const auto whole = bake(*p, W, H);
+    const std::array<int, 4> regions[] = {
+        {0, 0, W, H}, {0, 0, 1, 1}, {13, 7, 50, 61}, {96, 60, 97, 61}, {40, 0, 97, 33}};
+    for (const auto& rg : regions)
+        for (int tile : {5, 64}) {
+            BakeOptions o;
+            o.width = W;
+            o.height = H;
+            o.tile_size = tile;
+            o.region = rg;
+            const auto part = bake_2d(*p, o);
+            ASSERT_EQ(part.size(), whole.size());
+            for (size_t k = 0; k < part.size(); ++k) {
+                const Image& a = part[k].image;
+                const Image& b = whole[k].image;
+                ASSERT_EQ(a.width(), rg[2] - rg[0]);
+                ASSERT_EQ(a.height(), rg[3] - rg[1]);
+                for (int y = 0; y < a.height(); ++y)
+                    ASSERT_EQ(0, std::memcmp(a.pixel(0, y), b.pixel(rg[0], rg[1] + y),
+                                             sizeof(float) * static_cast<size_t>(a.width() * a.channels())))
+                        << "row " << y << " of region " << rg[0] << "," << rg[1];
+            }
+        }
+}
+
+TEST(Bake, RejectsRegionsOutsideTheImage) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    for (const std::array<int, 4>& rg : {std::array<int, 4>{-1, 0, 4, 4}, std::array<int, 4>{0, 0, 9, 4},
+                                         std::array<int, 4>{3, 3, 3, 4}, std::array<int, 4>{5, 0, 4, 4}}) {
+        BakeOptions o;
+        o.width = 8;
+        o.height = 8;
+        o.region = rg;
+        EXPECT_THROW(bake_2d(*p, o), std::invalid_argument);
+    }
+}
+
+TEST(Bake, NonFinitePixelsOfARegionAreReportedInTheWholeGrid) {
+    // Infinite exactly where u > 0.5: x = 12 is the first such column of a 24-wide grid.
+    auto p = test::compile_ok(R"({"texgraph": 1, "tileable": false, "nodes": {
+        "p": {"type": "position"}, "u": {"type": "split", "input": "p", "channel": "r"},
+        "t": {"type": "threshold", "input": "u", "threshold": 0.5},
+        "huge": {"type": "multiply", "a": "t", "b": 3e38}, "inf": {"type": "multiply", "a": "huge", "b": 10}},
+        "outputs": {"o": "inf"}})");
+    ASSERT_TRUE(p);
+    BakeOptions o;
+    o.width = 24;
+    o.height = 8;
+    o.region = {4, 2, 20, 8};
+    const auto images = bake_2d(*p, o);
+    const auto bad = find_non_finite(*p, images, &o);
+    ASSERT_TRUE(bad);
+    EXPECT_EQ(bad->x, 12);
+    EXPECT_EQ(bad->y, 2);
+    EXPECT_FALSE(bad->nan);
+}
+
 TEST(Bake3D, VoxelsAreTheGraphAtTheirCentresInTheBounds) {
     auto p = test::compile_ok(kMarble);
     ASSERT_TRUE(p);

@@ -765,6 +765,165 @@ TEST(Cli, NodesMarkdownHasASectionPerNode) {
     EXPECT_EQ(texgraph("nodes --json --markdown").status, kExitBadInput);
 }
 
+TEST(Cli, NodesExamplePrintsAGraphThatCompilesAndShowsTheNode) {
+    const auto r = texgraph("nodes --example fbm");
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    Diagnostics d("example.json");
+    const auto p = compile_text(r.out, "example.json", builtin_nodes(), d);
+    ASSERT_TRUE(p) << d.format() << r.out;
+    EXPECT_TRUE(d.items().empty()) << d.format();  // no unused nodes, no warnings
+    ASSERT_EQ(p->outputs().size(), 1u);
+    EXPECT_EQ(p->outputs()[0].name, "out");
+    ASSERT_GE(p->outputs()[0].source.node, 0);
+    EXPECT_EQ(p->nodes()[static_cast<size_t>(p->outputs()[0].source.node)].type->name, "fbm");
+    // Every node type but those reading files has one, and each compiles.
+    for (const auto* t : builtin_nodes().all()) {
+        if (needs_strings(*t)) continue;
+        Diagnostics dt("example.json");
+        EXPECT_TRUE(compile_text(example_graph(*t, {}, "", t->tileable), "example.json", builtin_nodes(), dt))
+            << t->name << dt.format();
+    }
+
+    const auto unknown = texgraph("nodes --example perlinn");
+    EXPECT_EQ(unknown.status, kExitBadInput);
+    EXPECT_TRUE(contains(unknown.err, "unknown node type 'perlinn'")) << unknown.err;
+    const auto file = texgraph("nodes --example volume");
+    EXPECT_EQ(file.status, kExitBadInput);
+    EXPECT_TRUE(contains(file.err, "node type 'volume' reads a file")) << file.err;
+    EXPECT_TRUE(texgraph("nodes --example volume").out.empty());
+}
+
+// --- Regions and assemble (issue 10: bake one tile of a huge texture, then join) ----------
+
+/// Pixels of two files, read as stored (no sRGB decoding), are the same bits.
+void expect_same_pixels(const fs::path& a, const fs::path& b) {
+    std::string error;
+    const auto ia = read_image(a.string(), error);
+    ASSERT_TRUE(ia) << error;
+    const auto ib = read_image(b.string(), error);
+    ASSERT_TRUE(ib) << error;
+    ASSERT_EQ(ia->width(), ib->width());
+    ASSERT_EQ(ia->height(), ib->height());
+    ASSERT_EQ(ia->channels(), ib->channels());
+    EXPECT_EQ(0, std::memcmp(ia->data(), ib->data(), ia->size() * sizeof(float))) << a << " vs " << b;
+}
+
+TEST(Assemble, RegionsJoinIntoTheOnePieceBakeBitForBit) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    for (const std::string ext : {"png", "exr"}) {
+        SCOPED_TRACE(ext);
+        ASSERT_EQ(texgraph("bake " + quote(graph) + " --size 50x30 -q -o " +
+                           quote((dir / ("whole_{output}." + ext)).string()))
+                      .status,
+                  kExitOk);
+        // Three regions of uneven sizes, baked by separate processes.
+        const char* regions[] = {"0,0,20,30", "20,0,50,13", "20,13,50,30"};
+        std::string tiles_albedo, tiles_height;
+        for (int i = 0; i < 3; ++i) {
+            const std::string out = (dir / ("r" + std::to_string(i) + "_{output}." + ext)).string();
+            const auto r = texgraph("bake " + quote(graph) + " --size 50x30 -q --region " + regions[i] +
+                                    " -o " + quote(out));
+            ASSERT_EQ(r.status, kExitOk) << r.err;
+            tiles_albedo += " " + quote((dir / ("r" + std::to_string(i) + "_albedo." + ext)).string());
+            tiles_height += " " + quote((dir / ("r" + std::to_string(i) + "_height." + ext)).string());
+        }
+        std::string error;
+        const auto info = read_image_info((dir / ("r1_albedo." + ext)).string(), error);
+        ASSERT_TRUE(info) << error;
+        EXPECT_EQ(info->width, 30);
+        EXPECT_EQ(info->height, 13);
+        EXPECT_EQ(info->texgraph.at("texgraph:region"), "20,0,50,13");
+        EXPECT_EQ(info->texgraph.at("texgraph:size"), "50x30");
+        for (const std::string output : {"albedo", "height"}) {
+            const fs::path joined = dir / ("joined_" + output + "." + ext);
+            const auto r = texgraph("assemble" + (output == "albedo" ? tiles_albedo : tiles_height) +
+                                    " -q -o " + quote(joined.string()));
+            ASSERT_EQ(r.status, kExitOk) << r.err;
+            expect_same_pixels(joined, dir / ("whole_" + output + "." + ext));
+            const auto ji = read_image_info(joined.string(), error);
+            const auto wi = read_image_info((dir / ("whole_" + output + "." + ext)).string(), error);
+            ASSERT_TRUE(ji && wi) << error;
+            EXPECT_EQ(ji->srgb, wi->srgb);
+            EXPECT_EQ(ji->depth, wi->depth);
+            EXPECT_EQ(ji->texgraph.count("texgraph:region"), 0u);
+            EXPECT_EQ(ji->texgraph.at("texgraph:output"), output);
+            if (ext == "exr") {
+                EXPECT_EQ(ji->tile_width, 64);  // EXR and TIFF are written tiled
+            }
+        }
+    }
+}
+
+TEST(Assemble, RefusesTilesThatDoNotMakeOneImage) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    auto region = [&](const std::string& rg, const std::string& name) {
+        const auto r = texgraph("bake " + quote(graph) + " --size 40x20 -q --output height --region " + rg +
+                                " -o " + quote((dir / name).string()));
+        ASSERT_EQ(r.status, kExitOk) << r.err;
+    };
+    region("0,0,20,20", "a.png");
+    region("20,0,40,20", "b.png");
+    region("10,0,30,20", "c.png");
+    ASSERT_EQ(texgraph("bake " + quote(graph) + " --size 40x20 -q --output albedo --region 20,0,40,20 -o " +
+                       quote((dir / "d.png").string()))
+                  .status,
+              kExitOk);
+    ASSERT_EQ(texgraph("bake " + quote(graph) + " --size 40x20 -q --output height -o " +
+                       quote((dir / "whole.png").string()))
+                  .status,
+              kExitOk);
+    auto p = [&](const std::string& n) { return " " + quote((dir / n).string()); };
+    const std::string out = (dir / "out.png").string();
+    const struct {
+        std::string tiles, message;
+    } cases[] = {
+        {p("a.png"), "the tiles cover 400 of the 800 pixels of the 40x20 image: some are missing"},
+        {p("a.png") + p("b.png") + p("c.png"), "c.png: its region overlaps"},
+        {p("a.png") + p("d.png"), "d.png: channel count 3 differs from"},
+        {p("a.png") + p("whole.png"), "whole.png: is not a region of a bake"},
+        {p("a.png") + p("missing.png"), "missing.png"},
+    };
+    for (const auto& c : cases) {
+        const auto r = texgraph("assemble" + c.tiles + " -o " + quote(out));
+        EXPECT_EQ(r.status, kExitBadInput) << c.tiles;
+        EXPECT_TRUE(contains(r.err, c.message)) << r.err;
+        EXPECT_FALSE(fs::exists(out));
+    }
+    const auto self =
+        texgraph("assemble" + p("a.png") + p("b.png") + " -o " + quote((dir / "a.png").string()));
+    EXPECT_EQ(self.status, kExitBadInput);
+    EXPECT_TRUE(contains(self.err, "is one of the tiles")) << self.err;
+    // And the two halves do make the whole.
+    ASSERT_EQ(texgraph("assemble" + p("b.png") + p("a.png") + " -q -o " + quote(out)).status, kExitOk);
+    expect_same_pixels(out, dir / "whole.png");
+}
+
+TEST(Assemble, BakeRefusesBadRegions) {
+    const fs::path dir = test::temp_dir();
+    const std::string graph = material_graph(dir);
+    const std::string out = (dir / "{output}.png").string();
+    const struct {
+        std::string flags, message;
+    } cases[] = {
+        {"--size 64 --region 0,0,65,10", "--region: expected x0,y0,x1,y1 with 0 <= x0 < x1 <= 64"},
+        {"--size 64 --region 5,5,5,9", "--region: expected"},
+        {"--size 64 --region 1,2,3", "--region: expected"},
+        {"--size 64 --region 0,0,8,8 --mips", "a region has no mip pyramid"},
+        {"--size 8x8x8 --region 0,0,4,4", "--region: only 2D bakes"},
+    };
+    for (const auto& c : cases) {
+        const auto r = texgraph("bake " + quote(graph) + " " + c.flags + " -o " + quote(out));
+        EXPECT_EQ(r.status, kExitBadInput) << c.flags;
+        EXPECT_TRUE(contains(r.err, c.message)) << c.flags << ": " << r.err;
+    }
+    const auto dds = texgraph("bake " + quote(graph) + " --size 64 --region 0,0,8,8 -o " +
+                              quote((dir / "{output}.dds").string()));
+    EXPECT_EQ(dds.status, kExitBadInput);
+    EXPECT_EQ(list_dir(dir), std::vector<std::string>{"material.json"});
+}
+
 // --- Usage errors -------------------------------------------------------------------------
 
 TEST(Cli, UsageErrorsExit2) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -50,6 +51,54 @@ TEST(Docs, EveryRelativeLinkPointsAtAFile) {
         }
     }
     EXPECT_GT(checked, 5u);
+}
+
+// The CLI reference is checked against the CLI's own definitions: every subcommand `texgraph
+// --help` lists has a section "## texgraph NAME" in docs/cli.md, and every flag its --help
+// lists appears in that section.
+TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
+    const std::string doc = read(kRoot / "docs" / "cli.md");
+    std::string top;
+    ASSERT_EQ(test::run_command(std::string(TEXGRAPH_BINARY) + " --help 2>&1", &top), 0);
+    const size_t subs = top.find("Subcommands:");
+    ASSERT_NE(subs, std::string::npos) << top;
+    std::istringstream lines(top.substr(subs));
+    std::string line;
+    std::getline(lines, line);
+    size_t commands = 0;
+    while (std::getline(lines, line)) {
+        std::istringstream words(line);
+        std::string name;
+        if (!(words >> name)) continue;
+        ++commands;
+        SCOPED_TRACE(name);
+        const size_t begin = doc.find("\n## texgraph " + name + "\n");
+        ASSERT_NE(begin, std::string::npos) << "docs/cli.md has no section '## texgraph " << name << "'";
+        const size_t end = doc.find("\n## ", begin + 1);
+        const std::string section =
+            doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+        std::string help;
+        ASSERT_EQ(test::run_command(std::string(TEXGRAPH_BINARY) + " " + name + " --help 2>&1", &help), 0);
+        size_t flags = 0;
+        for (size_t p = help.find("--"); p != std::string::npos; p = help.find("--", p + 2)) {
+            if (p > 0 && help[p - 1] != ' ' && help[p - 1] != ',') continue;  // inside a word
+            size_t e = p + 2;
+            while (e < help.size() && (std::isalnum(static_cast<unsigned char>(help[e])) || help[e] == '-'))
+                ++e;
+            const std::string flag = help.substr(p, e - p);
+            if (flag == "--" || flag == "--help") continue;
+            ++flags;
+            bool found = false;
+            for (size_t q = section.find(flag); q != std::string::npos && !found;
+                 q = section.find(flag, q + 1)) {
+                const char next = q + flag.size() < section.size() ? section[q + flag.size()] : ' ';
+                found = !std::isalnum(static_cast<unsigned char>(next)) && next != '-';
+            }
+            EXPECT_TRUE(found) << "docs/cli.md's section on " << name << " does not document " << flag;
+        }
+        EXPECT_GT(flags, 0u);
+    }
+    EXPECT_GE(commands, 4u);
 }
 
 TEST(Docs, EverySampleHasAGalleryPicture) {

@@ -28,24 +28,10 @@ std::string string_value_for(const FieldSpec& f) {
     return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/volume/noise16.vdb";
 }
 
-/// A graph with node "n" of the given type, its required inputs fed by a perlin noise
-/// (floats) or a ramp of it (colours), its required text fields set by string_value_for,
-/// and `extra` fields appended.
+/// The node in a graph with its required inputs fed and its required text fields set by
+/// string_value_for (example_graph).
 std::string graph_for(const NodeType& t, const std::string& extra = "", bool tileable = true) {
-    std::string fields;
-    for (const auto& f : t.fields) {
-        if (f.kind == FieldKind::String && f.required)
-            fields += ", \"" + f.name + "\": \"" + string_value_for(f) + "\"";
-        if (f.kind != FieldKind::Input || !f.required) continue;
-        fields += ", \"" + f.name + "\": \"" + (f.input_type == InputType::Color ? "col" : "src") + "\"";
-    }
-    return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") +
-           R"(, "nodes": {
-        "src": {"type": "perlin", "frequency": 4, "seed": 3},
-        "col": {"type": "ramp", "input": "src", "stops": [[0, [1, 0, 0]], [1, [0, 0.5, 1]]]},
-        "n": {"type": ")" +
-           t.name + "\"" + fields + extra + R"(}},
-        "outputs": {"out": "n"}})";
+    return example_graph(t, string_value_for, extra, tileable);
 }
 
 std::unique_ptr<Program> compile_quiet(const std::string& text) {

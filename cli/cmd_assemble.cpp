@@ -1,0 +1,220 @@
+// texgraph assemble TILE... -o OUTPUT: joins the regions that `texgraph bake --region` wrote
+// into the one image they are parts of.
+//
+// Each tile carries where it belongs (`texgraph:region` = "x0,y0,x1,y1" in the pixels of the
+// whole image, `texgraph:size` = "WxH"). The tiles must agree on the whole size, channels,
+// bit depth, colour space and output, and cover the image exactly once; pixel values are
+// copied without conversion, so the result is the bits a one-piece bake writes.
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "image/image_io.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+struct AssembleArgs {
+    std::vector<std::string> tiles;
+    std::string output;
+    int tile_size = 64;
+    std::string compression = "zip";
+    std::string max_memory;
+    bool quiet = false;
+};
+
+struct Tile {
+    std::string path;
+    ImageFileInfo info;
+    std::array<int, 4> region{};
+};
+
+/// "x0,y0,x1,y1" with 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h.
+bool parse_region_text(const std::string& text, int w, int h, std::array<int, 4>& out) {
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &out[0], &out[1], &out[2], &out[3], &tail) != 4)
+        return false;
+    return out[0] >= 0 && out[1] >= 0 && out[0] < out[2] && out[1] < out[3] && out[2] <= w && out[3] <= h;
+}
+
+bool parse_size_text(const std::string& text, int& w, int& h) {
+    char tail = 0;
+    return std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) == 2 && w > 0 && h > 0 && w <= 65536 &&
+           h <= 65536;
+}
+
+std::string attribute(const ImageFileInfo& info, const std::string& name) {
+    const auto it = info.texgraph.find(name);
+    return it == info.texgraph.end() ? std::string() : it->second;
+}
+
+int run_assemble(const AssembleArgs& a) {
+    const auto limit = parse_max_memory(a.max_memory);
+    if (!limit) return kExitBadInput;
+    const auto format = format_for_path(a.output);
+    if (!format) {
+        print_error(a.output + ": unsupported output format (use .exr, .tif, .png, .jpg, .tga or .hdr)");
+        return kExitBadInput;
+    }
+    // Read every tile's header first: the whole job is checked before any pixel is read.
+    std::vector<Tile> tiles;
+    int W = 0, H = 0;
+    for (const auto& path : a.tiles) {
+        if (same_path(path, a.output)) {
+            print_error(a.output + ": is one of the tiles; write the assembled image elsewhere");
+            return kExitBadInput;
+        }
+        std::string error;
+        const auto info = read_image_info(path, error);
+        if (!info) {
+            print_error(error);
+            return kExitBadInput;
+        }
+        Tile t{path, *info, {}};
+        const std::string size = attribute(t.info, "texgraph:size"),
+                          region = attribute(t.info, "texgraph:region");
+        int w = 0, h = 0;
+        if (size.empty() || region.empty()) {
+            print_error(path +
+                        ": is not a region of a bake (no texgraph:size and texgraph:region metadata; bake it "
+                        "with --region)");
+            return kExitBadInput;
+        }
+        if (!parse_size_text(size, w, h) || !parse_region_text(region, w, h, t.region)) {
+            print_error(path + ": bad region metadata: texgraph:size '" + size + "', texgraph:region '" +
+                        region + "'");
+            return kExitBadInput;
+        }
+        if (t.region[2] - t.region[0] != t.info.width || t.region[3] - t.region[1] != t.info.height) {
+            print_error(path + ": is " + std::to_string(t.info.width) + "x" + std::to_string(t.info.height) +
+                        " but its region " + region + " is not");
+            return kExitBadInput;
+        }
+        if (tiles.empty()) {
+            W = w;
+            H = h;
+        } else {
+            const Tile& f = tiles.front();
+            auto differs = [&](const std::string& what, const std::string& mine, const std::string& first) {
+                print_error(path + ": " + what + " " + mine + " differs from " + f.path + "'s " + first +
+                            ": the tiles are not parts of one image");
+                return kExitBadInput;
+            };
+            if (w != W || h != H) return differs("whole size", size, attribute(f.info, "texgraph:size"));
+            if (t.info.channels != f.info.channels)
+                return differs("channel count", std::to_string(t.info.channels),
+                               std::to_string(f.info.channels));
+            if (t.info.depth != f.info.depth)
+                return differs("bit depth", bit_depth_name(t.info.depth), bit_depth_name(f.info.depth));
+            if (t.info.srgb != f.info.srgb)
+                return differs("colour space", t.info.srgb ? "sRGB" : "linear",
+                               f.info.srgb ? "sRGB" : "linear");
+            if (attribute(t.info, "texgraph:output") != attribute(f.info, "texgraph:output"))
+                return differs("output", "'" + attribute(t.info, "texgraph:output") + "'",
+                               "'" + attribute(f.info, "texgraph:output") + "'");
+        }
+        tiles.push_back(std::move(t));
+    }
+    const Tile& first = tiles.front();
+    const int nc = first.info.channels;
+    if (!format->supports(first.info.depth)) {
+        print_error(a.output + ": " + format->name + " cannot store the tiles' bit depth " +
+                    bit_depth_name(first.info.depth));
+        return kExitBadInput;
+    }
+    const size_t bytes = Image::bytes_for(W, H, nc) * 2;  // the image and its encoded copy
+    if (bytes > *limit) {
+        print_error("assembling a " + std::to_string(W) + "x" + std::to_string(H) + " image needs about " +
+                    std::to_string(bytes >> 20) + " MiB, " + memory_limit_text(*limit));
+        return kExitBadInput;
+    }
+    // Every pixel exactly once: overlaps are found pairwise, then the areas must add up.
+    uint64_t area = 0;
+    for (size_t i = 0; i < tiles.size(); ++i) {
+        const auto& r = tiles[i].region;
+        area += static_cast<uint64_t>(r[2] - r[0]) * static_cast<uint64_t>(r[3] - r[1]);
+        for (size_t j = 0; j < i; ++j) {
+            const auto& q = tiles[j].region;
+            if (r[0] < q[2] && q[0] < r[2] && r[1] < q[3] && q[1] < r[3]) {
+                print_error(tiles[i].path + ": its region overlaps " + tiles[j].path + "'s");
+                return kExitBadInput;
+            }
+        }
+    }
+    if (area != static_cast<uint64_t>(W) * static_cast<uint64_t>(H)) {
+        print_error("the tiles cover " + std::to_string(area) + " of the " +
+                    std::to_string(static_cast<uint64_t>(W) * static_cast<uint64_t>(H)) + " pixels of the " +
+                    std::to_string(W) + "x" + std::to_string(H) + " image: some are missing");
+        return kExitBadInput;
+    }
+
+    const auto t0 = std::chrono::steady_clock::now();
+    Image whole = Image::uninitialized(W, H, nc);
+    for (const Tile& t : tiles) {
+        std::string error;
+        const auto img = read_image(t.path, error);  // the stored values, not decoded
+        if (!img) {
+            print_error(error);
+            return kExitFailure;
+        }
+        if (img->width() != t.info.width || img->height() != t.info.height || img->channels() != nc) {
+            print_error(t.path + ": changed while being read");
+            return kExitFailure;
+        }
+        for (int y = 0; y < img->height(); ++y)
+            std::copy_n(img->pixel(0, y), static_cast<size_t>(img->width()) * static_cast<size_t>(nc),
+                        whole.pixel(t.region[0], t.region[1] + y));
+    }
+
+    WriteOptions w;
+    w.depth = first.info.depth;
+    w.srgb = false;  // the values are already encoded: copied as they are, tagged as they were
+    w.metadata["oiio:ColorSpace"] = first.info.srgb ? "sRGB" : "Linear";
+    for (const auto& [k, v] : first.info.texgraph)
+        if (k != "texgraph:region" && k != "texgraph:size") w.metadata[k] = v;
+    w.tile = a.tile_size;
+    w.compression = a.compression;
+    if (!create_parent_folder(a.output)) return kExitFailure;
+    WriteTransaction files;
+    std::string error;
+    const bool tiled = mipmapped_format(a.output);
+    w.tiled = tiled;
+    if (!files.write(whole, a.output, w, error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return commit_and_report(files,
+                             {a.output + " (" + std::to_string(W) + "x" + std::to_string(H) + " from " +
+                              std::to_string(tiles.size()) + " tiles" + (tiled ? ", tiled" : "") + ")"},
+                             seconds, a.quiet);
+}
+
+}  // namespace
+
+Run add_assemble_command(CLI::App& app) {
+    auto a = std::make_shared<AssembleArgs>();
+    auto* cmd = app.add_subcommand("assemble", "Join the regions baked with --region into one image");
+    cmd->add_option("tiles", a->tiles, "Region files written by texgraph bake --region (any order)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("-o,--output-path", a->output,
+                    "The whole image: .exr/.tif are written tiled, other formats (.png, ...) as scanlines")
+        ->required();
+    cmd->add_option("--tile-size", a->tile_size, "Tile side of .exr/.tif outputs (default 64)")
+        ->check(CLI::Range(8, 4096));
+    cmd->add_option("--compression", a->compression, "EXR/TIFF compression (default zip)");
+    cmd->add_option("--max-memory", a->max_memory,
+                    "Refuse images that need more memory than this (default: half of this machine's memory)");
+    cmd->add_flag("-q,--quiet", a->quiet, "No summary");
+    return [a] { return run_assemble(*a); };
+}
+
+}  // namespace texgraph::cli
