@@ -2,6 +2,7 @@ add_executable(texgraph
   main.cpp
   common.cpp
   cmd_bake.cpp
+  report.cpp
   bake_volume.cpp
   cmd_validate.cpp
   cmd_nodes.cpp

@@ -12,12 +12,14 @@
 #include <set>
 
 #include "bake/bake.hpp"
+#include "bake/material.hpp"
 #include "bake_volume.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
+#include "report.hpp"
 
 namespace texgraph::cli {
 
@@ -45,6 +47,9 @@ struct BakeArgs {
     bool level_files = false;
     std::string max_memory;  // --max-memory, "" for the default
     VolumeFlags volume;      // 3D bakes only
+    std::string profile;     // --profile unreal|unity|...
+    std::string report;      // --report PATH
+    std::string name;        // --name: {name}, default the graph file's stem
 };
 
 bool parse_size(const std::string& s, int& w, int& h) {
@@ -62,7 +67,122 @@ bool parse_size(const std::string& s, int& w, int& h) {
     return parse_int(s.substr(0, x), w) && parse_int(s.substr(x + 1), h);
 }
 
+/// The images a bake without a profile writes: the outputs and packed images named by
+/// --output, or every output and packed image when -o has {output}, or else the first
+/// output (select_outputs' rules). nullopt after printing an error.
+std::optional<std::vector<MaterialImage>> select_images(const Program& program, const BakeArgs& a) {
+    std::vector<MaterialImage> images;
+    const bool placeholder = a.output_path.find("{output}") != std::string::npos;
+    if (program.packs().empty() || (a.outputs.empty() && !placeholder)) {
+        const auto chosen =
+            select_outputs(program, a.outputs, a.output_path, false, a.quiet, "out/{output}.png");
+        if (!chosen) return std::nullopt;
+        for (const auto* o : *chosen) images.push_back(output_image(program, *o));
+        return images;
+    }
+    std::set<std::string> seen;
+    for (const auto& name : a.outputs) {
+        if (!seen.insert(name).second) continue;
+        if (const ProgramOutput* o = program.output(name)) {
+            images.push_back(output_image(program, *o));
+        } else if (const PackedImage* p = program.pack(name)) {
+            images.push_back(pack_image(program, *p));
+        } else {
+            std::string all;
+            for (const auto& o : program.outputs()) all += (all.empty() ? "" : ", ") + o.name;
+            for (const auto& q : program.packs()) all += ", " + q.name;
+            print_error("--output: the graph has no output or packed image '" + name + "' (it has: " + all +
+                        ")");
+            return std::nullopt;
+        }
+    }
+    if (images.size() > 1 && !placeholder) {
+        print_error("--output names " + std::to_string(images.size()) +
+                    " images but -o has no {output} to tell their files apart (e.g. -o out/{output}.png)");
+        return std::nullopt;
+    }
+    if (!images.empty()) return images;
+    for (const auto& o : program.outputs()) images.push_back(output_image(program, o));
+    for (const auto& q : program.packs()) images.push_back(pack_image(program, q));
+    return images;
+}
+
+/// "r=ao g=roughness b=metallic a=1-roughness": what each channel of an image holds.
+std::string channel_text(const Program& program, const MaterialImage& img) {
+    std::string s;
+    for (size_t c = 0; c < img.channels.size(); ++c) {
+        const PackChannel& ch = img.channels[c];
+        std::string v;
+        if (ch.output < 0) {
+            v = format_constant(ch.invert ? 1 - ch.constant : ch.constant);
+        } else {
+            const ProgramOutput& o = program.outputs()[static_cast<size_t>(ch.output)];
+            v = o.name;
+            if (o.type == ValueType::Color) v += std::string(".") + pack_channel_key(ch.component);
+            if (ch.invert != (img.flip_green && c == 1)) v = "1-" + v;
+        }
+        s += (s.empty() ? "" : " ") +
+             std::string(img.channels.size() == 1 ? "gray" : pack_channel_key(static_cast<int>(c))) + "=" + v;
+    }
+    return s;
+}
+
+/// The report's entry for what an image's channels hold.
+Json channel_json(const Program& program, const MaterialImage& img) {
+    Json channels = Json::array();
+    for (size_t c = 0; c < img.channels.size(); ++c) {
+        const PackChannel& ch = img.channels[c];
+        Json j = {{"channel", img.channels.size() == 1 ? "gray" : pack_channel_key(static_cast<int>(c))}};
+        const bool invert = ch.invert != (img.flip_green && c == 1);
+        if (ch.output < 0) {
+            j["constant"] = invert ? 1 - ch.constant : ch.constant;
+        } else {
+            const ProgramOutput& o = program.outputs()[static_cast<size_t>(ch.output)];
+            j["output"] = o.name;
+            if (o.type == ValueType::Color) j["component"] = pack_channel_key(ch.component);
+            j["invert"] = invert;
+        }
+        channels.push_back(j);
+    }
+    return channels;
+}
+
+int run_bake_2d(const BakeArgs& a, Json& report);
+
 int run_bake(const BakeArgs& a) {
+    if (!is_volume_size(a.size) || (a.profile.empty() && a.report.empty())) {
+        Json unused;
+        if (a.report.empty()) return run_bake_2d(a, unused);
+    } else {
+        print_error(std::string(a.profile.empty() ? "--report" : "--profile") +
+                    " applies to 2D bakes (give --size W or WxH)");
+        return kExitBadInput;
+    }
+    // --report: the job's record, written whatever the outcome, with what went to stderr.
+    Json job = {{"graph", a.graph}, {"status", "failed"}, {"exit_code", kExitFailure}, {"seconds", 0.0}};
+    const auto t0 = std::chrono::steady_clock::now();
+    int code;
+    std::string captured;
+    {
+        StderrCapture capture;
+        code = run_bake_2d(a, job);
+        captured = capture.text();
+    }
+    job["status"] = code == kExitOk ? "ok" : "failed";
+    job["exit_code"] = code;
+    job["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    add_messages(job, captured);
+    if (!job.contains("files")) job["files"] = Json::array();
+    std::string error;
+    if (!write_report(a.report, std::move(job), error)) {
+        print_error(error);
+        return code == kExitOk ? kExitFailure : code;
+    }
+    return code;
+}
+
+int run_bake_2d(const BakeArgs& a, Json& report) {
+    const auto t0 = std::chrono::steady_clock::now();
     if (is_volume_size(a.size) && a.level_files) {
         print_error("--level-files: a 3D bake's mip levels go into one DDS volume texture");
         return kExitBadInput;
@@ -85,13 +205,72 @@ int run_bake(const BakeArgs& a) {
         print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
         return kExitBadInput;
     }
+    std::optional<ExportProfile> profile;
+    if (!a.profile.empty()) {
+        profile = parse_profile(a.profile);
+        if (!profile) {
+            std::string all;
+            for (ExportProfile p : all_profiles())
+                all += (all.empty() ? "" : ", ") + std::string(profile_name(p));
+            print_error("--profile: expected one of " + all + ", got '" + a.profile + "'");
+            return kExitBadInput;
+        }
+        if (!a.outputs.empty()) {
+            print_error("--output and --profile do not combine: a profile decides the files it writes");
+            return kExitBadInput;
+        }
+    }
+    // {name}: the material's name in file names (--name, or the graph file's stem).
+    const std::string name = a.name.empty() ? fs::path(a.graph).stem().string() : a.name;
+    if (name.empty() || name.size() > 128 ||
+        name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+            std::string::npos) {
+        print_error("--name: use letters, digits, '_', '-' and '.' (at most 128), got '" + name + "'");
+        return kExitBadInput;
+    }
+    // With a profile, -o is a folder (the profile's file names in it, as PNG) or a pattern
+    // whose {output} becomes each file's name.
+    std::string pattern = replace_all(a.output_path, "{name}", name);
+    if (profile && pattern.find("{output}") == std::string::npos) {
+        std::error_code ec;
+        if (pattern.empty() || (pattern.back() != '/' && !fs::is_directory(pattern, ec))) {
+            print_error(
+                "-o: --profile writes several files: give a folder (-o out/) or a pattern with {output} "
+                "(-o out/{output}.tga), got '" +
+                a.output_path + "'");
+            return kExitBadInput;
+        }
+        pattern = (fs::path(pattern) / "{output}.png").string();
+    }
+    report["name"] = name;
+    if (profile) report["profile"] = profile_name(*profile);
+
     const auto program = load_graph(a.graph);
     if (!program) return kExitBadInput;
 
-    const auto chosen =
-        select_outputs(*program, a.outputs, a.output_path, false, a.quiet, "out/{output}.png");
-    if (!chosen) return kExitBadInput;
-    const std::vector<const ProgramOutput*>& selected = *chosen;
+    std::vector<MaterialImage> images;
+    Json notes = Json::array();
+    if (profile) {
+        ProfilePlan plan = plan_profile(*profile, *program, name);
+        for (const auto& e : plan.errors) print_error(e);
+        if (!plan.errors.empty()) return kExitBadInput;
+        for (const auto& n : plan.notes) {
+            if (!a.quiet) std::cerr << "texgraph: note: " << n << "\n";
+            notes.push_back(n);
+        }
+        images = std::move(plan.images);
+    } else {
+        BakeArgs b = a;
+        b.output_path = pattern;
+        auto chosen = select_images(*program, b);
+        if (!chosen) return kExitBadInput;
+        images = std::move(*chosen);
+    }
+    report["notes"] = notes;
+    // Every output some image reads is baked once.
+    std::vector<bool> needed(program->outputs().size(), false);
+    for (const auto& img : images)
+        for (int o : image_sources(img)) needed[static_cast<size_t>(o)] = true;
     std::optional<BitDepth> depth;
     std::optional<MipFilter> mip_filter;
     std::optional<WrapMode> wrap;
@@ -114,28 +293,39 @@ int run_bake(const BakeArgs& a) {
     }
 
     struct Job {
-        const ProgramOutput* output;
+        const MaterialImage* image;
         std::string path;
         WriteOptions write;
         bool dds = false;
+        std::string format;  // for the report
     };
     std::vector<Job> jobs;
     std::set<std::string> paths;
     size_t bytes = 0;
-    for (const auto* o : selected) {
-        Job j{o, replace_all(a.output_path, "{output}", o->name), {}};
-        const bool srgb = o->color_space == ColorSpace::Srgb;
+    for (const auto& o : program->outputs())
+        if (needed[static_cast<size_t>(&o - program->outputs().data())])
+            bytes += Image::bytes_for(w, h, channel_count(o.type));
+    for (const MaterialImage& img : images) {
+        const int nc = static_cast<int>(img.channels.size());
+        Job j{&img, replace_all(pattern, "{output}", img.name), {}, false, ""};
+        const bool srgb = img.srgb;
         j.write.srgb = srgb;
+        j.write.unassociated_alpha = nc == 4;
         j.dds = is_dds_path(j.path);
+        // Where a depth the user did not give on the command line comes from, for messages.
+        const std::string depth_source = depth     ? "--bit-depth"
+                                         : profile ? "the profile's or the output's bit depth"
+                                                   : "the output's \"bit_depth\"";
         if (j.dds) {
-            j.write.depth = depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16);
-            const DdsFormat f =
-                dds_format.value_or(default_dds_format(channel_count(o->type), srgb, j.write.depth));
-            if (f == DdsFormat::R16 && channel_count(o->type) != 1) {
-                print_error(j.path + ": --dds-format r16 holds one channel, and output '" + o->name +
-                            "' is a colour");
+            j.write.depth = depth.value_or(
+                img.depth.value_or(img.preferred_depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16)));
+            const DdsFormat f = dds_format.value_or(default_dds_format(nc, srgb, j.write.depth));
+            if (f == DdsFormat::R16 && nc != 1) {
+                print_error(j.path + ": --dds-format r16 holds one channel, and '" + img.name + "' has " +
+                            std::to_string(nc));
                 return kExitBadInput;
             }
+            j.format = "DDS";
         } else {
             const auto format = format_for_path(j.path);
             if (!format) {
@@ -143,24 +333,40 @@ int run_bake(const BakeArgs& a) {
                             ": unsupported image format (use .png, .tif, .exr, .jpg, .tga, .hdr or .dds)");
                 return kExitBadInput;
             }
-            j.write.depth = depth.value_or(format->default_depth(srgb));
+            j.write.depth = resolve_depth(img, *format, depth);
             if (!format->supports(j.write.depth)) {
-                print_error(j.path + ": " + format->name + " cannot store --bit-depth " +
+                print_error(j.path + ": " + format->name + " cannot store " + depth_source + " " +
                             bit_depth_name(j.write.depth));
                 return kExitBadInput;
             }
+            if (nc == 4 && (format->name == "JPEG" || format->name == "HDR")) {
+                print_error(j.path + ": " + format->name + " cannot store the 4 channels of '" + img.name +
+                            "' (use .png, .tga, .tif or .exr)");
+                return kExitBadInput;
+            }
+            j.format = format->name;
         }
         if (!paths.insert(fs::absolute(j.path).lexically_normal().string()).second) {
             print_error(j.path + ": two outputs would write the same file");
             return kExitBadInput;
         }
         if (!check_not_an_input(j.path, a.graph, *program)) return kExitBadInput;
+        if (!a.report.empty() && same_path(j.path, a.report)) {
+            print_error(a.report + ": --report names a file the bake writes");
+            return kExitBadInput;
+        }
         j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
-        j.write.metadata["texgraph:output"] = o->name;
-        bytes += Image::bytes_for(w, h, channel_count(o->type)) * 2;  // float image + encoded copy
-        if (a.mips) bytes += MipPyramid::total_floats(w, h, 1, channel_count(o->type)) * sizeof(float);
+        j.write.metadata["texgraph:output"] = img.name;
+        if (!img.output) j.write.metadata["texgraph:channels"] = channel_text(*program, img);
+        if (profile) j.write.metadata["texgraph:profile"] = profile_name(*profile);
+        if (img.normal_map)
+            j.write.metadata["texgraph:normal_convention"] = normal_convention_name(img.normal_convention);
+        bytes += Image::bytes_for(w, h, nc);                   // encoded copy
+        if (!img.output) bytes += Image::bytes_for(w, h, nc);  // assembled
+        if (a.mips) bytes += MipPyramid::total_floats(w, h, 1, nc) * sizeof(float);
         jobs.push_back(std::move(j));
     }
+    if (!a.report.empty() && !check_not_an_input(a.report, a.graph, *program)) return kExitBadInput;
     const auto limit = parse_max_memory(a.max_memory);
     if (!limit) return kExitBadInput;
     if (bytes > *limit) {
@@ -175,21 +381,21 @@ int run_bake(const BakeArgs& a) {
     opts.height = h;
     opts.threads = a.threads;
     opts.tile_size = a.tile_size;
-    for (const auto* o : selected) opts.outputs.push_back(o->name);
+    for (const auto& o : program->outputs())
+        if (needed[static_cast<size_t>(&o - program->outputs().data())]) opts.outputs.push_back(o.name);
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
-    const auto t0 = std::chrono::steady_clock::now();
     const bool rebake = a.mips && a.mip_mode == "rebake";
-    std::vector<BakedImage> images;
+    std::vector<BakedImage> baked;
     std::vector<BakedPyramid> pyramids;
     if (rebake)
         pyramids = bake_2d_pyramids(*program, opts);
     else
-        images = bake_2d(*program, opts);
+        baked = bake_2d(*program, opts);
     // A value that is not finite would go into the files as garbage (or be clamped
     // silently): report the pixel and the node that made it, and write nothing.
     if (!rebake) {
-        if (const auto bad = find_non_finite(*program, images)) {
+        if (const auto bad = find_non_finite(*program, baked)) {
             const char* what = bad->nan ? "NaN" : "infinity";
             const std::string where = " at pixel (" + std::to_string(bad->x) + ", " + std::to_string(bad->y) +
                                       ") of output '" + bad->output->name + "'; nothing was written";
@@ -205,40 +411,100 @@ int run_bake(const BakeArgs& a) {
             return kExitBadInput;
         }
     }
-    if (a.mips && !rebake) {
-        for (const auto& b : images) {
-            MipOptions mo;
-            mo.filter = *mip_filter;
-            mo.wrap = *wrap;
-            mo.threads = a.threads;
-            mo.normal_map = b.output->name == "normal" && b.image.channels() == 3;
-            pyramids.push_back({b.output, build_mip_pyramid(b.image, mo)});
+    // The baked outputs by program output index, as views (level k of each for rebakes).
+    auto output_views = [&](int level) {
+        std::vector<ImageView> views(program->outputs().size());
+        for (const auto& b : baked)
+            views[static_cast<size_t>(b.output - program->outputs().data())] = b.image.view();
+        for (const auto& p : pyramids) {
+            const MipLevel& l = p.pyramid.level(level);
+            views[static_cast<size_t>(p.output - program->outputs().data())] = {
+                p.pyramid.data(level), l.width, l.height, p.pyramid.channels()};
         }
-    }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return views;
+    };
 
     // Every file is written under a temporary name first; all are renamed into place only
     // when all were written, so a failure leaves no new file and every old one intact.
     WriteTransaction files;
     std::vector<std::string> summary;
+    Json report_files = Json::array();
     for (const Job& j : jobs) {
         if (!create_parent_folder(j.path)) return kExitFailure;
+        const MaterialImage& img = *j.image;
         std::string error;
-        const int nc = channel_count(j.output->type);
+        const int nc = static_cast<int>(img.channels.size());
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
         std::string what = std::to_string(w) + "x" + std::to_string(h) + ", " + std::to_string(nc) +
                            (nc == 1 ? " channel, " : " channels, ");
+        bool srgb_file = j.write.srgb && integer;
+        std::string depth_name = bit_depth_name(j.write.depth);
         if (j.dds) {
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
             what += std::string("DDS ") + dds_format_name(f);
+            srgb_file = f == DdsFormat::Rgba8Srgb;
+            depth_name = f == DdsFormat::Rgba16f ? "half" : f == DdsFormat::R16 ? "16" : "8";
         } else {
-            what += std::string(bit_depth_name(j.write.depth)) + (integer ? "-bit " : " ") +
-                    (j.write.srgb && integer ? "sRGB" : "linear");
+            what += depth_name + (integer ? "-bit " : " ") + (srgb_file ? "sRGB" : "linear");
         }
+        if (!img.output) what += ": " + channel_text(*program, img);
+        // The report's record of each file this job writes.
+        auto record = [&](const std::string& path, int width, int height, int levels, int level) {
+            Json f = {{"path", path},
+                      {"name", img.name},
+                      {"format", j.format},
+                      {"width", width},
+                      {"height", height},
+                      {"channels", nc},
+                      {"bit_depth", depth_name},
+                      {"color_space", srgb_file ? "srgb" : "linear"},
+                      {"outputs", Json::array()},
+                      {"channel_map", channel_json(*program, img)}};
+            for (int o : image_sources(img))
+                f["outputs"].push_back(program->outputs()[static_cast<size_t>(o)].name);
+            if (img.normal_map) f["normal_convention"] = normal_convention_name(img.normal_convention);
+            if (levels > 1) f["mip_levels"] = levels;
+            if (level >= 0) f["mip_level"] = level;
+            report_files.push_back(f);
+        };
         if (a.mips) {
-            // The pyramid of this job's output (the bakes keep the graph's order).
-            const auto it = std::find_if(pyramids.begin(), pyramids.end(),
-                                         [&](const BakedPyramid& p) { return p.output == j.output; });
+            // The image's pyramid: the output's own when the image is one output as is,
+            // else assembled (rebake: level by level from the outputs' pyramids; filter:
+            // from the assembled base image).
+            MipPyramid assembled;
+            const MipPyramid* pyramid = nullptr;
+            if (rebake) {
+                const auto it = std::find_if(pyramids.begin(), pyramids.end(),
+                                             [&](const BakedPyramid& p) { return p.output == img.output; });
+                if (img.output && it != pyramids.end()) {
+                    pyramid = &it->pyramid;
+                } else {
+                    assembled = MipPyramid(w, h, 1, nc);
+                    Image level;
+                    for (int k = 0; k < assembled.levels(); ++k) {
+                        const MipLevel& l = assembled.level(k);
+                        assemble_image(img, output_views(k), l.width, l.height, level);
+                        std::copy_n(level.data(), level.size(), assembled.data(k));
+                    }
+                    pyramid = &assembled;
+                }
+            } else {
+                MipOptions mo;
+                mo.filter = *mip_filter;
+                mo.wrap = *wrap;
+                mo.threads = a.threads;
+                mo.normal_map = img.normal_map && nc == 3;
+                if (img.output) {
+                    const auto it = std::find_if(baked.begin(), baked.end(),
+                                                 [&](const BakedImage& b) { return b.output == img.output; });
+                    assembled = build_mip_pyramid(it->image, mo);
+                } else {
+                    Image base;
+                    assemble_image(img, output_views(0), w, h, base);
+                    assembled = build_mip_pyramid(base, mo);
+                }
+                pyramid = &assembled;
+            }
             MipWriteOptions mw;
             mw.file = j.write;
             mw.file.metadata["texgraph:mip_mode"] = a.mip_mode;
@@ -247,18 +513,34 @@ int run_bake(const BakeArgs& a) {
             mw.dds = dds_format;
             mw.level_files = a.level_files;
             std::vector<std::string> written;
-            if (!write_mip_pyramid(files, it->pyramid, j.path, mw, written, error)) {
+            if (!write_mip_pyramid(files, *pyramid, j.path, mw, written, error)) {
                 print_error(error);
                 return kExitFailure;
             }
-            what += ", " + std::to_string(it->pyramid.levels()) + " mip levels";
+            if (written.size() == 1) {
+                record(written[0], w, h, pyramid->levels(), -1);
+            } else {
+                for (size_t k = 0; k < written.size(); ++k) {
+                    const MipLevel& l = pyramid->level(static_cast<int>(k));
+                    record(written[k], l.width, l.height, 1, static_cast<int>(k));
+                }
+            }
+            what += ", " + std::to_string(pyramid->levels()) + " mip levels";
             summary.push_back("wrote " +
                               (written.size() == 1 ? written[0] : written[0] + " ... " + written.back()) +
                               " (" + what + ")");
             continue;
         }
-        const auto it = std::find_if(images.begin(), images.end(),
-                                     [&](const BakedImage& b) { return b.output == j.output; });
+        Image assembled;
+        const Image* pixels = nullptr;
+        if (img.output) {
+            pixels = &std::find_if(baked.begin(), baked.end(), [&](const BakedImage& b) {
+                          return b.output == img.output;
+                      })->image;
+        } else {
+            assemble_image(img, output_views(0), w, h, assembled);
+            pixels = &assembled;
+        }
         bool ok;
         if (j.dds) {
             // One level: a DDS without mips.
@@ -267,18 +549,24 @@ int run_bake(const BakeArgs& a) {
             mw.file = j.write;
             mw.dds = dds_format;
             std::vector<std::string> written;
-            std::copy_n(it->image.data(), it->image.size(), single.data(0));
+            std::copy_n(pixels->data(), pixels->size(), single.data(0));
             ok = write_mip_pyramid(files, single, j.path, mw, written, error);
         } else {
-            ok = files.write(it->image, j.path, j.write, error);
+            ok = files.write(*pixels, j.path, j.write, error);
         }
         if (!ok) {
             print_error(error);
             return kExitFailure;
         }
+        record(j.path, w, h, 1, -1);
         summary.push_back("wrote " + j.path + " (" + what + ")");
     }
-    return commit_and_report(files, summary, seconds, a.quiet);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report["width"] = w;
+    report["height"] = h;
+    const int code = commit_and_report(files, summary, seconds, a.quiet);
+    if (code == kExitOk) report["files"] = report_files;
+    return code;
 }
 
 }  // namespace
@@ -302,6 +590,17 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
+    cmd->add_option(
+        "--profile", args->profile,
+        "Export profile: unreal, unity, unity_hdrp, godot, gltf or blender. Writes the engine's set of "
+        "files (packing, normal convention, colour spaces, bit depths, names); -o is then a folder "
+        "(out/) or a pattern with {output}");
+    cmd->add_option("--report", args->report,
+                    "Write a JSON report of the bake (every file: path, bytes, format, size, channels, bit "
+                    "depth, colour space, contents), also when the bake fails");
+    cmd->add_option("--name", args->name,
+                    "The material's name, {name} in -o and in profile file names (default: the graph file's "
+                    "name without extension)");
     cmd->add_option("--max-memory", args->max_memory,
                     "Refuse bakes that need more memory than this: 512M, 4G, ... (default: half of this "
                     "machine's memory)");

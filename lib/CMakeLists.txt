@@ -5,6 +5,7 @@ add_library(texgraph_graph STATIC
   graph/node_type.cpp
   graph/eval.cpp
   graph/program.cpp
+  graph/material.cpp
   nodes/nodes.cpp
   nodes/noise.cpp
   nodes/fractal.cpp
@@ -51,5 +52,6 @@ target_link_libraries(texgraph_volume PUBLIC texgraph_image
 
 add_library(texgraph_bake STATIC
   bake/bake.cpp
+  bake/material.cpp
 )
 target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb)

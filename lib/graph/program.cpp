@@ -19,6 +19,12 @@ const ProgramOutput* Program::output(std::string_view name) const {
     return nullptr;
 }
 
+const PackedImage* Program::pack(std::string_view name) const {
+    for (const auto& p : m_packs)
+        if (p.name == name) return &p;
+    return nullptr;
+}
+
 std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Diagnostics& diags) {
     JsonError err;
     auto root = parse_json(text, err);
@@ -138,6 +144,8 @@ private:
     std::vector<int> topological_order();
     void infer_types(const std::vector<int>& order);
     void read_outputs(const JsonValue& outputs);
+    void read_pack(const JsonValue& root);
+    bool read_pack_channel(const std::string& pack, const JsonValue::Member& m, PackChannel& ch);
     std::vector<bool> used_nodes();
     void analyse_periods(const std::vector<int>& order, const std::vector<bool>& used);
     void check_costs(const std::vector<int>& order, const std::vector<bool>& used);
@@ -148,8 +156,11 @@ private:
         std::string node;
         SourceLoc loc;
         std::optional<ColorSpace> color_space;
+        std::string bit_depth;
+        std::optional<NormalConvention> normal_convention;
     };
     std::vector<OutputSpec> m_output_specs;
+    std::vector<PackedImage> m_packs;
 };
 
 void Compiler::read_top_level() {
@@ -158,8 +169,8 @@ void Compiler::read_top_level() {
         error(root.loc, nullptr, "", "a graph file must be a JSON object, got " + root.describe());
         return;
     }
-    static const std::vector<std::string> kKeys = {"texgraph", "tileable", "nodes",
-                                                   "outputs",  "name",     "description"};
+    static const std::vector<std::string> kKeys = {"texgraph", "tileable",    "nodes", "outputs",
+                                                   "name",     "description", "pack"};
     for (const auto& m : root.members)
         if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
             error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
@@ -597,10 +608,31 @@ void Compiler::read_outputs(const JsonValue& root) {
                         error(f.value.loc, nullptr, "",
                               "output '" + m.key + "': \"color_space\" must be \"srgb\" or \"linear\", got " +
                                   f.value.describe());
+                } else if (f.key == "bit_depth") {
+                    const JsonValue& d = f.value;
+                    if (d.is_number() && (d.number == 8 || d.number == 16))
+                        spec.bit_depth = d.number == 8 ? "8" : "16";
+                    else if (d.is_string() && (d.string == "half" || d.string == "float"))
+                        spec.bit_depth = d.string;
+                    else
+                        error(d.loc, nullptr, "",
+                              "output '" + m.key +
+                                  "': \"bit_depth\" must be 8, 16, \"half\" or \"float\", got " +
+                                  d.describe());
+                } else if (f.key == "normal_convention") {
+                    if (f.value.is_string() && f.value.string == "opengl")
+                        spec.normal_convention = NormalConvention::OpenGl;
+                    else if (f.value.is_string() && f.value.string == "directx")
+                        spec.normal_convention = NormalConvention::DirectX;
+                    else
+                        error(f.value.loc, nullptr, "",
+                              "output '" + m.key +
+                                  "': \"normal_convention\" must be \"opengl\" or \"directx\", got " +
+                                  f.value.describe());
                 } else {
                     error(f.key_loc, nullptr, "",
                           "output '" + m.key + "': unknown key \"" + f.key + "\"" +
-                              suggest(f.key, {"node", "color_space"}));
+                              suggest(f.key, {"node", "color_space", "bit_depth", "normal_convention"}));
                 }
             }
             if (!node) {
@@ -626,8 +658,199 @@ void Compiler::read_outputs(const JsonValue& root) {
         }
         spec.node = node->string;
         spec.loc = node->loc;
+        if (const PendingNode& n = m_nodes[m_index[spec.node]];
+            spec.normal_convention && n.typed && n.output != ValueType::Color) {
+            error(m.value.find("normal_convention")->value.loc, nullptr, "",
+                  "output '" + m.key + "': \"normal_convention\" is for normal maps, and node '" + n.id +
+                      "' gives a float");
+            continue;
+        }
         m_output_specs.push_back(spec);
     }
+}
+
+void Compiler::read_pack(const JsonValue& root) {
+    const auto* pack = root.find("pack");
+    if (!pack) return;
+    const JsonValue& p = pack->value;
+    if (!p.is_object()) {
+        error(p.loc, nullptr, "",
+              "\"pack\" must be an object of image name -> channel map (e.g. {\"orm\": {\"r\": \"ao\", "
+              "\"g\": \"roughness\", \"b\": \"metallic\"}}), got " +
+                  p.describe());
+        return;
+    }
+    constexpr size_t kMaxPacks = 64;  // each is a full-size image in memory
+    if (p.members.size() > kMaxPacks) {
+        error(p.loc, nullptr, "",
+              "too many packed images: " + std::to_string(p.members.size()) + " (at most " +
+                  std::to_string(kMaxPacks) + ")");
+        return;
+    }
+    for (const auto& m : p.members) {
+        if (!valid_name(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "invalid packed image name \"" + m.key + "\": use letters, digits, '_', '-' and '.'");
+            continue;
+        }
+        if (std::any_of(m_output_specs.begin(), m_output_specs.end(),
+                        [&](const OutputSpec& o) { return o.name == m.key; })) {
+            error(m.key_loc, nullptr, "",
+                  "pack '" + m.key +
+                      "': an output has that name too (packed images and outputs share the "
+                      "{output} file names)");
+            continue;
+        }
+        if (!m.value.is_object() || m.value.members.empty()) {
+            error(m.value.loc, nullptr, "",
+                  "pack '" + m.key +
+                      "' must be an object of channel (\"r\", \"g\", \"b\", \"a\") -> output " +
+                      "or constant, got " + (m.value.is_object() ? "an empty object" : m.value.describe()));
+            continue;
+        }
+        PackedImage img;
+        img.name = m.key;
+        img.loc = m.key_loc;
+        img.channels.resize(m.value.find("a") ? 4 : 3);  // absent r, g, b channels hold 0
+        bool ok = true;
+        for (const auto& c : m.value.members) {
+            static const std::vector<std::string> kChannels = {"r", "g", "b", "a"};
+            const auto it = std::find(kChannels.begin(), kChannels.end(), c.key);
+            if (it == kChannels.end()) {
+                error(c.key_loc, nullptr, "",
+                      "pack '" + m.key + "': unknown channel \"" + c.key +
+                          "\" (use \"r\", \"g\", \"b\" or \"a\")");
+                ok = false;
+                continue;
+            }
+            ok = read_pack_channel(m.key, c, img.channels[static_cast<size_t>(it - kChannels.begin())]) && ok;
+        }
+        if (ok) m_packs.push_back(std::move(img));
+    }
+}
+
+bool Compiler::read_pack_channel(const std::string& pack, const JsonValue::Member& m, PackChannel& ch) {
+    const std::string where = "pack '" + pack + "': channel '" + m.key + "': ";
+    const JsonValue& v = m.value;
+    const JsonValue* output = nullptr;   // a string naming an output ("ao", "albedo.r")
+    const JsonValue* channel = nullptr;  // {"channel": "r"}
+    const JsonValue* value = nullptr;    // a constant
+    if (v.is_string()) {
+        output = &v;
+    } else if (v.is_number()) {
+        value = &v;
+    } else if (v.is_object()) {
+        for (const auto& f : v.members) {
+            if (f.key == "output") {
+                output = &f.value;
+            } else if (f.key == "channel") {
+                channel = &f.value;
+            } else if (f.key == "value") {
+                value = &f.value;
+            } else if (f.key == "invert") {
+                if (!f.value.is_bool()) {
+                    error(f.value.loc, nullptr, "",
+                          where + "\"invert\" must be true or false, got " + f.value.describe());
+                    return false;
+                }
+                ch.invert = f.value.boolean;
+            } else {
+                error(f.key_loc, nullptr, "",
+                      where + "unknown key \"" + f.key + "\"" +
+                          suggest(f.key, {"output", "channel", "value", "invert"}));
+                return false;
+            }
+        }
+        if ((output != nullptr) == (value != nullptr)) {
+            error(v.loc, nullptr, "",
+                  where + (output ? "give \"output\" or \"value\", not both"
+                                  : "needs \"output\" (an output's name) or \"value\" (a constant)"));
+            return false;
+        }
+        if (channel && !output) {
+            error(channel->loc, nullptr, "", where + "\"channel\" picks a channel of an \"output\"");
+            return false;
+        }
+    } else {
+        error(v.loc, nullptr, "",
+              where +
+                  "must be an output's name, a constant in [0, 1] or {\"output\": name, \"invert\": true}, "
+                  "got " +
+                  v.describe());
+        return false;
+    }
+    if (value) {
+        if (!value->is_number() || !std::isfinite(value->number) || value->number < 0 || value->number > 1) {
+            error(value->loc, nullptr, "",
+                  where + "a constant must be a number in [0, 1], got " + value->describe());
+            return false;
+        }
+        ch.constant = static_cast<float>(value->number);
+        return true;
+    }
+    if (!output->is_string()) {
+        error(output->loc, nullptr, "",
+              where + "\"output\" must be an output's name, got " + output->describe());
+        return false;
+    }
+    // "albedo.r" is channel r of output albedo, unless an output is named "albedo.r" itself.
+    std::string name = output->string;
+    std::string component;
+    const auto index_of = [&](const std::string& n) {
+        for (size_t i = 0; i < m_output_specs.size(); ++i)
+            if (m_output_specs[i].name == n) return static_cast<int>(i);
+        return -1;
+    };
+    int index = index_of(name);
+    const size_t dot = name.rfind('.');
+    if (index < 0 && dot != std::string::npos && index_of(name.substr(0, dot)) >= 0) {
+        component = name.substr(dot + 1);
+        name = name.substr(0, dot);
+        index = index_of(name);
+    }
+    if (index < 0) {
+        std::vector<std::string> names;
+        for (const auto& o : m_output_specs) names.push_back(o.name);
+        error(output->loc, nullptr, "", where + "unknown output '" + name + "'" + suggest(name, names));
+        return false;
+    }
+    if (channel) {
+        if (!component.empty()) {
+            error(channel->loc, nullptr, "",
+                  where + "the output '" + output->string + "' already names a channel");
+            return false;
+        }
+        if (!channel->is_string()) {
+            error(channel->loc, nullptr, "",
+                  where + "\"channel\" must be \"r\", \"g\" or \"b\", got " + channel->describe());
+            return false;
+        }
+        component = channel->string;
+    }
+    const PendingNode& n = m_nodes[m_index[m_output_specs[static_cast<size_t>(index)].node]];
+    const bool colour = n.typed && n.output == ValueType::Color;
+    if (!component.empty()) {
+        const std::string kComponents = "rgb";
+        if (component.size() != 1 || kComponents.find(component[0]) == std::string::npos) {
+            error(channel ? channel->loc : output->loc, nullptr, "",
+                  where + "a colour output's channel is r, g or b, got '" + component + "'");
+            return false;
+        }
+        if (n.typed && !colour) {
+            error(channel ? channel->loc : output->loc, nullptr, "",
+                  where + "output '" + name + "' is a float and has no channel '" + component + "'");
+            return false;
+        }
+        ch.component = static_cast<int>(kComponents.find(component[0]));
+    } else if (colour) {
+        error(output->loc, nullptr, "",
+              where + "output '" + name +
+                  "' is a colour; one channel holds a float: name one of its channels ('" + name +
+                  ".r') or convert it with a 'luminance' node");
+        return false;
+    }
+    ch.output = index;
+    return true;
 }
 
 const float* Compiler::constant_block(const std::array<float, 3>& v) {
@@ -812,8 +1035,14 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         ProgramOutput out;
         out.name = o.name;
         out.type = n.output;
-        out.color_space =
-            o.color_space.value_or(n.output == ValueType::Color ? ColorSpace::Srgb : ColorSpace::Linear);
+        // A known material name (albedo, normal, ...) sets the colour space it is stored in.
+        const MaterialOutputInfo* material = material_output_info(o.name);
+        const bool srgb = material ? material->srgb : n.output == ValueType::Color;
+        out.color_space = o.color_space.value_or(srgb ? ColorSpace::Srgb : ColorSpace::Linear);
+        out.bit_depth = o.bit_depth;
+        out.normal_map =
+            n.output == ValueType::Color && (o.normal_convention || (material && material->normal_map));
+        out.normal_convention = o.normal_convention.value_or(NormalConvention::OpenGl);
         out.source.type = n.output;
         if (folded[m_index[o.node]]) {
             out.source.constant = *folded[m_index[o.node]];
@@ -823,6 +1052,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         }
         m_program->m_outputs.push_back(out);
     }
+    m_program->m_packs = std::move(m_packs);
 }
 
 std::unique_ptr<Program> Compiler::run() {
@@ -833,6 +1063,7 @@ std::unique_ptr<Program> Compiler::run() {
     const std::vector<int> order = topological_order();
     infer_types(order);
     read_outputs(m_file.root);
+    read_pack(m_file.root);
     for (auto& n : m_nodes) {
         if (!n.ok || !n.type || !n.typed) continue;
         if (m_tileable && !n.type->tileable)

@@ -16,6 +16,7 @@
 #include "graph/diagnostics.hpp"
 #include "graph/eval.hpp"
 #include "graph/json.hpp"
+#include "graph/material.hpp"
 #include "graph/node_type.hpp"
 
 namespace texgraph {
@@ -56,6 +57,13 @@ struct ProgramOutput {
     InputRef source;
     ColorSpace color_space = ColorSpace::Linear;
     ValueType type = ValueType::Float;
+    /// The output's `"bit_depth"`: "8", "16", "half" or "float" as --bit-depth names them;
+    /// empty when the file gives none (the material name's or the format's default applies).
+    std::string bit_depth;
+    /// Whether the channels hold a normal map (0.5 * n + 0.5): a colour output named
+    /// `normal`, or one with "normal_convention". Mips renormalise it; profiles flip it.
+    bool normal_map = false;
+    NormalConvention normal_convention = NormalConvention::OpenGl;
 };
 
 class Program {
@@ -63,6 +71,9 @@ public:
     const std::vector<ProgramNode>& nodes() const { return m_nodes; }
     const std::vector<ProgramOutput>& outputs() const { return m_outputs; }
     const ProgramOutput* output(std::string_view name) const;
+    /// The packed images of the graph's "pack", in file order (material.hpp).
+    const std::vector<PackedImage>& packs() const { return m_packs; }
+    const PackedImage* pack(std::string_view name) const;
     bool tileable() const { return m_tileable; }
     /// A file a node of the program reads, and the node's id.
     struct InputFile {
@@ -81,6 +92,7 @@ private:
     std::vector<InputFile> m_input_files;
     std::vector<ProgramNode> m_nodes;
     std::vector<ProgramOutput> m_outputs;
+    std::vector<PackedImage> m_packs;
     std::vector<std::unique_ptr<float[]>> m_constants;
 };
 

@@ -194,6 +194,7 @@ OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const 
     spec.attribute("oiio:ColorSpace", options.srgb && integer ? "sRGB" : "Linear");
     spec.attribute("Software", "texgraph");
     if (img.channels == 4) spec.alpha_channel = 3;
+    if (options.unassociated_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);
     if (format.name == "OpenEXR" || format.name == "TIFF") spec.attribute("compression", options.compression);
     return spec;
