@@ -16,6 +16,7 @@ add_executable(texgraph_tests
   nodes/bombing_test.cpp
   bake/bake_test.cpp
   bake/soak_test.cpp
+  bake/material_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
   mip/mip_test.cpp
@@ -25,8 +26,10 @@ add_executable(texgraph_tests
   nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
+  graph/material_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
+  cli/material_cli_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.

@@ -687,6 +687,16 @@ void Compiler::read_pack(const JsonValue& root) {
                   std::to_string(kMaxPacks) + ")");
         return;
     }
+    // The channel map itself in place of image name -> channel map: one error, with the fix.
+    if (!p.members.empty() && std::all_of(p.members.begin(), p.members.end(), [](const JsonValue::Member& m) {
+            return (m.key == "r" || m.key == "g" || m.key == "b" || m.key == "a") && !m.value.is_object();
+        })) {
+        error(
+            p.loc, nullptr, "",
+            "\"pack\" maps image names to channel maps: put the channels under the packed image's name, e.g. "
+            "\"pack\": {\"orm\": {\"r\": \"ao\", \"g\": \"roughness\", \"b\": \"metallic\"}}");
+        return;
+    }
     for (const auto& m : p.members) {
         if (!valid_name(m.key)) {
             error(m.key_loc, nullptr, "",

@@ -37,10 +37,6 @@ struct WriteOptions {
     /// Encode with the sRGB curve (integer depths only; float files stay linear). An alpha
     /// channel (the last of 2 or 4) is never encoded.
     bool srgb = false;
-    /// The fourth channel is data (a packed map's smoothness), not coverage: written as
-    /// given, never divided by as PNG and Targa writers otherwise do, and tagged
-    /// unassociated (`oiio:UnassociatedAlpha`).
-    bool unassociated_alpha = false;
     std::map<std::string, std::string> metadata;
     /// Mipmapped files only: the wrap mode OpenImageIO's texture system applies at the
     /// borders ("periodic", "clamp", "mirror" or "black"), and the tile side.
@@ -49,6 +45,10 @@ struct WriteOptions {
     /// EXR and TIFF compression, as OpenImageIO names it: "zip" (the default), "zip:1"
     /// (faster, larger), "piz", "rle", "none", ...
     std::string compression = "zip";
+    /// The fourth channel is data (a packed map's smoothness), not coverage: written as
+    /// given, never divided by as PNG and Targa writers otherwise do, and tagged
+    /// unassociated (`oiio:UnassociatedAlpha`).
+    bool unassociated_alpha = false;
 };
 
 /// Whether the format of `path` can hold a tiled mip pyramid in one file (EXR, TIFF).

@@ -239,6 +239,30 @@ const std::vector<BadInput>& bad_inputs() {
          "bad_color_space.json:6:57: error: output 'height': \"color_space\" must be \"srgb\" or \"linear\", "
          "got "
          "\"sRGB\""},
+        // Material outputs and packed images (docs/materials.md).
+        {"bad_output_bit_depth.json", 2,
+         "bad_output_bit_depth.json:6:55: error: output 'height': \"bit_depth\" must be 8, 16, \"half\" or "
+         "\"float\", got 24"},
+        {"bad_pack_unknown_output.json", 2,
+         "bad_pack_unknown_output.json:7:36: error: pack 'orm': channel 'g': unknown output 'rougness' (did "
+         "you mean 'roughness'?)"},
+        {"bad_pack_colour_channel.json", 2,
+         "bad_pack_colour_channel.json:8:26: error: pack 'mask': channel 'r': output 'albedo' is a colour; "
+         "one "
+         "channel holds a float: name one of its channels ('albedo.r') or convert it with a 'luminance' "
+         "node"},
+        {"bad_pack_channel_key.json", 2,
+         "bad_pack_channel_key.json:7:27: error: pack 'ms': unknown channel \"alpha\" (use \"r\", \"g\", "
+         "\"b\" "
+         "or \"a\")"},
+        {"bad_pack_constant.json", 2,
+         "bad_pack_constant.json:7:25: error: pack 'orm': channel 'r': a constant must be a number in [0, "
+         "1], "
+         "got 1.5"},
+        {"bad_pack_not_object.json", 2,
+         "bad_pack_not_object.json:7:11: error: \"pack\" maps image names to channel maps: put the channels "
+         "under the packed image's name, e.g. \"pack\": {\"orm\": {\"r\": \"ao\", \"g\": \"roughness\", "
+         "\"b\": \"metallic\"}}"},
         {"invalid_node_id.json", 2,
          "invalid_node_id.json:4:5: error: invalid node id \"base/1\": use letters, digits, '_', '-' and "
          "'.'"},
@@ -347,8 +371,14 @@ TEST(Cli, EverySampleBakesToPng) {
             EXPECT_EQ(img.height(), 64);
             EXPECT_EQ(img.channels(), o.type == ValueType::Color ? 3 : 1) << o.name;
         }
+        for (const auto& p : program->packs()) {  // and one per packed image (docs/materials.md)
+            expected.push_back(p.name + ".png");
+            EXPECT_EQ(read_ok(out / (p.name + ".png")).channels(), static_cast<int>(p.channels.size()))
+                << p.name;
+        }
         std::sort(expected.begin(), expected.end());
-        EXPECT_EQ(list_dir(out), expected) << "exactly one file per output, no temporary files";
+        EXPECT_EQ(list_dir(out), expected)
+            << "exactly one file per output and packed image, no temporary files";
     }
 }
 
