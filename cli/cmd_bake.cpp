@@ -150,13 +150,14 @@ Json channel_json(const Program& program, const MaterialImage& img) {
 int run_bake_2d(const BakeArgs& a, Json& report);
 
 int run_bake(const BakeArgs& a) {
-    if (!is_volume_size(a.size) || (a.profile.empty() && a.report.empty())) {
-        Json unused;
-        if (a.report.empty()) return run_bake_2d(a, unused);
-    } else {
-        print_error(std::string(a.profile.empty() ? "--report" : "--profile") +
-                    " applies to 2D bakes (give --size W or WxH)");
+    if (is_volume_size(a.size) && (!a.profile.empty() || !a.report.empty() || !a.name.empty())) {
+        const char* flag = !a.profile.empty() ? "--profile" : !a.report.empty() ? "--report" : "--name";
+        print_error(std::string(flag) + " applies to 2D bakes (give --size W or WxH)");
         return kExitBadInput;
+    }
+    if (a.report.empty()) {
+        Json unused;
+        return run_bake_2d(a, unused);
     }
     // --report: the job's record, written whatever the outcome, with what went to stderr.
     Json job = {{"graph", a.graph}, {"status", "failed"}, {"exit_code", kExitFailure}, {"seconds", 0.0}};
@@ -182,7 +183,6 @@ int run_bake(const BakeArgs& a) {
 }
 
 int run_bake_2d(const BakeArgs& a, Json& report) {
-    const auto t0 = std::chrono::steady_clock::now();
     if (is_volume_size(a.size) && a.level_files) {
         print_error("--level-files: a 3D bake's mip levels go into one DDS volume texture");
         return kExitBadInput;
@@ -385,6 +385,7 @@ int run_bake_2d(const BakeArgs& a, Json& report) {
         if (needed[static_cast<size_t>(&o - program->outputs().data())]) opts.outputs.push_back(o.name);
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
+    const auto t0 = std::chrono::steady_clock::now();
     const bool rebake = a.mips && a.mip_mode == "rebake";
     std::vector<BakedImage> baked;
     std::vector<BakedPyramid> pyramids;

@@ -230,7 +230,9 @@ ProfilePlan plan_profile(ExportProfile profile, const Program& program, const st
         img.name = std::string(spec.stem);
         img.name.replace(img.name.find("{name}"), 6, name);
         img.srgb = spec.srgb;
-        img.depth = bits_depth(spec.bits);
+        // The profile's depth is a preference (a Targa gets 8-bit heights); the graph's own
+        // "bit_depth" for an output is a requirement.
+        img.preferred_depth = bits_depth(spec.bits);
         if (spec.single) {
             const ProgramOutput* o = program.output(spec.single);
             if (!o) continue;
@@ -238,7 +240,7 @@ ProfilePlan plan_profile(ExportProfile profile, const Program& program, const st
             const MaterialImage own = output_image(program, *o);
             img.output = o;
             img.channels = own.channels;
-            if (own.depth) img.depth = own.depth;  // the graph's own "bit_depth" wins
+            img.depth = own.depth;
             img.normal_map = o->normal_map;
             if (img.normal_map) {
                 img.normal_convention = convention;

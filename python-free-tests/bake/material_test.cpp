@@ -107,7 +107,8 @@ TEST(MaterialBake, BitDepthComesFromTheFlagThenTheOutputThenThePreferenceThenThe
     EXPECT_EQ(resolve_depth(ao, png, BitDepth::U8), BitDepth::U8);        // and --bit-depth over it
 }
 
-/// What a profile's plan says about one file.
+/// What a profile's plan says about one file (depth: required, else preferred, else float
+/// for "the format's default").
 struct Planned {
     int channels;
     bool srgb;
@@ -138,7 +139,7 @@ std::map<std::string, Planned> plan_of(const Program& p, ExportProfile profile,
     std::map<std::string, Planned> files;
     for (const auto& img : plan.images)
         files[img.name] = {static_cast<int>(img.channels.size()), img.srgb,
-                           img.depth.value_or(BitDepth::Float), channel_map(p, img)};
+                           img.depth.value_or(img.preferred_depth.value_or(BitDepth::Float)), channel_map(p, img)};
     return files;
 }
 
@@ -200,7 +201,7 @@ TEST(MaterialProfiles, EachProfilePlansItsEnginesFiles) {
                            {"m_normal", {3, false, U8, "-"}},
                            {"m_occlusionRoughnessMetallic", {3, false, U8, "r=ao g=roughness b=metallic"}},
                            {"m_emissive", {3, true, U8, "-"}},
-                           {"m_height", {1, false, BitDepth::Float, "-"}},  // no glTF slot: its own defaults
+                           {"m_height", {1, false, U16, "-"}},  // no glTF slot: its own defaults
                            {"m_extra", {1, false, BitDepth::Float, "-"}}}));
     EXPECT_TRUE(
         same_plan(plan_of(*p, ExportProfile::Blender), {{"m_base_color", {3, true, U8, "-"}},

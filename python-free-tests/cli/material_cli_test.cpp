@@ -320,6 +320,17 @@ TEST(MaterialCli, ProfileWithMipsAndAnotherFormat) {
             EXPECT_EQ(f["mip_levels"], 6);
         }
     EXPECT_TRUE(found);
+
+    // Targa holds 8 bits: the profile's 16-bit height is a preference, not an error.
+    ASSERT_EQ(texgraph("bake " + quote(kSample.string()) + " --size 16 -q --profile unreal -o " +
+                           quote((dir / "tga" / "{output}.tga").string()),
+                       &log),
+              0)
+        << log;
+    const auto height = read_image_info((dir / "tga" / "T_painted_metal_H.tga").string(), error);
+    ASSERT_TRUE(height) << error;
+    EXPECT_EQ(height->depth, BitDepth::U8);
+    EXPECT_EQ(files_in(dir / "tga").size(), 4u);
 }
 
 TEST(MaterialCli, AFailedBakeStillWritesItsReportAndNothingElse) {
