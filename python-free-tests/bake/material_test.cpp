@@ -139,7 +139,8 @@ std::map<std::string, Planned> plan_of(const Program& p, ExportProfile profile,
     std::map<std::string, Planned> files;
     for (const auto& img : plan.images)
         files[img.name] = {static_cast<int>(img.channels.size()), img.srgb,
-                           img.depth.value_or(img.preferred_depth.value_or(BitDepth::Float)), channel_map(p, img)};
+                           img.depth.value_or(img.preferred_depth.value_or(BitDepth::Float)),
+                           channel_map(p, img)};
     return files;
 }
 
