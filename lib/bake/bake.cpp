@@ -270,6 +270,7 @@ std::vector<BakedPyramid> bake_2d_pyramids(const Program& program, const BakeOpt
     std::vector<BakedPyramid> result;
     std::vector<BakedImage> level;
     BakeOptions o = options;
+    o.region = {0, 0, -1, -1};  // every level whole
     o.band_limit = true;
     o.progress = nullptr;
     const int levels = MipPyramid::level_count(options.width, options.height);

@@ -48,6 +48,10 @@ struct WriteOptions {
     /// EXR and TIFF compression, as OpenImageIO names it: "zip" (the default), "zip:1"
     /// (faster, larger), "piz", "rle", "none", ...
     std::string compression = "zip";
+    /// The fourth channel is data (a packed map's smoothness), not coverage: written as
+    /// given, never divided by as PNG and Targa writers otherwise do, and tagged
+    /// unassociated (`oiio:UnassociatedAlpha`).
+    bool unassociated_alpha = false;
 };
 
 /// Whether the format of `path` can hold a tiled mip pyramid in one file (EXR, TIFF).
