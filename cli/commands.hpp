@@ -12,5 +12,6 @@ Run add_bake_command(CLI::App& app);
 Run add_validate_command(CLI::App& app);
 Run add_nodes_command(CLI::App& app);
 Run add_mip_command(CLI::App& app);
+Run add_preview_command(CLI::App& app);
 
 }  // namespace texgraph::cli

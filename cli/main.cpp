@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     const Run validate = add_validate_command(app);
     const Run nodes = add_nodes_command(app);
     const Run mip = add_mip_command(app);
+    const Run preview = add_preview_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("validate")) return validate();
         if (app.got_subcommand("nodes")) return nodes();
         if (app.got_subcommand("mip")) return mip();
+        if (app.got_subcommand("preview")) return preview();
     } catch (const std::bad_alloc&) {
         print_error("out of memory");
         return kExitFailure;

@@ -53,3 +53,17 @@ add_library(texgraph_bake STATIC
   bake/bake.cpp
 )
 target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb)
+
+# Meshes (lib/mesh) and the preview rasterizer (lib/raster).
+find_package(tinyobjloader CONFIG REQUIRED)
+add_library(texgraph_mesh STATIC mesh/mesh.cpp)
+target_link_libraries(texgraph_mesh PUBLIC texgraph_options glm::glm PRIVATE tinyobjloader::tinyobjloader)
+add_library(texgraph_raster STATIC
+  raster/camera.cpp
+  raster/raster.cpp
+  raster/sampler.cpp
+  raster/envmap.cpp
+  raster/shadow.cpp
+  raster/render.cpp
+)
+target_link_libraries(texgraph_raster PUBLIC texgraph_mesh texgraph_mip texgraph_graph glm::glm TBB::tbb)

@@ -1,0 +1,389 @@
+// texgraph preview --mesh sphere --texture IMG --size WxH -o preview.png: a texture on a mesh,
+// drawn by texgraph's software rasterizer (lib/raster).
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "bake/bake.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "image/image_io.hpp"
+#include "mesh/mesh.hpp"
+#include "raster/raster.hpp"
+#include "raster/render.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+// Largest texture side and frame side the preview accepts, and the triangle budget of
+// displacement's subdivision.
+constexpr int kMaxTextureSide = 16384;
+constexpr size_t kDisplaceTriangles = size_t{1} << 21;
+
+struct PreviewArgs {
+    std::string mesh, texture, graph, normal_map, height_map, env_cube, env_sphere;
+    bool solid = false, shadows = false, no_perspective = false, quiet = false;
+    std::optional<double> bump, displace;
+    double reflect = 0.0;
+    std::string shading = "phong", texture_mode = "modulate", filter = "trilinear", wrap = "repeat";
+    std::string camera_pos, camera_target, light_dir, size, output;
+    double fov = 40.0;
+    double ka = 0.15, kd = 0.85, ks = 0.25, shininess = 32.0;
+    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0;
+};
+
+bool parse_vec3(const std::string& flag, const std::string& text, glm::vec3& out) {
+    std::array<float, 3> v{};
+    std::stringstream ss(text);
+    std::string part;
+    int k = 0;
+    bool ok = true;
+    while (ok && std::getline(ss, part, ',')) {
+        if (k >= 3) {
+            ok = false;
+            break;
+        }
+        size_t used = 0;
+        try {
+            const double d = std::stod(part, &used);
+            if (used != part.size() || !std::isfinite(d) || std::abs(d) > 1e18) ok = false;
+            v[static_cast<size_t>(k++)] = static_cast<float>(d);
+        } catch (const std::exception&) {
+            ok = false;
+        }
+    }
+    if (!ok || k != 3 || (!text.empty() && text.back() == ',')) {
+        print_error(flag + ": expected three finite numbers x,y,z, got '" + text + "'");
+        return false;
+    }
+    out = {v[0], v[1], v[2]};
+    return true;
+}
+
+bool parse_size(const std::string& text, int& w, int& h) {
+    const auto x = text.find('x');
+    auto number = [](const std::string& s, int& out) {
+        if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+        out = std::stoi(s);
+        return out >= 1 && out <= kMaxRasterSide;
+    };
+    if (x == std::string::npos || !number(text.substr(0, x), w) || !number(text.substr(x + 1), h)) {
+        print_error("--size: expected WxH with each side in [1, " + std::to_string(kMaxRasterSide) +
+                    "], got '" + text + "'");
+        return false;
+    }
+    return true;
+}
+
+// Reads an image for a texture, bounded in size. `colour` images tagged sRGB are decoded to
+// linear; data images (normal and height maps) are read as stored.
+std::optional<Image> read_texture(const std::string& flag, const std::string& path, bool colour) {
+    std::string error;
+    const auto info = read_image_info(path, error);
+    if (!info) {
+        print_error(flag + ": " + error);
+        return std::nullopt;
+    }
+    if (info->width > kMaxTextureSide || info->height > kMaxTextureSide || info->channels < 1 ||
+        info->channels > 64) {
+        print_error(flag + ": " + path + " is " + std::to_string(info->width) + "x" +
+                    std::to_string(info->height) + "; textures are at most " +
+                    std::to_string(kMaxTextureSide) + " per side");
+        return std::nullopt;
+    }
+    auto img = read_image(path, error, colour && info->srgb);
+    if (!img) print_error(flag + ": " + error);
+    return img;
+}
+
+int run_preview(const PreviewArgs& a) {
+    // Flags first: every bad value is a usage error before any work.
+    std::optional<WrapMode> wrap;
+    if (!parse_wrap_flag(a.wrap, wrap)) return kExitBadInput;
+    const auto filter = parse_texture_filter(a.filter);
+    if (!filter) {
+        print_error("--filter: expected nearest, bilinear or trilinear, got '" + a.filter + "'");
+        return kExitBadInput;
+    }
+    RenderOptions ro;
+    ro.filter = *filter;
+    ro.threads = a.threads;
+    ro.perspective_correct = !a.no_perspective;
+    if (a.shading == "unlit") {
+        ro.shading = Shading::Unlit;
+    } else if (a.shading != "phong") {
+        print_error("--shading: expected unlit or phong, got '" + a.shading + "'");
+        return kExitBadInput;
+    }
+    if (a.texture_mode == "replace") {
+        ro.texture_mode = TextureMode::Replace;
+    } else if (a.texture_mode != "modulate") {
+        print_error("--texture-mode: expected replace or modulate, got '" + a.texture_mode + "'");
+        return kExitBadInput;
+    }
+    if (!parse_size(a.size, ro.width, ro.height)) return kExitBadInput;
+    Camera camera;
+    camera.fov_deg = static_cast<float>(a.fov);
+    bool have_pos = false, have_target = false;
+    if (!a.camera_pos.empty()) {
+        if (!parse_vec3("--camera-pos", a.camera_pos, camera.position)) return kExitBadInput;
+        have_pos = true;
+    }
+    if (!a.camera_target.empty()) {
+        if (!parse_vec3("--camera-target", a.camera_target, camera.target)) return kExitBadInput;
+        have_target = true;
+    }
+    if (!a.light_dir.empty()) {
+        if (!parse_vec3("--light-dir", a.light_dir, ro.light_dir)) return kExitBadInput;
+        if (glm::length(ro.light_dir) == 0.0f) {
+            print_error("--light-dir: the direction must not be zero");
+            return kExitBadInput;
+        }
+    }
+    if (have_pos && have_target && camera.position == camera.target) {
+        print_error("--camera-pos and --camera-target must differ");
+        return kExitBadInput;
+    }
+    if (!a.texture.empty() && !a.graph.empty()) {
+        print_error("--texture and --graph are exclusive");
+        return kExitBadInput;
+    }
+    if (a.solid && a.graph.empty()) {
+        print_error("--solid needs --graph G.json");
+        return kExitBadInput;
+    }
+    if (!a.env_cube.empty() && !a.env_sphere.empty()) {
+        print_error("--env-cube and --env-sphere are exclusive");
+        return kExitBadInput;
+    }
+    if (a.bump && a.displace) {
+        print_error("--bump and --displace are exclusive");
+        return kExitBadInput;
+    }
+    if ((a.bump || a.displace) && a.height_map.empty()) {
+        print_error(std::string(a.bump ? "--bump" : "--displace") + " needs --height-map IMG");
+        return kExitBadInput;
+    }
+    if (!a.height_map.empty() && !a.bump && !a.displace) {
+        print_error("--height-map needs --bump S or --displace S");
+        return kExitBadInput;
+    }
+    for (const auto& [flag, v] :
+         {std::pair<const char*, std::optional<double>>{"--bump", a.bump}, {"--displace", a.displace}})
+        if (v && (!std::isfinite(*v) || std::abs(*v) > 1e6)) {
+            print_error(std::string(flag) + ": expected a finite number, got " + std::to_string(*v));
+            return kExitBadInput;
+        }
+    const auto format = format_for_path(a.output);
+    if (!format) {
+        print_error(a.output + ": unsupported output format (use .png or .exr, or .tif, .jpg, ...)");
+        return kExitBadInput;
+    }
+    ro.reflect = static_cast<float>(a.reflect);
+    ro.material = {static_cast<float>(a.ka), static_cast<float>(a.kd), static_cast<float>(a.ks),
+                   static_cast<float>(a.shininess)};
+    if (a.bump) ro.bump = static_cast<float>(*a.bump);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    // The mesh.
+    Mesh mesh;
+    try {
+        const bool primitive =
+            a.mesh == "sphere" || a.mesh == "cube" || a.mesh == "plane" || a.mesh == "torus";
+        mesh = primitive ? make_primitive(a.mesh) : load_obj(a.mesh);
+        validate_mesh(mesh, a.mesh);
+    } catch (const MeshError& e) {
+        print_error(std::string("--mesh: ") + e.what());
+        return kExitBadInput;
+    }
+
+    // Textures.
+    std::unique_ptr<Program> program;
+    Texture texture, normal_map, height_map;
+    Scene scene;
+    scene.mesh = &mesh;
+    if (!a.texture.empty()) {
+        const auto img = read_texture("--texture", a.texture, true);
+        if (!img) return kExitBadInput;
+        texture = Texture(*img, *wrap, a.threads);
+        scene.texture = &texture;
+    }
+    if (!a.graph.empty()) {
+        program = load_graph(a.graph);
+        if (!program) return kExitBadInput;
+        if (program->outputs().empty()) {
+            print_error(a.graph + ": the graph has no outputs");
+            return kExitBadInput;
+        }
+        if (a.solid) {
+            scene.solid = {program.get(), &program->outputs()[0]};
+        } else {
+            BakeOptions bo;
+            bo.width = bo.height = a.texture_size;
+            bo.threads = a.threads;
+            bo.outputs = {program->outputs()[0].name};
+            auto baked = bake_2d(*program, bo);
+            texture = Texture(baked.at(0).image, *wrap, a.threads);
+            scene.texture = &texture;
+        }
+    }
+    if (!a.normal_map.empty()) {
+        const auto img = read_texture("--normal-map", a.normal_map, false);
+        if (!img) return kExitBadInput;
+        normal_map = Texture(*img, *wrap, a.threads);
+        scene.normal_map = &normal_map;
+    }
+    if (!a.height_map.empty()) {
+        const auto img = read_texture("--height-map", a.height_map, false);
+        if (!img) return kExitBadInput;
+        height_map = Texture(*img, *wrap, a.threads);
+        if (a.bump) scene.height_map = &height_map;
+    }
+    if (a.displace) {
+        // Subdivide until the triangles are small enough to carry the height map's
+        // detail (or the budget is reached), then move the vertices along their normals.
+        try {
+            for (int level = 0; level < 8 && mesh.triangle_count() * 4 <= kDisplaceTriangles &&
+                                mesh.triangle_count() < size_t{1} << 19;
+                 ++level)
+                mesh = subdivide_midpoint(mesh);
+        } catch (const MeshError& e) {
+            print_error(std::string("--displace: ") + e.what());
+            return kExitBadInput;
+        }
+        displace(mesh, static_cast<float>(*a.displace),
+                 [&](glm::vec2 uv) { return height_map.bilinear(0, uv).r; });
+    }
+
+    // Environment.
+    EnvironmentMap env;
+    if (!a.env_sphere.empty()) {
+        const auto img = read_texture("--env-sphere", a.env_sphere, true);
+        if (!img) return kExitBadInput;
+        env.kind = EnvironmentMap::Kind::Sphere;
+        env.sphere = Texture(*img, WrapMode::Clamp, a.threads);
+    } else if (!a.env_cube.empty()) {
+        if (a.env_cube.find("{face}") == std::string::npos) {
+            print_error("--env-cube: the pattern must contain {face} (replaced by px nx py ny pz nz), got '" +
+                        a.env_cube + "'");
+            return kExitBadInput;
+        }
+        env.kind = EnvironmentMap::Kind::Cube;
+        for (int f = 0; f < 6; ++f) {
+            const auto img = read_texture(
+                "--env-cube", replace_all(a.env_cube, "{face}", cube_face_name(static_cast<CubeFace>(f))),
+                true);
+            if (!img) return kExitBadInput;
+            env.faces[static_cast<size_t>(f)] = Texture(*img, WrapMode::Clamp, a.threads);
+        }
+    }
+    if (env.kind != EnvironmentMap::Kind::None) scene.environment = &env;
+
+    // Camera framing from the mesh's bounds where the flags leave it open.
+    glm::vec3 centre;
+    float radius;
+    mesh.bounds(centre, radius);
+    radius = std::max(radius, 1e-6f);
+    if (!have_target) camera.target = centre;
+    if (!have_pos) {
+        const float dist = radius / std::sin(glm::radians(camera.fov_deg) * 0.5f) * 1.05f;
+        camera.position = camera.target + glm::normalize(glm::vec3(0.0f, 0.35f, 1.0f)) * dist;
+    }
+    const float far_plane = glm::length(camera.position - centre) + 2.0f * radius;
+    camera.far_plane = far_plane;
+    camera.near_plane = far_plane * 1e-4f;
+    if (env.kind == EnvironmentMap::Kind::Sphere)
+        env.world_to_eye = glm::dmat3(view_matrix(glm::dvec3(camera.position), glm::dvec3(camera.target)));
+
+    std::unique_ptr<ShadowMap> shadow_map;
+    if (a.shadows) {
+        ShadowOptions so;
+        so.resolution = a.shadow_res;
+        so.pcf = a.pcf;
+        so.threads = a.threads;
+        shadow_map = std::make_unique<ShadowMap>(mesh, ro.light_dir, so);
+        scene.shadows = shadow_map.get();
+    }
+
+    const Image frame = render(scene, camera, ro);
+    WriteOptions wo;
+    const std::string ext = a.output.substr(a.output.find_last_of('.') + 1);
+    if (format->f32) {
+        wo.depth = BitDepth::Float;  // EXR, HDR, TIFF: linear, exactly the computed values
+    } else {
+        wo.depth = format->default_depth(true);
+        wo.srgb = true;
+    }
+    if (!create_parent_folder(a.output)) return kExitFailure;
+    WriteTransaction files;
+    std::string error;
+    if (!files.write(frame, a.output, wo, error)) {
+        print_error(error);
+        return kExitFailure;
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return commit_and_report(
+        files,
+        {"wrote " + a.output + " (" + std::to_string(ro.width) + "x" + std::to_string(ro.height) + ", " +
+         std::to_string(mesh.triangle_count()) + " triangles)"},
+        seconds, a.quiet);
+}
+
+}  // namespace
+
+Run add_preview_command(CLI::App& app) {
+    auto args = std::make_shared<PreviewArgs>();
+    auto* cmd = app.add_subcommand("preview", "Draw a mesh with a texture (software rasterizer)");
+    cmd->add_option("--mesh", args->mesh, "sphere, cube, plane, torus or FILE.obj")->required();
+    cmd->add_option("--texture", args->texture, "Colour texture image (sRGB files are decoded)");
+    cmd->add_option("--graph", args->graph, "A graph file: its first output, baked (or live with --solid)");
+    cmd->add_flag("--solid", args->solid, "Evaluate the graph live at each fragment's 3D position");
+    cmd->add_option("--texture-size", args->texture_size, "Bake size of a --graph 2D texture (default 1024)")
+        ->check(CLI::Range(1, 8192));
+    cmd->add_option("--normal-map", args->normal_map, "Tangent-space normal map (OpenGL, +Y up)");
+    cmd->add_option("--height-map", args->height_map, "Height map for --bump or --displace");
+    cmd->add_option("--bump", args->bump, "Bump mapping: slope scale of the height map");
+    cmd->add_option("--displace", args->displace, "Displacement: subdivide, move vertices by S * height");
+    cmd->add_option("--shading", args->shading, "unlit or phong (default phong)");
+    cmd->add_option("--texture-mode", args->texture_mode, "replace or modulate (default modulate)");
+    cmd->add_option("--filter", args->filter, "nearest, bilinear or trilinear (default trilinear)");
+    cmd->add_option("--wrap", args->wrap, "repeat, clamp or mirror (default repeat)");
+    cmd->add_option("--camera-pos", args->camera_pos, "Eye position x,y,z (default: framing the mesh)");
+    cmd->add_option("--camera-target", args->camera_target,
+                    "Point looked at x,y,z (default: the mesh's centre)");
+    cmd->add_option("--fov", args->fov, "Vertical field of view in degrees (default 40)")
+        ->check(CLI::Range(0.01, 179.0));
+    cmd->add_option("--light-dir", args->light_dir,
+                    "Direction the light travels x,y,z (default -0.4,-1,-0.6)");
+    cmd->add_flag("--shadows", args->shadows, "Shadow mapping");
+    cmd->add_option("--shadow-res", args->shadow_res, "Shadow map resolution (default 2048)")
+        ->check(CLI::Range(16, 8192));
+    cmd->add_option("--pcf", args->pcf, "Percentage-closer filter kernel side, odd (default 3)")
+        ->check(CLI::Range(1, 15));
+    cmd->add_option("--env-cube", args->env_cube, "Cube map faces: a path with {face} (px nx py ny pz nz)");
+    cmd->add_option("--env-sphere", args->env_sphere, "Sphere map image");
+    cmd->add_option("--reflect", args->reflect, "Reflection of the environment, 0..1 (default 0)")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--ka", args->ka, "Ambient coefficient (default 0.15)")->check(CLI::Range(0.0, 100.0));
+    cmd->add_option("--kd", args->kd, "Diffuse coefficient (default 0.85)")->check(CLI::Range(0.0, 100.0));
+    cmd->add_option("--ks", args->ks, "Specular coefficient (default 0.25)")->check(CLI::Range(0.0, 100.0));
+    cmd->add_option("--shininess", args->shininess, "Specular exponent (default 32)")
+        ->check(CLI::Range(0.0, 10000.0));
+    cmd->add_flag("--no-perspective-correct", args->no_perspective,
+                  "Interpolate in screen space (shows the artifact the correction removes)");
+    cmd->add_option("--size", args->size, "Frame size WxH")->required();
+    cmd->add_option("-o,--output-path", args->output,
+                    "Output image: .png (sRGB 8-bit) or .exr (linear float)")
+        ->required();
+    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(0, 1024));
+    cmd->add_flag("-q,--quiet", args->quiet, "No summary");
+    return [args] { return run_preview(*args); };
+}
+
+}  // namespace texgraph::cli

@@ -1,0 +1,430 @@
+#include "mesh/mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include <tiny_obj_loader.h>
+
+namespace texgraph {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+uint32_t add_vertex(Mesh& m, glm::vec3 p, glm::vec3 n, glm::vec2 uv) {
+    m.positions.push_back(p);
+    m.normals.push_back(n);
+    m.uvs.push_back(uv);
+    return static_cast<uint32_t>(m.positions.size() - 1);
+}
+
+// A grid of (nu + 1) x (nv + 1) vertices from f(s, t) with s, t in [0, 1], split into
+// quads of two counter-clockwise triangles (seen from the side the normals point to when
+// f's dP/ds x dP/dt points there).
+template <class F>
+void add_grid(Mesh& m, int nu, int nv, F&& f) {
+    const auto base = static_cast<uint32_t>(m.positions.size());
+    for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i) {
+            glm::vec3 p, n;
+            glm::vec2 uv;
+            f(static_cast<float>(i) / nu, static_cast<float>(j) / nv, p, n, uv);
+            add_vertex(m, p, n, uv);
+        }
+    const auto row = static_cast<uint32_t>(nu + 1);
+    for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) {
+            const uint32_t a = base + static_cast<uint32_t>(j) * row + static_cast<uint32_t>(i);
+            const uint32_t b = a + 1, c = a + row, d = c + 1;
+            m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+        }
+}
+
+void check_resolution(int n, int lo, const char* what) {
+    if (n < lo || n > 4096)
+        throw MeshError(std::string(what) + ": resolution must be in [" + std::to_string(lo) +
+                        ", 4096], got " + std::to_string(n));
+}
+
+// Orients each grid so that its triangles are counter-clockwise seen from outside: the
+// grids above are built with a, c, b which is counter-clockwise when dP/ds x dP/dt points
+// against the normal; flip the pairs where it does not.
+void orient_outward(Mesh& m) {
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]],
+                        c = m.positions[m.indices[t + 2]];
+        const glm::vec3 n =
+            m.normals[m.indices[t]] + m.normals[m.indices[t + 1]] + m.normals[m.indices[t + 2]];
+        if (glm::dot(glm::cross(b - a, c - a), n) < 0.0f) std::swap(m.indices[t + 1], m.indices[t + 2]);
+    }
+}
+
+// Welding key for normal generation: vertices at the same position (bit for bit) share a
+// normal when their current normals agree, so uv seams do not show while creases stay.
+struct PosKey {
+    uint32_t x, y, z;
+    bool operator==(const PosKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PosKeyHash {
+    size_t operator()(const PosKey& k) const {
+        return (size_t{k.x} * 73856093u) ^ (size_t{k.y} * 19349663u) ^ (size_t{k.z} * 83492791u);
+    }
+};
+PosKey pos_key(glm::vec3 p) {
+    PosKey k;
+    p += glm::vec3(0.0f);  // -0 and +0 weld
+    std::memcpy(&k.x, &p.x, 4);
+    std::memcpy(&k.y, &p.y, 4);
+    std::memcpy(&k.z, &p.z, 4);
+    return k;
+}
+
+glm::vec3 any_orthogonal(glm::vec3 n) {
+    const glm::vec3 a = std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    return glm::normalize(glm::cross(a, n));
+}
+
+}  // namespace
+
+void Mesh::bounds(glm::vec3& centre, float& radius) const {
+    glm::vec3 lo(0.0f), hi(0.0f);
+    if (!positions.empty()) lo = hi = positions[0];
+    for (const auto& p : positions) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    centre = 0.5f * (lo + hi);
+    radius = 0.0f;
+    for (const auto& p : positions) radius = std::max(radius, glm::length(p - centre));
+}
+
+Mesh make_plane(int n) {
+    check_resolution(n, 1, "plane");
+    Mesh m;
+    add_grid(m, n, n, [](float s, float t, glm::vec3& p, glm::vec3& nn, glm::vec2& uv) {
+        p = {2 * s - 1, 0, 2 * t - 1};
+        nn = {0, 1, 0};
+        uv = {s, t};
+    });
+    orient_outward(m);
+    compute_tangents(m);
+    return m;
+}
+
+Mesh make_cube(int n) {
+    check_resolution(n, 1, "cube");
+    Mesh m;
+    // Each face: its normal, and the directions of increasing u and (image, downward) v as
+    // seen from outside, so every face shows its image upright and unmirrored.
+    struct Face {
+        glm::vec3 n, u, v;
+    };
+    const Face faces[6] = {{{1, 0, 0}, {0, 0, -1}, {0, -1, 0}}, {{-1, 0, 0}, {0, 0, 1}, {0, -1, 0}},
+                           {{0, 1, 0}, {1, 0, 0}, {0, 0, 1}},   {{0, -1, 0}, {1, 0, 0}, {0, 0, -1}},
+                           {{0, 0, 1}, {1, 0, 0}, {0, -1, 0}},  {{0, 0, -1}, {-1, 0, 0}, {0, -1, 0}}};
+    for (const Face& f : faces)
+        add_grid(m, n, n, [&](float s, float t, glm::vec3& p, glm::vec3& nn, glm::vec2& uv) {
+            p = f.n + (2 * s - 1) * f.u + (2 * t - 1) * f.v;
+            nn = f.n;
+            uv = {s, t};
+        });
+    orient_outward(m);
+    compute_tangents(m);
+    return m;
+}
+
+Mesh make_sphere(int segments, int rings) {
+    check_resolution(segments, 3, "sphere");
+    check_resolution(rings, 2, "sphere");
+    Mesh m;
+    add_grid(m, segments, rings, [](float s, float t, glm::vec3& p, glm::vec3& nn, glm::vec2& uv) {
+        const float phi = 2 * kPi * s, theta = kPi * t;
+        // Exact poles and seam, so the welded normals there are exact.
+        const float st = (t == 0.0f || t == 1.0f) ? 0.0f : std::sin(theta);
+        p = {st * std::sin(phi), std::cos(theta), st * std::cos(phi)};
+        if (s == 1.0f) p = {0.0f, p.y, st};
+        nn = p;
+        uv = {s, t};
+    });
+    // The pole rows make degenerate triangles (two vertices at the pole): drop them.
+    std::vector<uint32_t> kept;
+    kept.reserve(m.indices.size());
+    for (size_t t = 0; t < m.indices.size(); t += 3) {
+        const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]],
+                        c = m.positions[m.indices[t + 2]];
+        if (a == b || b == c || a == c) continue;
+        kept.insert(kept.end(), m.indices.begin() + static_cast<long>(t),
+                    m.indices.begin() + static_cast<long>(t) + 3);
+    }
+    m.indices = std::move(kept);
+    orient_outward(m);
+    compute_tangents(m);
+    return m;
+}
+
+Mesh make_torus(int segments, int sides) {
+    check_resolution(segments, 3, "torus");
+    check_resolution(sides, 3, "torus");
+    constexpr float R = 1.0f, r = 0.35f;
+    Mesh m;
+    add_grid(m, segments, sides, [](float s, float t, glm::vec3& p, glm::vec3& nn, glm::vec2& uv) {
+        const float phi = 2 * kPi * s, theta = 2 * kPi * t;
+        const glm::vec3 radial(std::sin(phi), 0.0f, std::cos(phi));
+        nn = std::cos(theta) * radial + glm::vec3(0.0f, std::sin(theta), 0.0f);
+        p = R * radial + r * nn;
+        uv = {s, t};
+    });
+    orient_outward(m);
+    compute_tangents(m);
+    return m;
+}
+
+Mesh make_primitive(const std::string& name) {
+    if (name == "plane") return make_plane(1);
+    if (name == "cube") return make_cube(1);
+    if (name == "sphere") return make_sphere();
+    if (name == "torus") return make_torus();
+    throw MeshError("unknown primitive '" + name + "' (expected sphere, cube, plane or torus)");
+}
+
+void compute_normals(Mesh& mesh) {
+    const size_t nv = mesh.positions.size();
+    const bool had = mesh.normals.size() == nv;
+    std::vector<glm::vec3> old = had ? mesh.normals : std::vector<glm::vec3>(nv, glm::vec3(0.0f));
+    std::vector<glm::vec3> face_sum(nv, glm::vec3(0.0f));
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t i0 = mesh.indices[t], i1 = mesh.indices[t + 1], i2 = mesh.indices[t + 2];
+        // The cross product's length is twice the area: area weighting for free.
+        const glm::vec3 n =
+            glm::cross(mesh.positions[i1] - mesh.positions[i0], mesh.positions[i2] - mesh.positions[i0]);
+        face_sum[i0] += n;
+        face_sum[i1] += n;
+        face_sum[i2] += n;
+    }
+    // Weld: the vertices at one position whose old normals agree add their sums together.
+    std::unordered_map<PosKey, std::vector<uint32_t>, PosKeyHash> groups;
+    groups.reserve(nv);
+    for (uint32_t i = 0; i < nv; ++i) groups[pos_key(mesh.positions[i])].push_back(i);
+    mesh.normals.assign(nv, glm::vec3(0.0f, 1.0f, 0.0f));
+    for (const auto& [key, members] : groups) {
+        for (uint32_t i : members) {
+            glm::vec3 s(0.0f);
+            for (uint32_t j : members)
+                if (!had || glm::dot(old[i], old[j]) > 0.5f) s += face_sum[j];
+            const float len = glm::length(s);
+            if (len > 0.0f && std::isfinite(len)) mesh.normals[i] = s / len;
+        }
+    }
+}
+
+void compute_tangents(Mesh& mesh) {
+    const size_t nv = mesh.positions.size();
+    std::vector<glm::vec3> tan(nv, glm::vec3(0.0f)), bit(nv, glm::vec3(0.0f));
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t i[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+        const glm::vec3 e1 = mesh.positions[i[1]] - mesh.positions[i[0]];
+        const glm::vec3 e2 = mesh.positions[i[2]] - mesh.positions[i[0]];
+        const glm::vec2 d1 = mesh.uvs[i[1]] - mesh.uvs[i[0]];
+        const glm::vec2 d2 = mesh.uvs[i[2]] - mesh.uvs[i[0]];
+        const float det = d1.x * d2.y - d2.x * d1.y;
+        if (det == 0.0f || !std::isfinite(det)) continue;
+        // dP/du and dP/dv of the triangle's affine map; the sign of det keeps the
+        // orientation, the magnitude does not matter after normalisation.
+        const float r = 1.0f / det;
+        const glm::vec3 dpdu = (e1 * d2.y - e2 * d1.y) * r;
+        const glm::vec3 dpdv = (e2 * d1.x - e1 * d2.x) * r;
+        for (uint32_t k : i) {
+            tan[k] += dpdu;
+            bit[k] += dpdv;
+        }
+    }
+    mesh.tangents.resize(nv);
+    for (size_t k = 0; k < nv; ++k) {
+        const glm::vec3 n = mesh.normals[k];
+        glm::vec3 t = tan[k] - n * glm::dot(n, tan[k]);
+        const float len = glm::length(t);
+        t = (len > 1e-20f && std::isfinite(len)) ? t / len : any_orthogonal(n);
+        // Image-up v is -dP/dv: the green axis of the normal map.
+        const float sign = glm::dot(glm::cross(n, t), -bit[k]) < 0.0f ? -1.0f : 1.0f;
+        mesh.tangents[k] = glm::vec4(t, sign);
+    }
+}
+
+void validate_mesh(const Mesh& mesh, const std::string& what) {
+    const size_t nv = mesh.positions.size();
+    if (mesh.indices.empty() || nv == 0) throw MeshError(what + ": the mesh has no triangles");
+    if (mesh.indices.size() % 3 != 0) throw MeshError(what + ": the index count is not a multiple of 3");
+    if (mesh.triangle_count() > kMaxMeshTriangles)
+        throw MeshError(what + ": " + std::to_string(mesh.triangle_count()) + " triangles, more than the " +
+                        std::to_string(kMaxMeshTriangles) + " allowed");
+    if (mesh.normals.size() != nv || mesh.uvs.size() != nv || mesh.tangents.size() != nv)
+        throw MeshError(what + ": the attribute arrays do not match the positions");
+    for (size_t i = 0; i < mesh.indices.size(); ++i)
+        if (mesh.indices[i] >= nv)
+            throw MeshError(what + ": triangle " + std::to_string(i / 3) + " has vertex index " +
+                            std::to_string(mesh.indices[i]) + ", out of range [0, " + std::to_string(nv) +
+                            ")");
+    for (size_t i = 0; i < nv; ++i) {
+        const glm::vec3& p = mesh.positions[i];
+        const glm::vec2& uv = mesh.uvs[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !std::isfinite(uv.x) ||
+            !std::isfinite(uv.y) || !std::isfinite(mesh.normals[i].x) || !std::isfinite(mesh.normals[i].y) ||
+            !std::isfinite(mesh.normals[i].z))
+            throw MeshError(what + ": vertex " + std::to_string(i) + " has a coordinate that is not finite");
+        // Coordinates beyond this overflow the float arithmetic of the camera transform.
+        if (std::abs(p.x) > 1e18f || std::abs(p.y) > 1e18f || std::abs(p.z) > 1e18f)
+            throw MeshError(what + ": vertex " + std::to_string(i) +
+                            " is too far from the origin (|coordinate| > 1e18)");
+    }
+}
+
+Mesh load_obj(const std::string& path) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) throw MeshError(path + ": cannot read the file (" + ec.message() + ")");
+    if (size > kMaxObjBytes)
+        throw MeshError(path + ": the file is " + std::to_string(size >> 20) + " MiB, more than the " +
+                        std::to_string(kMaxObjBytes >> 20) + " MiB an OBJ file may have");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw MeshError(path + ": cannot open the file");
+    std::ostringstream text;
+    text << in.rdbuf();
+
+    tinyobj::ObjReaderConfig config;
+    config.triangulate = true;
+    config.vertex_color = false;
+    tinyobj::ObjReader reader;
+    // Materials are not read: an empty material text keeps tinyobjloader from opening
+    // files named by the OBJ.
+    if (!reader.ParseFromString(text.str(), std::string(), config)) {
+        std::string err = reader.Error();
+        while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+        throw MeshError(path + ": not a readable OBJ file" + (err.empty() ? std::string() : ": " + err));
+    }
+    const tinyobj::attrib_t& attrib = reader.GetAttrib();
+    const size_t npos = attrib.vertices.size() / 3, nnor = attrib.normals.size() / 3,
+                 nuv = attrib.texcoords.size() / 2;
+
+    Mesh mesh;
+    bool missing_normals = false, missing_uvs = false;
+    struct Key {
+        int v, t, n;
+        bool operator==(const Key& o) const { return v == o.v && t == o.t && n == o.n; }
+    };
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            return (size_t(uint32_t(k.v)) * 73856093u) ^ (size_t(uint32_t(k.t)) * 19349663u) ^
+                   (size_t(uint32_t(k.n)) * 83492791u);
+        }
+    };
+    std::unordered_map<Key, uint32_t, KeyHash> shared;
+    size_t face_index = 0;
+    for (const auto& shape : reader.GetShapes()) {
+        const auto& ix = shape.mesh.indices;
+        size_t offset = 0;
+        for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++face_index) {
+            const size_t fv = shape.mesh.num_face_vertices[f];
+            if (fv != 3 || offset + 3 > ix.size()) {
+                // tinyobjloader leaves faces it could not triangulate (fewer than 3 vertices).
+                offset += fv;
+                continue;
+            }
+            if (mesh.triangle_count() + 1 > kMaxMeshTriangles)
+                throw MeshError(path + ": more than " + std::to_string(kMaxMeshTriangles) + " triangles");
+            for (size_t k = 0; k < 3; ++k) {
+                const tinyobj::index_t id = ix[offset + k];
+                if (id.vertex_index < 0 || static_cast<size_t>(id.vertex_index) >= npos)
+                    throw MeshError(path + ": face " + std::to_string(face_index + 1) + " (shape '" +
+                                    shape.name + "') uses vertex " + std::to_string(id.vertex_index + 1) +
+                                    ", but the file has " + std::to_string(npos) + " vertices");
+                if (id.texcoord_index >= 0 && static_cast<size_t>(id.texcoord_index) >= nuv)
+                    throw MeshError(path + ": face " + std::to_string(face_index + 1) +
+                                    " uses texture coordinate " + std::to_string(id.texcoord_index + 1) +
+                                    ", but the file has " + std::to_string(nuv));
+                if (id.normal_index >= 0 && static_cast<size_t>(id.normal_index) >= nnor)
+                    throw MeshError(path + ": face " + std::to_string(face_index + 1) + " uses normal " +
+                                    std::to_string(id.normal_index + 1) + ", but the file has " +
+                                    std::to_string(nnor));
+                if (id.texcoord_index < -1 || id.normal_index < -1)
+                    throw MeshError(path + ": face " + std::to_string(face_index + 1) +
+                                    " has a negative index");
+                const Key key{id.vertex_index, id.texcoord_index, id.normal_index};
+                auto [it, inserted] = shared.try_emplace(key, static_cast<uint32_t>(mesh.positions.size()));
+                if (inserted) {
+                    const auto v = static_cast<size_t>(id.vertex_index);
+                    mesh.positions.emplace_back(attrib.vertices[3 * v], attrib.vertices[3 * v + 1],
+                                                attrib.vertices[3 * v + 2]);
+                    if (id.normal_index >= 0) {
+                        const auto n = static_cast<size_t>(id.normal_index);
+                        glm::vec3 nn(attrib.normals[3 * n], attrib.normals[3 * n + 1],
+                                     attrib.normals[3 * n + 2]);
+                        const float len = glm::length(nn);
+                        mesh.normals.push_back(len > 0.0f && std::isfinite(len) ? nn / len : glm::vec3(0.0f));
+                        if (!(len > 0.0f)) missing_normals = true;
+                    } else {
+                        mesh.normals.emplace_back(0.0f);
+                        missing_normals = true;
+                    }
+                    if (id.texcoord_index >= 0) {
+                        const auto t = static_cast<size_t>(id.texcoord_index);
+                        mesh.uvs.emplace_back(attrib.texcoords[2 * t], 1.0f - attrib.texcoords[2 * t + 1]);
+                    } else {
+                        mesh.uvs.emplace_back(0.0f);
+                        missing_uvs = true;
+                    }
+                }
+                mesh.indices.push_back(it->second);
+            }
+            offset += 3;
+        }
+    }
+    (void)missing_uvs;
+    if (mesh.indices.empty()) throw MeshError(path + ": the OBJ file has no faces");
+    // Check before computing anything from the numbers.
+    mesh.tangents.assign(mesh.positions.size(), glm::vec4(1, 0, 0, 1));
+    if (missing_normals) mesh.normals.assign(mesh.positions.size(), glm::vec3(0, 1, 0));
+    validate_mesh(mesh, path);
+    if (missing_normals) {
+        mesh.normals.clear();
+        compute_normals(mesh);
+    }
+    compute_tangents(mesh);
+    return mesh;
+}
+
+Mesh subdivide_midpoint(const Mesh& mesh) {
+    if (mesh.triangle_count() * 4 > kMaxMeshTriangles)
+        throw MeshError("subdivision: " + std::to_string(mesh.triangle_count() * 4) +
+                        " triangles, more than the " + std::to_string(kMaxMeshTriangles) + " allowed");
+    Mesh out;
+    out.positions = mesh.positions;
+    out.normals = mesh.normals;
+    out.uvs = mesh.uvs;
+    std::unordered_map<uint64_t, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+        const uint64_t key = (uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+        auto [it, inserted] = mid.try_emplace(key, static_cast<uint32_t>(out.positions.size()));
+        if (inserted) {
+            const glm::vec3 n = out.normals[a] + out.normals[b];
+            const float len = glm::length(n);
+            add_vertex(out, 0.5f * (out.positions[a] + out.positions[b]), len > 0 ? n / len : out.normals[a],
+                       0.5f * (out.uvs[a] + out.uvs[b]));
+        }
+        return it->second;
+    };
+    out.indices.reserve(mesh.indices.size() * 4);
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+        out.indices.insert(out.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+    }
+    compute_tangents(out);
+    return out;
+}
+
+}  // namespace texgraph

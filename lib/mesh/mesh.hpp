@@ -1,0 +1,102 @@
+#pragma once
+// Triangle meshes for the preview rasterizer: primitives, OBJ files, tangents, subdivision
+// and displacement.
+//
+// Common principles:
+// - A Mesh is indexed: every vertex has a position, a unit normal, a uv and a tangent;
+//   `indices` holds three vertex indices per triangle, counter-clockwise seen from the side
+//   the normals point to (OpenGL's front faces).
+// - uv is in image space, as everywhere in texgraph: u to the right, v downward, (0, 0) the
+//   top-left corner of the image. OBJ files (v up) are flipped on load: v = 1 - vt.
+// - The tangent is (t, sign): t is the unit direction of increasing u in the surface, and
+//   cross(n, t) * sign is the direction of increasing *image-up* v (1 - v), the +Y (green)
+//   axis of an OpenGL tangent-space normal map.
+// - Functions that read or build meshes throw MeshError with a message that names the file
+//   (and line, where the reader tells it) for bad input: indices out of range, coordinates
+//   that are not finite, an empty mesh, sizes over the bounds below. They never crash.
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace texgraph {
+
+class MeshError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// The most triangles a mesh may have (about 2.4 GiB of vertex data at the worst).
+inline constexpr size_t kMaxMeshTriangles = size_t{1} << 25;
+/// The largest OBJ file read (bytes).
+inline constexpr size_t kMaxObjBytes = size_t{1} << 30;
+
+struct Mesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;
+    std::vector<glm::vec2> uvs;
+    std::vector<glm::vec4> tangents;
+    std::vector<uint32_t> indices;  // 3 per triangle
+
+    size_t vertex_count() const { return positions.size(); }
+    size_t triangle_count() const { return indices.size() / 3; }
+    /// The centre and radius of a sphere that holds every vertex (the box's centre).
+    void bounds(glm::vec3& centre, float& radius) const;
+};
+
+/// The 2 x 2 square [-1, 1] in x and z at y = 0, normal +Y, split into n x n quads;
+/// u = (x + 1) / 2, v = (z + 1) / 2 (the image's top row at z = -1).
+Mesh make_plane(int n = 1);
+/// The cube [-1, 1]^3: 6 faces of n x n quads, each face carrying the whole [0, 1]^2 uv square.
+Mesh make_cube(int n = 1);
+/// The unit sphere of `segments` meridians and `rings` parallels: u = longitude / 2 pi
+/// (u = 0 at +Z, increasing towards +X), v = colatitude / pi (v = 0 at the north pole +Y).
+/// The seam at u = 0 / 1 has duplicated vertices. 2 * segments * (rings - 1) triangles.
+Mesh make_sphere(int segments = 64, int rings = 32);
+/// The torus around the Y axis of major radius 1 and minor radius 0.35: u goes around the
+/// axis (as the sphere's), v around the tube.
+Mesh make_torus(int segments = 64, int sides = 32);
+
+/// "plane", "cube", "sphere" or "torus" at their default resolution; throws MeshError for
+/// any other name.
+Mesh make_primitive(const std::string& name);
+
+/// Reads a Wavefront OBJ file through tinyobjloader: every face triangulated, every group
+/// and object merged, materials ignored. Vertices are shared where the file shares the
+/// (position, uv, normal) triple. Missing normals are generated (area-weighted, smooth per
+/// position), missing uvs are (0, 0), tangents are computed.
+Mesh load_obj(const std::string& path);
+
+/// Smooth vertex normals from the triangles (area weighted); vertices that are on no
+/// triangle of positive area get +Y.
+void compute_normals(Mesh& mesh);
+/// Tangents from the uvs (per-triangle dP/du, accumulated per vertex and orthogonalised
+/// against the normal); where the uvs are degenerate an arbitrary unit vector orthogonal to
+/// the normal is used.
+void compute_tangents(Mesh& mesh);
+
+/// Throws MeshError (prefixed by `what`) when the mesh is empty, has an index out of
+/// range, a coordinate that is not finite, or inconsistent attribute arrays.
+void validate_mesh(const Mesh& mesh, const std::string& what);
+
+/// Midpoint subdivision: each triangle becomes four, the new vertices at the edge midpoints
+/// (attributes averaged, normals renormalised). Shared edges share their midpoint, so the
+/// mesh stays watertight where it was. Throws MeshError when the result would exceed
+/// kMaxMeshTriangles.
+Mesh subdivide_midpoint(const Mesh& mesh);
+
+/// Moves each vertex along its normal by scale * height(uv), then recomputes normals and
+/// tangents. `height` is called once per vertex.
+template <class HeightFn>
+void displace(Mesh& mesh, float scale, HeightFn&& height) {
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+        mesh.positions[i] += mesh.normals[i] * (scale * height(mesh.uvs[i]));
+    compute_normals(mesh);
+    compute_tangents(mesh);
+}
+
+}  // namespace texgraph

@@ -1,0 +1,296 @@
+#include "raster/raster.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace texgraph {
+
+namespace {
+
+constexpr int kSubpixelBits = 8;
+constexpr int64_t kSubpixel = int64_t{1} << kSubpixelBits;
+constexpr int kTile = 64;
+constexpr size_t kMaxBinEntries = size_t{1} << 28;
+
+struct ClipVertex {
+    glm::dvec4 p;
+    glm::dvec3 weights;
+};
+
+// Signed distance-like value of v to clip plane k (inside when >= 0): planes are
+// w + x, w - x, w + y, w - y, w + z, w - z.
+double plane_distance(const glm::dvec4& v, int k) {
+    const double c = v[k >> 1];
+    return (k & 1) ? v.w - c : v.w + c;
+}
+
+bool less_lex(const glm::dvec4& a, const glm::dvec4& b) {
+    for (int i = 0; i < 4; ++i)
+        if (a[i] != b[i]) return a[i] < b[i];
+    return false;
+}
+
+// The point where edge (a, b) crosses plane k. Computed from the lexicographically smaller
+// end, so the two triangles sharing an edge get the same bits for the same crossing.
+ClipVertex intersect(const ClipVertex& a0, const ClipVertex& b0, int k) {
+    const bool swap = less_lex(b0.p, a0.p);
+    const ClipVertex& a = swap ? b0 : a0;
+    const ClipVertex& b = swap ? a0 : b0;
+    const double da = plane_distance(a.p, k), db = plane_distance(b.p, k);
+    const double t = da / (da - db);
+    return {a.p + t * (b.p - a.p), a.weights + t * (b.weights - a.weights)};
+}
+
+int64_t edge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
+    return (px - ax) * (by - ay) - (py - ay) * (bx - ax);
+}
+
+void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_t source, int width,
+          int height, std::vector<RasterTriangle>& out) {
+    RasterTriangle t;
+    const ClipVertex* v[3] = {&a, &b, &c};
+    for (int k = 0; k < 3; ++k) {
+        const double w = v[k]->p.w;
+        if (!(w > 0.0)) return;
+        const double iw = 1.0 / w;
+        const double sx = (v[k]->p.x * iw * 0.5 + 0.5) * width;
+        const double sy = (0.5 - v[k]->p.y * iw * 0.5) * height;
+        t.x[k] = std::llround(sx * kSubpixel);
+        t.y[k] = std::llround(sy * kSubpixel);
+        t.z[k] = static_cast<float>(v[k]->p.z * iw);
+        t.inv_w[k] = static_cast<float>(iw);
+        t.weights[k] = glm::vec3(v[k]->weights);
+    }
+    int64_t area = edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
+    if (area == 0) return;
+    if (area < 0) {
+        // One winding for all: swap two corners (with everything they carry).
+        std::swap(t.x[1], t.x[2]);
+        std::swap(t.y[1], t.y[2]);
+        std::swap(t.z[1], t.z[2]);
+        std::swap(t.inv_w[1], t.inv_w[2]);
+        std::swap(t.weights[1], t.weights[2]);
+        area = -area;
+    }
+    t.area2 = area;
+    t.source = source;
+    out.push_back(t);
+}
+
+}  // namespace
+
+void parallel_chunks(size_t n, size_t grain, int threads, const std::function<void(size_t, size_t)>& body) {
+    if (n == 0) return;
+    grain = std::max<size_t>(grain, 1);
+    const size_t chunks = (n + grain - 1) / grain;
+    auto run = [&] {
+        tbb::parallel_for(size_t{0}, chunks,
+                          [&](size_t c) { body(c * grain, std::min(n, (c + 1) * grain)); });
+    };
+    if (threads > 0) {
+        tbb::task_arena arena(threads);
+        arena.execute(run);
+    } else {
+        run();
+    }
+}
+
+void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
+                    int height, std::vector<RasterTriangle>& out) {
+    std::array<ClipVertex, 3> tri = {ClipVertex{glm::dvec4(p0), {1, 0, 0}},
+                                     ClipVertex{glm::dvec4(p1), {0, 1, 0}},
+                                     ClipVertex{glm::dvec4(p2), {0, 0, 1}}};
+    unsigned outside_any = 0, outside_all = 0x3f;
+    for (const auto& v : tri) {
+        if (!std::isfinite(v.p.x) || !std::isfinite(v.p.y) || !std::isfinite(v.p.z) || !std::isfinite(v.p.w))
+            return;
+        unsigned mask = 0;
+        for (int k = 0; k < 6; ++k)
+            if (plane_distance(v.p, k) < 0.0) mask |= 1u << k;
+        outside_any |= mask;
+        outside_all &= mask;
+    }
+    if (outside_all) return;  // wholly outside one plane
+    if (!outside_any) {
+        emit(tri[0], tri[1], tri[2], source, width, height, out);
+        return;
+    }
+    // Sutherland-Hodgman against each plane the triangle crosses: at most 9 vertices.
+    std::array<ClipVertex, 12> poly_a, poly_b;
+    size_t n = 3;
+    std::copy(tri.begin(), tri.end(), poly_a.begin());
+    ClipVertex* cur = poly_a.data();
+    ClipVertex* next = poly_b.data();
+    for (int k = 0; k < 6 && n >= 3; ++k) {
+        if (!(outside_any & (1u << k))) continue;
+        size_t m = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const ClipVertex& a = cur[i];
+            const ClipVertex& b = cur[(i + 1) % n];
+            const double da = plane_distance(a.p, k), db = plane_distance(b.p, k);
+            if (da >= 0.0) next[m++] = a;
+            if ((da >= 0.0) != (db >= 0.0)) next[m++] = intersect(a, b, k);
+        }
+        std::swap(cur, next);
+        n = m;
+    }
+    for (size_t i = 1; i + 1 < n; ++i) emit(cur[0], cur[i], cur[i + 1], source, width, height, out);
+}
+
+std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
+                                            const std::vector<uint32_t>& indices, int width, int height,
+                                            int threads) {
+    const size_t ntri = indices.size() / 3;
+    constexpr size_t kGrain = 8192;
+    const size_t chunks = (ntri + kGrain - 1) / kGrain;
+    std::vector<std::vector<RasterTriangle>> parts(chunks);
+    parallel_chunks(ntri, kGrain, threads, [&](size_t first, size_t last) {
+        auto& part = parts[first / kGrain];
+        part.reserve(last - first);
+        for (size_t t = first; t < last; ++t)
+            clip_and_setup(clip[indices[3 * t]], clip[indices[3 * t + 1]], clip[indices[3 * t + 2]],
+                           static_cast<uint32_t>(t), width, height, part);
+    });
+    size_t total = 0;
+    for (const auto& p : parts) total += p.size();
+    std::vector<RasterTriangle> out;
+    out.reserve(total);
+    for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+    return out;
+}
+
+RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int height, int threads) {
+    RasterBuffer buf;
+    buf.width = width;
+    buf.height = height;
+    const size_t npix = static_cast<size_t>(width) * height;
+    buf.depth.assign(npix, std::numeric_limits<float>::infinity());
+    buf.triangle.assign(npix, kNoTriangle);
+    const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
+    const size_t ntiles = static_cast<size_t>(tiles_x) * tiles_y;
+
+    // Binning, in triangle order, so each tile sees its triangles in input order. Pixel
+    // range of a triangle: the centres i * 256 + 128 inside its snapped bounding box.
+    struct Range {
+        int x0, x1, y0, y1;  // inclusive pixels
+    };
+    auto range_of = [&](const RasterTriangle& t) {
+        const int64_t xmin = std::min({t.x[0], t.x[1], t.x[2]}), xmax = std::max({t.x[0], t.x[1], t.x[2]});
+        const int64_t ymin = std::min({t.y[0], t.y[1], t.y[2]}), ymax = std::max({t.y[0], t.y[1], t.y[2]});
+        auto lo = [](int64_t v) {
+            return static_cast<int>((v - kSubpixel / 2 + kSubpixel - 1) >> kSubpixelBits);
+        };
+        auto hi = [](int64_t v) { return static_cast<int>((v - kSubpixel / 2) >> kSubpixelBits); };
+        Range r{std::max(lo(xmin), 0), std::min(hi(xmax), width - 1), std::max(lo(ymin), 0),
+                std::min(hi(ymax), height - 1)};
+        return r;
+    };
+    std::vector<size_t> counts(ntiles + 1, 0);
+    std::vector<Range> ranges(tris.size());
+    for (size_t i = 0; i < tris.size(); ++i) {
+        ranges[i] = range_of(tris[i]);
+        const Range& r = ranges[i];
+        if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+        for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+            for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
+                ++counts[static_cast<size_t>(ty) * tiles_x + tx + 1];
+    }
+    for (size_t i = 0; i < ntiles; ++i) counts[i + 1] += counts[i];
+    // Huge triangles over a huge target: bound the bins (4 bytes per triangle and tile).
+    if (counts[ntiles] > kMaxBinEntries)
+        throw std::length_error("rasterize: " + std::to_string(counts[ntiles]) +
+                                " triangle-tile overlaps, more than the " + std::to_string(kMaxBinEntries) +
+                                " a frame may have (use a smaller size or fewer large triangles)");
+    std::vector<uint32_t> bins(counts[ntiles]);
+    {
+        std::vector<size_t> fill(counts.begin(), counts.end() - 1);
+        for (size_t i = 0; i < tris.size(); ++i) {
+            const Range& r = ranges[i];
+            if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+            for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+                for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
+                    bins[fill[static_cast<size_t>(ty) * tiles_x + tx]++] = static_cast<uint32_t>(i);
+        }
+    }
+
+    parallel_chunks(ntiles, 1, threads, [&](size_t first, size_t last) {
+        for (size_t tile = first; tile < last; ++tile) {
+            const int tx0 = static_cast<int>(tile % tiles_x) * kTile,
+                      ty0 = static_cast<int>(tile / tiles_x) * kTile;
+            const int tx1 = std::min(tx0 + kTile, width) - 1, ty1 = std::min(ty0 + kTile, height) - 1;
+            for (size_t b = counts[tile]; b < counts[tile + 1]; ++b) {
+                const uint32_t id = bins[b];
+                const RasterTriangle& t = tris[id];
+                const Range& r = ranges[id];
+                const int x0 = std::max(r.x0, tx0), x1 = std::min(r.x1, tx1);
+                const int y0 = std::max(r.y0, ty0), y1 = std::min(r.y1, ty1);
+                if (x0 > x1 || y0 > y1) continue;
+                // Edge k is the one opposite corner k, from corner k+1 to corner k+2. The
+                // bias makes "E == 0" fail on edges that are neither top nor left.
+                int64_t e_row[3], dx[3], dy[3], bias[3];
+                const int64_t px = int64_t{x0} * kSubpixel + kSubpixel / 2,
+                              py = int64_t{y0} * kSubpixel + kSubpixel / 2;
+                for (int k = 0; k < 3; ++k) {
+                    const int a = (k + 1) % 3, c = (k + 2) % 3;
+                    dx[k] = t.x[c] - t.x[a];
+                    dy[k] = t.y[c] - t.y[a];
+                    const bool top_left = dy[k] > 0 || (dy[k] == 0 && dx[k] < 0);
+                    bias[k] = top_left ? 0 : -1;
+                    e_row[k] = edge(t.x[a], t.y[a], t.x[c], t.y[c], px, py) + bias[k];
+                }
+                const double inv_area = 1.0 / static_cast<double>(t.area2);
+                for (int y = y0; y <= y1; ++y) {
+                    int64_t e[3] = {e_row[0], e_row[1], e_row[2]};
+                    for (int x = x0; x <= x1; ++x) {
+                        if ((e[0] | e[1] | e[2]) >= 0) {
+                            // Without the fill-rule biases: the exact screen-space weights.
+                            const double a0 = static_cast<double>(e[0] - bias[0]) * inv_area;
+                            const double a1 = static_cast<double>(e[1] - bias[1]) * inv_area;
+                            const double a2 = 1.0 - a0 - a1;
+                            const float z = static_cast<float>(a0 * t.z[0] + a1 * t.z[1] + a2 * t.z[2]);
+                            const size_t pix = static_cast<size_t>(y) * width + x;
+                            if (z < buf.depth[pix]) {
+                                buf.depth[pix] = z;
+                                buf.triangle[pix] = id;
+                            }
+                        }
+                        for (int k = 0; k < 3; ++k) e[k] += kSubpixel * dy[k];
+                    }
+                    for (int k = 0; k < 3; ++k) e_row[k] -= kSubpixel * dx[k];
+                }
+            }
+        }
+    });
+    return buf;
+}
+
+glm::dvec3 screen_barycentrics(const RasterTriangle& t, double px, double py) {
+    const double x = px * kSubpixel, y = py * kSubpixel;
+    auto e = [&](int a, int c) {
+        return (x - static_cast<double>(t.x[a])) * static_cast<double>(t.y[c] - t.y[a]) -
+               (y - static_cast<double>(t.y[a])) * static_cast<double>(t.x[c] - t.x[a]);
+    };
+    const double inv = 1.0 / static_cast<double>(t.area2);
+    const double a0 = e(1, 2) * inv, a1 = e(2, 0) * inv;
+    return {a0, a1, 1.0 - a0 - a1};
+}
+
+glm::vec3 source_barycentrics(const RasterTriangle& t, double px, double py, bool perspective) {
+    const glm::dvec3 a = screen_barycentrics(t, px, py);
+    glm::dvec3 q = a;
+    if (perspective) {
+        q = glm::dvec3(a.x * t.inv_w[0], a.y * t.inv_w[1], a.z * t.inv_w[2]);
+        q /= (q.x + q.y + q.z);
+    }
+    return glm::vec3(q.x * glm::dvec3(t.weights[0]) + q.y * glm::dvec3(t.weights[1]) +
+                     q.z * glm::dvec3(t.weights[2]));
+}
+
+}  // namespace texgraph

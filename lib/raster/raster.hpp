@@ -1,0 +1,90 @@
+#pragma once
+// The rasterizer core: clipping in homogeneous space, triangle setup, a tile-parallel
+// scan conversion with a top-left fill rule and a depth buffer.
+//
+// Common principles:
+// - Clip space is OpenGL's: a point is inside the view volume when -w <= x, y, z <= w.
+//   Every triangle is clipped against the six planes in homogeneous space (before the
+//   divide), so a triangle crossing the near plane is cut there: it neither disappears nor
+//   explodes through w = 0.
+// - Screen space: x to the right, y downward, row 0 at the top; pixel (i, j) covers
+//   [i, i + 1) x [j, j + 1) and is sampled at its centre (i + 1/2, j + 1/2). NDC y = +1 is
+//   the top row. Vertex positions are snapped to 1/256 of a pixel and the edge functions
+//   are evaluated exactly in 64-bit integers.
+// - Fill rule: a pixel centre exactly on an edge belongs to the triangle only when the edge
+//   is a top edge (horizontal, the triangle below it) or a left edge, so two triangles
+//   sharing an edge draw each pixel on it exactly once, and a mesh without holes covers
+//   each pixel once.
+// - Depth test: smaller NDC depth wins; on equal depth the triangle earlier in the input
+//   wins. Each tile handles its triangles in input order, so the result is bit-identical
+//   for any thread count.
+// - No face culling: both sides of a triangle are drawn.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace texgraph {
+
+/// Raster targets are bounded so that the fixed-point edge functions cannot overflow and
+/// a frame fits in memory: each side at most kMaxRasterSide pixels.
+inline constexpr int kMaxRasterSide = 16384;
+inline constexpr uint32_t kNoTriangle = 0xffffffffu;
+
+/// A triangle after clipping and setup, ready to scan. `weights[k]` are the barycentric
+/// coordinates of corner k in the source triangle (the identity for an unclipped one), so
+/// any source attribute can be interpolated from them.
+struct RasterTriangle {
+    int64_t x[3], y[3];    // snapped screen position, 1/256 pixel units
+    float z[3];            // NDC depth z / w
+    float inv_w[3];        // 1 / w
+    glm::vec3 weights[3];  // corner k in source barycentrics
+    uint32_t source = 0;   // index of the source triangle
+    int64_t area2 = 0;     // twice the area in fixed units squared (> 0)
+};
+
+/// Clips triangle (p0, p1, p2) given in clip space against the view volume and appends the
+/// resulting triangles (0 to 7) to `out`, snapped for a width x height target; degenerate
+/// ones (zero area after snapping) are dropped.
+void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
+                    int height, std::vector<RasterTriangle>& out);
+
+/// Every triangle of an indexed mesh whose vertices are already in clip space, in source
+/// order (parallel over chunks; the order and the bits do not depend on the thread count).
+std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
+                                            const std::vector<uint32_t>& indices, int width, int height,
+                                            int threads = 0);
+
+/// What a raster pass leaves: per pixel the NDC depth (+inf where nothing was drawn) and
+/// the index into the RasterTriangle list of the triangle seen there (kNoTriangle where
+/// nothing was drawn).
+struct RasterBuffer {
+    int width = 0, height = 0;
+    std::vector<float> depth;
+    std::vector<uint32_t> triangle;
+};
+
+/// Scan-converts `tris` into a new buffer, parallel over 64 x 64 tiles.
+RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int height, int threads = 0);
+
+/// The barycentric coordinates (alpha, beta, gamma) of screen point (px, py) (in pixels)
+/// in triangle t's screen-space corners: linear in screen space, summing to 1. They are
+/// the lecture's alpha, beta, gamma.
+glm::dvec3 screen_barycentrics(const RasterTriangle& t, double px, double py);
+
+/// The source-triangle barycentrics of the surface point seen at (px, py): with
+/// `perspective` the lecture's perspective-correct interpolation
+///   s = (a s0 / w0 + b s1 / w1 + c s2 / w2) / (a / w0 + b / w1 + c / w2)
+/// applied to the corners' weights (so to every attribute, which is linear in them);
+/// without, the screen-space blend a s0 + b s1 + c s2 (the artifact, for teaching).
+/// Points outside the triangle extrapolate its planes (as the helper pixels of a GPU's
+/// 2 x 2 quads do).
+glm::vec3 source_barycentrics(const RasterTriangle& t, double px, double py, bool perspective);
+
+/// Runs body(first, last) over [0, n) in parallel with `threads` threads (0: all cores).
+void parallel_chunks(size_t n, size_t grain, int threads, const std::function<void(size_t, size_t)>& body);
+
+}  // namespace texgraph

@@ -1,0 +1,188 @@
+#include "raster/render.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "graph/eval.hpp"
+#include "noise/perlin.hpp"
+#include "raster/raster.hpp"
+
+namespace texgraph {
+
+namespace {
+
+constexpr int kTile = 64;
+
+struct Fragment {
+    glm::vec3 p, n;
+    glm::vec4 tangent;
+    glm::vec2 uv, duv_dx, duv_dy;
+    glm::vec3 solid{1.0f};
+};
+
+glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
+    const float len = glm::length(v);
+    return len > 0.0f && std::isfinite(len) ? v / len : fallback;
+}
+
+}  // namespace
+
+Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
+    if (o.width < 1 || o.height < 1 || o.width > kMaxRasterSide || o.height > kMaxRasterSide)
+        throw std::invalid_argument("render: size must be in [1, " + std::to_string(kMaxRasterSide) +
+                                    "] per side");
+    const Mesh& mesh = *scene.mesh;
+    const int W = o.width, H = o.height;
+    const glm::dmat4 world_to_clip = camera_matrix(camera, static_cast<double>(W) / H);
+
+    // Vertex stage.
+    std::vector<glm::vec4> clip(mesh.positions.size());
+    parallel_chunks(clip.size(), 16384, o.threads, [&](size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i)
+            clip[i] = glm::vec4(world_to_clip * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
+    });
+    const std::vector<RasterTriangle> tris = setup_triangles(clip, mesh.indices, W, H, o.threads);
+    const RasterBuffer buf = rasterize(tris, W, H, o.threads);
+
+    // Camera frame for the background rays: pixel centre -> world direction.
+    const glm::dvec3 eye(camera.position);
+    const glm::dmat4 view = view_matrix(eye, glm::dvec3(camera.target));
+    const glm::dmat3 eye_to_world = glm::transpose(glm::dmat3(view));
+    const double tan_half = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
+    const double aspect = static_cast<double>(W) / H;
+    const glm::vec3 to_light = normalize_or(-o.light_dir, glm::vec3(0, 1, 0));
+    const bool solid = scene.solid.program && scene.solid.output;
+
+    Image out(W, H, 4);
+    const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
+    parallel_chunks(static_cast<size_t>(tiles_x) * tiles_y, 1, o.threads, [&](size_t first, size_t last) {
+        std::vector<Fragment> frags;
+        std::vector<int> pixel_of;  // fragment -> pixel index in the tile
+        std::unique_ptr<EvalContext> ctx;
+        if (solid) ctx = std::make_unique<EvalContext>(*scene.solid.program);
+        std::vector<float> bx, by, bz;
+        for (size_t tile = first; tile < last; ++tile) {
+            const int x0 = static_cast<int>(tile % tiles_x) * kTile,
+                      y0 = static_cast<int>(tile / tiles_x) * kTile;
+            const int x1 = std::min(x0 + kTile, W), y1 = std::min(y0 + kTile, H);
+            frags.clear();
+            pixel_of.clear();
+            // Attributes of every covered pixel.
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x) {
+                    const uint32_t id = buf.triangle[static_cast<size_t>(y) * W + x];
+                    if (id == kNoTriangle) continue;
+                    const RasterTriangle& t = tris[id];
+                    const uint32_t* v = &mesh.indices[3 * static_cast<size_t>(t.source)];
+                    auto uv_at = [&](double px, double py) {
+                        const glm::vec3 b = source_barycentrics(t, px, py, o.perspective_correct);
+                        return b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
+                    };
+                    const glm::vec3 b = source_barycentrics(t, x + 0.5, y + 0.5, o.perspective_correct);
+                    Fragment f;
+                    f.p =
+                        b.x * mesh.positions[v[0]] + b.y * mesh.positions[v[1]] + b.z * mesh.positions[v[2]];
+                    f.n = b.x * mesh.normals[v[0]] + b.y * mesh.normals[v[1]] + b.z * mesh.normals[v[2]];
+                    f.tangent =
+                        b.x * mesh.tangents[v[0]] + b.y * mesh.tangents[v[1]] + b.z * mesh.tangents[v[2]];
+                    f.uv = b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
+                    const double qx = (x & ~1) + 0.5, qy = (y & ~1) + 0.5;
+                    const glm::vec2 q00 = uv_at(qx, qy);
+                    f.duv_dx = uv_at(qx + 1.0, qy) - q00;
+                    f.duv_dy = uv_at(qx, qy + 1.0) - q00;
+                    frags.push_back(f);
+                    pixel_of.push_back((y - y0) * kTile + (x - x0));
+                }
+            // The solid texture, in blocks of the tile's fragments (padded to the SIMD
+            // granule by repeating the last point, as the bake does).
+            if (solid && !frags.empty()) {
+                for (size_t s = 0; s < frags.size(); s += kMaxBlock) {
+                    const size_t n = std::min(kMaxBlock, frags.size() - s);
+                    const size_t padded =
+                        (n + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+                    bx.resize(padded);
+                    by.resize(padded);
+                    bz.resize(padded);
+                    for (size_t i = 0; i < padded; ++i) {
+                        const glm::vec3& p = frags[s + std::min(i, n - 1)].p;
+                        bx[i] = p.x, by[i] = p.y, bz[i] = p.z;
+                    }
+                    const Block blk = ctx->block(bx.data(), by.data(), bz.data(), padded);
+                    const Value val = ctx->input(scene.solid.output->source, blk);
+                    for (size_t i = 0; i < n; ++i)
+                        frags[s + i].solid = glm::vec3(val.plane(0)[i], val.plane(1)[i], val.plane(2)[i]);
+                }
+            }
+            // Shading.
+            size_t next = 0;
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x) {
+                    float* px = out.pixel(x, y);
+                    const int local = (y - y0) * kTile + (x - x0);
+                    const glm::dvec3 ray_eye(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect,
+                                             (1.0 - (y + 0.5) / H * 2.0) * tan_half, -1.0);
+                    const glm::vec3 ray = glm::vec3(glm::normalize(eye_to_world * ray_eye));
+                    if (next >= frags.size() || pixel_of[next] != local) {
+                        if (scene.environment && scene.environment->kind != EnvironmentMap::Kind::None) {
+                            const glm::vec3 c = scene.environment->lookup(ray);
+                            px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
+                        }
+                        continue;
+                    }
+                    const Fragment& f = frags[next++];
+                    const glm::vec3 view_dir = -ray;
+                    glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
+                    const bool back = glm::dot(n, view_dir) < 0.0f;
+                    if (back) n = -n;
+                    // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
+                    glm::vec3 t = glm::vec3(f.tangent);
+                    t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
+                    const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
+                    const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
+                    if (scene.normal_map) {
+                        const glm::vec4 s = scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter);
+                        const glm::vec3 ts = glm::vec3(s) * 2.0f - 1.0f;
+                        n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
+                    } else if (scene.height_map && o.bump != 0.0f) {
+                        // Central differences of the height over one texel of level 0;
+                        // image v runs down, so the slope along image-up v is -dh/dv.
+                        const Texture& hm = *scene.height_map;
+                        const float du = 1.0f / hm.width(), dv = 1.0f / hm.height();
+                        const float dhdu = (hm.bilinear(0, f.uv + glm::vec2(du, 0)).r -
+                                            hm.bilinear(0, f.uv - glm::vec2(du, 0)).r) /
+                                           (2 * du);
+                        const float dhdv = (hm.bilinear(0, f.uv + glm::vec2(0, dv)).r -
+                                            hm.bilinear(0, f.uv - glm::vec2(0, dv)).r) /
+                                           (2 * dv);
+                        const glm::vec3 ts = glm::normalize(glm::vec3(-o.bump * dhdu, o.bump * dhdv, 1.0f));
+                        n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
+                    }
+                    glm::vec3 base(1.0f);
+                    if (solid)
+                        base = f.solid;
+                    else if (scene.texture)
+                        base = glm::vec3(scene.texture->sample(f.uv, f.duv_dx, f.duv_dy, o.filter));
+                    glm::vec3 c = base;
+                    if (o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong) {
+                        const Material& m = o.material;
+                        const float ndl = std::max(0.0f, glm::dot(n, to_light));
+                        const float lit = scene.shadows ? scene.shadows->lit(f.p, n) : 1.0f;
+                        const glm::vec3 h = normalize_or(to_light + view_dir, n);
+                        const float spec =
+                            ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;
+                        c = m.ka * base + lit * (m.kd * ndl * base + glm::vec3(m.ks * spec));
+                    }
+                    if (scene.environment && scene.environment->kind != EnvironmentMap::Kind::None &&
+                        o.reflect > 0.0f) {
+                        const glm::vec3 r = glm::reflect(ray, n);
+                        c = glm::mix(c, scene.environment->lookup(r), o.reflect);
+                    }
+                    px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
+                }
+        }
+    });
+    return out;
+}
+
+}  // namespace texgraph

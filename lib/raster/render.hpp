@@ -1,0 +1,77 @@
+#pragma once
+// One frame of a textured mesh: the camera pass of the rasterizer plus per-fragment
+// shading (texture, solid texture, normal and bump maps, Phong/Blinn-Phong, shadows,
+// environment reflections).
+//
+// - World space is the mesh's own space (the solid texture is evaluated at the fragment's
+//   position in it, so marble cuts through the object).
+// - Each pixel's attributes come from the triangle seen at its centre (i + 1/2, j + 1/2),
+//   interpolated perspective-correctly (see raster.hpp) unless `perspective_correct` is
+//   off. The uv derivatives of a pixel are those of its 2 x 2 quad: the differences of its
+//   triangle's uv (extrapolated) between the quad's top-left pixel centre and its
+//   right and lower neighbours, as a GPU's coarse derivatives.
+// - Shading: unlit gives the material colour; phong gives
+//     ka * C + lit * (kd * C * max(0, n.l) + ks * max(0, n.h)^shininess)
+//   (Blinn's half vector h) where C is the texture colour in `modulate` mode (white
+//   without a texture); `replace` gives the texture colour alone, as the lecture's
+//   gl_FragColor = texColor. Back faces are shaded with the normal turned to the eye.
+// - The frame is RGBA, linear; alpha is 1 where the mesh (or an environment background)
+//   is seen, 0 elsewhere. No tone mapping.
+// - Bit-identical for any thread count.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "graph/program.hpp"
+#include "image/image.hpp"
+#include "mesh/mesh.hpp"
+#include "raster/camera.hpp"
+#include "raster/envmap.hpp"
+#include "raster/sampler.hpp"
+#include "raster/shadow.hpp"
+
+namespace texgraph {
+
+enum class Shading { Unlit, Phong };
+enum class TextureMode { Replace, Modulate };
+
+struct Material {
+    float ka = 0.15f, kd = 0.85f, ks = 0.25f, shininess = 32.0f;
+};
+
+struct RenderOptions {
+    int width = 512, height = 512;
+    int threads = 0;
+    bool perspective_correct = true;
+    TextureFilter filter = TextureFilter::Trilinear;
+    Shading shading = Shading::Phong;
+    TextureMode texture_mode = TextureMode::Modulate;
+    Material material;
+    glm::vec3 light_dir{-0.4f, -1.0f, -0.6f};  // the direction the light travels
+    float bump = 0.0f;                         // height-map slope scale
+    float reflect = 0.0f;                      // blend towards the environment, 0..1
+};
+
+/// A 3D graph output evaluated live at each fragment's position, in blocks.
+struct SolidTexture {
+    const Program* program = nullptr;
+    const ProgramOutput* output = nullptr;
+};
+
+struct Scene {
+    const Mesh* mesh = nullptr;
+    const Texture* texture = nullptr;     // colour, sampled at uv
+    SolidTexture solid;                   // colour from the graph (instead of `texture`)
+    const Texture* normal_map = nullptr;  // tangent space, OpenGL (+Y) convention
+    const Texture* height_map = nullptr;  // bump mapping with RenderOptions::bump
+    const ShadowMap* shadows = nullptr;
+    const EnvironmentMap* environment = nullptr;
+};
+
+/// Renders the frame. Throws std::invalid_argument for a size outside [1, kMaxRasterSide].
+Image render(const Scene& scene, const Camera& camera, const RenderOptions& options);
+
+}  // namespace texgraph

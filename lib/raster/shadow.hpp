@@ -1,0 +1,51 @@
+#pragma once
+// Shadow maps for a directional light (the lecture's two passes).
+//
+// Pass 1 renders the mesh's depth from the light: an orthographic view along the light's
+// direction that holds the mesh's bounding sphere, `resolution` x `resolution` texels.
+// Pass 2 (per fragment) moves the fragment into the light's NDC (x_l, y_l, z_l) and
+// compares z_l - bias with the stored depth D(x_l, y_l): greater means in shadow. The bias
+// fights acne: constant + slope-scaled, in world units,
+//   bias = texel * (constant_bias + slope_bias * tan(theta)),  tan(theta) <= 10,
+// where texel is a shadow-map texel's world size and theta the angle between the normal
+// and the direction to the light. Percentage-closer filtering averages the comparison over
+// a pcf x pcf block of texels (pcf odd; 1 = hard shadows).
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "mesh/mesh.hpp"
+
+namespace texgraph {
+
+struct ShadowOptions {
+    int resolution = 2048;
+    float constant_bias = 1.0f;
+    float slope_bias = 1.0f;
+    int pcf = 3;
+    int threads = 0;
+};
+
+class ShadowMap {
+public:
+    /// Renders the depth pass of `mesh` for light travelling along `light_dir`.
+    ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions& options);
+    /// The fraction of light reaching world point p with unit normal n: 1 lit, 0 shadowed.
+    float lit(glm::vec3 p, glm::vec3 n) const;
+    int resolution() const { return m_res; }
+    /// Depth (light NDC z, +inf where the map saw nothing) of texel (i, j).
+    float depth(int i, int j) const { return m_depth[static_cast<size_t>(j) * m_res + i]; }
+
+private:
+    glm::dmat4 m_light;  // world to light clip
+    glm::vec3 m_to_light;
+    int m_res;
+    int m_pcf;
+    float m_constant, m_slope;
+    double m_texel_world;    // world size of a texel
+    double m_ndc_per_world;  // light NDC z units per world unit
+    std::vector<float> m_depth;
+};
+
+}  // namespace texgraph
