@@ -23,6 +23,9 @@ add_executable(texgraph_tests
   mip/mip_cli_test.cpp
   volume/vdb_test.cpp
   volume/atlas_test.cpp
+  mesh/mesh_test.cpp
+  raster/raster_test.cpp
+  raster/preview_cli_test.cpp
   nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
@@ -31,7 +34,7 @@ add_executable(texgraph_tests
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
-target_link_libraries(texgraph_tests PRIVATE texgraph_bake GTest::gtest GTest::gtest_main
+target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_raster GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(texgraph_tests PRIVATE

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include <tiny_obj_loader.h>
@@ -87,6 +89,34 @@ PosKey pos_key(glm::vec3 p) {
 glm::vec3 any_orthogonal(glm::vec3 n) {
     const glm::vec3 a = std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
     return glm::normalize(glm::cross(a, n));
+}
+
+// tinyobjloader reads a number it cannot parse ("nan", "1e999", "abc") as 0 without a
+// word; check every coordinate of the v, vt and vn lines first, with its line.
+void check_obj_numbers(const std::string& text, const std::string& path) {
+    size_t line_no = 0, pos = 0;
+    while (pos < text.size()) {
+        size_t end = text.find('\n', pos);
+        if (end == std::string::npos) end = text.size();
+        ++line_no;
+        std::string_view line(text.data() + pos, end - pos);
+        pos = end + 1;
+        size_t i = line.find_first_not_of(" \t");
+        if (i == std::string_view::npos || line[i] != 'v') continue;
+        size_t j = i + 1;
+        if (j < line.size() && (line[j] == 't' || line[j] == 'n')) ++j;
+        if (j < line.size() && line[j] != ' ' && line[j] != '\t') continue;  // vp, or another keyword
+        std::istringstream tokens{std::string(line.substr(j))};
+        std::string tok;
+        while (tokens >> tok) {
+            if (tok[0] == '#') break;
+            char* stop = nullptr;
+            const double d = std::strtod(tok.c_str(), &stop);
+            if (stop != tok.c_str() + tok.size() || !std::isfinite(d) || std::abs(d) > 1e18)
+                throw MeshError(path + ":" + std::to_string(line_no) + ": coordinate '" + tok +
+                                "' is not a finite number");
+        }
+    }
 }
 
 }  // namespace
@@ -295,6 +325,7 @@ Mesh load_obj(const std::string& path) {
     std::ostringstream text;
     text << in.rdbuf();
 
+    check_obj_numbers(text.str(), path);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.vertex_color = false;

@@ -56,6 +56,9 @@ glm::vec4 Texture::texel(int level, int i, int j) const {
 }
 
 namespace {
+// a + (b - a) * t: exactly a where a == b, so a constant texture samples to its value.
+glm::vec4 lerp(const glm::vec4& a, const glm::vec4& b, float t) { return a + (b - a) * t; }
+
 // Texel index from a continuous texel coordinate, safe for huge or non-finite uv (a
 // repeat texture at uv = 1e12 still gives a texel).
 int floor_index(float x) {
@@ -78,7 +81,7 @@ glm::vec4 Texture::bilinear(int level, glm::vec2 uv) const {
                 fy = std::isfinite(y) ? y - std::floor(y) : 0.0f;
     const glm::vec4 a = texel(level, i, j), b = texel(level, i + 1, j);
     const glm::vec4 c = texel(level, i, j + 1), d = texel(level, i + 1, j + 1);
-    return glm::mix(glm::mix(a, b, fx), glm::mix(c, d, fx), fy);
+    return lerp(lerp(a, b, fx), lerp(c, d, fx), fy);
 }
 
 float Texture::lod(glm::vec2 duv_dx, glm::vec2 duv_dy) const {
@@ -97,7 +100,7 @@ glm::vec4 Texture::sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, Text
     const int l0 = static_cast<int>(std::floor(lambda));
     const float f = lambda - static_cast<float>(l0);
     if (l0 >= levels() - 1) return bilinear(levels() - 1, uv);
-    return glm::mix(bilinear(l0, uv), bilinear(l0 + 1, uv), f);
+    return lerp(bilinear(l0, uv), bilinear(l0 + 1, uv), f);
 }
 
 }  // namespace texgraph

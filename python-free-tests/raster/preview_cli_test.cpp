@@ -1,0 +1,93 @@
+// `texgraph preview` through the real binary: output files, exact EXR values, bad input.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "image/image_io.hpp"
+#include "test_util.hpp"
+
+namespace texgraph {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = fs::path(TEXGRAPH_SOURCE_DIR) / "python-free-tests" / "data" / "raster";
+
+int texgraph(const std::string& args, std::string* out) {
+    return test::run_command(std::string(TEXGRAPH_BINARY) + " " + args, out);
+}
+
+TEST(PreviewCli, UnlitReplaceExrIsExactlyTheTexture) {
+    const std::string dir = test::temp_dir();
+    Image tex(4, 4, 3);
+    for (size_t i = 0; i < tex.size(); i += 3)
+        tex.data()[i] = 0.125f, tex.data()[i + 1] = 0.75f, tex.data()[i + 2] = 3.0f;
+    std::string error;
+    WriteOptions wo;
+    wo.depth = BitDepth::Float;
+    ASSERT_TRUE(write_image(tex, dir + "/tex.exr", wo, error)) << error;
+    std::string out;
+    ASSERT_EQ(texgraph("preview --mesh cube --texture " + dir +
+                           "/tex.exr --shading unlit --texture-mode replace "
+                           "--camera-pos 2,1.5,3 --size 48x32 -q -o " +
+                           dir + "/p.exr",
+                       &out),
+              0)
+        << out;
+    const auto img = read_image(dir + "/p.exr", error);
+    ASSERT_TRUE(img) << error;
+    ASSERT_EQ(img->width(), 48);
+    ASSERT_EQ(img->height(), 32);
+    int covered = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const float* p = img->pixel(x, y);
+            if (p[3] == 0.0f) continue;
+            ++covered;
+            EXPECT_EQ(p[0], 0.125f);
+            EXPECT_EQ(p[1], 0.75f);
+            EXPECT_EQ(p[2], 3.0f);
+        }
+    EXPECT_GT(covered, 200);
+    // Every technique at once still makes a PNG.
+    ASSERT_EQ(texgraph("preview --mesh torus --texture " + dir + "/tex.exr --normal-map " + dir +
+                           "/tex.exr --shadows --shadow-res 128 --env-sphere " + dir +
+                           "/tex.exr --reflect 0.3 --size 32x32 -q -o " + dir + "/all.png",
+                       &out),
+              0)
+        << out;
+    EXPECT_TRUE(fs::exists(dir + "/all.png"));
+}
+
+TEST(PreviewCli, BadInputIsAnErrorWithExitCode2AndNoFile) {
+    const std::string dir = test::temp_dir();
+    const std::string o = " --size 16x16 -o " + dir + "/out.png";
+    const struct {
+        std::string args, message;
+    } cases[] = {
+        {"--mesh " + (kData / "bad_index.obj").string() + o, "uses vertex 7, but the file has 3 vertices"},
+        {"--mesh " + (kData / "bad_normal.obj").string() + o, "uses normal 4, but the file has 1"},
+        {"--mesh " + (kData / "nan_vertex.obj").string() + o,
+         "nan_vertex.obj:2: coordinate 'nan' is not a finite number"},
+        {"--mesh " + (kData / "empty.obj").string() + o, "no faces"},
+        {"--mesh " + dir + "/missing.obj" + o, "missing.obj: cannot read the file"},
+        {"--mesh sphere --texture " + dir + "/missing.png" + o, "--texture: "},
+        {"--mesh sphere --filter cubic" + o,
+         "--filter: expected nearest, bilinear or trilinear, got 'cubic'"},
+        {"--mesh sphere --size 0x10 -o " + dir + "/out.png", "--size: expected WxH"},
+        {"--mesh sphere --camera-pos 1,nan,2" + o, "--camera-pos: expected three finite numbers"},
+        {"--mesh sphere --env-cube sky.png" + o, "must contain {face}"},
+        {"--mesh sphere --bump 2" + o, "--bump needs --height-map"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args);
+        std::string out;
+        EXPECT_EQ(texgraph("preview " + c.args, &out), 2) << out;
+        EXPECT_NE(out.find(c.message), std::string::npos) << out;
+        EXPECT_FALSE(fs::exists(dir + "/out.png"));
+    }
+}
+
+}  // namespace
+}  // namespace texgraph
