@@ -1,0 +1,80 @@
+// The preview rasterizer (BM_Raster_*): one 1024^2 frame of a 262k-triangle sphere (512
+// meridians, 257 parallels) with a trilinear 1024^2 texture and Blinn-Phong shading, on
+// every core; with a 2048^2 shadow map (its depth pass counted in each frame, as
+// `texgraph preview --shadows` does); and the scan conversion alone. Items per second are
+// frames per second.
+
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "mesh/mesh.hpp"
+#include "raster/raster.hpp"
+#include "raster/render.hpp"
+
+namespace texgraph {
+namespace {
+
+const Mesh& bench_sphere() {
+    static const Mesh m = make_sphere(512, 257);  // 2 * 512 * 256 = 262144 triangles
+    return m;
+}
+
+const Texture& bench_texture() {
+    static const Texture t = [] {
+        Image img(1024, 1024, 3);
+        for (int y = 0; y < 1024; ++y)
+            for (int x = 0; x < 1024; ++x) {
+                float* p = img.pixel(x, y);
+                const bool c = ((x >> 5) + (y >> 5)) & 1;
+                p[0] = c ? 0.9f : 0.2f, p[1] = 0.5f, p[2] = (x ^ y) / 1023.0f;
+            }
+        return Texture(img, WrapMode::Repeat);
+    }();
+    return t;
+}
+
+void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
+    Scene scene;
+    scene.mesh = &bench_sphere();
+    scene.texture = &bench_texture();
+    RenderOptions o;
+    o.width = o.height = 1024;
+    const Camera cam;
+    for (auto _ : state) {
+        std::unique_ptr<ShadowMap> sm;
+        if (state.range(0)) {
+            ShadowOptions so;
+            so.resolution = 2048;
+            sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so);
+            scene.shadows = sm.get();
+        }
+        const Image img = render(scene, cam, o);
+        benchmark::DoNotOptimize(img.data());
+    }
+    state.SetItemsProcessed(state.iterations());
+    state.counters["triangles"] = static_cast<double>(bench_sphere().triangle_count());
+}
+BENCHMARK(BM_Raster_Sphere262k_Trilinear_1024)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("shadows")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
+    const Mesh& m = bench_sphere();
+    const glm::dmat4 vp = camera_matrix(Camera{}, 1.0);
+    std::vector<glm::vec4> clip;
+    for (const auto& p : m.positions) clip.emplace_back(vp * glm::dvec4(glm::dvec3(p), 1.0));
+    for (auto _ : state) {
+        const auto tris = setup_triangles(clip, m.indices, 1024, 1024);
+        const RasterBuffer b = rasterize(tris, 1024, 1024);
+        benchmark::DoNotOptimize(b.depth.data());
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Raster_Sphere262k_ScanOnly_1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace texgraph
