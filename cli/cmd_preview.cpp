@@ -34,7 +34,7 @@ struct PreviewArgs {
     std::string camera_pos, camera_target, light_dir, size, output;
     double fov = 40.0;
     double ka = 0.15, kd = 0.85, ks = 0.25, shininess = 32.0;
-    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0;
+    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0, anisotropy = 1;
 };
 
 bool parse_vec3(const std::string& flag, const std::string& text, glm::vec3& out) {
@@ -112,6 +112,7 @@ int run_preview(const PreviewArgs& a) {
     }
     RenderOptions ro;
     ro.filter = *filter;
+    ro.max_anisotropy = a.anisotropy;
     ro.threads = a.threads;
     ro.perspective_correct = !a.no_perspective;
     if (a.shading == "unlit") {
@@ -352,6 +353,9 @@ Run add_preview_command(CLI::App& app) {
     cmd->add_option("--shading", args->shading, "unlit or phong (default phong)");
     cmd->add_option("--texture-mode", args->texture_mode, "replace or modulate (default modulate)");
     cmd->add_option("--filter", args->filter, "nearest, bilinear or trilinear (default trilinear)");
+    cmd->add_option("--anisotropy", args->anisotropy,
+                    "Anisotropic filtering: at most N samples along the footprint (default 1: off)")
+        ->check(CLI::Range(1, 16));
     cmd->add_option("--wrap", args->wrap, "repeat, clamp or mirror (default repeat)");
     cmd->add_option("--camera-pos", args->camera_pos, "Eye position x,y,z (default: framing the mesh)");
     cmd->add_option("--camera-target", args->camera_target,

@@ -141,7 +141,8 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
                     const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
                     const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
                     if (scene.normal_map) {
-                        const glm::vec4 s = scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter);
+                        const glm::vec4 s =
+                            scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
                         const glm::vec3 ts = glm::vec3(s) * 2.0f - 1.0f;
                         n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
                     } else if (scene.height_map && o.bump != 0.0f) {
@@ -162,7 +163,8 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
                     if (solid)
                         base = f.solid;
                     else if (scene.texture)
-                        base = glm::vec3(scene.texture->sample(f.uv, f.duv_dx, f.duv_dy, o.filter));
+                        base = glm::vec3(
+                            scene.texture->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy));
                     glm::vec3 c = base;
                     if (o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong) {
                         const Material& m = o.material;

@@ -47,6 +47,7 @@ struct RenderOptions {
     int threads = 0;
     bool perspective_correct = true;
     TextureFilter filter = TextureFilter::Trilinear;
+    int max_anisotropy = 1;  // 1: isotropic; up to 16
     Shading shading = Shading::Phong;
     TextureMode texture_mode = TextureMode::Modulate;
     Material material;

@@ -90,9 +90,7 @@ float Texture::lod(glm::vec2 duv_dx, glm::vec2 duv_dy) const {
     return std::log2(rho);
 }
 
-glm::vec4 Texture::sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, TextureFilter filter) const {
-    if (filter == TextureFilter::Nearest) return nearest(0, uv);
-    float lambda = lod(duv_dx, duv_dy);
+glm::vec4 Texture::sample_lod(glm::vec2 uv, float lambda, TextureFilter filter) const {
     if (!(lambda > 0.0f)) return bilinear(0, uv);  // magnification (or no derivative)
     const float top = static_cast<float>(levels() - 1);
     lambda = std::min(lambda, top);
@@ -101,6 +99,27 @@ glm::vec4 Texture::sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, Text
     const float f = lambda - static_cast<float>(l0);
     if (l0 >= levels() - 1) return bilinear(levels() - 1, uv);
     return lerp(bilinear(l0, uv), bilinear(l0 + 1, uv), f);
+}
+
+glm::vec4 Texture::sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, TextureFilter filter,
+                          int max_anisotropy) const {
+    if (filter == TextureFilter::Nearest) return nearest(0, uv);
+    if (max_anisotropy <= 1) return sample_lod(uv, lod(duv_dx, duv_dy), filter);
+    const glm::vec2 size(static_cast<float>(width()), static_cast<float>(height()));
+    const float lx = glm::length(duv_dx * size), ly = glm::length(duv_dy * size);
+    const float pmax = std::max(lx, ly), pmin = std::min(lx, ly);
+    if (!(pmax > 0.0f) || !std::isfinite(pmax)) return sample_lod(uv, lod(duv_dx, duv_dy), filter);
+    const float ratio = pmin > 0.0f ? pmax / pmin : static_cast<float>(max_anisotropy);
+    const int n = std::clamp(static_cast<int>(std::ceil(ratio)), 1, max_anisotropy);
+    const float lambda = std::log2(pmax / static_cast<float>(n));
+    const glm::vec2 axis = lx >= ly ? duv_dx : duv_dy;
+    glm::vec4 sum(0.0f);
+    for (int k = 0; k < n; ++k) {
+        // Sample centres at -1/2 + (k + 1/2) / n of the axis: evenly over the footprint.
+        const float t = (static_cast<float>(k) + 0.5f) / static_cast<float>(n) - 0.5f;
+        sum += sample_lod(uv + axis * t, lambda, filter);
+    }
+    return sum / static_cast<float>(n);
 }
 
 }  // namespace texgraph

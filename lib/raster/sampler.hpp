@@ -14,6 +14,11 @@
 //   bilinear:  bilinear within the level nearest to lambda (GL_LINEAR_MIPMAP_NEAREST);
 //   trilinear: bilinear in levels floor(lambda) and floor(lambda) + 1, blended by the
 //              fraction of lambda (GL_LINEAR_MIPMAP_LINEAR).
+// Anisotropic filtering (an option on top of bilinear or trilinear, as
+// EXT_texture_filter_anisotropic): with the longer derivative P_max and the shorter P_min
+// (lengths in texels), N = min(ceil(P_max / P_min), max_anisotropy) samples are taken along
+// P_max at lambda = log2(P_max / N), evenly spaced over the footprint and averaged. With
+// max_anisotropy 1 it is the isotropic filter.
 
 #include <optional>
 #include <string>
@@ -49,9 +54,11 @@ public:
     /// The lecture's lambda from the quad's derivatives of uv along screen x and y.
     float lod(glm::vec2 duv_dx, glm::vec2 duv_dy) const;
     /// A filtered sample at uv (see the header comment).
-    glm::vec4 sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, TextureFilter filter) const;
+    glm::vec4 sample(glm::vec2 uv, glm::vec2 duv_dx, glm::vec2 duv_dy, TextureFilter filter,
+                     int max_anisotropy = 1) const;
 
 private:
+    glm::vec4 sample_lod(glm::vec2 uv, float lambda, TextureFilter filter) const;
     MipPyramid m_pyramid;
     WrapMode m_wrap = WrapMode::Repeat;
 };

@@ -222,6 +222,23 @@ TEST(RasterSampling, WrapModesAndBilinearMagnification) {
     EXPECT_FLOAT_EQ(rep.nearest(0, {1e12f, 0.5f}).r, rep.nearest(0, {1e12f, 0.5f}).r);  // no crash
 }
 
+TEST(RasterSampling, AnisotropicFilteringKeepsDetailAcrossALongFootprint) {
+    // Horizontal stripes one texel high (constant along u), a footprint 8 texels long in u
+    // and 1 in v: isotropic filtering takes lambda = 3 and greys the stripes; anisotropic
+    // takes 8 samples at lambda = 0 along u, where the texture does not change.
+    Image img(64, 64, 1);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) img.pixel(x, y)[0] = static_cast<float>(y & 1);
+    const Texture t(img, WrapMode::Repeat);
+    const glm::vec2 uv(0.3f, 5.5f / 64), dx(8.0f / 64, 0), dy(0, 1.0f / 64);
+    EXPECT_NEAR(t.sample(uv, dx, dy, TextureFilter::Trilinear).r, 0.5f, 1e-6f);
+    EXPECT_NEAR(t.sample(uv, dx, dy, TextureFilter::Trilinear, 16).r, 1.0f, 1e-6f);
+    EXPECT_NEAR(t.sample(uv - glm::vec2(0, 1.0f / 64), dx, dy, TextureFilter::Trilinear, 16).r, 0.0f, 1e-6f);
+    // Isotropic footprints are unchanged by the option.
+    EXPECT_EQ(t.sample(uv, dy * 4.0f, glm::vec2(4.0f / 64, 0), TextureFilter::Trilinear, 16),
+              t.sample(uv, dy * 4.0f, glm::vec2(4.0f / 64, 0), TextureFilter::Trilinear));
+}
+
 TEST(RasterSampling, RecedingCheckerIsGreyWithTrilinearAndAliasedWithNearest) {
     // A long floor tiled 200 times with a fine checker, seen at a grazing angle: far away a
     // pixel covers many squares, so the filtered colour is their mean (1/2); nearest picks
