@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -34,7 +35,7 @@ struct PreviewArgs {
     std::string camera_pos, camera_target, light_dir, size, output;
     double fov = 40.0;
     double ka = 0.15, kd = 0.85, ks = 0.25, shininess = 32.0;
-    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0, anisotropy = 1;
+    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0, anisotropy = 1, turntable = 0;
 };
 
 bool parse_vec3(const std::string& flag, const std::string& text, glm::vec3& out) {
@@ -99,6 +100,14 @@ std::optional<Image> read_texture(const std::string& flag, const std::string& pa
     auto img = read_image(path, error, colour && info->srgb);
     if (!img) print_error(flag + ": " + error);
     return img;
+}
+
+// Frame k of a turntable: "name.003.png" beside "name.png".
+std::string frame_path(const std::string& output, int k) {
+    const auto dot = output.find_last_of('.');
+    char index[16];
+    std::snprintf(index, sizeof index, ".%03d", k);
+    return output.substr(0, dot) + index + output.substr(dot);
 }
 
 int run_preview(const PreviewArgs& a) {
@@ -183,6 +192,12 @@ int run_preview(const PreviewArgs& a) {
     const auto format = format_for_path(a.output);
     if (!format) {
         print_error(a.output + ": unsupported output format (use .png or .exr, or .tif, .jpg, ...)");
+        return kExitBadInput;
+    }
+    if (a.turntable > 0 &&
+        static_cast<double>(a.turntable) * ro.width * ro.height > static_cast<double>(size_t{1} << 26)) {
+        print_error("--turntable: " + std::to_string(a.turntable) + " frames of " + a.size +
+                    " make a contact sheet of more than 64 M pixels");
         return kExitBadInput;
     }
     ro.reflect = static_cast<float>(a.reflect);
@@ -311,9 +326,7 @@ int run_preview(const PreviewArgs& a) {
         scene.shadows = shadow_map.get();
     }
 
-    const Image frame = render(scene, camera, ro);
     WriteOptions wo;
-    const std::string ext = a.output.substr(a.output.find_last_of('.') + 1);
     if (format->f32) {
         wo.depth = BitDepth::Float;  // EXR, HDR, TIFF: linear, exactly the computed values
     } else {
@@ -323,16 +336,51 @@ int run_preview(const PreviewArgs& a) {
     if (!create_parent_folder(a.output)) return kExitFailure;
     WriteTransaction files;
     std::string error;
-    if (!files.write(frame, a.output, wo, error)) {
-        print_error(error);
-        return kExitFailure;
+    std::vector<std::string> summary;
+    const std::string size_text = std::to_string(ro.width) + "x" + std::to_string(ro.height);
+    if (a.turntable == 0) {
+        const Image frame = render(scene, camera, ro);
+        if (!files.write(frame, a.output, wo, error)) {
+            print_error(error);
+            return kExitFailure;
+        }
+        summary.push_back("wrote " + a.output + " (" + size_text + ", " +
+                          std::to_string(mesh.triangle_count()) + " triangles)");
+    } else {
+        // N frames with the eye turned about the vertical axis through the target, and a
+        // contact sheet of them all, written together or not at all.
+        const int n = a.turntable;
+        const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+        const int rows = (n + cols - 1) / cols;
+        Image sheet(cols * ro.width, rows * ro.height, 4);
+        const glm::vec3 offset = camera.position - camera.target;
+        std::string first_name;
+        for (int k = 0; k < n; ++k) {
+            const float angle = 2.0f * 3.14159265f * static_cast<float>(k) / static_cast<float>(n);
+            const float c = std::cos(angle), s = std::sin(angle);
+            Camera cam = camera;
+            cam.position = camera.target +
+                           glm::vec3(c * offset.x + s * offset.z, offset.y, -s * offset.x + c * offset.z);
+            const Image frame = render(scene, cam, ro);
+            const std::string path = frame_path(a.output, k);
+            if (k == 0) first_name = path;
+            if (!files.write(frame, path, wo, error)) {
+                print_error(error);
+                return kExitFailure;
+            }
+            const int ox = (k % cols) * ro.width, oy = (k / cols) * ro.height;
+            for (int y = 0; y < ro.height; ++y)
+                std::copy_n(frame.pixel(0, y), static_cast<size_t>(ro.width) * 4, sheet.pixel(ox, y + oy));
+        }
+        if (!files.write(sheet, a.output, wo, error)) {
+            print_error(error);
+            return kExitFailure;
+        }
+        summary.push_back("wrote " + std::to_string(n) + " frames " + first_name + " ... (" + size_text +
+                          ") and the contact sheet " + a.output);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return commit_and_report(
-        files,
-        {"wrote " + a.output + " (" + std::to_string(ro.width) + "x" + std::to_string(ro.height) + ", " +
-         std::to_string(mesh.triangle_count()) + " triangles)"},
-        seconds, a.quiet);
+    return commit_and_report(files, summary, seconds, a.quiet);
 }
 
 }  // namespace
@@ -380,6 +428,9 @@ Run add_preview_command(CLI::App& app) {
         ->check(CLI::Range(0.0, 10000.0));
     cmd->add_flag("--no-perspective-correct", args->no_perspective,
                   "Interpolate in screen space (shows the artifact the correction removes)");
+    cmd->add_option("--turntable", args->turntable,
+                    "Write N frames around the object (name.000.png ...) and their contact sheet at -o")
+        ->check(CLI::Range(1, 360));
     cmd->add_option("--size", args->size, "Frame size WxH")->required();
     cmd->add_option("-o,--output-path", args->output,
                     "Output image: .png (sRGB 8-bit) or .exr (linear float)")

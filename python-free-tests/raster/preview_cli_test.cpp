@@ -58,6 +58,22 @@ TEST(PreviewCli, UnlitReplaceExrIsExactlyTheTexture) {
               0)
         << out;
     EXPECT_TRUE(fs::exists(dir + "/all.png"));
+    // A turntable: 5 frames and a 3 x 2 contact sheet whose first cell is frame 0.
+    ASSERT_EQ(texgraph("preview --mesh cube --texture " + dir + "/tex.exr --turntable 5 --size 20x10 -q -o " +
+                           dir + "/turn.exr",
+                       &out),
+              0)
+        << out;
+    const auto sheet = read_image(dir + "/turn.exr", error);
+    const auto f0 = read_image(dir + "/turn.000.exr", error);
+    ASSERT_TRUE(sheet && f0) << error;
+    EXPECT_TRUE(fs::exists(dir + "/turn.004.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/turn.005.exr"));
+    ASSERT_EQ(sheet->width(), 60);
+    ASSERT_EQ(sheet->height(), 20);
+    for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 20; ++x)
+            for (int c = 0; c < 4; ++c) EXPECT_EQ(sheet->pixel(x, y)[c], f0->pixel(x, y)[c]);
 }
 
 TEST(PreviewCli, BadInputIsAnErrorWithExitCode2AndNoFile) {
