@@ -24,6 +24,10 @@ namespace {
 // Largest texture side and frame side the preview accepts, and the triangle budget of
 // displacement's subdivision.
 constexpr int kMaxTextureSide = 16384;
+// Texels of one texture (its RGBA float pyramid is 21 bytes a texel: about 1.4 GiB) and
+// pixels of one frame (about 24 bytes a pixel with the raster buffers).
+constexpr double kMaxTexels = double(size_t{1} << 26);
+constexpr double kMaxFramePixels = double(size_t{1} << 26);
 constexpr size_t kDisplaceTriangles = size_t{1} << 21;
 
 struct PreviewArgs {
@@ -393,7 +397,7 @@ Run add_preview_command(CLI::App& app) {
     cmd->add_option("--graph", args->graph, "A graph file: its first output, baked (or live with --solid)");
     cmd->add_flag("--solid", args->solid, "Evaluate the graph live at each fragment's 3D position");
     cmd->add_option("--texture-size", args->texture_size, "Bake size of a --graph 2D texture (default 1024)")
-        ->check(CLI::Range(1, 8192));
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--normal-map", args->normal_map, "Tangent-space normal map (OpenGL, +Y up)");
     cmd->add_option("--height-map", args->height_map, "Height map for --bump or --displace");
     cmd->add_option("--bump", args->bump, "Bump mapping: slope scale of the height map");
