@@ -82,6 +82,10 @@ bool parse_size(const std::string& text, int& w, int& h) {
                     "], got '" + text + "'");
         return false;
     }
+    if (double(w) * h > kMaxFramePixels) {
+        print_error("--size: " + text + " is more than the 64 M pixels a frame may have");
+        return false;
+    }
     return true;
 }
 
@@ -94,11 +98,16 @@ std::optional<Image> read_texture(const std::string& flag, const std::string& pa
         print_error(flag + ": " + error);
         return std::nullopt;
     }
-    if (info->width > kMaxTextureSide || info->height > kMaxTextureSide || info->channels < 1 ||
-        info->channels > 64) {
+    if (info->width > kMaxTextureSide || info->height > kMaxTextureSide ||
+        double(info->width) * info->height > kMaxTexels) {
         print_error(flag + ": " + path + " is " + std::to_string(info->width) + "x" +
                     std::to_string(info->height) + "; textures are at most " +
-                    std::to_string(kMaxTextureSide) + " per side");
+                    std::to_string(kMaxTextureSide) + " per side and 64 M texels");
+        return std::nullopt;
+    }
+    if (info->channels < 1 || info->channels > 4) {
+        print_error(flag + ": " + path + " has " + std::to_string(info->channels) +
+                    " channels; textures have 1 to 4");
         return std::nullopt;
     }
     auto img = read_image(path, error, colour && info->srgb);
