@@ -26,6 +26,7 @@ add_executable(texgraph_tests
   mesh/mesh_test.cpp
   raster/raster_test.cpp
   raster/preview_cli_test.cpp
+  raster/golden_test.cpp
   nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
