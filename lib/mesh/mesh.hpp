@@ -30,8 +30,9 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-/// The most triangles a mesh may have (about 2.4 GiB of vertex data at the worst).
-inline constexpr size_t kMaxMeshTriangles = size_t{1} << 25;
+/// The most triangles a mesh may have: 8 M, whose raster setup (112 bytes a triangle) and
+/// vertex data stay within a few GiB.
+inline constexpr size_t kMaxMeshTriangles = size_t{1} << 23;
 /// The largest OBJ file read (bytes).
 inline constexpr size_t kMaxObjBytes = size_t{1} << 30;
 
