@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     const Run nodes = add_nodes_command(app);
     const Run mip = add_mip_command(app);
     const Run assemble = add_assemble_command(app);
+    const Run preview = add_preview_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("nodes")) return nodes();
         if (app.got_subcommand("mip")) return mip();
         if (app.got_subcommand("assemble")) return assemble();
+        if (app.got_subcommand("preview")) return preview();
     } catch (const std::bad_alloc&) {
         print_error("out of memory");
         return kExitFailure;
