@@ -13,10 +13,11 @@ add_library(texgraph_graph STATIC
   nodes/coords.cpp
   nodes/solid.cpp
   nodes/image.cpp
+  nodes/surface.cpp
   nodes/pattern.cpp
   nodes/bombing.cpp
 )
-# The image family's volume node reads files through texgraph_volume.
+# The image family's nodes read files through texgraph_volume (and its texgraph_image).
 target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_volume)
 
 add_library(texgraph_image STATIC

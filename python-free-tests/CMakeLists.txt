@@ -23,6 +23,8 @@ add_executable(texgraph_tests
   volume/vdb_test.cpp
   volume/atlas_test.cpp
   nodes/volume_node_test.cpp
+  nodes/image_node_test.cpp
+  nodes/surface_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   cli/cli_test.cpp

@@ -115,7 +115,8 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
 
     const int tiles_x = (W + tile - 1) / tile, tiles_y = (H + tile - 1) / tile;
     const size_t tile_count = static_cast<size_t>(tiles_x) * tiles_y;
-    const float spacing = options.band_limit ? 1.0f / static_cast<float>(std::min(W, H)) : 0.0f;
+    const float texel = 1.0f / static_cast<float>(std::min(W, H));
+    const float spacing = options.band_limit ? texel : 0.0f;
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
@@ -142,6 +143,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
             if (n == 0) return;
             Block b = s.planar_block(n, 0.0f);
             b.spacing = spacing;
+            b.texel = texel;
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.image.channels();
@@ -215,6 +217,7 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     std::vector<float> xs(static_cast<size_t>(W)), ys(static_cast<size_t>(H));
     for (int i = 0; i < W; ++i) xs[i] = centre(i, W, bd[0], bd[3]);
     for (int j = 0; j < H; ++j) ys[j] = centre(j, H, bd[1], bd[4]);
+    const float texel = static_cast<float>(std::max((bd[3] - bd[0]) / W, (bd[4] - bd[1]) / H));
 
     tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states(
         [&] { return std::make_unique<BakeThread>(program); });
@@ -236,7 +239,8 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
                 std::fill_n(s.y + p, len, ys[j]);
                 p += len;
             }
-            const Block b = s.planar_block(n, zk);  // a slice: every point has z = zk
+            Block b = s.planar_block(n, zk);  // a slice: every point has z = zk
+            b.texel = texel;
             for (auto& r : result) {
                 const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.volume.channels();
@@ -300,6 +304,7 @@ std::optional<NonFinite> find_non_finite(const Program& program, const std::vect
         std::vector<float> zs(n, 0.0f);
         Block block = ctx.block(xs.data(), ys.data(), zs.data(), n);
         block.z_const = true;
+        block.texel = 1.0f / static_cast<float>(std::min(img.width(), img.height()));  // as bake_2d
         // Only the nodes this output depends on (program order lists inputs first).
         std::vector<bool> feeds(program.nodes().size(), false);
         if (!b.output->source.is_constant()) feeds[static_cast<size_t>(b.output->source.node)] = true;

@@ -150,6 +150,7 @@ Block EvalContext::derive(const Block& base, bool z_const, float z_value, const 
     b.z_value = z_value;
     b.period = period;
     b.spacing = base.spacing * stretch;
+    b.texel = base.texel * stretch;
     return b;
 }
 

@@ -79,6 +79,11 @@ struct Block {
     /// axes), for band-limited bakes (mip re-bakes): fractal nodes fade out the octaves
     /// that the spacing cannot carry. 0 (ordinary bakes): nothing is faded.
     float spacing = 0.0f;
+    /// The distance between neighbouring pixels of the bake in these coordinates (the largest
+    /// over the axes; in a 3D bake, over x and y), band-limited or not: the default step of
+    /// nodes that take finite differences (normal_from_height, curvature). 0: the block is
+    /// not a bake's (tests, single points), and such nodes use their own default.
+    float texel = 0.0f;
     Value storage;  // keeps derived coordinates alive
 };
 
@@ -112,7 +117,7 @@ public:
     /// A new block of base.n points whose coordinates the caller writes into the returned
     /// block's x, y, z (via Block::storage.mutable_plane 0, 1, 2), with the given period.
     /// `stretch` is how much the new coordinates stretch distances (a scale of 4 makes
-    /// neighbouring samples 4 times further apart): it scales the block's spacing.
+    /// neighbouring samples 4 times further apart): it scales the block's spacing and texel.
     Block derive(const Block& base, bool z_const, float z_value, const Period& period, float stretch = 1.0f);
     /// A block over caller-owned coordinates, with a fresh id (z not constant, unit period).
     Block block(const float* x, const float* y, const float* z, size_t n);

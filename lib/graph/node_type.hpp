@@ -132,6 +132,10 @@ struct NodeType {
     /// is evaluated at domain period `own` (an fBm octave i sees own * lacunarity^i). Must
     /// agree with the periods of the blocks the kernel derives. Empty: inputs see `own`.
     std::function<std::vector<Period>(const NodeArgs&, const Period& own)> input_periods;
+    /// How many times the node evaluates each of its inputs per point and domain period
+    /// (finite differences, samples around the point), for the compiler's cost bound
+    /// (CompileOptions::max_evaluations_per_point). Empty: once.
+    std::function<double(const NodeArgs&)> input_evaluations;
     /// The highest frequency the node's output holds, in cycles per unit of its own
     /// coordinates, given the highest among its inputs (`inputs`). Empty: `inputs` (nodes
     /// that do not move coordinates or add detail of their own).

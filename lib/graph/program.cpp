@@ -734,8 +734,10 @@ void Compiler::check_costs(const std::vector<int>& order, const std::vector<bool
         total += evals[i];
         if (worst < 0 || evals[i] > evals[worst]) worst = i;
         const double per_input =
-            n.type->input_periods ? static_cast<double>(n.type->input_periods(n.args, Period{1, 1, 1}).size())
-                                  : 1.0;
+            (n.type->input_periods
+                 ? static_cast<double>(n.type->input_periods(n.args, Period{1, 1, 1}).size())
+                 : 1.0) *
+            (n.type->input_evaluations ? n.type->input_evaluations(n.args) : 1.0);
         for (const auto& c : n.connections) evals[m_index[c.target]] += evals[i] * per_input;
         memory += 3 * kMaxBlock * sizeof(float) * n.args.m_inputs.size();  // constant inputs
         if (n.type->memory_bytes) memory += n.type->memory_bytes(n.args);

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "image/allocation_guard.hpp"
 #include "image/color_space.hpp"
 
 namespace texgraph {
@@ -475,6 +476,89 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
     while (in->seek_subimage(0, levels)) ++levels;
     info.mip_levels = levels;
     return info;
+}
+
+namespace {
+
+ImageFileInfo info_from_spec(const OIIO::ImageSpec& spec) {
+    ImageFileInfo info;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.channels = spec.nchannels;
+    info.alpha_channel = spec.alpha_channel;
+    const auto base = spec.format.basetype;
+    info.depth = base == OIIO::TypeDesc::UINT8    ? BitDepth::U8
+                 : base == OIIO::TypeDesc::UINT16 ? BitDepth::U16
+                 : base == OIIO::TypeDesc::HALF   ? BitDepth::Half
+                                                  : BitDepth::Float;
+    info.srgb = presumed_srgb(spec);
+    info.tile_width = spec.tile_width;
+    info.tile_height = spec.tile_height;
+    return info;
+}
+
+}  // namespace
+
+std::optional<Image> read_image_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
+                                        std::string& error) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) {
+        error = path + ": no such file";
+        return std::nullopt;
+    }
+    if (fs::is_directory(st)) {
+        error = path + ": is a folder, not an image file";
+        return std::nullopt;
+    }
+    if (!fs::is_regular_file(st)) {
+        error = path + ": not a regular file";
+        return std::nullopt;
+    }
+    init_io_threads();
+    try {
+        // Readers size buffers from the header: bound them before the header is trusted. At
+        // least 128 MiB: OpenImageIO's read_image converts through a 64 MiB buffer whatever
+        // the image's size.
+        AllocationGuard guard(std::max(max_bytes, size_t{128} << 20));
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        auto in = OIIO::ImageInput::open(path, &config);
+        if (!in) {
+            error = path + ": not a readable image file (" + OIIO::geterror() + ")";
+            return std::nullopt;
+        }
+        const OIIO::ImageSpec& spec = in->spec();
+        if (spec.deep) {
+            error = path + ": deep images are not supported";
+            return std::nullopt;
+        }
+        if (!is_2d(path, spec, error)) return std::nullopt;
+        info = info_from_spec(spec);
+        const double bytes = static_cast<double>(spec.width) * spec.height * spec.nchannels * sizeof(float);
+        if (bytes > static_cast<double>(max_bytes)) {
+            error = path + ": the image is " + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + " with " + std::to_string(spec.nchannels) +
+                    " channels, more than the " + std::to_string(max_bytes >> 20) +
+                    " MiB (as floats) an image node may load";
+            return std::nullopt;
+        }
+        Image img = Image::uninitialized(spec.width, spec.height, spec.nchannels);
+        if (!read_into(path, *in, img.data(), img.size(), error, false)) return std::nullopt;
+        for (size_t i = 0; i < img.size(); ++i)
+            if (!std::isfinite(img.data()[i])) {
+                error = path + ": holds a value that is not finite (NaN or infinity) at pixel " +
+                        std::to_string(i / spec.nchannels % spec.width) + ", " +
+                        std::to_string(i / spec.nchannels / spec.width);
+                return std::nullopt;
+            }
+        return img;
+    } catch (const std::bad_alloc&) {
+        error = path + ": not a readable image file (its header asks for more memory than it may use)";
+    } catch (const std::exception& e) {
+        error = path + ": not a readable image file (" + e.what() + ")";
+    }
+    return std::nullopt;
 }
 
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {

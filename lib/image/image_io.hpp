@@ -112,6 +112,17 @@ struct ImageFileInfo {
 };
 std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error);
 
+/// Reads the first subimage of an untrusted file (the `image` node's input) as float, exactly
+/// as stored: no colour conversion, and alpha unassociated (PNG, TIFF and TGA colour is not
+/// multiplied by alpha on the way in). A file whose pixels would take more than max_bytes
+/// as floats is refused from its header, before any pixel is read, and while OpenImageIO
+/// reads, single allocations on this thread are bounded by max_bytes, or 128 MiB if larger
+/// (AllocationGuard).
+/// Sets `info` from the header. Returns nullopt and sets error (starting with the path) for
+/// a missing, unreadable, corrupt, truncated or too large file, or a folder. Thread-safe.
+std::optional<Image> read_image_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
+                                        std::string& error);
+
 /// Reads mip level `level` of a file (all levels of a mipmapped file, level 0 otherwise)
 /// as linear float, without decoding. For tests and tools that inspect written textures.
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error);

@@ -12,6 +12,7 @@ const NodeRegistry& builtin_nodes() {
         register_coords_nodes(r);
         register_solid_nodes(r);
         register_image_nodes(r);
+        register_surface_nodes(r);
         register_pattern_nodes(r);
         register_bombing_nodes(r);
         return r;

@@ -13,6 +13,7 @@ void register_color_nodes(NodeRegistry& registry);
 void register_coords_nodes(NodeRegistry& registry);
 void register_solid_nodes(NodeRegistry& registry);
 void register_image_nodes(NodeRegistry& registry);
+void register_surface_nodes(NodeRegistry& registry);
 void register_pattern_nodes(NodeRegistry& registry);
 void register_bombing_nodes(NodeRegistry& registry);
 

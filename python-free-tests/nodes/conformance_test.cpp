@@ -22,9 +22,11 @@ std::vector<std::string> node_names(F keep) {
     return names;
 }
 
-/// The value given to a required text field: the volume fixture for file paths.
-std::string string_value_for(const FieldSpec& f) {
+/// The value given to a required text field: a fixture file for file paths (an image for
+/// the image node, a volume for the others).
+std::string string_value_for(const NodeType& t, const FieldSpec& f) {
     EXPECT_EQ(f.name, "path") << "give the conformance tests a value for this required string field";
+    if (t.name == "image") return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/images/rgb8.png";
     return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/volume/noise16.vdb";
 }
 
@@ -35,7 +37,7 @@ std::string graph_for(const NodeType& t, const std::string& extra = "", bool til
     std::string fields;
     for (const auto& f : t.fields) {
         if (f.kind == FieldKind::String && f.required)
-            fields += ", \"" + f.name + "\": \"" + string_value_for(f) + "\"";
+            fields += ", \"" + f.name + "\": \"" + string_value_for(t, f) + "\"";
         if (f.kind != FieldKind::Input || !f.required) continue;
         fields += ", \"" + f.name + "\": \"" + (f.input_type == InputType::Color ? "col" : "src") + "\"";
     }
