@@ -497,10 +497,8 @@ ImageFileInfo info_from_spec(const OIIO::ImageSpec& spec) {
     return info;
 }
 
-}  // namespace
-
-std::optional<Image> read_image_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
-                                        std::string& error) {
+std::optional<Image> read_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
+                                  std::string& error) {
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
     if (!fs::exists(st)) {
@@ -559,6 +557,17 @@ std::optional<Image> read_image_bounded(const std::string& path, size_t max_byte
         error = path + ": not a readable image file (" + e.what() + ")";
     }
     return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Image> read_image_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
+                                        std::string& error) {
+    auto img = read_bounded(path, max_bytes, info, error);
+    // One line: OpenImageIO's messages may hold several (libpng's, then its own).
+    while (!error.empty() && error.back() == '\n') error.pop_back();
+    for (size_t i = 0; (i = error.find('\n', i)) != std::string::npos;) error.replace(i, 1, "; ");
+    return img;
 }
 
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {

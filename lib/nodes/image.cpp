@@ -219,6 +219,10 @@ std::shared_ptr<const void> load_image(const NodeArgs& a, NodeReporter& rep) {
     ImageFileInfo info;
     auto img = read_image_bounded(path.string(), kMaxImageBytes, info, error);
     if (!img) {
+        // The path as the graph gives it (relative to the graph file) reads best beside it.
+        const std::string resolved = path.string();
+        if (error.compare(0, resolved.size(), resolved) == 0)
+            error = a.string("path") + error.substr(resolved.size());
         rep.error("path", "cannot load " + error);
         return nullptr;
     }
