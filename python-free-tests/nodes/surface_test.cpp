@@ -127,6 +127,43 @@ TEST(NormalFromHeight, TheStepIsOneTexelOfTheBakeOrTheDistanceField) {
     EXPECT_NEAR(slope_at("", 1, 1024, 64), std::cos(2 * M_PI * 64.5 / 1024), 1e-4);
 }
 
+TEST(NormalFromHeight, AVolumeBakeStepsOneVoxelInXAndY) {
+    // As the 2D test above: k = 4 and voxels 1/16 wide give (2 / pi) cos(2 pi k u).
+    auto p = test::compile_ok(graph(R"("h0": {"type": "sine", "input": "px", "scale": 4},
+        "h": {"type": "multiply", "a": "h0", "b": )" +
+                                    std::to_string(1.0 / (8 * M_PI)) + R"(},
+        "n": {"type": "normal_from_height", "input": "h", "method": "central"})"));
+    ASSERT_TRUE(p);
+    VolumeBakeOptions o;
+    o.width = 16;
+    o.height = 16;
+    o.depth = 2;
+    std::vector<BakedVolume> v;
+    bake_3d(*p, o, v);
+    for (int i = 0; i < 16; ++i) {
+        const auto n = decode(v.at(0).volume.voxel(i, 5, 1));
+        EXPECT_NEAR(-n[0] / n[2], 2 / M_PI * std::cos(2 * M_PI * 4 * (i + 0.5) / 16), 1e-5) << i;
+    }
+}
+
+TEST(NormalFromHeight, TheTexelStretchesThroughATransform) {
+    // The transform repeats the normal map twice (scale 0.5): its input sees u' = 2u - 0.5, so
+    // one texel of a 16-pixel bake is 1/8 there, and with k = 2, k d = 1/4 again: the slope is
+    // (2 / pi) cos(2 pi k u'). (With the bake's 1/16 unstretched it would be 0.90 cos.)
+    auto p = test::compile_ok(graph(R"("h0": {"type": "sine", "input": "px", "scale": 2},
+        "h": {"type": "multiply", "a": "h0", "b": )" +
+                                    std::to_string(1.0 / (4 * M_PI)) + R"(},
+        "m": {"type": "normal_from_height", "input": "h", "method": "central"},
+        "n": {"type": "transform", "input": "m", "scale": 0.5})"));
+    ASSERT_TRUE(p);
+    const Image img = bake(*p, 16);
+    for (int i = 0; i < 16; ++i) {
+        const auto n = decode(img.pixel(i, 3));
+        const double u2 = 2 * (i + 0.5) / 16 - 0.5;
+        EXPECT_NEAR(-n[0] / n[2], 2 / M_PI * std::cos(2 * M_PI * 2 * u2), 1e-5) << i;
+    }
+}
+
 TEST(Bump, AFlatBaseIsNormalFromHeightAndSlopesAdd) {
     const std::string h0 = R"("a0": {"type": "perlin", "frequency": 4, "seed": 1},
         "a": {"type": "multiply", "a": "a0", "b": 0.05},
