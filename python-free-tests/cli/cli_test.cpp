@@ -253,22 +253,27 @@ const std::vector<BadInput>& bad_inputs() {
          "tileable graph (the lattice repeats every 256 cells), got 300"},
         // Image files (in data/images/, beside this folder).
         {"image_missing.json", 2,
-         "image_missing.json:4:40: error: node 'photo' (image): field 'path' cannot load ../images/missing.png: "
+         "image_missing.json:4:40: error: node 'photo' (image): field 'path' cannot load "
+         "../images/missing.png: "
          "no such file"},
         {"image_directory.json", 2,
          "image_directory.json:4:40: error: node 'photo' (image): field 'path' cannot load ../images: is a "
          "folder, not an image file"},
         {"image_corrupt.json", 2,
-         "image_corrupt.json:4:40: error: node 'photo' (image): field 'path' cannot load ../images/corrupt.png: "
+         "image_corrupt.json:4:40: error: node 'photo' (image): field 'path' cannot load "
+         "../images/corrupt.png: "
          "not a readable image file"},
         {"image_truncated.json", 2,
          "image_truncated.json:4:40: error: node 'photo' (image): field 'path' cannot load "
          "../images/truncated.png: cannot read image: Read error: hit end of file"},
         {"image_oversize.json", 2,
-         "image_oversize.json:4:40: error: node 'photo' (image): field 'path' cannot load ../images/oversize.png: "
-         "the image is 30000x30000 with 4 channels, more than the 256 MiB (as floats) an image node may load"},
+         "image_oversize.json:4:40: error: node 'photo' (image): field 'path' cannot load "
+         "../images/oversize.png: "
+         "the image is 30000x30000 with 4 channels, more than the 256 MiB (as floats) an image node may "
+         "load"},
         {"image_no_alpha.json", 2,
-         "image_no_alpha.json:4:72: error: node 'mask' (image): field 'channel' is 'a' but rgb8.png has no alpha "
+         "image_no_alpha.json:4:72: error: node 'mask' (image): field 'channel' is 'a' but rgb8.png has no "
+         "alpha "
          "channel (it has 3 channels)"},
     };
     return table;
