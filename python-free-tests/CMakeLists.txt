@@ -29,6 +29,8 @@ add_executable(texgraph_tests
   raster/preview_cli_test.cpp
   raster/golden_test.cpp
   nodes/volume_node_test.cpp
+  nodes/image_node_test.cpp
+  nodes/surface_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   graph/material_test.cpp

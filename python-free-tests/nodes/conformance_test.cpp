@@ -22,16 +22,19 @@ std::vector<std::string> node_names(F keep) {
     return names;
 }
 
-/// The value given to a required text field: the volume fixture for file paths.
-std::string string_value_for(const FieldSpec& f) {
+/// The value given to a required text field: a fixture file for file paths (an image for
+/// the image node, a volume for the others).
+std::string string_value_for(const NodeType& t, const FieldSpec& f) {
     EXPECT_EQ(f.name, "path") << "give the conformance tests a value for this required string field";
+    if (t.name == "image") return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/images/rgb8.png";
     return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/volume/noise16.vdb";
 }
 
 /// The node in a graph with its required inputs fed and its required text fields set by
 /// string_value_for (example_graph).
 std::string graph_for(const NodeType& t, const std::string& extra = "", bool tileable = true) {
-    return example_graph(t, string_value_for, extra, tileable);
+    return example_graph(
+        t, [&](const FieldSpec& f) { return string_value_for(t, f); }, extra, tileable);
 }
 
 std::unique_ptr<Program> compile_quiet(const std::string& text) {
