@@ -316,7 +316,7 @@ std::optional<NonFinite> find_non_finite(const Program& program, const std::vect
         std::vector<float> zs(n, 0.0f);
         Block block = ctx.block(xs.data(), ys.data(), zs.data(), n);
         block.z_const = true;
-        block.texel = 1.0f / static_cast<float>(std::min(img.width(), img.height()));  // as bake_2d
+        block.texel = 1.0f / static_cast<float>(std::min(W, H));  // as bake_2d
         // Only the nodes this output depends on (program order lists inputs first).
         std::vector<bool> feeds(program.nodes().size(), false);
         if (!b.output->source.is_constant()) feeds[static_cast<size_t>(b.output->source.node)] = true;
