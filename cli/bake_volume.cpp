@@ -255,7 +255,7 @@ int run_volume_bake(const VolumeBakeArgs& a) {
     std::optional<BitDepth> depth;
     if (!parse_bit_depth_flag(a.bit_depth, depth)) return kExitBadInput;
 
-    const auto program = load_graph(a.graph);
+    const auto program = load_graph(a.graph, true, a.overrides);
     if (!program) return kExitBadInput;
 
     // Which outputs, into which files: a VDB file takes every output as a grid unless -o

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "graph/program.hpp"
+
 namespace texgraph::cli {
 
 /// The flags of `texgraph bake` that only 3D bakes take ("" or 0: not given).
@@ -35,7 +37,8 @@ struct VolumeBakeArgs {
     std::string mip_mode = "filter";
     std::string wrap;
     std::string dds_format;
-    std::string max_memory;  // --max-memory, "" for the default
+    std::string max_memory;                    // --max-memory, "" for the default
+    std::vector<ParameterOverride> overrides;  // --set
 };
 
 /// Whether --size names three dimensions (WxHxD).

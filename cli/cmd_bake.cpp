@@ -33,6 +33,7 @@ struct BakeArgs {
     std::string output_path;
     std::string bit_depth;
     std::vector<std::string> outputs;
+    std::vector<std::string> sets;  // --set NAME=VALUE
     int threads = 0;
     int tile_size = 64;
     bool quiet = false;
@@ -63,6 +64,8 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }
 
 int run_bake(const BakeArgs& a) {
+    const auto overrides = parse_set_flags(a.sets);
+    if (!overrides) return kExitBadInput;
     if (is_volume_size(a.size) && a.level_files) {
         print_error("--level-files: a 3D bake's mip levels go into one DDS volume texture");
         return kExitBadInput;
@@ -70,7 +73,7 @@ int run_bake(const BakeArgs& a) {
     if (is_volume_size(a.size))
         return run_volume_bake({a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet,
                                 a.volume, a.mips, a.mip_filter, a.mip_mode, a.wrap, a.dds_format,
-                                a.max_memory});
+                                a.max_memory, *overrides});
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
         print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
@@ -85,7 +88,7 @@ int run_bake(const BakeArgs& a) {
         print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
         return kExitBadInput;
     }
-    const auto program = load_graph(a.graph);
+    const auto program = load_graph(a.graph, true, *overrides);
     if (!program) return kExitBadInput;
 
     const auto chosen =
@@ -196,9 +199,9 @@ int run_bake(const BakeArgs& a) {
             if (bad->node >= 0) {
                 const ProgramNode& n = program->nodes()[static_cast<size_t>(bad->node)];
                 // Located like the compiler's diagnostics: file:line:column: error: node ...
-                std::cerr << a.graph << ":" << n.loc.line << ":" << n.loc.column << ": error: node '" << n.id
-                          << "' (" << n.type->name << "): makes " << what << " from finite inputs" << where
-                          << "\n";
+                std::cerr << (n.file.empty() ? a.graph : n.file) << ":" << n.loc.line << ":" << n.loc.column
+                          << ": error: node '" << n.id << "' (" << n.type->name << "): makes " << what
+                          << " from finite inputs" << where << "\n";
             } else {
                 print_error(a.graph + ": output '" + bad->output->name + "' is a constant " + what + where);
             }
@@ -297,6 +300,7 @@ Run add_bake_command(CLI::App& app) {
                     "half in EXR)");
     cmd->add_option("--output", args->outputs, "Bake only this output (repeatable: --output a --output b)")
         ->allow_extra_args(false);
+    cmd->add_option("--set", args->sets, kSetFlagHelp)->allow_extra_args(false);
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")

@@ -178,7 +178,25 @@ void ProgressBar::update(size_t done, size_t total) {
     std::fflush(stderr);
 }
 
-std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings) {
+const char* const kSetFlagHelp =
+    "Set a parameter of the graph: NAME=VALUE (repeatable); seed=N sets the graph seed. VALUE is JSON "
+    "(0.4, true, [1,0.5,0]) or, for enum and string parameters, plain text";
+
+std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<std::string>& values) {
+    std::vector<ParameterOverride> out;
+    for (const auto& v : values) {
+        const size_t eq = v.find('=');
+        if (eq == std::string::npos || eq == 0) {
+            print_error("--set: expected NAME=VALUE (e.g. --set roughness=0.4), got '" + v + "'");
+            return std::nullopt;
+        }
+        out.push_back({v.substr(0, eq), v.substr(eq + 1)});
+    }
+    return out;
+}
+
+std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings,
+                                    const std::vector<ParameterOverride>& overrides) {
     constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
@@ -206,7 +224,10 @@ std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings
         return nullptr;
     }
     Diagnostics diags(path);
-    auto program = compile_text(text.str(), path, builtin_nodes(), diags);
+    CompileOptions options;
+    options.overrides = overrides;
+    options.overrides_origin = "--set";
+    auto program = compile_text(text.str(), path, builtin_nodes(), diags, options);
     for (const auto& d : diags.items())
         if (d.severity == Severity::Error || print_warnings) std::cerr << diags.format(d) << "\n";
     if (!program && !diags.has_errors()) print_error(path + ": the graph did not compile");

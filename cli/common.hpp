@@ -19,9 +19,18 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
 
-/// Reads and compiles a graph file, printing every diagnostic to stderr. Returns null (after
-/// printing) when the file cannot be read or has errors.
-std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings = true);
+/// Reads and compiles a graph file with the parameter values `overrides` (--set), printing
+/// every diagnostic to stderr. Returns null (after printing) when the file cannot be read or
+/// has errors.
+std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings = true,
+                                    const std::vector<ParameterOverride>& overrides = {});
+
+/// The values of --set flags, "NAME=VALUE" each. nullopt after printing an error for one
+/// without '=' or a name.
+std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<std::string>& values);
+
+/// The help text of --set, shared by bake and validate.
+extern const char* const kSetFlagHelp;
 
 /// The outputs a bake writes: those named by --output (each once, in the order given), or
 /// every output when -o has {output} or `all_in_one_file` (a VDB file of grids), or else the

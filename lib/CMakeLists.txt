@@ -5,6 +5,8 @@ add_library(texgraph_graph STATIC
   graph/node_type.cpp
   graph/eval.cpp
   graph/program.cpp
+  graph/parameters.cpp
+  graph/subgraph.cpp
   nodes/nodes.cpp
   nodes/noise.cpp
   nodes/fractal.cpp

@@ -4,6 +4,7 @@
 // Formatted as `file:line:column: error: node 'turb' (turbulence): field 'octaves' ...`,
 // the order editors and CI annotators jump to. lib/ never prints: callers format and print.
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct Diagnostic {
     std::string node_type;  // the node's type name, if known
     std::string field;      // field name, empty when not about a field
     std::string message;    // the sentence after "field 'x' "/"node 'x' (type): "
+    /// The file the problem is in when it is not the Diagnostics' own: a sub-graph file,
+    /// as the including file names it (relative to the current folder).
+    std::string file;
 };
 
 class Diagnostics {
@@ -34,7 +38,9 @@ public:
     const std::string& file() const { return m_file; }
     void error(SourceLoc loc, std::string message);
     void warning(SourceLoc loc, std::string message);
-    void add(Diagnostic d) { m_items.push_back(std::move(d)); }
+    /// Adds d. A diagnostic in another file (a sub-graph used by several nodes) that is
+    /// exactly like one already added is dropped: each instance would repeat it.
+    void add(Diagnostic d);
 
     const std::vector<Diagnostic>& items() const { return m_items; }
     bool has_errors() const;
@@ -48,6 +54,11 @@ public:
 private:
     std::string m_file;
     std::vector<Diagnostic> m_items;
+    std::set<std::string> m_other_files;  // formatted, for add()'s duplicates
 };
+
+/// " (did you mean 'x'?)" for the candidate closest to `word` within a small edit distance,
+/// or "" when none is close.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace texgraph

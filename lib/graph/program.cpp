@@ -1,5 +1,8 @@
 #include "graph/program.hpp"
 
+#include "graph/parameters.hpp"
+#include "graph/subgraph.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -31,35 +34,8 @@ std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Di
 
 namespace {
 
-size_t edit_distance(const std::string& a, const std::string& b) {
-    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-        cur[0] = i;
-        for (size_t j = 1; j <= b.size(); ++j)
-            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-        std::swap(prev, cur);
-    }
-    return prev[b.size()];
-}
-
-/// " (did you mean 'x'?)" for the closest candidate within a small edit distance. A
-/// candidate that shares no letter with the word ('q' -> 'a') is no suggestion.
 std::string suggest(const std::string& word, const std::vector<std::string>& candidates) {
-    // Names are short; a long word gets no suggestion (and no quadratic comparison).
-    if (word.size() > 64) return "";
-    const std::string* best = nullptr;
-    size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
-    for (const auto& c : candidates) {
-        const size_t gap = c.size() > word.size() ? c.size() - word.size() : word.size() - c.size();
-        if (gap >= best_d) continue;  // the distance is at least the length difference
-        const size_t d = edit_distance(word, c);
-        if (d < best_d && d < std::max(word.size(), c.size())) {
-            best_d = d;
-            best = &c;
-        }
-    }
-    return best ? " (did you mean '" + *best + "'?)" : "";
+    return did_you_mean(word, candidates);
 }
 
 /// " in [a, b]", " >= a", " <= b" or "", for messages.
@@ -78,15 +54,20 @@ bool valid_name(const std::string& s) {
 
 // One node of the file while compiling.
 struct PendingNode {
-    std::string id;
+    std::string id;          // unique in the compile: a sub-graph's nodes have "instance/" prefixes
+    std::string display_id;  // as its file names it
+    std::string file;        // its sub-graph file, for messages; "" for the compiled file
+    int scope = 0;           // Compiler::m_scopes index of its file
     SourceLoc loc;
     const NodeType* type = nullptr;  // null if unknown: connections to it are not re-reported
+    std::string type_name;           // for messages when type is null (a failed sub-graph node)
     NodeArgs args;
     struct Connection {
         std::string field;
-        std::string target;
+        std::string target;  // an id in Compiler::m_index
         SourceLoc loc;
         InputType expects;
+        std::string written = {};  // the id as the file writes it
     };
     std::vector<Connection> connections;
     std::map<std::string, SourceLoc> field_locs;
@@ -116,22 +97,88 @@ private:
     std::map<std::string, int> m_index;
     std::unique_ptr<Program> m_program = std::make_unique<Program>();
 
+    // One graph file being read: the compiled file (scope 0) or a sub-graph node's file.
+    struct Scope {
+        const JsonValue* root = nullptr;
+        std::string file;                // for messages: "" for the compiled file, else the sub-graph's path
+        std::string dir;                 // relative paths in the file resolve against it
+        std::string prefix;              // of its nodes' ids: "" or "rock/", "rock/inner/", ...
+        std::vector<std::string> chain;  // canonical paths: the including files, then this one
+        std::vector<std::string> chain_names;  // the same, for messages
+        std::vector<ParamDecl> params;
+        std::set<std::string> bad_params;  // declared with errors (already reported)
+        struct Bound {
+            JsonValue value;
+            std::string origin;  // "its default", "set by --set", "set by node 'rock' at a.json:3:7"
+        };
+        std::map<std::string, Bound> values;
+        std::set<std::string> used;
+        std::optional<uint64_t> seed;    // derivation of node seeds is on when set
+        std::vector<std::string> names;  // what its connections may name, for suggestions
+        const ParamDecl* param(const std::string& name) const {
+            for (const auto& p : params)
+                if (p.name == name) return &p;
+            return nullptr;
+        }
+    };
+    std::vector<std::unique_ptr<Scope>> m_scopes;
+    int m_scope = 0;            // the scope being read, for errors that name no node
+    size_t m_scope_errors = 0;  // errors raised in sub-graph files (before de-duplication)
+    int m_node_count = 0;       // nodes read so far, sub-graph nodes included
+    // Parsed sub-graph files by canonical path (one file used by many nodes is read once).
+    struct SubFile {
+        std::optional<JsonValue> root;
+        std::string error;
+    };
+    std::map<std::string, std::unique_ptr<SubFile>> m_subfiles;
+    // A sub-graph node that inlined its file.
+    struct Instance {
+        std::string id;
+        SourceLoc loc;
+        int scope = 0;              // of the file it is declared in
+        size_t first = 0, end = 0;  // its nodes in m_nodes
+        std::vector<std::string> outputs;
+    };
+    std::vector<Instance> m_instances;
+    // The parameter references of the field being read: errors at their locations say which
+    // parameter gave the value.
+    struct Reference {
+        SourceLoc loc;
+        std::string note;
+    };
+    std::vector<Reference> m_refs;
+
     void error(SourceLoc loc, const PendingNode* n, const std::string& field, std::string message,
                Severity sev = Severity::Error) {
         Diagnostic d;
         d.severity = sev;
         d.loc = loc;
         if (n) {
-            d.node = n->id;
-            if (n->type) d.node_type = n->type->name;
+            d.node = n->display_id.empty() ? n->id : n->display_id;
+            d.node_type = n->type ? n->type->name : n->type_name;
+            d.file = n->file;
+        } else if (!m_scopes.empty()) {
+            d.file = m_scopes[static_cast<size_t>(m_scope)]->file;
         }
+        for (const auto& r : m_refs)
+            if (r.loc.line == loc.line && r.loc.column == loc.column) {
+                message += r.note;
+                break;
+            }
         d.field = field;
         d.message = std::move(message);
+        if (sev == Severity::Error && !d.file.empty()) ++m_scope_errors;
         m_diags.add(std::move(d));
     }
 
     void read_top_level();
-    void read_node(const JsonValue::Member& m);
+    void read_header(int scope);
+    void apply_overrides();
+    void read_nodes(int scope);
+    bool substitute(PendingNode& n, const FieldSpec& spec, const JsonValue& v, JsonValue& out, bool whole);
+    void read_instance(const JsonValue::Member& m, PendingNode& n);
+    std::vector<std::pair<std::string, std::string>> read_subgraph_outputs(int scope);
+    void read_node(const JsonValue::Member& m, int scope);
     void read_field(PendingNode& n, const FieldSpec& spec, const JsonValue& v);
     void set_default(PendingNode& n, const FieldSpec& spec);
     bool resolve_connections();
@@ -158,8 +205,25 @@ void Compiler::read_top_level() {
         error(root.loc, nullptr, "", "a graph file must be a JSON object, got " + root.describe());
         return;
     }
-    static const std::vector<std::string> kKeys = {"texgraph", "tileable", "nodes",
-                                                   "outputs",  "name",     "description"};
+    auto top = std::make_unique<Scope>();
+    top->root = &root;
+    top->dir = std::filesystem::path(m_file.path).parent_path().string();
+    std::error_code ec;
+    const auto canonical = std::filesystem::weakly_canonical(m_file.path, ec);
+    top->chain.push_back(ec ? m_file.path : canonical.string());
+    top->chain_names.push_back(m_file.path);
+    m_scopes.push_back(std::move(top));
+    read_header(0);
+    apply_overrides();
+    read_nodes(0);
+}
+
+void Compiler::read_header(int si) {
+    Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    const JsonValue& root = *scope.root;
+    const bool top = si == 0;
+    static const std::vector<std::string> kKeys = {"texgraph", "tileable",    "nodes",      "outputs",
+                                                   "name",     "description", "parameters", "seed"};
     for (const auto& m : root.members)
         if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
             error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
@@ -171,11 +235,12 @@ void Compiler::read_top_level() {
         error(version->value.loc, nullptr, "",
               "unsupported file format version " + version->value.describe() + " (expected 1)");
 
+    // A sub-graph tiles as the graph using it does: its own "tileable" is only checked.
     if (const auto* t = root.find("tileable")) {
         if (!t->value.is_bool())
             error(t->value.loc, nullptr, "",
                   "\"tileable\" must be true or false, got " + t->value.describe());
-        else
+        else if (top)
             m_tileable = t->value.boolean;
     }
     for (const char* key : {"name", "description"})
@@ -183,6 +248,77 @@ void Compiler::read_top_level() {
             error(s->value.loc, nullptr, "",
                   std::string("\"") + key + "\" must be a string, got " + s->value.describe());
 
+    // A sub-graph's own seed applies when it is baked on its own; used as a node, the node
+    // gives it one (read_instance).
+    if (const auto* seed = root.find("seed")) {
+        const JsonValue& v = seed->value;
+        if (!v.is_number() || v.number != std::floor(v.number) || v.number < 0 ||
+            v.number > static_cast<double>(kMaxSeed))
+            error(
+                v.loc, nullptr, "",
+                "\"seed\" must be an integer in [0, " + std::to_string(kMaxSeed) + "], got " + v.describe());
+        else if (top)
+            scope.seed = static_cast<uint64_t>(v.number);
+    }
+    if (const auto* params = root.find("parameters")) {
+        scope.params = read_parameter_declarations(params->value, [&](SourceLoc loc, std::string message) {
+            error(loc, nullptr, "", std::move(message));
+        });
+        if (params->value.is_object())
+            for (const auto& m : params->value.members)
+                if (!scope.param(m.key)) scope.bad_params.insert(m.key);
+    }
+    for (const auto& p : scope.params) scope.values[p.name] = {p.default_value, "its default"};
+}
+
+void Compiler::apply_overrides() {
+    Scope& scope = *m_scopes[0];
+    std::set<std::string> given;
+    std::vector<std::string> names;
+    for (const auto& p : scope.params) names.push_back(p.name);
+    for (const auto& o : m_options.overrides) {
+        const std::string value = o.value.size() > 64 ? o.value.substr(0, 64) + "..." : o.value;
+        const std::string what = m_options.overrides_origin + " " + o.name + "=" + value + ": ";
+        if (!given.insert(o.name).second) {
+            error({}, nullptr, "", what + "'" + o.name + "' is set more than once");
+            continue;
+        }
+        if (o.name == "seed") {
+            JsonError err;
+            const auto v = parse_json(o.value, err, 1);
+            if (!v || !v->is_number() || v->number != std::floor(v->number) || v->number < 0 ||
+                v->number > static_cast<double>(kMaxSeed))
+                error({}, nullptr, "",
+                      what + "the graph seed must be an integer in [0, " + std::to_string(kMaxSeed) +
+                          "], got '" + value + "'");
+            else
+                scope.seed = static_cast<uint64_t>(v->number);
+            continue;
+        }
+        const ParamDecl* decl = scope.param(o.name);
+        if (!decl) {
+            if (scope.bad_params.count(o.name)) continue;  // its declaration's error is reported
+            std::string list;
+            for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+            error({}, nullptr, "",
+                  what + "the graph has no parameter '" + o.name + "'" + suggest(o.name, names) +
+                      (names.empty() ? "; it declares none (seed=N sets the graph seed)"
+                                     : "; it has " + list + " (and seed=N sets the graph seed)"));
+            continue;
+        }
+        std::string why;
+        auto v = parse_parameter_text(*decl, o.value, why);
+        if (!v) {
+            error({}, nullptr, "", what + "parameter '" + o.name + "' " + why);
+            continue;
+        }
+        scope.values[o.name] = {std::move(*v), "set by " + m_options.overrides_origin};
+    }
+}
+
+void Compiler::read_nodes(int si) {
+    Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    const JsonValue& root = *scope.root;
     const auto* nodes = root.find("nodes");
     if (!nodes) {
         error(root.loc, nullptr, "", "missing \"nodes\"");
@@ -195,21 +331,35 @@ void Compiler::read_top_level() {
                   "too many nodes: " + std::to_string(nodes->value.members.size()) + " (at most " +
                       std::to_string(m_options.max_nodes) + ")");
         else
-            for (const auto& m : nodes->value.members) read_node(m);
+            for (const auto& m : nodes->value.members) {
+                m_scope = si;
+                read_node(m, si);
+            }
     }
+    m_scope = si;
+    for (const auto& p : scope.params)
+        if (!scope.used.count(p.name))
+            error(p.loc, nullptr, "", "parameter '" + p.name + "' is not used by any field",
+                  Severity::Warning);
 }
 
-void Compiler::read_node(const JsonValue::Member& m) {
+void Compiler::read_node(const JsonValue::Member& m, int si) {
+    Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    ++m_node_count;
     PendingNode n;
-    n.id = m.key;
+    n.id = scope.prefix + m.key;
+    n.display_id = m.key;
+    n.file = scope.file;
+    n.scope = si;
     n.loc = m.key_loc;
-    n.args.node_id = m.key;
+    n.args.node_id = n.id;
     n.args.tileable = m_tileable;
-    n.args.base_dir = std::filesystem::path(m_file.path).parent_path().string();
+    n.args.base_dir = scope.dir;
+    scope.names.push_back(m.key);
     m_index[n.id] = static_cast<int>(m_nodes.size());
-    if (!valid_name(n.id)) {
+    if (!valid_name(m.key)) {
         error(m.key_loc, nullptr, "",
-              "invalid node id \"" + n.id + "\": use letters, digits, '_', '-' and '.'");
+              "invalid node id \"" + m.key + "\": use letters, digits, '_', '-' and '.'");
         n.ok = false;
     }
     const JsonValue& v = m.value;
@@ -226,8 +376,11 @@ void Compiler::read_node(const JsonValue::Member& m) {
     } else if (!type->value.is_string()) {
         error(type->value.loc, &n, "", "\"type\" must be a string, got " + type->value.describe());
         n.ok = false;
+    } else if (type->value.string == "graph") {
+        read_instance(m, n);
+        return;
     } else if (!(n.type = m_registry.find(type->value.string))) {
-        std::vector<std::string> names;
+        std::vector<std::string> names = {"graph"};
         for (const auto* t : m_registry.all()) names.push_back(t->name);
         error(type->value.loc, &n, "",
               "unknown node type '" + type->value.string + "'" + suggest(type->value.string, names));
@@ -250,7 +403,25 @@ void Compiler::read_node(const JsonValue::Member& m) {
         }
         seen.insert(f.key);
         n.field_locs[f.key] = f.value.loc;
-        read_field(n, *spec, f.value);
+        // "$name" anywhere in the value: read the field as if the parameter's value stood there.
+        JsonValue substituted;
+        const JsonValue* value = &f.value;
+        if (has_parameter_syntax(f.value)) {
+            if (!substitute(n, *spec, f.value, substituted, true)) {
+                n.ok = false;
+                m_refs.clear();
+                continue;
+            }
+            value = &substituted;
+        }
+        read_field(n, *spec, *value);
+        m_refs.clear();
+    }
+    // Connections name nodes of the node's own file.
+    for (auto& c : n.connections) {
+        c.written = c.target;
+        // '/' is in no id: "rock/base" names no node, not a sub-graph's inside.
+        c.target = c.written.find('/') != std::string::npos ? "/" + c.written : scope.prefix + c.written;
     }
     for (const auto& spec : n.type->fields) {
         if (seen.count(spec.name)) continue;
@@ -263,7 +434,320 @@ void Compiler::read_node(const JsonValue::Member& m) {
         }
         set_default(n, spec);
     }
+    // With a graph seed, a node's seed is derived from it, the node's id and its own seed.
+    const FieldSpec* seed = n.type->field("seed");
+    const auto own = n.args.m_numbers.find("seed");
+    if (scope.seed && seed && seed->kind == FieldKind::Integer && own != n.args.m_numbers.end()) {
+        const double d = derive_seed(*scope.seed, n.display_id, static_cast<uint64_t>(own->second[0]));
+        own->second = {d, d, d};
+    }
     m_nodes.push_back(std::move(n));
+}
+
+namespace {
+
+void set_locations(JsonValue& v, SourceLoc loc) {
+    v.loc = loc;
+    for (auto& item : v.items) set_locations(item, loc);
+}
+
+std::string with_article(ParamType t) {
+    return (t == ParamType::Integer || t == ParamType::Enum ? "an " : "a ") + std::string(param_type_name(t));
+}
+
+std::string loc_text(const std::string& file, SourceLoc loc) {
+    return file + ":" + std::to_string(loc.line) + ":" + std::to_string(loc.column);
+}
+
+/// The field a sub-graph node's field is, for its parameter `p`.
+FieldSpec field_for_parameter(const ParamDecl& p) {
+    switch (p.type) {
+        case ParamType::Float:
+            return number_field(p.name, 0, p.min, p.max, p.description);
+        case ParamType::Integer: {
+            FieldSpec f = number_field(p.name, 0, p.min, p.max, p.description);
+            f.kind = FieldKind::Integer;
+            return f;
+        }
+        case ParamType::Bool:
+            return bool_field(p.name, false, p.description);
+        case ParamType::Color:
+            return color_input_field(p.name, {0, 0, 0}, p.description);
+        case ParamType::Enum:
+            return enum_field(p.name, "", p.values, p.description);
+        case ParamType::String:
+            return string_field(p.name, p.description);
+    }
+    return number_field(p.name, 0, p.min, p.max, p.description);
+}
+
+}  // namespace
+
+bool Compiler::substitute(PendingNode& n, const FieldSpec& spec, const JsonValue& v, JsonValue& out,
+                          bool whole) {
+    if (v.is_array()) {
+        out = v;
+        for (size_t i = 0; i < v.items.size(); ++i)
+            if (!substitute(n, spec, v.items[i], out.items[i], false)) return false;
+        return true;
+    }
+    out = v;
+    if (!v.is_string() || v.string.empty() || v.string[0] != '$') return true;
+    const auto ref = parameter_reference(v.string);
+    if (!ref) {  // "$$..." stands for "$..."
+        out.string.erase(0, 1);
+        return true;
+    }
+    const std::string name(*ref);
+    Scope& scope = *m_scopes[static_cast<size_t>(n.scope)];
+    const ParamDecl* p = scope.param(name);
+    if (!p) {
+        if (scope.bad_params.count(name)) return false;  // its declaration's error is reported
+        std::vector<std::string> names;
+        for (const auto& d : scope.params) names.push_back(d.name);
+        error(v.loc, &n, spec.name,
+              "refers to unknown parameter '" + name + "'" +
+                  (names.empty() ? " (the graph declares no \"parameters\")" : suggest(name, names)));
+        return false;
+    }
+    scope.used.insert(name);
+    const std::string declared =
+        " (declared at " + loc_text(scope.file.empty() ? m_file.path : scope.file, p->loc) + ")";
+    if (whole && !parameter_fits_field(p->type, spec)) {
+        error(v.loc, &n, spec.name,
+              "takes " + field_parameter_types(spec) + ", but parameter '" + name + "' is " +
+                  with_article(p->type) + declared);
+        return false;
+    }
+    if (!whole && p->type != ParamType::Float && p->type != ParamType::Integer &&
+        p->type != ParamType::Color) {
+        error(v.loc, &n, spec.name,
+              "cannot take parameter '" + name + "', " + with_article(p->type) +
+                  ", inside an array: only float, integer and color parameters can" + declared);
+        return false;
+    }
+    const Scope::Bound& b = scope.values.at(name);
+    out = b.value;
+    set_locations(out, v.loc);
+    m_refs.push_back({v.loc, " (parameter '" + name + "' is " + json_text(b.value) + ", " + b.origin + ")"});
+    return true;
+}
+
+void Compiler::read_instance(const JsonValue::Member& m, PendingNode& n) {
+    namespace fs = std::filesystem;
+    const int parent_index = n.scope;
+    n.type_name = "graph";
+    auto fail = [&] {
+        n.ok = false;
+        m_index[n.id] = static_cast<int>(m_nodes.size());
+        m_nodes.push_back(std::move(n));
+    };
+    const JsonValue& v = m.value;
+    const auto* path_member = v.find("path");
+    if (!path_member) {
+        error(v.loc, &n, "path", "is required (the sub-graph's file, relative to this file)");
+        return fail();
+    }
+    n.field_locs["path"] = path_member->value.loc;
+    JsonValue path = path_member->value;
+    if (has_parameter_syntax(path)) {
+        const bool ok = substitute(n, string_field("path", ""), path_member->value, path, true);
+        if (!ok) {
+            m_refs.clear();
+            return fail();
+        }
+    }
+    if (!path.is_string() || path.string.empty()) {
+        error(path.loc, &n, "path",
+              "must be the sub-graph's file (a non-empty string), got " + path.describe());
+        m_refs.clear();
+        return fail();
+    }
+    m_refs.clear();
+    const SourceLoc path_loc = path.loc;
+    const Scope& parent = *m_scopes[static_cast<size_t>(parent_index)];
+    const fs::path full = fs::path(parent.dir) / path.string;
+    const std::string shown = full.lexically_normal().string();
+    std::error_code ec;
+    fs::path canonical = fs::weakly_canonical(full, ec);
+    if (ec) canonical = fs::absolute(full, ec).lexically_normal();
+    auto chain_text = [&] {
+        std::string t;
+        for (const auto& c : parent.chain_names) t += c + " -> ";
+        return t + shown;
+    };
+    if (std::find(parent.chain.begin(), parent.chain.end(), canonical.string()) != parent.chain.end()) {
+        error(path_loc, &n, "path", "makes a cycle of sub-graphs: " + chain_text());
+        return fail();
+    }
+    if (static_cast<int>(parent.chain.size()) > m_options.max_subgraph_depth) {
+        error(path_loc, &n, "path",
+              "nests sub-graphs more than " + std::to_string(m_options.max_subgraph_depth) +
+                  " deep: " + chain_text());
+        return fail();
+    }
+    auto& cached = m_subfiles[canonical.string()];
+    if (!cached) {
+        cached = std::make_unique<SubFile>();
+        cached->root = read_graph_file(full.string(), cached->error);
+    }
+    if (!cached->root) {
+        error(path_loc, &n, "path", "cannot load sub-graph " + shown + ": " + cached->error);
+        return fail();
+    }
+    const JsonValue& root = *cached->root;
+    if (!root.is_object()) {
+        error(path_loc, &n, "path",
+              "cannot load sub-graph " + shown + ": a graph file must be a JSON object, got " +
+                  root.describe());
+        return fail();
+    }
+    if (const auto* nodes = root.find("nodes"); nodes && nodes->value.is_object()) {
+        const size_t count = nodes->value.members.size();
+        if (static_cast<size_t>(m_node_count) + count > static_cast<size_t>(m_options.max_nodes)) {
+            error(path_loc, &n, "path",
+                  "brings the graph to more than " + std::to_string(m_options.max_nodes) +
+                      " nodes with the sub-graphs' nodes (sub-graph " + shown + " has " +
+                      std::to_string(count) + ")");
+            return fail();
+        }
+    }
+
+    auto sub = std::make_unique<Scope>();
+    sub->root = &root;
+    sub->file = shown;
+    sub->dir = full.parent_path().string();
+    sub->prefix = parent.prefix + m.key + "/";
+    sub->chain = parent.chain;
+    sub->chain.push_back(canonical.string());
+    sub->chain_names = parent.chain_names;
+    sub->chain_names.push_back(shown);
+    const int si = static_cast<int>(m_scopes.size());
+    m_scopes.push_back(std::move(sub));
+    Scope& scope = *m_scopes.back();
+    // Errors in the sub-graph's file (not in this node's fields) also fail this node.
+    size_t before = m_scope_errors;
+    m_scope = si;
+    read_header(si);
+    m_scope = parent_index;
+    size_t sub_errors = m_scope_errors - before;
+
+    // The node's fields: "path", "seed" and the sub-graph's parameters.
+    bool ok = true;
+    std::optional<uint64_t> own_seed;
+    std::vector<std::string> field_names = {"type", "path", "seed"};
+    for (const auto& p : scope.params) field_names.push_back(p.name);
+    const std::string set_here = "set by node '" + n.display_id + "' at ";
+    for (const auto& f : v.members) {
+        if (f.key == "type" || f.key == "path") continue;
+        const ParamDecl* p = scope.param(f.key);
+        const FieldSpec spec = f.key == "seed" ? seed_field() : p ? field_for_parameter(*p) : FieldSpec{};
+        if (f.key != "seed" && !p) {
+            if (!scope.bad_params.count(f.key))
+                error(f.key_loc, &n, f.key,
+                      "is not a parameter of sub-graph " + shown + suggest(f.key, field_names));
+            ok = false;
+            continue;
+        }
+        n.field_locs[f.key] = f.value.loc;
+        JsonValue value = f.value;
+        if (has_parameter_syntax(f.value) && !substitute(n, spec, f.value, value, true)) {
+            m_refs.clear();
+            ok = false;
+            continue;
+        }
+        if (f.key == "seed") {
+            if (!value.is_number() || value.number != std::floor(value.number) || value.number < 0 ||
+                value.number > static_cast<double>(kMaxSeed)) {
+                error(value.loc, &n, "seed",
+                      "must be an integer in [0, " + std::to_string(kMaxSeed) + "], got " + json_text(value));
+                ok = false;
+            } else {
+                own_seed = static_cast<uint64_t>(value.number);
+            }
+        } else if (const std::string why = check_parameter_value(*p, value); !why.empty()) {
+            error(value.loc, &n, f.key, why);
+            ok = false;
+        } else {
+            scope.values[f.key] = {value,
+                                   set_here + loc_text(n.file.empty() ? m_file.path : n.file, f.value.loc)};
+        }
+        m_refs.clear();
+    }
+    // Two nodes using one sub-graph differ unless given the same seed: without one, the
+    // node's id picks the sub-graph's seed.
+    const uint64_t parent_seed = parent.seed.value_or(0);
+    scope.seed = own_seed ? derive_seed(parent_seed, "", *own_seed) : derive_seed(parent_seed, m.key, 0);
+
+    Instance inst;
+    inst.id = n.id;
+    inst.loc = n.loc;
+    inst.scope = parent_index;
+    inst.first = m_nodes.size();
+    before = m_scope_errors;
+    read_nodes(si);
+    m_scope = si;
+    const auto outputs = read_subgraph_outputs(si);
+    m_scope = parent_index;
+    inst.end = m_nodes.size();
+    sub_errors += m_scope_errors - before;
+    if (sub_errors > 0) {
+        error(path_loc, &n, "path", "sub-graph " + shown + " has errors (reported with its file name)");
+        ok = false;
+    }
+    if (!ok || outputs.empty()) return fail();
+    // The node's outputs: "rock" is its first, "rock:NAME" each by name.
+    Scope& parent_scope = *m_scopes[static_cast<size_t>(parent_index)];
+    m_index[n.id] = m_index.at(scope.prefix + outputs.front().second);
+    for (const auto& [name, node] : outputs) {
+        m_index[n.id + ":" + name] = m_index.at(scope.prefix + node);
+        parent_scope.names.push_back(m.key + ":" + name);
+        inst.outputs.push_back(name);
+    }
+    m_instances.push_back(std::move(inst));
+    m_program->m_input_files.push_back({shown, n.id});
+}
+
+std::vector<std::pair<std::string, std::string>> Compiler::read_subgraph_outputs(int si) {
+    // Only which node each output is: colour spaces and the like apply to baked files.
+    const Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    const JsonValue& root = *scope.root;
+    std::vector<std::pair<std::string, std::string>> out;
+    const auto* outputs = root.find("outputs");
+    if (!outputs) {
+        error(root.loc, nullptr, "", "missing \"outputs\" (a sub-graph's outputs are its node's outputs)");
+        return out;
+    }
+    const JsonValue& o = outputs->value;
+    if (!o.is_object() || o.members.empty()) {
+        error(o.loc, nullptr, "",
+              "\"outputs\" must be a non-empty object of output name -> node, got " +
+                  (o.is_object() ? "an empty object" : o.describe()));
+        return out;
+    }
+    for (const auto& m : o.members) {
+        const JsonValue* node = &m.value;
+        if (m.value.is_object()) {
+            const auto* f = m.value.find("node");
+            node = f ? &f->value : nullptr;
+        }
+        if (!valid_name(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "invalid output name \"" + m.key + "\": use letters, digits, '_', '-' and '.'");
+        } else if (!node || !node->is_string()) {
+            error((node ? *node : m.value).loc, nullptr, "",
+                  "output '" + m.key + "' must be a node id or {\"node\": id, ...}, got " +
+                      (node ? *node : m.value).describe());
+        } else if (node->string.find('/') != std::string::npos ||
+                   !m_index.count(scope.prefix + node->string)) {
+            error(node->loc, nullptr, "",
+                  "output '" + m.key + "' refers to unknown node '" + node->string + "'" +
+                      suggest(node->string, scope.names));
+        } else {
+            out.emplace_back(m.key, node->string);
+        }
+    }
+    return out;
 }
 
 void Compiler::set_default(PendingNode& n, const FieldSpec& spec) {
@@ -449,16 +933,40 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
 
 bool Compiler::resolve_connections() {
     bool ok = true;
-    std::vector<std::string> ids;
-    for (const auto& n : m_nodes) ids.push_back(n.id);
     for (auto& n : m_nodes) {
         for (const auto& c : n.connections) {
-            if (!m_index.count(c.target)) {
-                error(c.loc, &n, c.field,
-                      "refers to unknown node '" + c.target + "'" + suggest(c.target, ids));
-                n.ok = false;
-                ok = false;
+            if (m_index.count(c.target)) continue;
+            n.ok = false;
+            ok = false;
+            const Scope& scope = *m_scopes[static_cast<size_t>(n.scope)];
+            // "rock:albedo": an output of sub-graph node 'rock'.
+            const size_t colon = c.written.find(':');
+            const auto base = colon == std::string::npos
+                                  ? m_index.end()
+                                  : m_index.find(scope.prefix + c.written.substr(0, colon));
+            if (base != m_index.end()) {
+                const std::string id = scope.prefix + c.written.substr(0, colon);
+                const auto inst = std::find_if(m_instances.begin(), m_instances.end(),
+                                               [&](const Instance& i) { return i.id == id; });
+                const std::string output = c.written.substr(colon + 1);
+                if (inst != m_instances.end()) {
+                    std::string list;
+                    for (const auto& o : inst->outputs) list += (list.empty() ? "" : ", ") + o;
+                    error(c.loc, &n, c.field,
+                          "refers to output '" + output + "' of node '" + c.written.substr(0, colon) +
+                              "', whose sub-graph has no such output" + suggest(output, inst->outputs) +
+                              " (it has: " + list + ")");
+                } else if (m_nodes[static_cast<size_t>(base->second)].type &&
+                           m_nodes[static_cast<size_t>(base->second)].display_id ==
+                               c.written.substr(0, colon)) {
+                    error(c.loc, &n, c.field,
+                          "refers to '" + c.written + "', but node '" + c.written.substr(0, colon) +
+                              "' is not a sub-graph (only nodes of type graph have named outputs)");
+                }
+                continue;  // else a sub-graph node that failed: already reported
             }
+            error(c.loc, &n, c.field,
+                  "refers to unknown node '" + c.written + "'" + suggest(c.written, scope.names));
         }
     }
     return ok;
@@ -657,8 +1165,9 @@ private:
         d.severity = s;
         const auto it = m_node.field_locs.find(field);
         d.loc = it != m_node.field_locs.end() ? it->second : m_node.loc;
-        d.node = m_node.id;
+        d.node = m_node.display_id.empty() ? m_node.id : m_node.display_id;
         d.node_type = m_node.type->name;
+        d.file = m_node.file;
         d.field = field;
         d.message = message;
         m_diags.add(std::move(d));
@@ -682,7 +1191,19 @@ std::vector<bool> Compiler::used_nodes() {
         for (const auto& c : m_nodes[i].connections) work.push_back(m_index[c.target]);
     }
     for (size_t i = 0; i < m_nodes.size(); ++i)
-        if (!used[i]) error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
+        if (!used[i] && m_nodes[i].scope == 0)
+            error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
+    // A sub-graph's unused nodes are its author's business; an unused sub-graph node is not.
+    for (const auto& inst : m_instances) {
+        if (inst.scope != 0 ||
+            std::any_of(used.begin() + static_cast<std::ptrdiff_t>(inst.first),
+                        used.begin() + static_cast<std::ptrdiff_t>(inst.end), [](bool u) { return u; }))
+            continue;
+        PendingNode shown;
+        shown.id = inst.id;
+        shown.type_name = "graph";
+        error(inst.loc, &shown, "", "is not used by any output", Severity::Warning);
+    }
     return used;
 }
 
@@ -791,6 +1312,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         pn.id = n.id;
         pn.type = n.type;
         pn.loc = n.loc;
+        pn.file = n.file;
         pn.inputs = std::move(node_inputs);
         pn.output = n.output;
         pn.impl = n.type->create(n.args);

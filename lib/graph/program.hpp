@@ -32,7 +32,24 @@ struct GraphFile {
 /// Parses text; a syntax error is added to diags and yields nullopt.
 std::optional<GraphFile> parse_graph(std::string_view text, std::string path, Diagnostics& diags);
 
+/// A value for one of a graph's declared parameters, as `texgraph bake --set name=value`
+/// gives it (docs/graph-format.md, "Parameters").
+struct ParameterOverride {
+    std::string name;   // a declared parameter, or "seed" for the graph's top-level seed
+    std::string value;  // JSON text (0.4, true, [1, 0.5, 0]); enum and string parameters also take bare text
+};
+
 struct CompileOptions {
+    /// Values for the graph's parameters, replacing their defaults; each name at most once.
+    /// Unknown names, values that do not parse and values outside a parameter's range are
+    /// errors. Compiling one GraphFile with several override sets is safe (a GraphFile is
+    /// never changed by compile()).
+    std::vector<ParameterOverride> overrides;
+    /// How messages name an override: "OVERRIDES_ORIGIN name=value: ...". The CLI says "--set".
+    std::string overrides_origin = "override";
+    /// Sub-graphs (nodes of type `graph`) nested at most this deep.
+    int max_subgraph_depth = 8;
+    /// Nodes in all, sub-graphs' inlined nodes included.
     int max_nodes = 4096;
     int max_depth = 256;  // longest chain of connections
     /// Node evaluations per point, summed over the graph (nested fractals multiply their
@@ -44,7 +61,11 @@ struct CompileOptions {
 
 struct ProgramNode {
     std::string id;
-    SourceLoc loc;            // where the node is declared in the graph file
+    SourceLoc loc;  // where the node is declared in the graph file
+    /// The sub-graph file the node is declared in, as the including file names it; empty
+    /// for the compiled file itself. Nodes inlined from a sub-graph node 'rock' have ids
+    /// "rock/ID" (nested: "rock/inner/ID").
+    std::string file;
     std::vector<int> inputs;  // the program nodes its inputs come from (not folded constants)
     const NodeType* type = nullptr;
     ValueType output = ValueType::Float;
@@ -69,7 +90,7 @@ public:
         std::string path;
         std::string node;
     };
-    /// Every file the program's nodes read (the `volume` node's path, ...).
+    /// Every file the program's nodes read (the `volume` node's path, sub-graph files, ...).
     const std::vector<InputFile>& input_files() const { return m_input_files; }
     /// The graph file's path, as given to compile().
     const std::string& path() const { return m_path; }
