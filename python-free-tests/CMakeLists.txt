@@ -25,6 +25,8 @@ add_executable(texgraph_tests
   nodes/volume_node_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
+  graph/parameters_test.cpp
+  graph/subgraph_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
 )
