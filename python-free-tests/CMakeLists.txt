@@ -29,6 +29,7 @@ add_executable(texgraph_tests
   graph/subgraph_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
+  cli/set_flag_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.

@@ -251,6 +251,26 @@ const std::vector<BadInput>& bad_inputs() {
          "tileable_frequency.json:4:45: error: node 'base' (perlin): field 'frequency' must be in [-256, "
          "256] in a "
          "tileable graph (the lattice repeats every 256 cells), got 300"},
+        // Parameters and sub-graphs (the files these use are in subgraphs/).
+        {"unknown_parameter.json", 2,
+         "unknown_parameter.json:6:61: error: node 'level' (mix): field 'factor' refers to unknown parameter "
+         "'rougness' (did you mean 'roughness'?)"},
+        {"parameter_out_of_range.json", 2,
+         "parameter_out_of_range.json:6:64: error: node 'turb' (turbulence): field 'octaves' must be an "
+         "integer in "
+         "[1, 16], got 24 (parameter 'detail' is 24, its default)"},
+        {"bad_parameter_declaration.json", 2,
+         "bad_parameter_declaration.json:4:43: error: parameter 'scale': \"default\" must be a number in [0, "
+         "4], "
+         "got 9"},
+        {"missing_subgraph.json", 2,
+         "missing_subgraph.json:4:39: error: node 'rock' (graph): field 'path' cannot load sub-graph "},
+        {"subgraph_cycle.json", 2,
+         "subgraphs/cycle_back.json:5:39: error: node 'back' (graph): field 'path' makes a cycle of "
+         "sub-graphs: "},
+        {"subgraph_too_deep.json", 2,
+         "subgraphs/deep8.json:5:39: error: node 'next' (graph): field 'path' nests sub-graphs more than 8 "
+         "deep: "},
     };
     return table;
 }
@@ -262,6 +282,7 @@ TEST(CliCorpus, CorpusHasAnEntryForEveryFile) {
         EXPECT_TRUE(in_table.insert(b.file).second) << "listed twice: " << b.file;
     std::set<std::string> on_disk;
     for (const auto& e : fs::directory_iterator(kBadDir)) {
+        if (e.is_directory()) continue;  // files that corpus files use (sub-graphs)
         const std::string name = e.path().filename().string();
         on_disk.insert(name);
         EXPECT_TRUE(in_table.count(name))
