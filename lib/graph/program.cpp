@@ -549,14 +549,13 @@ void Compiler::read_instance(const JsonValue::Member& m, PendingNode& n) {
         return fail();
     }
     n.field_locs["path"] = path_member->value.loc;
-    JsonValue path = path_member->value;
-    if (has_parameter_syntax(path)) {
-        const bool ok = substitute(n, string_field("path", ""), path_member->value, path, true);
-        if (!ok) {
-            m_refs.clear();
-            return fail();
-        }
+    JsonValue substituted;
+    if (has_parameter_syntax(path_member->value) &&
+        !substitute(n, string_field("path", ""), path_member->value, substituted, true)) {
+        m_refs.clear();
+        return fail();
     }
+    const JsonValue& path = has_parameter_syntax(path_member->value) ? substituted : path_member->value;
     if (!path.is_string() || path.string.empty()) {
         error(path.loc, &n, "path",
               "must be the sub-graph's file (a non-empty string), got " + path.describe());
@@ -650,12 +649,13 @@ void Compiler::read_instance(const JsonValue::Member& m, PendingNode& n) {
             continue;
         }
         n.field_locs[f.key] = f.value.loc;
-        JsonValue value = f.value;
-        if (has_parameter_syntax(f.value) && !substitute(n, spec, f.value, value, true)) {
+        JsonValue substituted;
+        if (has_parameter_syntax(f.value) && !substitute(n, spec, f.value, substituted, true)) {
             m_refs.clear();
             ok = false;
             continue;
         }
+        const JsonValue& value = has_parameter_syntax(f.value) ? substituted : f.value;
         if (f.key == "seed") {
             if (!value.is_number() || value.number != std::floor(value.number) || value.number < 0 ||
                 value.number > static_cast<double>(kMaxSeed)) {

@@ -290,6 +290,19 @@ TEST_F(SubGraph, MissingOrInvalidFilesAreLocatedOnThePath) {
             "file)\n");
 }
 
+TEST_F(SubGraph, OversizedFilesAreRefusedBeforeParsing) {
+    {
+        std::ofstream big(dir / "big.json", std::ios::binary);
+        big << "{\"texgraph\": 1, \"description\": \"" << std::string((size_t{16} << 20) + 1, 'x') << "\"}";
+    }
+    const std::string text = R"({"texgraph": 1, "nodes": {"b": {"type": "graph", "path": "big.json"}},
+  "outputs": {"o": "b"}})";
+    const fs::path main = dir / "main.json";
+    EXPECT_EQ(errors_at(main, text), main.string() + ":" + at(text, "\"big.json\"") +
+                                         ": error: node 'b' (graph): field 'path' cannot load sub-graph " +
+                                         (dir / "big.json").string() + ": larger than 16 MiB\n");
+}
+
 TEST_F(SubGraph, UnknownOutputsAreErrorsWithSuggestions) {
     const std::string text = R"({"texgraph": 1, "nodes": {
     "rock": {"type": "graph", "path": "parts/rock.json"},
