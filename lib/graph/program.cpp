@@ -1,8 +1,5 @@
 #include "graph/program.hpp"
 
-#include "graph/parameters.hpp"
-#include "graph/subgraph.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -11,6 +8,9 @@
 #include <functional>
 #include <map>
 #include <set>
+
+#include "graph/parameters.hpp"
+#include "graph/subgraph.hpp"
 
 namespace texgraph {
 
