@@ -6,6 +6,8 @@ add_library(texgraph_graph STATIC
   graph/eval.cpp
   graph/program.cpp
   graph/material.cpp
+  graph/parameters.cpp
+  graph/subgraph.cpp
   nodes/nodes.cpp
   nodes/noise.cpp
   nodes/fractal.cpp

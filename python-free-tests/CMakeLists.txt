@@ -34,9 +34,12 @@ add_executable(texgraph_tests
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   graph/material_test.cpp
+  graph/parameters_test.cpp
+  graph/subgraph_test.cpp
   cli/cli_test.cpp
   cli/docs_test.cpp
   cli/material_cli_test.cpp
+  cli/set_flag_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
