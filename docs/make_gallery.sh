@@ -5,10 +5,11 @@
 # [0.49, 0.51]), grey copied into R, G, B. The solid textures (list below) also get
 # NAME_cuts.png: three orthogonal cuts through a 128^3 bake of the unit box (z = 0.5, y = 0.5,
 # x = 0.5), side by side, showing that the pattern runs through the volume. Needs
-# build/texgraph and oiiotool.
+# build/texgraph (or the binary named by $TEXGRAPH) and oiiotool.
 # Usage: docs/make_gallery.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+tg=${TEXGRAPH:-build/texgraph}
 out=docs/gallery
 mkdir -p "$out"
 sheet=()
@@ -17,7 +18,7 @@ for graph in samples/*.json; do
   # The first output whose node gives a colour: bake every output, keep the sRGB PNGs.
   tmp=$(mktemp -d)
   if [[ "$name" == *_volume ]]; then
-    build/texgraph bake "$graph" --size 256x256x1 --bounds 0,0,0.49,1,1,0.51 --volume-format stack \
+    "$tg" bake "$graph" --size 256x256x1 --bounds 0,0,0.49,1,1,0.51 --volume-format stack \
       --bit-depth 8 -o "$tmp/slice.png" --quiet
     oiiotool "$tmp/slice.z0000.png" --ch Y,Y,Y --chnames R,G,B -o "$out/$name.png"
     rm -rf "$tmp"
@@ -25,7 +26,7 @@ for graph in samples/*.json; do
     echo "gallery: $out/$name.png"
     continue
   fi
-  build/texgraph bake "$graph" --size 256 -o "$tmp/{output}.png" --quiet
+  "$tg" bake "$graph" --size 256 -o "$tmp/{output}.png" --quiet
   first=""
   for f in "$tmp"/*.png; do
     channels=$(oiiotool --info -v "$f" | grep -c "channel list: R, G, B" || true)
@@ -43,7 +44,7 @@ for name in marble wood granite clouds; do
   graph=samples/$name.json
   [ -f "$graph" ] || continue
   tmp=$(mktemp -d)
-  build/texgraph bake "$graph" --size 128x128x128 --volume-format stack --output albedo --bit-depth 8 \
+  "$tg" bake "$graph" --size 128x128x128 --volume-format stack --output albedo --bit-depth 8 \
     -o "$tmp/s.png" --quiet
   xz=(); yz=()
   for k in $(seq -f %04g 0 127); do
@@ -61,20 +62,37 @@ rows=$(( (${#sheet[@]} + 4) / 5 ))
 oiiotool "${sheet[@]}" --mosaic "5x$rows" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 
+# Every sample drawn on a sphere by texgraph preview (128x128, Phong): the solid textures
+# evaluated live at each fragment's 3D position (--solid), the others as their first output
+# baked into a texture; then a contact sheet of them, five across.
+spheres=()
+for graph in samples/*.json; do
+  name=$(basename "$graph" .json)
+  [[ "$name" == *_volume ]] && continue
+  solid=()
+  case "$name" in marble | wood | granite | clouds) solid=(--solid) ;; esac
+  "$tg" preview --mesh sphere --graph "$graph" "${solid[@]}" --shading phong --texture-size 512 \
+    --size 128x128 -o "$out/${name}_sphere.png" -q
+  spheres+=("$out/${name}_sphere.png")
+done
+rows=$(( (${#spheres[@]} + 4) / 5 ))
+oiiotool "${spheres[@]}" --mosaic "5x$rows" -o "$out/samples_on_spheres.png"
+echo "gallery: ${#spheres[@]} spheres and $out/samples_on_spheres.png"
+
 # The node reference's pictures (docs/nodes.md): each node with its defaults, 96x96, from
 # `texgraph nodes --example TYPE`. Float outputs are stretched from their minimum (black) to
 # their maximum (white); colour outputs are shown as baked (sRGB).
 mkdir -p "$out/nodes"
 rm -f "$out"/nodes/*.png
-for type in $(build/texgraph nodes | grep -oE '^[a-z0-9_]+ \(' | tr -d ' ('); do
+for type in $("$tg" nodes | grep -oE '^[a-z0-9_]+ \(' | tr -d ' ('); do
   tmp=$(mktemp -d)
-  if ! build/texgraph nodes --example "$type" > "$tmp/g.json" 2>/dev/null; then
+  if ! "$tg" nodes --example "$type" > "$tmp/g.json" 2>/dev/null; then
     rm -rf "$tmp"
     continue
   fi
-  build/texgraph bake "$tmp/g.json" --size 96 --bit-depth float -o "$tmp/n.exr" --quiet
+  "$tg" bake "$tmp/g.json" --size 96 --bit-depth float -o "$tmp/n.exr" --quiet
   if oiiotool --info -v "$tmp/n.exr" | grep -q "channel list: R, G, B"; then
-    build/texgraph bake "$tmp/g.json" --size 96 -o "$out/nodes/$type.png" --quiet
+    "$tg" bake "$tmp/g.json" --size 96 -o "$out/nodes/$type.png" --quiet
   else
     lo=$(oiiotool --stats "$tmp/n.exr" | awk '/Stats Min:/ {print $3; exit}')
     hi=$(oiiotool --stats "$tmp/n.exr" | awk '/Stats Max:/ {print $3; exit}')
@@ -91,8 +109,8 @@ echo "gallery: $(ls "$out"/nodes/*.png | wc -l) node pictures in $out/nodes/"
 # Mip levels: level 3 of a 512x512 bake of marble, filtered (box) beside re-baked, each
 # enlarged to 128x128 with nearest-neighbour so the texels show (docs/mipmaps.md).
 tmp=$(mktemp -d)
-build/texgraph bake samples/marble.json --size 512 --output albedo -o "$tmp/filter.png" --mips --quiet
-build/texgraph bake samples/marble.json --size 512 --output albedo -o "$tmp/rebake.png" --mips \
+"$tg" bake samples/marble.json --size 512 --output albedo -o "$tmp/filter.png" --mips --quiet
+"$tg" bake samples/marble.json --size 512 --output albedo -o "$tmp/rebake.png" --mips \
   --mip-mode rebake --quiet
 for mode in filter rebake; do
   oiiotool "$tmp/$mode.mip3.png" --resize:filter=box 128x128 -o "$tmp/$mode.big.png"

@@ -233,8 +233,8 @@ void Compiler::read_header(int si) {
     Scope& scope = *m_scopes[static_cast<size_t>(si)];
     const JsonValue& root = *scope.root;
     const bool top = si == 0;
-    static const std::vector<std::string> kKeys = {"texgraph", "tileable",    "nodes",      "outputs",
-                                                   "name",     "description", "parameters", "seed", "pack"};
+    static const std::vector<std::string> kKeys = {"texgraph",    "tileable",   "nodes", "outputs", "name",
+                                                   "description", "parameters", "seed",  "pack"};
     for (const auto& m : root.members)
         if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
             error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
