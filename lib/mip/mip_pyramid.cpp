@@ -169,8 +169,13 @@ Image MipPyramid::image(int k) const {
 
 // The inner loops are compiled for AVX-512, AVX2 + FMA and the baseline, and the
 // loader picks the widest the CPU runs (GCC function multiversioning): the same binary
-// runs everywhere.
+// runs everywhere. Not under ThreadSanitizer: the loader runs the clones' resolvers before
+// the sanitizer's runtime is up, and instrumented resolvers crash there.
+#if defined(__SANITIZE_THREAD__)
+#define TEXGRAPH_MIP_CLONES
+#else
 #define TEXGRAPH_MIP_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
 
 namespace {
 
