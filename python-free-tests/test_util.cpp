@@ -113,4 +113,23 @@ int run_command(const std::string& command, std::string* output) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+std::string at(const std::string& text, const std::string& needle, int occurrence) {
+    size_t pos = text.find(needle);
+    for (int i = 0; i < occurrence && pos != std::string::npos; ++i) pos = text.find(needle, pos + 1);
+    if (pos == std::string::npos) {
+        ADD_FAILURE() << "'" << needle << "' is not in the test text";
+        return "?";
+    }
+    int line = 1, column = 1;
+    for (size_t i = 0; i < pos; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return std::to_string(line) + ":" + std::to_string(column);
+}
+
 }  // namespace texgraph::test

@@ -31,6 +31,10 @@ struct Points {
     size_t size() const { return x.size(); }
 };
 
+/// "line:column" (1-based) of the `occurrence`-th (from 0) `needle` in `text`, as the
+/// compiler's diagnostics print positions; a failure and "?" when it is not there.
+std::string at(const std::string& text, const std::string& needle, int occurrence = 0);
+
 /// n points uniform in [lo, hi)^3, the same for the same seed (std::mt19937).
 Points random_points(size_t n, float lo, float hi, uint32_t seed);
 

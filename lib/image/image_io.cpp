@@ -454,37 +454,6 @@ std::optional<Image> read_image(const std::string& path, std::string& error, boo
     return img;
 }
 
-std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error) {
-    const auto in = open_input(path, error);
-    if (!in) return std::nullopt;
-    const OIIO::ImageSpec& spec = in->spec();
-    ImageFileInfo info;
-    info.width = spec.width;
-    info.height = spec.height;
-    info.channels = spec.nchannels;
-    info.alpha_channel = spec.alpha_channel;
-    const auto base = spec.format.basetype;
-    info.depth = base == OIIO::TypeDesc::UINT8    ? BitDepth::U8
-                 : base == OIIO::TypeDesc::UINT16 ? BitDepth::U16
-                 : base == OIIO::TypeDesc::HALF   ? BitDepth::Half
-                                                  : BitDepth::Float;
-    info.srgb = presumed_srgb(spec);
-    info.tile_width = spec.tile_width;
-    info.tile_height = spec.tile_height;
-    info.wrapmodes = spec.get_string_attribute("wrapmodes");
-    info.textureformat = spec.get_string_attribute("textureformat");
-    info.compression = spec.get_string_attribute("compression");
-    for (const auto& a : spec.extra_attribs) {
-        const std::string name = a.name().string();
-        if (name.rfind("texgraph:", 0) == 0 && a.type() == OIIO::TypeDesc::STRING)
-            info.texgraph[name] = a.get_string();
-    }
-    int levels = 1;
-    while (in->seek_subimage(0, levels)) ++levels;
-    info.mip_levels = levels;
-    return info;
-}
-
 namespace {
 
 ImageFileInfo info_from_spec(const OIIO::ImageSpec& spec) {
@@ -503,6 +472,29 @@ ImageFileInfo info_from_spec(const OIIO::ImageSpec& spec) {
     info.tile_height = spec.tile_height;
     return info;
 }
+
+}  // namespace
+
+std::optional<ImageFileInfo> read_image_info(const std::string& path, std::string& error) {
+    const auto in = open_input(path, error);
+    if (!in) return std::nullopt;
+    const OIIO::ImageSpec& spec = in->spec();
+    ImageFileInfo info = info_from_spec(spec);
+    info.wrapmodes = spec.get_string_attribute("wrapmodes");
+    info.textureformat = spec.get_string_attribute("textureformat");
+    info.compression = spec.get_string_attribute("compression");
+    for (const auto& a : spec.extra_attribs) {
+        const std::string name = a.name().string();
+        if (name.rfind("texgraph:", 0) == 0 && a.type() == OIIO::TypeDesc::STRING)
+            info.texgraph[name] = a.get_string();
+    }
+    int levels = 1;
+    while (in->seek_subimage(0, levels)) ++levels;
+    info.mip_levels = levels;
+    return info;
+}
+
+namespace {
 
 std::optional<Image> read_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
                                   std::string& error) {

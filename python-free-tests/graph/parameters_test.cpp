@@ -17,24 +17,7 @@ namespace texgraph {
 namespace {
 
 /// "line:column" of the first `needle` in `text` (1-based, bytes).
-std::string at(const std::string& text, const std::string& needle, int occurrence = 0) {
-    size_t pos = text.find(needle);
-    for (int i = 0; i < occurrence && pos != std::string::npos; ++i) pos = text.find(needle, pos + 1);
-    if (pos == std::string::npos) {
-        ADD_FAILURE() << "'" << needle << "' is not in the test text";
-        return "?";
-    }
-    int line = 1, column = 1;
-    for (size_t i = 0; i < pos; ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            column = 1;
-        } else {
-            ++column;
-        }
-    }
-    return std::to_string(line) + ":" + std::to_string(column);
-}
+using test::at;
 
 std::unique_ptr<Program> compile_with(const std::string& text, std::vector<ParameterOverride> overrides,
                                       Diagnostics& diags) {

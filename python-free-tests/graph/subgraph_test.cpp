@@ -50,23 +50,7 @@ std::string errors_at(const fs::path& path, const std::string& text, const Compi
     return s;
 }
 
-std::string at(const std::string& text, const std::string& needle) {
-    const size_t pos = text.find(needle);
-    if (pos == std::string::npos) {
-        ADD_FAILURE() << "'" << needle << "' is not in the test text";
-        return "?";
-    }
-    int line = 1, column = 1;
-    for (size_t i = 0; i < pos; ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            column = 1;
-        } else {
-            ++column;
-        }
-    }
-    return std::to_string(line) + ":" + std::to_string(column);
-}
+using test::at;
 
 std::vector<std::vector<float>> values(const Program& p, size_t output = 0) {
     static const test::Points pts = test::random_points(300, -1.5f, 2.5f, 5);
