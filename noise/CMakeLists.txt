@@ -17,6 +17,7 @@ target_compile_definitions(texgraph_noise PUBLIC HWY_COMPILE_ALL_ATTAINABLE)
 # look the permutation up in registers instead of gathering from tables.
 target_compile_definitions(texgraph_noise PRIVATE HWY_WANT_AVX3_DL)
 target_link_libraries(texgraph_noise PUBLIC texgraph_options hwy::hwy glm::glm)
-# Bombing's kernels promise their scalar references' results on every target: no fused
-# multiply-adds there.
-set_source_files_properties(bomb_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# Bombing's kernels promise their scalar references' results on every target, and Perlin's
+# row path promises the bits of its per-lane path: no fused multiply-adds there but the
+# explicit ones (MulAdd).
+set_source_files_properties(bomb_simd.cpp perlin_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

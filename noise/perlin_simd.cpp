@@ -6,6 +6,8 @@
 #define HWY_TARGET_INCLUDE "noise/perlin_simd.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
+#include <algorithm>
+
 #include "hwy/highway.h"
 #include "noise/perlin.hpp"
 
@@ -30,11 +32,15 @@ struct Axis {
     VF frac;
 };
 
+// The wrapped cell of an integer-valued float fl (= floor of a lattice coordinate).
+HWY_INLINE VF wrap_cell(DF df, VF fl, VF period, VF inv_period_down) {
+    const VF cell = hn::NegMulAdd(hn::Floor(hn::Mul(fl, inv_period_down)), period, fl);
+    return hn::Min(hn::Max(cell, hn::Zero(df)), period);
+}
+
 HWY_INLINE Axis split_axis(DF df, VF x, VF period, VF inv_period_down) {
     const VF fl = hn::Floor(x);
-    VF cell = hn::NegMulAdd(hn::Floor(hn::Mul(fl, inv_period_down)), period, fl);
-    cell = hn::Min(hn::Max(cell, hn::Zero(df)), period);
-    return {cell, hn::Sub(x, fl)};
+    return {wrap_cell(df, fl, period, inv_period_down), hn::Sub(x, fl)};
 }
 
 // A non-negative integer below 2^23 held in a float, as int32: adding 2^23 puts it in the
@@ -223,58 +229,257 @@ HWY_INLINE VI hash_xy(DI di, const PermRegs& t, VI x0, VI x1, VI y0, VI y1) {
 }
 #endif
 
+// Perlin's gradient numbers of a cell's eight corners, h[k] for corner (k&1, k&2, k&4),
+// from the wrapped cells of the three axes (floats in [0, period]).
+struct Hash3 {
+#if HWY_TARGET == HWY_AVX3_DL
+    explicit Hash3(const PerlinLattice& lat)
+        : perm(load_perm(lat.permutation())),
+          px(hn::Set(DI(), lat.params().period[0])),
+          py(hn::Set(DI(), lat.params().period[1])),
+          pz(hn::Set(DI(), lat.params().period[2])) {}
+    HWY_INLINE void operator()(DF df, DI di, VF xc, VF yc, VF zc, VI (&h)[8]) const {
+        VI x0, x1, y0, y1, z0, z1;
+        cells(df, di, xc, px, x0, x1);
+        cells(df, di, yc, py, y0, y1);
+        cells(df, di, zc, pz, z0, z1);
+        const VI txy = hash_xy(di, perm, x0, x1, y0, y1);
+        // Byte k of h0 / h1: the hash of xy corner k on the z0 / z1 plane.
+        const VI h0 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z0, kSplat0)));
+        const VI h1 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z1, kSplat0)));
+        nibbles_of_bytes(di, h0, h);
+        nibbles_of_bytes(di, h1, h + 4);
+    }
+    PermRegs perm;
+    VI px, py, pz;
+#else
+    explicit Hash3(const PerlinLattice& lat)
+        : quad(reinterpret_cast<const int32_t*>(lat.xy_quad())),
+          zpair(reinterpret_cast<const int32_t*>(lat.z_pair())),
+          quad_size(static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1))),
+          zpair_rows(static_cast<uint32_t>(lat.params().period[2] + 1)),
+          row(hn::Set(DF(), static_cast<float>(lat.row()))) {}
+    HWY_INLINE void operator()(DF df, DI di, VF xc, VF yc, VF zc, VI (&h)[8]) const {
+        const VI m15 = hn::Set(di, 15), m255 = hn::Set(di, 255);
+        const VI q = hn::GatherIndex(di, quad, table_index(df, di, hn::MulAdd(yc, row, xc), quad_size));
+        // z_pair[Z * 256 + t] holds the gradient numbers of (.., Z) and (.., Z + 1).
+        const VI zrow = hn::ShiftLeft<8>(table_index(df, di, zc, zpair_rows));
+        const VI p00 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(q, m255)));
+        const VI p10 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<8>(q), m255)));
+        const VI p01 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<16>(q), m255)));
+        const VI p11 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<24>(q), m255)));
+        h[0] = hn::And(p00, m15);
+        h[1] = hn::And(p10, m15);
+        h[2] = hn::And(p01, m15);
+        h[3] = hn::And(p11, m15);
+        h[4] = hn::ShiftRight<4>(p00);
+        h[5] = hn::ShiftRight<4>(p10);
+        h[6] = hn::ShiftRight<4>(p01);
+        h[7] = hn::ShiftRight<4>(p11);
+    }
+    const int32_t* quad;
+    const int32_t* zpair;
+    uint32_t quad_size, zpair_rows;
+    VF row;
+#endif
+};
+
+// The same for the four corners of a cell's face on the lattice plane (2D bakes): h[k] for
+// corner (k&1, k&2).
+struct Hash2 {
+#if HWY_TARGET == HWY_AVX3_DL
+    explicit Hash2(const PerlinLattice& lat)
+        : perm(load_perm(lat.permutation())),
+          px(hn::Set(DI(), lat.params().period[0])),
+          py(hn::Set(DI(), lat.params().period[1])),
+          zb(hn::Set(DI(), lat.face_cell() * 0x01010101)) {}
+    HWY_INLINE void operator()(DF df, DI di, VF xc, VF yc, VI (&h)[4]) const {
+        VI x0, x1, y0, y1;
+        cells(df, di, xc, px, x0, x1);
+        cells(df, di, yc, py, y0, y1);
+        nibbles_of_bytes(di, perm_bytes(perm, add_bytes(di, hash_xy(di, perm, x0, x1, y0, y1), zb)), h);
+    }
+    PermRegs perm;
+    VI px, py;
+    VI zb;  // the face plane's wrapped cell, in every byte
+#else
+    explicit Hash2(const PerlinLattice& lat)
+        : face(reinterpret_cast<const int32_t*>(lat.face())),
+          quad_size(static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1))),
+          row(hn::Set(DF(), static_cast<float>(lat.row()))) {}
+    HWY_INLINE void operator()(DF df, DI di, VF xc, VF yc, VI (&h)[4]) const {
+        const VI m15 = hn::Set(di, 15);
+        const VI q = hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(yc, row, xc), quad_size));
+        // Four nibbles: the gradient numbers of corners x0y0, x1y0, x0y1, x1y1.
+        h[0] = hn::And(q, m15);
+        h[1] = hn::And(hn::ShiftRight<4>(q), m15);
+        h[2] = hn::And(hn::ShiftRight<8>(q), m15);
+        h[3] = hn::And(hn::ShiftRight<12>(q), m15);
+    }
+    const int32_t* face;
+    uint32_t quad_size;
+    VF row;
+#endif
+};
+
+// ---------------------------------------------------------------------------------------
+// Rows. A bake evaluates rows of samples that share y and z, and along such a row, within
+// one lattice cell, noise is a function of the x fraction xf alone:
+//   noise = D0 + fade(xf) (D1 - D0),   D0 = a0 xf + b0,   D1 = a1 xf + b1,
+// where D0 is the y-z blend of the x0 corners' gradient dot products and D1 that of the x1
+// corners' (Perlin's lerps are linear, so this is his formula regrouped). On 16-lane
+// targets every sample is computed in this form: a vector of samples whose lattice y and z
+// are those of a table of (a0, b0, a1, b1) for 16 consecutive cells looks its coefficients
+// up in registers; any other vector computes them per lane with the very same operations,
+// so a sample's bits never depend on which way it went (or on the block around it).
+
+// 16 lanes: a gradient table or a row's coefficients fit one register.
+constexpr bool kRows = kPermuteGradients;
+
+struct Along {
+    VF a0, b0, a1, b1;
+};
+
+HWY_INLINE VF along_value(DF df, const Along& k, VF xf) {
+    const VF d0 = hn::MulAdd(k.a0, xf, k.b0), d1 = hn::MulAdd(k.a1, xf, k.b1);
+    return hn::MulAdd(fade(df, xf), hn::Sub(d1, d0), d0);
+}
+
+// From the eight corners' gradient numbers and the y and z fractions.
+HWY_INLINE Along along_3d(DF df, const VI (&h)[8], VF y, VF z) {
+    const VF one = hn::Set(df, 1.0f);
+    const VF y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
+    const VF v = fade(df, y), w = fade(df, z);
+    const VF tx = hn::Load(df, kGX), ty = hn::Load(df, kGY), tz = hn::Load(df, kGZ);
+    VF gx[8], e[8];  // corner k: gradient x, and the gradient's dot product with (0, y-j, z-l)
+    for (int k = 0; k < 8; ++k) {
+        const auto idx = hn::IndicesFromVec(df, h[k]);
+        gx[k] = hn::TableLookupLanes(tx, idx);
+        e[k] = hn::MulAdd(hn::TableLookupLanes(tz, idx), (k & 4) ? z1 : z,
+                          hn::Mul(hn::TableLookupLanes(ty, idx), (k & 2) ? y1 : y));
+    }
+    // The y-z blend of corners k, k+2, k+4, k+6.
+    auto blend = [&](const VF* q) { return lerp(w, lerp(v, q[0], q[2]), lerp(v, q[4], q[6])); };
+    Along r;
+    r.a0 = blend(gx);
+    r.b0 = blend(e);
+    r.a1 = blend(gx + 1);
+    r.b1 = hn::Sub(blend(e + 1), r.a1);  // D1 is a1 (xf - 1) + blend(e of the x1 corners)
+    return r;
+}
+
+// From a face's four corners' gradient numbers and the y fraction (z = 0).
+HWY_INLINE Along along_2d(DF df, const VI (&h)[4], VF y) {
+    const VF y1 = hn::Sub(y, hn::Set(df, 1.0f));
+    const VF v = fade(df, y);
+    const VF tx = hn::Load(df, kGX), ty = hn::Load(df, kGY);
+    VF gx[4], e[4];
+    for (int k = 0; k < 4; ++k) {
+        const auto idx = hn::IndicesFromVec(df, h[k]);
+        gx[k] = hn::TableLookupLanes(tx, idx);
+        e[k] = hn::Mul(hn::TableLookupLanes(ty, idx), (k & 2) ? y1 : y);
+    }
+    Along r;
+    r.a0 = lerp(v, gx[0], gx[2]);
+    r.b0 = lerp(v, e[0], e[2]);
+    r.a1 = lerp(v, gx[1], gx[3]);
+    r.b1 = hn::Sub(lerp(v, e[1], e[3]), r.a1);
+    return r;
+}
+
+// Whether every lane of v has the same bits.
+HWY_INLINE bool uniform(DI di, VI bits) {
+    return hn::AllTrue(di, hn::Eq(bits, hn::Set(di, hn::GetLane(bits))));
+}
+
+// The coefficients of 16 consecutive cells (floors base .. base + 15) of one row: the row's
+// lattice y and z bits (every lane the same) and the table.
+struct RowTable {
+    VI ykey, zkey;
+    VF base;
+    Along k;
+    bool valid = false;
+};
+
+// A table is rebuilt for a vector whose samples span at most this many cells.
+constexpr float kRowSpan = 8.0f;
+
+// Does the table hold the coefficients of every lane (lattice y, z bits, x floors fl)?
+HWY_INLINE bool row_covers(DF df, const RowTable& t, VI yb, VI zb, VF fl) {
+    if (!t.valid) return false;
+    const auto same = hn::And(hn::Eq(yb, t.ykey), hn::Eq(zb, t.zkey));
+    const auto inside = hn::And(hn::Ge(fl, t.base), hn::Lt(fl, hn::Add(t.base, hn::Set(df, 16.0f))));
+    return hn::AllTrue(df, hn::And(hn::RebindMask(df, same), inside));  // NaN is never inside
+}
+
+// The samples' coefficients from the table (row_covers is true).
+HWY_INLINE Along row_lookup(DF df, DI di, const RowTable& t, VF fl) {
+    const auto idx = hn::IndicesFromVec(df, to_index(df, di, hn::Sub(fl, t.base)));
+    return {hn::TableLookupLanes(t.k.a0, idx), hn::TableLookupLanes(t.k.b0, idx),
+            hn::TableLookupLanes(t.k.a1, idx), hn::TableLookupLanes(t.k.b1, idx)};
+}
+
+// If the vector's samples share their lattice y and z and span few cells, the floors of
+// the 16 cells from its first one (else false: compute per lane).
+// (base: the first floor, in every lane; floors: base + lane).
+HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, VF& base, VF& floors) {
+    if (!uniform(di, yb) || !uniform(di, zb)) return false;
+    const float lo = hn::GetLane(hn::MinOfLanes(df, fl)), hi = hn::GetLane(hn::MaxOfLanes(df, fl));
+    if (!(hi - lo < kRowSpan)) return false;  // NaN and infinity too
+    base = hn::Set(df, lo);
+    floors = hn::Add(base, hn::Iota(df, 0.0f));
+    return true;
+}
+
 void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
              const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out, float scale) {
     const DF df;
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
-#if HWY_TARGET == HWY_AVX3_DL
-    const PermRegs perm = load_perm(lat.permutation());
-    const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]),
-             pz = hn::Set(di, lat.params().period[2]);
-    for (size_t i = 0; i < n; i += N) {
-        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
-        VI x0, x1, y0, y1, z0, z1;
-        cells(df, di, ax.cell, px, x0, x1);
-        cells(df, di, ay.cell, py, y0, y1);
-        cells(df, di, az.cell, pz, z0, z1);
-        const VI txy = hash_xy(di, perm, x0, x1, y0, y1);
-        // Byte k of h0 / h1: the hash of xy corner k on the z0 / z1 plane.
-        const VI h0 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z0, kSplat0)));
-        const VI h1 = perm_bytes(perm, add_bytes(di, txy, shuffle(di, z1, kSplat0)));
-        VI h[8];
-        nibbles_of_bytes(di, h0, h);
-        nibbles_of_bytes(di, h1, h + 4);
-        hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
+    const Hash3 hash(lat);
+    if constexpr (kRows) {
+        RowTable t;
+        t.ykey = t.zkey = hn::Zero(di);
+        t.base = hn::Zero(df);
+        t.k = {t.base, t.base, t.base, t.base};
+        for (size_t i = 0; i < n; i += N) {
+            const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
+            const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
+            const VF lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
+            const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
+            const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
+            Along k;
+            if (row_covers(df, t, yb, zb, fl)) {
+                k = row_lookup(df, di, t, fl);
+            } else {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                const Axis az = split_axis(df, lz, c.pz, c.ipz);
+                VI h[8];
+                VF base, floors;
+                if (row_cells(df, di, yb, zb, fl, base, floors)) {
+                    hash(df, di, wrap_cell(df, floors, c.px, c.ipx), ay.cell, az.cell, h);
+                    t = {yb, zb, base, along_3d(df, h, ay.frac, az.frac), true};
+                }
+                if (row_covers(df, t, yb, zb, fl)) {
+                    k = row_lookup(df, di, t, fl);
+                } else {
+                    hash(df, di, wrap_cell(df, fl, c.px, c.ipx), ay.cell, az.cell, h);
+                    k = along_3d(df, h, ay.frac, az.frac);
+                }
+            }
+            hn::StoreU(along_value(df, k, xf), df, out + i);
+        }
+    } else {
+        for (size_t i = 0; i < n; i += N) {
+            const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
+            const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
+            const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
+            VI h[8];
+            hash(df, di, ax.cell, ay.cell, az.cell, h);
+            hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
+        }
     }
-#else
-    const VI m15 = hn::Set(di, 15);
-    const auto* quad = reinterpret_cast<const int32_t*>(lat.xy_quad());
-    const auto* zpair = reinterpret_cast<const int32_t*>(lat.z_pair());
-    const VI m255 = hn::Set(di, 255);
-    const auto quad_size = static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1));
-    const auto zpair_rows = static_cast<uint32_t>(lat.params().period[2] + 1);
-    for (size_t i = 0; i < n; i += N) {
-        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
-        const VI q =
-            hn::GatherIndex(di, quad, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
-        // z_pair[Z * 256 + t] holds the gradient numbers of (.., Z) and (.., Z + 1).
-        const VI zrow = hn::ShiftLeft<8>(table_index(df, di, az.cell, zpair_rows));
-        const VI p00 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(q, m255)));
-        const VI p10 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<8>(q), m255)));
-        const VI p01 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<16>(q), m255)));
-        const VI p11 = hn::GatherIndex(di, zpair, hn::Or(zrow, hn::And(hn::ShiftRight<24>(q), m255)));
-        const VI h[8] = {hn::And(p00, m15),      hn::And(p10, m15),      hn::And(p01, m15),
-                         hn::And(p11, m15),      hn::ShiftRight<4>(p00), hn::ShiftRight<4>(p10),
-                         hn::ShiftRight<4>(p01), hn::ShiftRight<4>(p11)};
-        hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
-    }
-#endif
 }
 
 void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys, size_t n,
@@ -283,37 +488,46 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const DI di;
     const size_t N = hn::Lanes(df);
     const Consts c = make_consts(df, lat, scale);
-#if HWY_TARGET == HWY_AVX3_DL
-    const PermRegs perm = load_perm(lat.permutation());
-    const VI px = hn::Set(di, lat.params().period[0]), py = hn::Set(di, lat.params().period[1]);
-    // The face plane's wrapped cell, in every byte.
-    const VI zb = hn::Set(di, lat.face_cell() * 0x01010101);
-    for (size_t i = 0; i < n; i += N) {
-        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        VI x0, x1, y0, y1;
-        cells(df, di, ax.cell, px, x0, x1);
-        cells(df, di, ay.cell, py, y0, y1);
-        const VI q = perm_bytes(perm, add_bytes(di, hash_xy(di, perm, x0, x1, y0, y1), zb));
-        VI h[4];
-        nibbles_of_bytes(di, q, h);
-        hn::StoreU(face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac), df, out + i);
+    const Hash2 hash(lat);
+    if constexpr (kRows) {
+        RowTable t;
+        t.ykey = t.zkey = hn::Zero(di);
+        t.base = hn::Zero(df);
+        t.k = {t.base, t.base, t.base, t.base};
+        for (size_t i = 0; i < n; i += N) {
+            const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
+            const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
+            const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
+            const VI yb = hn::BitCast(di, ly), zb = hn::Zero(di);
+            Along k;
+            if (row_covers(df, t, yb, zb, fl)) {
+                k = row_lookup(df, di, t, fl);
+            } else {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                VI h[4];
+                VF base, floors;
+                if (row_cells(df, di, yb, zb, fl, base, floors)) {
+                    hash(df, di, wrap_cell(df, floors, c.px, c.ipx), ay.cell, h);
+                    t = {yb, zb, base, along_2d(df, h, ay.frac), true};
+                }
+                if (row_covers(df, t, yb, zb, fl)) {
+                    k = row_lookup(df, di, t, fl);
+                } else {
+                    hash(df, di, wrap_cell(df, fl, c.px, c.ipx), ay.cell, h);
+                    k = along_2d(df, h, ay.frac);
+                }
+            }
+            hn::StoreU(along_value(df, k, xf), df, out + i);
+        }
+    } else {
+        for (size_t i = 0; i < n; i += N) {
+            const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
+            const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
+            VI h[4];
+            hash(df, di, ax.cell, ay.cell, h);
+            hn::StoreU(face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac), df, out + i);
+        }
     }
-#else
-    const VI m15 = hn::Set(di, 15);
-    const auto* face = reinterpret_cast<const int32_t*>(lat.face());
-    const auto quad_size = static_cast<uint32_t>(lat.row() * (lat.params().period[1] + 1));
-    for (size_t i = 0; i < n; i += N) {
-        const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-        const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-        const VI q =
-            hn::GatherIndex(di, face, table_index(df, di, hn::MulAdd(ay.cell, c.row, ax.cell), quad_size));
-        // Four nibbles: the gradient numbers of corners x0y0, x1y0, x0y1, x1y1.
-        const VI h00 = hn::And(q, m15), h10 = hn::And(hn::ShiftRight<4>(q), m15);
-        const VI h01 = hn::And(hn::ShiftRight<8>(q), m15), h11 = hn::And(hn::ShiftRight<12>(q), m15);
-        hn::StoreU(face_blend(df, di, h00, h10, h01, h11, ax.frac, ay.frac), df, out + i);
-    }
-#endif
 }
 
 }  // namespace HWY_NAMESPACE
@@ -337,11 +551,13 @@ void perlin_block_planar(const PerlinLattice& lattice, const float* x, const flo
         HWY_DYNAMIC_DISPATCH(Perlin2)(lattice, x, y, n, out, scale);
         return;
     }
-    // Off the lattice plane both z faces contribute: broadcast z in chunks.
-    alignas(64) float zbuf[256];
-    for (size_t i = 0; i < 256; ++i) zbuf[i] = z_value;
-    for (size_t i = 0; i < n; i += 256) {
-        const size_t m = n - i < 256 ? n - i : 256;
+    // Off the lattice plane both z faces contribute: broadcast z in chunks (long ones, so
+    // that rows stay whole for the row path).
+    constexpr size_t kChunk = 1024;
+    alignas(64) float zbuf[kChunk];
+    std::fill_n(zbuf, kChunk, z_value);
+    for (size_t i = 0; i < n; i += kChunk) {
+        const size_t m = n - i < kChunk ? n - i : kChunk;
         HWY_DYNAMIC_DISPATCH(Perlin3)(lattice, x + i, y + i, zbuf, m, out + i, scale);
     }
 }

@@ -189,5 +189,71 @@ TEST(PerlinBlock, ResultOfAPointDoesNotDependOnItsPositionInTheBlock) {
     EXPECT_EQ(std::memcmp(out.data(), shifted.data() + 16, n * sizeof(float)), 0);
 }
 
+// Rows of a bake (points sharing y and z) take the kernels' row path on 16-lane targets;
+// the same points with every other one moved to another row take the per-lane path. Both
+// must give the same bits, and the reference's values, at low and high frequencies (few or
+// many cells per vector), with and without periods, in 3D and on the 2D lattice plane.
+TEST(PerlinBlock, RowsGiveTheBitsOfThePerLanePathOnEveryTarget) {
+    const size_t row = 256;
+    for (const float freq : {0.02f, 0.3f, 1.7f}) {
+        for (const std::array<int, 3> period :
+             {std::array<int, 3>{256, 256, 256}, std::array<int, 3>{5, 7, 3}}) {
+            PerlinParams prm;
+            prm.frequency = {freq, freq, freq};
+            prm.offset = {-3.25f, 0.5f, 0.0f};
+            prm.period = period;
+            const PerlinLattice lat(3, prm);
+            for_each_simd_target([&] {
+                for (int j = 0; j < 6; ++j) {
+                    const float yj = 0.37f + 5.1f * j, zj = 11.3f - 2.9f * j;
+                    std::vector<float> x(row), y(row, yj), z(row, zj), rows(row), planar(row);
+                    for (size_t i = 0; i < row; ++i) x[i] = -40.0f + 0.31f * static_cast<float>(i);
+                    perlin_block(lat, x.data(), y.data(), z.data(), row, rows.data());
+                    perlin_block_planar(lat, x.data(), y.data(), 0.0f, row, planar.data());
+                    // Interleaved with points of another row: no vector is a row.
+                    std::vector<float> xm(2 * row), ym(2 * row), zm(2 * row), mixed(2 * row),
+                        mixed2d(2 * row);
+                    for (size_t i = 0; i < row; ++i) {
+                        xm[2 * i] = xm[2 * i + 1] = x[i];
+                        ym[2 * i] = yj;
+                        ym[2 * i + 1] = yj + 1.5f;
+                        zm[2 * i] = zm[2 * i + 1] = zj;
+                    }
+                    perlin_block(lat, xm.data(), ym.data(), zm.data(), 2 * row, mixed.data());
+                    perlin_block_planar(lat, xm.data(), ym.data(), 0.0f, 2 * row, mixed2d.data());
+                    for (size_t i = 0; i < row; ++i) {
+                        ASSERT_EQ(std::memcmp(&rows[i], &mixed[2 * i], sizeof(float)), 0)
+                            << "3D, frequency " << freq << ", row " << j << ", point " << i;
+                        ASSERT_EQ(std::memcmp(&planar[i], &mixed2d[2 * i], sizeof(float)), 0)
+                            << "2D, frequency " << freq << ", row " << j << ", point " << i;
+                        const double lx = double(freq * x[i] + prm.offset[0]);
+                        const double ly = double(freq * yj + prm.offset[1]);
+                        ASSERT_NEAR(rows[i],
+                                    improved_noise(lat.permutation(), lx, ly, double(freq * zj), period),
+                                    1e-5);
+                        ASSERT_NEAR(planar[i], improved_noise(lat.permutation(), lx, ly, 0.0, period), 1e-5);
+                    }
+                }
+            });
+        }
+    }
+}
+
+// A row's values do not depend on where the block starts or on what came before it.
+TEST(PerlinBlock, ARowsBitsDoNotDependOnWhereTheBlockStarts) {
+    PerlinParams prm;
+    prm.frequency = {0.05f, 0.05f, 0.05f};
+    const PerlinLattice lat(8, prm);
+    const size_t n = 512;
+    std::vector<float> x(n), y(n, 3.7f), z(n, 1.25f), whole(n);
+    for (size_t i = 0; i < n; ++i) x[i] = 0.5f * static_cast<float>(i);
+    perlin_block(lat, x.data(), y.data(), z.data(), n, whole.data());
+    for (const size_t start : {size_t{16}, size_t{48}, size_t{256}}) {
+        std::vector<float> part(n - start);
+        perlin_block(lat, x.data() + start, y.data() + start, z.data() + start, n - start, part.data());
+        EXPECT_EQ(std::memcmp(part.data(), whole.data() + start, part.size() * sizeof(float)), 0) << start;
+    }
+}
+
 }  // namespace
 }  // namespace texgraph::noise
