@@ -638,7 +638,9 @@ Run add_bake_command(CLI::App& app) {
     cmd->add_option("--set", args->sets, kSetFlagHelp)->allow_extra_args(false);
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
-    cmd->add_option("--tile-size", args->tile_size, "Tile side in pixels (results do not depend on it)")
+    cmd->add_option(
+           "--tile-size", args->tile_size,
+           "Unit of parallel work: about N^2 pixels, a strip of whole rows (results do not depend on it)")
         ->check(CLI::Range(1, 4096));
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
     cmd->add_option(

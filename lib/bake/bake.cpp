@@ -65,7 +65,27 @@ struct BakeThread {
     alignas(64) float y[kMaxBlock];
     alignas(64) float z[kMaxBlock];
     float z_filled = std::numeric_limits<float>::quiet_NaN();  // the value z[] holds
-    std::vector<float> u;  // per-column coordinates of the current 2D tile
+    // What x[] holds: the columns of a block that started at column x_column and held x_n
+    // points of rows of x_width columns (x_n == 0: nothing known).
+    size_t x_column = 0, x_width = 0, x_n = 0;
+
+    /// Fills x and y with points [first, first + n) of consecutive rows of `width` points:
+    /// x from cols (the coordinate of each column), y from row_y(row). x is left as it is
+    /// when the previous block had the same layout.
+    template <class RowY>
+    void fill_rows(const float* cols, size_t width, size_t first, size_t n, RowY row_y) {
+        const bool same_x = x_n == n && x_width == width && x_column == first % width;
+        for (size_t p = 0; p < n;) {
+            const size_t idx = first + p, row = idx / width, col = idx % width;
+            const size_t len = std::min(width - col, n - p);
+            if (!same_x) std::copy_n(cols + col, len, x + p);
+            std::fill_n(y + p, len, row_y(row));
+            p += len;
+        }
+        x_column = first % width;
+        x_width = width;
+        x_n = n;
+    }
 
     /// The block of the first n points of x and y, all at z = z_value, padded to the SIMD
     /// granule by repeating the last point (padded results are dropped).
@@ -119,79 +139,55 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
             result.push_back({o, Image::uninitialized(RW, RH, channel_count(o->type))});
     }
 
-    // Tiles cover the region; pixel coordinates are those of the whole grid.
-    const int tiles_x = (RW + tile - 1) / tile, tiles_y = (RH + tile - 1) / tile;
-    const size_t tile_count = static_cast<size_t>(tiles_x) * tiles_y;
+    // The units of parallel work are strips of whole rows of the region holding about
+    // tile * tile pixels, so that blocks are runs of consecutive pixels: long rows for the
+    // noise kernels' row path, and one contiguous range of each image. Pixel coordinates
+    // are those of the whole grid.
+    const int strip_rows = static_cast<int>(std::clamp<int64_t>(int64_t{tile} * tile / RW, 1, RH));
+    const size_t strip_count = static_cast<size_t>((RH + strip_rows - 1) / strip_rows);
     const float texel = 1.0f / static_cast<float>(std::min(W, H));
     const float spacing = options.band_limit ? texel : 0.0f;
+    std::vector<float> u(static_cast<size_t>(RW));  // u of each column of the region
+    for (int i = 0; i < RW; ++i)
+        u[static_cast<size_t>(i)] = (static_cast<float>(rx0 + i) + 0.5f) / static_cast<float>(W);
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
-    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states([&] {
-        auto s = std::make_unique<BakeThread>(program);
-        s->u.resize(static_cast<size_t>(tile));
-        return s;
-    });
+    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states(
+        [&] { return std::make_unique<BakeThread>(program); });
 
-    // A block holds whole runs of tile rows: `Run` says where each run's pixels go.
-    struct Run {
-        int row, x0, len;
-        size_t offset;  // first point of the run in the block
-    };
-
-    auto bake_tile = [&](size_t t) {
+    auto bake_strip = [&](size_t t) {
         BakeThread& s = *states.local();
-        const int x0 = rx0 + static_cast<int>(t % tiles_x) * tile,
-                  y0 = ry0 + static_cast<int>(t / tiles_x) * tile;
-        const int x1 = std::min(rx1, x0 + tile), y1 = std::min(ry1, y0 + tile);
-        Run runs[kMaxBlock];
-        size_t nruns = 0, n = 0;
-
-        auto flush = [&] {
-            if (n == 0) return;
+        const int y0 = static_cast<int>(t) * strip_rows, y1 = std::min(RH, y0 + strip_rows);
+        const size_t points = static_cast<size_t>(y1 - y0) * RW;
+        for (size_t first = 0; first < points; first += block) {
+            const size_t n = std::min(block, points - first);
+            s.fill_rows(u.data(), static_cast<size_t>(RW), first, n, [&](size_t row) {
+                return (static_cast<float>(ry0 + y0 + static_cast<int>(row)) + 0.5f) / static_cast<float>(H);
+            });
             Block b = s.planar_block(n, 0.0f);
             b.spacing = spacing;
             b.texel = texel;
             for (auto& r : result) {
-                const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.image.channels();
-                for (size_t k = 0; k < nruns; ++k) {
-                    const Run& run = runs[k];
-                    interleave(v, run.offset, nc, static_cast<size_t>(run.len),
-                               r.image.pixel(run.x0 - rx0, run.row - ry0));
-                }
-            }
-            n = 0;
-            nruns = 0;
-        };
-
-        // u of each column of the tile, computed once per tile.
-        for (int i = x0; i < x1; ++i) s.u[i - x0] = (static_cast<float>(i) + 0.5f) / static_cast<float>(W);
-        for (int j = y0; j < y1; ++j) {
-            const float v = (static_cast<float>(j) + 0.5f) / static_cast<float>(H);
-            for (int i = x0; i < x1;) {
-                if (n == block) flush();
-                const int len = static_cast<int>(std::min<size_t>(static_cast<size_t>(x1 - i), block - n));
-                runs[nruns++] = {j, i, len, n};
-                std::copy_n(s.u.data() + (i - x0), len, s.x + n);
-                std::fill_n(s.y + n, len, v);
-                n += static_cast<size_t>(len);
-                i += len;
+                float* dst = r.image.pixel(0, y0) + first * static_cast<size_t>(nc);
+                // A block without padding is written straight into the image.
+                if (nc == 1 && b.n == n && s.ctx.eval_into(r.output->source, b, dst)) continue;
+                interleave(s.ctx.input(r.output->source, b), 0, nc, n, dst);
             }
         }
-        flush();
         if (options.progress) {
             std::lock_guard<std::mutex> lock(progress_mutex);  // counts arrive in order
-            options.progress(++done, tile_count);
+            options.progress(++done, strip_count);
         }
     };
 
     const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, tile_count, 1),
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, strip_count, 1),
                           [&](const tbb::blocked_range<size_t>& r) {
-                              for (size_t t = r.begin(); t != r.end(); ++t) bake_tile(t);
+                              for (size_t t = r.begin(); t != r.end(); ++t) bake_strip(t);
                           });
     });
 }
@@ -238,21 +234,15 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
         const size_t points = static_cast<size_t>(W) * H;
         for (size_t first = 0; first < points; first += block) {
             const size_t n = std::min(block, points - first);
-            for (size_t p = 0; p < n;) {
-                // Runs along x: the block is whole or partial rows of the slice.
-                const size_t idx = first + p;
-                const int j = static_cast<int>(idx / W), i = static_cast<int>(idx % W);
-                const size_t len = std::min<size_t>(static_cast<size_t>(W - i), n - p);
-                std::copy_n(xs.data() + i, len, s.x + p);
-                std::fill_n(s.y + p, len, ys[j]);
-                p += len;
-            }
+            // Runs along x: the block is whole or partial rows of the slice.
+            s.fill_rows(xs.data(), static_cast<size_t>(W), first, n, [&](size_t row) { return ys[row]; });
             Block b = s.planar_block(n, zk);  // a slice: every point has z = zk
             b.texel = texel;
             for (auto& r : result) {
-                const Value v = s.ctx.input(r.output->source, b);
                 const int nc = r.volume.channels();
-                interleave(v, 0, nc, n, r.volume.data() + (static_cast<size_t>(k) * points + first) * nc);
+                float* dst = r.volume.data() + (static_cast<size_t>(k) * points + first) * nc;
+                if (nc == 1 && b.n == n && s.ctx.eval_into(r.output->source, b, dst)) continue;
+                interleave(s.ctx.input(r.output->source, b), 0, nc, n, dst);
             }
         }
         if (options.progress) {

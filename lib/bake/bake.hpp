@@ -1,5 +1,5 @@
 #pragma once
-// 2D bakes: a Program evaluated at pixel centres, in parallel over tiles.
+// 2D bakes: a Program evaluated at pixel centres, in parallel over strips of rows.
 //
 // Pixel (i, j) — i to the right, j downward, row 0 at the top — is evaluated at
 // u = (i + 0.5) / W, v = (j + 0.5) / H, z = 0. Every pixel is a pure function of its
@@ -23,8 +23,10 @@ namespace texgraph {
 struct BakeOptions {
     int width = 256;
     int height = 256;
-    int threads = 0;                // 0: all cores
-    int tile_size = 64;             // pixels per tile side; tiles are the unit of parallel work
+    int threads = 0;  // 0: all cores
+    /// The unit of parallel work holds about tile_size^2 pixels, as a strip of whole rows of
+    /// the image (or region): blocks are then runs of consecutive pixels.
+    int tile_size = 64;
     size_t block_size = kMaxBlock;  // points per evaluation block (rounded to the SIMD granule)
     /// Names of the outputs to bake, empty for all of them.
     std::vector<std::string> outputs;
@@ -35,7 +37,7 @@ struct BakeOptions {
     /// Band-limit the bake to its resolution: fractal nodes fade out the octaves finer than
     /// the pixel spacing (1 / min(width, height)) can carry. Used by mip re-bakes.
     bool band_limit = false;
-    /// Called after each finished tile with (tiles done, tiles in all), from worker threads
+    /// Called after each finished strip with (strips done, strips in all), from worker threads
     /// but never concurrently.
     std::function<void(size_t, size_t)> progress;
 };

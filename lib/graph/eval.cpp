@@ -115,6 +115,21 @@ Value EvalContext::input(const InputRef& in, const Block& block) {
     return v;
 }
 
+bool EvalContext::eval_into(const InputRef& in, const Block& block, float* dst) {
+    if (in.is_constant()) return false;
+    const Slot& slot = m_slots[in.node];
+    if (slot.block_id == block.id && slot.value.valid()) return false;
+    const ProgramNode& node = m_program.nodes()[in.node];
+    if (channel_count(node.output) != 1) return false;
+    Value out;  // not owned by the context: no buffer to release
+    out.m_channels = 1;
+    out.m_planes = {dst, dst, dst};
+    node.impl->eval(*this, block, out);
+    m_slots[in.node].block_id = block.id;
+    m_slots[in.node].value = out;
+    return true;
+}
+
 Value EvalContext::input_scaled(const InputRef& in, const Block& block, float scale, const Period& period) {
     if (in.is_constant()) return input(in, block);
     const ProgramNode& node = m_program.nodes()[in.node];

@@ -108,6 +108,11 @@ public:
     Value eval(int index, const Block& block);
     /// An input's value at `block` (a constant costs nothing).
     Value input(const InputRef& in, const Block& block);
+    /// Evaluates a one-channel node input at `block` straight into dst (block.n floats,
+    /// caller-owned and alive until the next block), when it is not yet computed for this
+    /// block; later consumers in the block share that result as usual. False, with nothing
+    /// done, for a constant, a colour or a result already computed: use input().
+    bool eval_into(const InputRef& in, const Block& block, float* dst);
     /// An input's value at scale * the block's coordinates (domain period `period`), not
     /// shared: see NodeImpl::eval_scaled.
     Value input_scaled(const InputRef& in, const Block& block, float scale, const Period& period);
