@@ -74,14 +74,79 @@ struct PendingNode {
         SourceLoc loc;
         InputType expects;
         std::string written = {};  // the id as the file writes it
+        /// Set for a sub-graph node's field that connects one of the sub-graph's inputs: the
+        /// scope the field is written in and the sub-graph node's id there. Errors about the
+        /// connection name that node and file; the connection resolves in that scope.
+        int scope = -1;
+        std::string via = {};
     };
     std::vector<Connection> connections;
     std::map<std::string, SourceLoc> field_locs;
     bool ok = true;  // fields valid
+    /// One of a sub-graph's inputs: its value is the connection or constant the sub-graph
+    /// node gives it, else the input's default.
+    bool graph_input = false;
     ValueType output = ValueType::Float;
     bool typed = false;
     int program_index = -1;
 };
+
+// A sub-graph input, as the graph file declares it in "inputs".
+struct InputDecl {
+    std::string name;
+    SourceLoc loc;  // of its key in "inputs"
+    ValueType type = ValueType::Float;
+    JsonValue default_value;  // a number, [r, g, b] or a node id of the file
+};
+
+constexpr size_t kMaxInputs = 256;
+
+// The node a sub-graph input becomes. build() drops it where its value has the declared
+// type (consumers then read the connected node or the constant directly, as if it had been
+// written in their field); it is evaluated only to broadcast a float into a colour input.
+class GraphInputImpl : public NodeImpl {
+public:
+    explicit GraphInputImpl(const InputRef& in) : m_in(in) {}
+    void eval(EvalContext& ctx, const Block& block, const Value& out) const override {
+        const Value v = ctx.input(m_in, block);
+        for (int c = 0; c < out.channels(); ++c) std::copy_n(v.plane(c), block.n, out.mutable_plane(c));
+    }
+
+private:
+    InputRef m_in;
+};
+
+const NodeType& graph_input_type(ValueType t) {
+    auto make = [](ValueType v) {
+        NodeType type;
+        type.name = "input";
+        type.description = "A sub-graph's input (internal: not a node type of graph files).";
+        type.fixed_output = v == ValueType::Color ? InputType::Color : InputType::Float;
+        type.coordinate_free = true;
+        type.create = [](const NodeArgs& args) -> std::unique_ptr<NodeImpl> {
+            return std::make_unique<GraphInputImpl>(args.m_inputs.begin()->second);
+        };
+        return type;
+    };
+    static const NodeType kFloat = make(ValueType::Float), kColor = make(ValueType::Color);
+    return t == ValueType::Color ? kColor : kFloat;
+}
+
+bool valid_input_name(const std::string& s) {
+    if (s.empty() || s.size() > 64) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+    return true;
+}
+
+/// The field a sub-graph node's input field is.
+FieldSpec field_for_input(const InputDecl& d) {
+    FieldSpec f;
+    f.name = d.name;
+    f.kind = FieldKind::Input;
+    f.input_type = d.type == ValueType::Color ? InputType::Color : InputType::Float;
+    return f;
+}
 
 }  // namespace
 
@@ -113,6 +178,16 @@ private:
         std::vector<std::string> chain_names;  // the same, for messages
         std::vector<ParamDecl> params;
         std::set<std::string> bad_params;  // declared with errors (already reported)
+        std::vector<InputDecl> inputs;
+        std::set<std::string> bad_inputs;  // declared with errors (already reported)
+        /// Input nodes as the sub-graph node's fields give them (their value read, their
+        /// connections made), by input name; the others take their defaults.
+        std::map<std::string, PendingNode> given_inputs;
+        const InputDecl* input(const std::string& name) const {
+            for (const auto& d : inputs)
+                if (d.name == name) return &d;
+            return nullptr;
+        }
         struct Bound {
             JsonValue value;
             std::string origin;  // "its default", "set by --set", "set by node 'rock' at a.json:3:7"
@@ -181,6 +256,9 @@ private:
     void read_header(int scope);
     void apply_overrides();
     void read_nodes(int scope);
+    void read_input_declarations(int scope, const JsonValue& inputs);
+    void add_inputs(int scope);
+    PendingNode as_written(const PendingNode& n, const PendingNode::Connection& c) const;
     bool substitute(PendingNode& n, const FieldSpec& spec, const JsonValue& v, JsonValue& out, bool whole);
     void read_instance(const JsonValue::Member& m, PendingNode& n);
     std::vector<std::pair<std::string, std::string>> read_subgraph_outputs(int scope);
@@ -233,8 +311,8 @@ void Compiler::read_header(int si) {
     Scope& scope = *m_scopes[static_cast<size_t>(si)];
     const JsonValue& root = *scope.root;
     const bool top = si == 0;
-    static const std::vector<std::string> kKeys = {"texgraph",    "tileable",   "nodes", "outputs", "name",
-                                                   "description", "parameters", "seed",  "pack"};
+    static const std::vector<std::string> kKeys = {"texgraph",    "tileable",   "nodes",  "outputs", "name",
+                                                   "description", "parameters", "inputs", "seed",    "pack"};
     for (const auto& m : root.members)
         if (std::find(kKeys.begin(), kKeys.end(), m.key) == kKeys.end())
             error(m.key_loc, nullptr, "", "unknown top-level key \"" + m.key + "\"" + suggest(m.key, kKeys));
@@ -280,6 +358,183 @@ void Compiler::read_header(int si) {
                 if (!scope.param(m.key)) scope.bad_params.insert(m.key);
     }
     for (const auto& p : scope.params) scope.values[p.name] = {p.default_value, "its default"};
+    if (const auto* inputs = root.find("inputs")) read_input_declarations(si, inputs->value);
+}
+
+void Compiler::read_input_declarations(int si, const JsonValue& inputs) {
+    Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    if (!inputs.is_object()) {
+        error(inputs.loc, nullptr, "",
+              "\"inputs\" must be an object of input name -> {\"type\": \"float\" or \"color\", "
+              "\"default\": ...}, got " +
+                  inputs.describe());
+        return;
+    }
+    if (inputs.members.size() > kMaxInputs) {
+        error(inputs.loc, nullptr, "",
+              "too many inputs: " + std::to_string(inputs.members.size()) + " (at most " +
+                  std::to_string(kMaxInputs) + ")");
+        return;
+    }
+    static const std::vector<std::string> kKeys = {"type", "default", "description"};
+    for (const auto& m : inputs.members) {
+        const std::string who = "input '" + m.key + "': ";
+        scope.bad_inputs.insert(m.key);  // until it is read without errors
+        if (!valid_input_name(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "invalid input name \"" + m.key + "\": use letters, digits and '_'");
+            continue;
+        }
+        if (reserved_parameter_name(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "input name '" + m.key +
+                      "' is reserved (\"type\", \"path\" and \"seed\" are fields of a graph node)");
+            continue;
+        }
+        if (const ParamDecl* p = scope.param(m.key); p || scope.bad_params.count(m.key)) {
+            error(m.key_loc, nullptr, "",
+                  "input '" + m.key +
+                      "' has the name of a parameter (both are fields of a graph node using this file)");
+            continue;
+        }
+        const JsonValue& v = m.value;
+        if (!v.is_object()) {
+            error(v.loc, nullptr, "",
+                  who + "must be an object {\"type\": \"float\" or \"color\", \"default\": ...}, got " +
+                      v.describe());
+            continue;
+        }
+        bool ok = true;
+        for (const auto& f : v.members)
+            if (std::find(kKeys.begin(), kKeys.end(), f.key) == kKeys.end()) {
+                error(f.key_loc, nullptr, "", who + "unknown key \"" + f.key + "\"" + suggest(f.key, kKeys));
+                ok = false;
+            }
+        InputDecl d;
+        d.name = m.key;
+        d.loc = m.key_loc;
+        const auto* type = v.find("type");
+        if (!type) {
+            error(v.loc, nullptr, "", who + "has no \"type\" (\"float\" or \"color\")");
+            ok = false;
+        } else if (type->value.is_string() &&
+                   (type->value.string == "float" || type->value.string == "color")) {
+            d.type = type->value.string == "color" ? ValueType::Color : ValueType::Float;
+        } else {
+            error(type->value.loc, nullptr, "",
+                  who + "\"type\" must be \"float\" or \"color\", got " + type->value.describe() +
+                      (type->value.is_string() ? suggest(type->value.string, {"float", "color"}) : ""));
+            ok = false;
+        }
+        if (const auto* s = v.find("description"); s && !s->value.is_string()) {
+            error(s->value.loc, nullptr, "",
+                  who + "\"description\" must be a string, got " + s->value.describe());
+            ok = false;
+        }
+        const auto* def = v.find("default");
+        if (!def) {
+            error(v.loc, nullptr, "",
+                  who +
+                      "has no \"default\" (a constant, or the id of a node of this file, used when the "
+                      "input is not connected)");
+            ok = false;
+        } else if (ok) {
+            const JsonValue& x = def->value;
+            const bool colour = x.is_array() && x.items.size() == 3 &&
+                                std::all_of(x.items.begin(), x.items.end(), [](const JsonValue& i) {
+                                    return i.is_number() && std::isfinite(static_cast<float>(i.number));
+                                });
+            const bool number = x.is_number() && std::isfinite(static_cast<float>(x.number));
+            if (!(number || (colour && d.type == ValueType::Color) || (x.is_string() && !x.string.empty()))) {
+                error(x.loc, nullptr, "",
+                      who + "\"default\" must be " +
+                          (d.type == ValueType::Color ? "a number, [r, g, b]" : "a number") +
+                          " (within the float range) or the id of a node of this file, got " +
+                          (colour ? "a colour [r, g, b] for a float input" : x.describe()));
+                ok = false;
+            }
+            d.default_value = x;
+        }
+        if (!ok) continue;
+        scope.bad_inputs.erase(m.key);
+        scope.inputs.push_back(std::move(d));
+    }
+}
+
+void Compiler::add_inputs(int si) {
+    // After the file's nodes: an input is named like a node, so the two must differ.
+    Scope& scope = *m_scopes[static_cast<size_t>(si)];
+    for (const auto& d : scope.inputs) {
+        const std::string id = scope.prefix + d.name;
+        if (const auto it = m_index.find(id); it != m_index.end()) {
+            error(d.loc, nullptr, "",
+                  "input '" + d.name + "' has the id of node '" + d.name +
+                      "' (connections name inputs as they name nodes, so the two must differ)");
+            continue;
+        }
+        PendingNode n;
+        if (auto given = scope.given_inputs.find(d.name); given != scope.given_inputs.end()) {
+            n = std::move(given->second);
+        } else if (d.default_value.is_string()) {
+            const std::string& w = d.default_value.string;
+            n.connections.push_back({"default", w.find('/') != std::string::npos ? "/" + w : scope.prefix + w,
+                                     d.default_value.loc,
+                                     d.type == ValueType::Color ? InputType::Color : InputType::Float, w});
+            n.args.m_inputs["default"] = InputRef{};
+        } else {
+            InputRef in;
+            in.type = d.default_value.is_number() ? ValueType::Float : ValueType::Color;
+            for (int c = 0; c < 3; ++c)
+                in.constant[c] = static_cast<float>(
+                    d.default_value.is_number() ? d.default_value.number : d.default_value.items[c].number);
+            n.args.m_inputs[d.name] = in;
+        }
+        n.id = id;
+        n.display_id = d.name;
+        n.file = scope.file;
+        n.scope = si;
+        n.loc = d.loc;
+        n.type = &graph_input_type(d.type);
+        n.type_name.clear();
+        n.graph_input = true;
+        n.args.node_id = id;
+        n.args.tileable = m_tileable;
+        // Like a parameter no field uses, an input nothing reads is probably a slip.
+        bool read = false;
+        for (const auto& other : m_nodes)
+            for (const auto& c : other.connections) read = read || (c.target == id && c.via.empty());
+        if (const auto* outputs = scope.root->find("outputs"); outputs && outputs->value.is_object())
+            for (const auto& o : outputs->value.members) {
+                const JsonValue* node =
+                    o.value.is_object() && o.value.find("node") ? &o.value.find("node")->value : &o.value;
+                read = read || (node->is_string() && node->string == d.name);
+            }
+        for (const auto& e : scope.inputs)
+            read = read || (e.default_value.is_string() && e.default_value.string == d.name);
+        if (!read)
+            error(d.loc, nullptr, "", "input '" + d.name + "' is not used by any node or output",
+                  Severity::Warning);
+        m_index[id] = static_cast<int>(m_nodes.size());
+        scope.names.push_back(d.name);
+        ++m_node_count;
+        m_nodes.push_back(std::move(n));
+    }
+}
+
+PendingNode Compiler::as_written(const PendingNode& n, const PendingNode::Connection& c) const {
+    PendingNode shown;
+    if (c.via.empty()) {
+        shown.id = n.id;
+        shown.display_id = n.display_id;
+        shown.file = n.file;
+        shown.type = n.type;
+        shown.type_name = n.type_name;
+    } else {
+        shown.id = shown.display_id = c.via;
+        shown.file = m_scopes[static_cast<size_t>(c.scope)]->file;
+        shown.type_name = "graph";
+    }
+    return shown;
 }
 
 void Compiler::apply_overrides() {
@@ -348,6 +603,7 @@ void Compiler::read_nodes(int si) {
             }
     }
     m_scope = si;
+    add_inputs(si);
     for (const auto& p : scope.params)
         if (!scope.used.count(p.name))
             error(p.loc, nullptr, "", "parameter '" + p.name + "' is not used by any field",
@@ -647,15 +903,20 @@ void Compiler::read_instance(const JsonValue::Member& m, PendingNode& n) {
     std::optional<uint64_t> own_seed;
     std::vector<std::string> field_names = {"type", "path", "seed"};
     for (const auto& p : scope.params) field_names.push_back(p.name);
+    for (const auto& d : scope.inputs) field_names.push_back(d.name);
     const std::string set_here = "set by node '" + n.display_id + "' at ";
     for (const auto& f : v.members) {
         if (f.key == "type" || f.key == "path") continue;
         const ParamDecl* p = scope.param(f.key);
-        const FieldSpec spec = f.key == "seed" ? seed_field() : p ? field_for_parameter(*p) : FieldSpec{};
-        if (f.key != "seed" && !p) {
-            if (!scope.bad_params.count(f.key))
+        const InputDecl* input = p ? nullptr : scope.input(f.key);
+        const FieldSpec spec = f.key == "seed" ? seed_field()
+                               : p             ? field_for_parameter(*p)
+                               : input         ? field_for_input(*input)
+                                               : FieldSpec{};
+        if (f.key != "seed" && !p && !input) {
+            if (!scope.bad_params.count(f.key) && !scope.bad_inputs.count(f.key))
                 error(f.key_loc, &n, f.key,
-                      "is not a parameter of sub-graph " + shown + suggest(f.key, field_names));
+                      "is not a parameter or an input of sub-graph " + shown + suggest(f.key, field_names));
             ok = false;
             continue;
         }
@@ -667,7 +928,29 @@ void Compiler::read_instance(const JsonValue::Member& m, PendingNode& n) {
             continue;
         }
         const JsonValue& value = has_parameter_syntax(f.value) ? substituted : f.value;
-        if (f.key == "seed") {
+        if (input) {
+            // Read as the field of a node in this file: a node id connects it (resolved here,
+            // as this node's connections are), a constant sets it.
+            PendingNode given;
+            given.id = n.id;
+            given.display_id = n.display_id;
+            given.file = n.file;
+            given.scope = parent_index;
+            given.loc = n.loc;
+            given.type_name = "graph";
+            read_field(given, spec, value);
+            for (auto& c : given.connections) {
+                c.written = c.target;
+                c.target =
+                    c.written.find('/') != std::string::npos ? "/" + c.written : parent.prefix + c.written;
+                c.scope = parent_index;
+                c.via = n.display_id;
+            }
+            if (given.ok)
+                scope.given_inputs[f.key] = std::move(given);
+            else
+                ok = false;  // reported; the node fails, and the input keeps its default meanwhile
+        } else if (f.key == "seed") {
             if (!value.is_number() || value.number != std::floor(value.number) || value.number < 0 ||
                 value.number > static_cast<double>(kMaxSeed)) {
                 error(value.loc, &n, "seed",
@@ -949,7 +1232,8 @@ bool Compiler::resolve_connections() {
             if (m_index.count(c.target)) continue;
             n.ok = false;
             ok = false;
-            const Scope& scope = *m_scopes[static_cast<size_t>(n.scope)];
+            const Scope& scope = *m_scopes[static_cast<size_t>(c.scope >= 0 ? c.scope : n.scope)];
+            const PendingNode shown = as_written(n, c);
             // "rock:albedo": an output of sub-graph node 'rock'.
             const size_t colon = c.written.find(':');
             const auto base = colon == std::string::npos
@@ -963,20 +1247,20 @@ bool Compiler::resolve_connections() {
                 if (inst != m_instances.end()) {
                     std::string list;
                     for (const auto& o : inst->outputs) list += (list.empty() ? "" : ", ") + o;
-                    error(c.loc, &n, c.field,
+                    error(c.loc, &shown, c.field,
                           "refers to output '" + output + "' of node '" + c.written.substr(0, colon) +
                               "', whose sub-graph has no such output" + suggest(output, inst->outputs) +
                               " (it has: " + list + ")");
                 } else if (m_nodes[static_cast<size_t>(base->second)].type &&
                            m_nodes[static_cast<size_t>(base->second)].display_id ==
                                c.written.substr(0, colon)) {
-                    error(c.loc, &n, c.field,
+                    error(c.loc, &shown, c.field,
                           "refers to '" + c.written + "', but node '" + c.written.substr(0, colon) +
                               "' is not a sub-graph (only nodes of type graph have named outputs)");
                 }
                 continue;  // else a sub-graph node that failed: already reported
             }
-            error(c.loc, &n, c.field,
+            error(c.loc, &shown, c.field,
                   "refers to unknown node '" + c.written + "'" + suggest(c.written, scope.names));
         }
     }
@@ -999,12 +1283,35 @@ std::vector<int> Compiler::topological_order() {
             if (it == m_index.end()) continue;
             const int j = it->second;
             if (mark[j] == Grey) {
-                std::string path;
+                // The cycle, each node consuming the next and the last the first. It is reported
+                // at the connection written in the outermost file (a cycle through a sub-graph's
+                // input is the including graph's doing), else at the one that closed it.
                 const auto from = std::find(stack_nodes.begin(), stack_nodes.end(), j);
-                for (auto k = from; k != stack_nodes.end(); ++k) path += m_nodes[*k].id + " -> ";
-                path += m_nodes[j].id;
-                error(c.loc, &m_nodes[i], c.field, "makes a cycle: " + path);
-                m_nodes[i].ok = false;
+                const std::vector<int> cycle(from, stack_nodes.end());
+                auto depth = [&](const PendingNode& u, const PendingNode::Connection& e) {
+                    return m_scopes[static_cast<size_t>(e.scope >= 0 ? e.scope : u.scope)]->chain.size();
+                };
+                size_t at = cycle.size() - 1;
+                const PendingNode::Connection* edge = &c;
+                for (size_t k = 0; k + 1 < cycle.size(); ++k) {
+                    const PendingNode& u = m_nodes[cycle[k]];
+                    for (const auto& e : u.connections) {
+                        const auto t = m_index.find(e.target);
+                        if (t == m_index.end() || t->second != cycle[k + 1]) continue;
+                        if (depth(u, e) < depth(m_nodes[cycle[at]], *edge)) {
+                            at = k;
+                            edge = &e;
+                        }
+                        break;
+                    }
+                }
+                std::string path;
+                for (size_t k = 0; k <= cycle.size(); ++k)
+                    path += (k ? " -> " : "") + m_nodes[cycle[(at + 1 + k) % cycle.size()]].id;
+                PendingNode& u = m_nodes[cycle[at]];
+                const PendingNode shown = as_written(u, *edge);
+                error(edge->loc, &shown, edge->field, "makes a cycle: " + path);
+                u.ok = false;
             } else if (mark[j] == White) {
                 visit(j);  // at most max_nodes deep
             }
@@ -1055,9 +1362,10 @@ void Compiler::infer_types(const std::vector<int>& order) {
             InputRef& in = n.args.m_inputs[c.field];
             in.type = src.output;
             if (c.expects == InputType::Float && src.output == ValueType::Color) {
-                error(c.loc, &n, c.field,
-                      "expects a float, but node '" + src.id + "' (" + src.type->name +
-                          ") gives a color; convert it with a 'luminance' node");
+                const PendingNode shown = as_written(n, c);
+                error(c.loc, &shown, c.field,
+                      "expects a float, but node '" + (c.written.empty() ? src.id : c.written) + "' (" +
+                          src.type->name + ") gives a color; convert it with a 'luminance' node");
                 n.ok = false;
             }
         }
@@ -1090,8 +1398,9 @@ void Compiler::read_outputs(const JsonValue& root) {
                   (o.is_object() ? "an empty object" : o.describe()));
         return;
     }
-    std::vector<std::string> ids;
-    for (const auto& n : m_nodes) ids.push_back(n.id);
+    // The file's own nodes, inputs and sub-graph outputs ("rock:height"), not the ids of
+    // inlined sub-graph nodes ("rock/n"): those are the compiler's, not the file's.
+    const std::vector<std::string>& ids = m_scopes[0]->names;
     for (const auto& m : o.members) {
         OutputSpec spec;
         spec.name = m.key;
@@ -1156,6 +1465,22 @@ void Compiler::read_outputs(const JsonValue& root) {
         if (!node->is_string()) {
             error(node->loc, nullptr, "",
                   "output '" + m.key + "': \"node\" must be a node id, got " + node->describe());
+            continue;
+        }
+        if (const size_t slash = node->string.find('/'); slash != std::string::npos) {
+            // "rock/n": a node inside sub-graph node 'rock', which only the compiler names.
+            const std::string base = node->string.substr(0, slash);
+            const auto inst = std::find_if(m_instances.begin(), m_instances.end(),
+                                           [&](const Instance& i) { return i.scope == 0 && i.id == base; });
+            std::string list;
+            if (inst != m_instances.end())
+                for (const auto& name : inst->outputs)
+                    list += (list.empty() ? "'" : ", '") + base + ":" + name + "'";
+            error(node->loc, nullptr, "",
+                  "output '" + m.key + "' refers to unknown node '" + node->string + "'" +
+                      (list.empty() ? ""
+                                    : ": the nodes of sub-graph node '" + base +
+                                          "' are not the graph's; name one of its outputs (" + list + ")"));
             continue;
         }
         if (!m_index.count(node->string)) {
@@ -1424,7 +1749,7 @@ std::vector<bool> Compiler::used_nodes() {
         for (const auto& c : m_nodes[i].connections) work.push_back(m_index[c.target]);
     }
     for (size_t i = 0; i < m_nodes.size(); ++i)
-        if (!used[i] && m_nodes[i].scope == 0)
+        if (!used[i] && m_nodes[i].scope == 0 && !m_nodes[i].graph_input)
             error(m_nodes[i].loc, &m_nodes[i], "", "is not used by any output", Severity::Warning);
     // A sub-graph's unused nodes are its author's business; an unused sub-graph node is not.
     for (const auto& inst : m_instances) {
@@ -1524,6 +1849,20 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
             n.args.input_bandwidth = std::max(n.args.input_bandwidth, bandwidth[m_index[c.target]]);
         bandwidth[i] =
             n.type->bandwidth ? n.type->bandwidth(n.args, n.args.input_bandwidth) : n.args.input_bandwidth;
+        if (n.graph_input) {
+            // An input is what it is given: a constant, or a node whose type is the input's
+            // (only a float connected to a colour input needs the node, to broadcast it).
+            if (n.connections.empty()) {
+                folded[i] = n.args.m_inputs.begin()->second.constant;
+                continue;
+            }
+            const int src = m_index[n.connections.front().target];
+            if (folded[src] || m_nodes[src].output == n.output) {
+                folded[i] = folded[src];
+                n.program_index = m_nodes[src].program_index;
+                continue;
+            }
+        }
         // Resolve connections to program indices, or to the constants they folded into.
         bool all_constant = true;
         std::vector<int> node_inputs;

@@ -319,6 +319,14 @@ const std::vector<BadInput>& bad_inputs() {
         {"subgraph_too_deep.json", 2,
          "subgraphs/deep8.json:5:39: error: node 'next' (graph): field 'path' nests sub-graphs more than 8 "
          "deep: "},
+        {"subgraph_input_colour.json", 2,
+         "subgraph_input_colour.json:6:72: error: node 'rock' (graph): field 'mask' expects a float, but "
+         "node "
+         "'tint' (constant) gives a color"},
+        {"subgraph_input_cycle.json", 2,
+         "subgraph_input_cycle.json:6:38: error: node 'loop' (abs): field 'input' makes a cycle: rock/scaled "
+         "-> "
+         "rock/mask -> loop -> rock/scaled"},
     };
     return table;
 }
