@@ -294,6 +294,36 @@ TEST(MaterialCli, EveryProfileBakesTheSampleMaterialWithAMatchingReport) {
             ASSERT_EQ(ms.at(x, y, 0), metal.at(x, y, 0));
             ASSERT_NEAR(ms.at(x, y, 3), 255 - rough.at(x, y, 0), 1.0f);
         }
+    // The packed maps hold, channel for channel, what Blender's separate files hold (the
+    // same linear 8-bit quantisation): ORM (Unreal, Godot, glTF) is R = ao, G = roughness,
+    // B = metallic; HDRP's mask map R = metallic, G = ao, B = 1 (detail mask), A = 1 - roughness.
+    const Raw ao = read_raw(dir / "blender" / "painted_metal_ao.png");
+    const Raw orm = read_raw(dir / "unreal" / "T_painted_metal_ORM.png");
+    EXPECT_EQ(read_raw(dir / "godot" / "painted_metal_orm.png").values, orm.values);
+    EXPECT_EQ(read_raw(dir / "gltf" / "painted_metal_occlusionRoughnessMetallic.png").values, orm.values);
+    const Raw mask = read_raw(dir / "unity_hdrp" / "painted_metal_MaskMap.png");
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            ASSERT_EQ(orm.at(x, y, 0), ao.at(x, y, 0)) << x << "," << y;
+            ASSERT_EQ(orm.at(x, y, 1), rough.at(x, y, 0)) << x << "," << y;
+            ASSERT_EQ(orm.at(x, y, 2), metal.at(x, y, 0)) << x << "," << y;
+            ASSERT_EQ(mask.at(x, y, 0), metal.at(x, y, 0)) << x << "," << y;
+            ASSERT_EQ(mask.at(x, y, 1), ao.at(x, y, 0)) << x << "," << y;
+            ASSERT_EQ(mask.at(x, y, 2), 255.0f) << x << "," << y;
+            ASSERT_NEAR(mask.at(x, y, 3), 255 - rough.at(x, y, 0), 1.0f) << x << "," << y;
+        }
+    // The one-output maps are the same file content whatever the profile calls them.
+    const Raw albedo = read_raw(dir / "blender" / "painted_metal_base_color.png");
+    const Raw height = read_raw(dir / "blender" / "painted_metal_height.png", false);
+    for (const char* f : {"unreal/T_painted_metal_BC.png", "unity/painted_metal_Albedo.png",
+                          "unity_hdrp/painted_metal_BaseColor.png", "godot/painted_metal_albedo.png",
+                          "gltf/painted_metal_baseColor.png"})
+        EXPECT_EQ(read_raw(dir / f).values, albedo.values) << f;
+    for (const char* f : {"unreal/T_painted_metal_H.png", "unity/painted_metal_Height.png",
+                          "unity_hdrp/painted_metal_Height.png", "godot/painted_metal_height.png",
+                          "gltf/painted_metal_height.png"})
+        EXPECT_EQ(read_raw(dir / f, false).values, height.values) << f;
+    EXPECT_EQ(read_raw(dir / "unity" / "painted_metal_Occlusion.png").values, ao.values);
 }
 
 TEST(MaterialCli, ProfileWithMipsAndAnotherFormat) {
