@@ -1,7 +1,11 @@
 #include "bake/material.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace texgraph {
 
@@ -212,6 +216,41 @@ std::vector<MapSpec> profile_maps(ExportProfile p) {
     return {};
 }
 
+/// The Node Wrangler socket (Principled texture setup, Ctrl+Shift+T) that one of the words of
+/// `name` is a default tag of, and the word, or nothing. Node Wrangler drops digits, splits
+/// names at '_', '.', '-', '#' and lower-to-upper case changes, lowercases the words, and gives
+/// each socket the first file with one of its tags among them: a material name holding a tag
+/// gives every file of the set that socket's tag (docs/engines/blender.md).
+std::optional<std::pair<std::string, std::string>> node_wrangler_tag(const std::string& name) {
+    static const std::vector<std::pair<const char*, const char*>> kTags = {
+        {"Displacement", "displacement displace disp dsp height heightmap"},
+        {"Base Color", "diffuse diff albedo base col color basecolor"},
+        {"Metallic", "metallic metalness metal mtl"},
+        {"Specular", "specularity specular spec spc"},
+        {"Roughness", "roughness rough rgh gloss glossy glossiness"},
+        {"Bump", "bump bmp"},
+        {"Normal", "normal nor nrm nrml norm"},
+        {"Transmission", "transmission transparency"},
+        {"Emission", "emission emissive emit"},
+        {"Alpha", "alpha opacity"},
+        {"Ambient Occlusion", "ao ambient occlusion"}};
+    std::vector<std::string> words(1);
+    for (size_t i = 0; i < name.size(); ++i) {
+        const unsigned char c = static_cast<unsigned char>(name[i]);
+        if (std::isdigit(c)) continue;
+        const bool split = c == '_' || c == '.' || c == '-' || c == '#' || c == ' ';
+        const bool camel = i > 0 && std::isupper(c) && std::islower(static_cast<unsigned char>(name[i - 1]));
+        if ((split || camel) && !words.back().empty()) words.emplace_back();
+        if (!split) words.back() += static_cast<char>(std::tolower(c));
+    }
+    for (const auto& [socket, tags] : kTags) {
+        std::istringstream in(tags);
+        for (std::string tag; in >> tag;)
+            if (std::find(words.begin(), words.end(), tag) != words.end()) return std::make_pair(socket, tag);
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
 std::string format_constant(float v) {
@@ -289,6 +328,12 @@ ProfilePlan plan_profile(ExportProfile profile, const Program& program, const st
     for (const PackedImage& p : program.packs())
         plan.notes.push_back("the graph's packed image '" + p.name + "' is not written: --profile " +
                              profile_name(profile) + " packs its own maps");
+    if (profile == ExportProfile::Blender)
+        if (const auto tag = node_wrangler_tag(name))
+            plan.notes.push_back("the name '" + name + "' holds '" + tag->second +
+                                 "', a Node Wrangler tag for " + tag->first +
+                                 " maps: its Principled texture setup would take one of these files for " +
+                                 tag->first + " whatever it holds (--name without such words avoids it)");
     return plan;
 }
 

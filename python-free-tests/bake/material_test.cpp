@@ -269,6 +269,33 @@ TEST(MaterialProfiles, TheGraphsOwnPacksAreNotWrittenUnderAProfile) {
               plan.notes.end());
 }
 
+TEST(MaterialProfiles, BlenderNotesANameThatNodeWranglerWouldReadAsAMapType) {
+    const auto p = test::compile_ok(kMaterial);
+    ASSERT_TRUE(p);
+    auto note = [&](ExportProfile profile, const std::string& name) {
+        const ProfilePlan plan = plan_profile(profile, *p, name);
+        for (const auto& n : plan.notes)
+            if (n.rfind("the name '", 0) == 0) return n;
+        return std::string();
+    };
+    EXPECT_EQ(
+        note(ExportProfile::Blender, "painted_metal"),
+        "the name 'painted_metal' holds 'metal', a Node Wrangler tag for Metallic maps: its Principled "
+        "texture setup would take one of these files for Metallic whatever it holds (--name without such "
+        "words avoids it)");
+    // Node Wrangler's word split: case changes, '.', '-', digits dropped.
+    EXPECT_NE(note(ExportProfile::Blender, "RockHeight")
+                  .find("holds 'height', a Node Wrangler tag for "
+                        "Displacement"),
+              std::string::npos);
+    EXPECT_NE(note(ExportProfile::Blender, "wall.ao2").find("holds 'ao'"), std::string::npos);
+    EXPECT_NE(note(ExportProfile::Blender, "x-spec").find("for Specular maps"), std::string::npos);
+    // Whole words only, and only for Blender.
+    EXPECT_EQ(note(ExportProfile::Blender, "metalwork"), "");
+    EXPECT_EQ(note(ExportProfile::Blender, "rock_01"), "");
+    EXPECT_EQ(note(ExportProfile::Godot, "painted_metal"), "");
+}
+
 TEST(MaterialProfiles, NamesParseBothWays) {
     for (ExportProfile p : all_profiles()) EXPECT_EQ(parse_profile(profile_name(p)), p);
     EXPECT_FALSE(parse_profile("unreal5"));
