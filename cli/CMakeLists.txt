@@ -2,6 +2,9 @@ add_executable(texgraph
   main.cpp
   common.cpp
   cmd_bake.cpp
+  cmd_batch.cpp
+  manifest.cpp
+  graph_cache.cpp
   report.cpp
   bake_volume.cpp
   cmd_validate.cpp

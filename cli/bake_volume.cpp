@@ -23,6 +23,7 @@
 #include "bake/bake.hpp"
 #include "bake_volume.hpp"
 #include "common.hpp"
+#include "graph_cache.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
@@ -134,7 +135,7 @@ std::string VolumeFlags::first_given() const {
 
 bool is_volume_size(const std::string& size) { return std::count(size.begin(), size.end(), 'x') == 2; }
 
-int run_volume_bake(const VolumeBakeArgs& a) {
+int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     const VolumeFlags& v = a.volume;
     int n[3] = {0, 0, 0};
     {
@@ -255,8 +256,9 @@ int run_volume_bake(const VolumeBakeArgs& a) {
     std::optional<BitDepth> depth;
     if (!parse_bit_depth_flag(a.bit_depth, depth)) return kExitBadInput;
 
-    const auto program = load_graph(a.graph, true, a.overrides);
+    const auto program = load_graph_shared(a.graphs, a.graph, a.overrides);
     if (!program) return kExitBadInput;
+    if (!a.report.empty() && !check_not_an_input(a.report, a.graph, *program)) return kExitBadInput;
 
     // Which outputs, into which files: a VDB file takes every output as a grid unless -o
     // has {output}; atlases and stacks take one output each, as 2D bakes do.
@@ -282,6 +284,10 @@ int run_volume_bake(const VolumeBakeArgs& a) {
         for (const auto& p : written) {
             const fs::path abs = fs::absolute(p).lexically_normal();
             if (!check_not_an_input(p, a.graph, *program)) return kExitBadInput;
+            if (!a.report.empty() && same_path(p, a.report)) {
+                print_error(a.report + ": --report names a file the bake writes");
+                return kExitBadInput;
+            }
             if (!paths.insert(abs.string()).second) {
                 print_error(p + ": two outputs would write the same file");
                 return kExitBadInput;
@@ -455,6 +461,29 @@ int run_volume_bake(const VolumeBakeArgs& a) {
 
     std::vector<std::string> summary;
     const std::string dims = std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(D);
+    // The report's record of each file (as a 2D bake's, with the volume's depth).
+    Json report_files = Json::array();
+    auto record = [&](const std::string& path, const std::string& fmt, const FileJob& j, int width,
+                      int height, const std::string& bit_depth, bool srgb) {
+        Json f = {{"path", path},
+                  {"name", j.outputs.size() == 1 ? j.outputs[0]->name : fs::path(path).stem().string()},
+                  {"format", fmt},
+                  {"width", width},
+                  {"height", height},
+                  {"depth", D},
+                  {"channels", 0},
+                  {"bit_depth", bit_depth},
+                  {"color_space", srgb ? "srgb" : "linear"},
+                  {"outputs", Json::array()}};
+        int channels = 0;
+        for (const auto* o : j.outputs) {
+            channels += channel_count(o->type);
+            f["outputs"].push_back(o->name);
+        }
+        f["channels"] = channels;
+        report_files.push_back(std::move(f));
+        return &report_files.back();
+    };
     for (size_t jn = 0; jn < jobs.size(); ++jn) {
         const FileJob& j = jobs[jn];
         if (format == VolumeFormat::Vdb) {
@@ -473,6 +502,12 @@ int run_volume_bake(const VolumeBakeArgs& a) {
                           std::to_string(s.memory_bytes >> 20) + " MiB in memory");
             summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
                               (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
+            Json* f = record(j.path, "VDB", j, W, H, v.half ? "half" : "float", false);
+            Json list = Json::array();
+            for (const auto& st : w.stats())
+                list.push_back({{"grid", st.name}, {"active_voxels", st.active_voxels}});
+            (*f)["grids"] = list;
+            (*f)["vdb_compression"] = vdb_compression_name(compression);
             continue;
         }
         if (format == VolumeFormat::Dds) {
@@ -497,6 +532,13 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             summary.push_back("wrote " + j.path + " (" + dims + " DDS volume texture, " + dds_format_name(f) +
                               ", " + std::to_string(p.levels()) +
                               (p.levels() == 1 ? " level)" : " mip levels)"));
+            Json* rec = record(j.path, "DDS", j, W, H,
+                               f == DdsFormat::Rgba16f ? "half"
+                               : f == DdsFormat::R16   ? "16"
+                                                       : "8",
+                               f == DdsFormat::Rgba8Srgb);
+            (*rec)["dds_format"] = dds_format_name(f);
+            if (p.levels() > 1) (*rec)["mip_levels"] = p.levels();
             continue;
         }
         const bool integer = j.write.depth == BitDepth::U8 || j.write.depth == BitDepth::U16;
@@ -519,14 +561,33 @@ int run_volume_bake(const VolumeBakeArgs& a) {
             summary.push_back("wrote " + j.path + " (" + dims + " as " + std::to_string(layout.columns) +
                               "x" + std::to_string(layout.rows) + " tiles of " + std::to_string(W) + "x" +
                               std::to_string(H) + ", " + encoding + ") and " + atlas_sidecar_path(j.path));
+            const auto ff = format_for_path(j.path);
+            Json* rec = record(j.path, ff ? ff->name : "", j, layout.width(), layout.height(),
+                               bit_depth_name(j.write.depth), j.write.srgb && integer);
+            (*rec)["atlas"] = {
+                {"columns", layout.columns}, {"rows", layout.rows}, {"tile_width", W}, {"tile_height", H}};
+            report_files.push_back(
+                {{"path", atlas_sidecar_path(j.path)}, {"name", j.outputs[0]->name}, {"format", "JSON"}});
         } else {
             summary.push_back("wrote " + std::to_string(D) + " slices " + stack_slice_path(j.path, 0, D) +
                               " .. " + stack_slice_path(j.path, D - 1, D) + " (" + std::to_string(W) + "x" +
                               std::to_string(H) + ", " + encoding + ")");
+            const auto ff = format_for_path(j.path);
+            for (int z = 0; z < D; ++z) {
+                Json* rec = record(stack_slice_path(j.path, z, D), ff ? ff->name : "", j, W, H,
+                                   bit_depth_name(j.write.depth), j.write.srgb && integer);
+                rec->erase("depth");
+                (*rec)["slice"] = z;
+            }
         }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return commit_and_report(files, summary, seconds, a.quiet);
+    report["width"] = W;
+    report["height"] = H;
+    report["depth"] = D;
+    const int code = commit_and_report(files, summary, seconds, a.quiet);
+    if (code == kExitOk) report["files"] = std::move(report_files);
+    return code;
 }
 
 }  // namespace texgraph::cli

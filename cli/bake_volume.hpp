@@ -5,8 +5,11 @@
 #include <vector>
 
 #include "graph/program.hpp"
+#include "report.hpp"
 
 namespace texgraph::cli {
+
+class GraphCache;
 
 /// The flags of `texgraph bake` that only 3D bakes take ("" or 0: not given).
 struct VolumeFlags {
@@ -39,12 +42,16 @@ struct VolumeBakeArgs {
     std::string dds_format;
     std::string max_memory;                    // --max-memory, "" for the default
     std::vector<ParameterOverride> overrides;  // --set
+    std::string report;                        // --report PATH, checked against the outputs
+    GraphCache* graphs = nullptr;              // where the program comes from (null: load_graph)
 };
 
 /// Whether --size names three dimensions (WxHxD).
 bool is_volume_size(const std::string& size);
 
-/// Bakes a volume; returns the exit code (after printing errors).
-int run_volume_bake(const VolumeBakeArgs& args);
+/// Bakes a volume; returns the exit code (after printing errors). Adds the report's fields
+/// of the job to `report` ("width", "height", "depth", and "files" when it succeeded: every
+/// file written, as `bake --report` lists a 2D bake's).
+int run_volume_bake(const VolumeBakeArgs& args, Json& report);
 
 }  // namespace texgraph::cli

@@ -12,11 +12,13 @@
 #include <memory>
 #include <set>
 
+#include "bake.hpp"
 #include "bake/bake.hpp"
 #include "bake/material.hpp"
 #include "bake_volume.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "graph_cache.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
@@ -29,31 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kMaxSide = 65536;
-
-struct BakeArgs {
-    std::string graph;
-    std::string size = "512";
-    std::string output_path;
-    std::string bit_depth;
-    std::vector<std::string> outputs;
-    std::vector<std::string> sets;  // --set NAME=VALUE
-    int threads = 0;
-    int tile_size = 64;
-    bool quiet = false;
-    // Mip pyramids
-    bool mips = false;
-    std::string mip_filter = "box";
-    std::string mip_mode = "filter";
-    std::string wrap;  // default: repeat for tileable graphs, clamp otherwise
-    std::string dds_format;
-    bool level_files = false;
-    std::string max_memory;  // --max-memory, "" for the default
-    std::string region;      // --region x0,y0,x1,y1, "" for the whole image
-    VolumeFlags volume;      // 3D bakes only
-    std::string profile;     // --profile unreal|unity|...
-    std::string report;      // --report PATH
-    std::string name;        // --name: {name}, default the graph file's stem
-};
 
 bool parse_size(const std::string& s, int& w, int& h) {
     auto parse_int = [](const std::string& t, int& v) {
@@ -157,26 +134,47 @@ Json channel_json(const Program& program, const MaterialImage& img) {
     return channels;
 }
 
-int run_bake_2d(const BakeArgs& a, Json& report);
-
 int run_bake(const BakeArgs& a) {
-    if (is_volume_size(a.size) && (!a.profile.empty() || !a.report.empty() || !a.name.empty())) {
-        const char* flag = !a.profile.empty() ? "--profile" : !a.report.empty() ? "--report" : "--name";
-        print_error(std::string(flag) + " applies to 2D bakes (give --size W or WxH)");
+    if (is_volume_size(a.size) && (!a.profile.empty() || !a.name.empty())) {
+        print_error(std::string(!a.profile.empty() ? "--profile" : "--name") +
+                    " applies to 2D bakes (give --size W or WxH)");
         return kExitBadInput;
     }
     if (a.report.empty()) {
         Json unused;
-        return run_bake_2d(a, unused);
+        return run_bake_job(a, unused);
     }
-    // --report: the job's record, written whatever the outcome, with what went to stderr.
-    Json job = {{"graph", a.graph}, {"status", "failed"}, {"exit_code", kExitFailure}, {"seconds", 0.0}};
+    Json job = {{"graph", a.graph}};
+    const int code = run_reported_job(a, job);
+    std::string error;
+    if (!write_report(a.report, Json::array({std::move(job)}), Json::object(), error)) {
+        print_error(error);
+        return code == kExitOk ? kExitFailure : code;
+    }
+    return code;
+}
+
+}  // namespace
+
+int run_reported_job(const BakeArgs& a, Json& job) {
+    // The job's record, whatever the outcome, with what went to stderr.
+    job["status"] = "failed";
+    job["exit_code"] = kExitFailure;
+    job["seconds"] = 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     int code;
     std::string captured;
     {
         StderrCapture capture;
-        code = run_bake_2d(a, job);
+        try {
+            code = run_bake_job(a, job);
+        } catch (const std::bad_alloc&) {
+            print_error("out of memory");
+            code = kExitFailure;
+        } catch (const std::exception& e) {
+            print_error(e.what());
+            code = kExitFailure;
+        }
         captured = capture.text();
     }
     job["status"] = code == kExitOk ? "ok" : "failed";
@@ -184,15 +182,10 @@ int run_bake(const BakeArgs& a) {
     job["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     add_messages(job, captured);
     if (!job.contains("files")) job["files"] = Json::array();
-    std::string error;
-    if (!write_report(a.report, std::move(job), error)) {
-        print_error(error);
-        return code == kExitOk ? kExitFailure : code;
-    }
     return code;
 }
 
-int run_bake_2d(const BakeArgs& a, Json& report) {
+int run_bake_job(const BakeArgs& a, Json& report) {
     const auto overrides = parse_set_flags(a.sets);
     if (!overrides) return kExitBadInput;
     if (is_volume_size(a.size) && a.level_files) {
@@ -204,9 +197,10 @@ int run_bake_2d(const BakeArgs& a, Json& report) {
         return kExitBadInput;
     }
     if (is_volume_size(a.size))
-        return run_volume_bake({a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet,
-                                a.volume, a.mips, a.mip_filter, a.mip_mode, a.wrap, a.dds_format,
-                                a.max_memory, *overrides});
+        return run_volume_bake(
+            {a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet, a.volume, a.mips,
+             a.mip_filter, a.mip_mode, a.wrap, a.dds_format, a.max_memory, *overrides, a.report, a.graphs},
+            report);
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
         print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
@@ -286,7 +280,7 @@ int run_bake_2d(const BakeArgs& a, Json& report) {
     report["name"] = name;
     if (profile) report["profile"] = profile_name(*profile);
 
-    const auto program = load_graph(a.graph, true, *overrides);
+    const auto program = load_graph_shared(a.graphs, a.graph, *overrides);
     if (!program) return kExitBadInput;
 
     std::vector<MaterialImage> images;
@@ -618,8 +612,6 @@ int run_bake_2d(const BakeArgs& a, Json& report) {
     if (code == kExitOk) report["files"] = report_files;
     return code;
 }
-
-}  // namespace
 
 Run add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();

@@ -195,39 +195,53 @@ std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<
     return out;
 }
 
-std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings,
-                                    const std::vector<ParameterOverride>& overrides) {
+bool read_graph_file(const std::string& path, std::string& text, std::string& error) {
     constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);
     if (ec || !std::filesystem::exists(status)) {
-        print_error(path + ": cannot open the graph file: no such file");
-        return nullptr;
+        error = path + ": cannot open the graph file: no such file";
+        return false;
     }
     if (!std::filesystem::is_regular_file(status)) {
-        print_error(path + ": not a regular file");
-        return nullptr;
+        error = path + ": not a regular file";
+        return false;
     }
     if (std::filesystem::file_size(path, ec) > kMaxGraphBytes) {
-        print_error(path + ": graph files are at most 16 MiB");
-        return nullptr;
+        error = path + ": graph files are at most 16 MiB";
+        return false;
     }
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        print_error(path + ": cannot open the graph file");
-        return nullptr;
+        error = path + ": cannot open the graph file";
+        return false;
     }
-    std::ostringstream text;
-    text << in.rdbuf();
+    std::ostringstream s;
+    s << in.rdbuf();
     if (in.bad()) {
-        print_error(path + ": cannot read the graph file");
-        return nullptr;
+        error = path + ": cannot read the graph file";
+        return false;
     }
-    Diagnostics diags(path);
+    text = s.str();
+    return true;
+}
+
+CompileOptions cli_compile_options(const std::vector<ParameterOverride>& overrides) {
     CompileOptions options;
     options.overrides = overrides;
     options.overrides_origin = "--set";
-    auto program = compile_text(text.str(), path, builtin_nodes(), diags, options);
+    return options;
+}
+
+std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings,
+                                    const std::vector<ParameterOverride>& overrides) {
+    std::string text, error;
+    if (!read_graph_file(path, text, error)) {
+        print_error(error);
+        return nullptr;
+    }
+    Diagnostics diags(path);
+    auto program = compile_text(text, path, builtin_nodes(), diags, cli_compile_options(overrides));
     for (const auto& d : diags.items())
         if (d.severity == Severity::Error || print_warnings) std::cerr << diags.format(d) << "\n";
     if (!program && !diags.has_errors()) print_error(path + ": the graph did not compile");

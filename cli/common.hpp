@@ -25,6 +25,13 @@ inline constexpr int kExitBadInput = 2;
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings = true,
                                     const std::vector<ParameterOverride>& overrides = {});
 
+/// Reads a graph file (a regular file of at most 16 MiB) into `text`. False with `error`
+/// set ("PATH: cannot open the graph file: no such file", ...) otherwise.
+bool read_graph_file(const std::string& path, std::string& text, std::string& error);
+
+/// The options load_graph() compiles with: `overrides`, named "--set" in messages.
+CompileOptions cli_compile_options(const std::vector<ParameterOverride>& overrides);
+
 /// The values of --set flags, "NAME=VALUE" each. nullopt after printing an error for one
 /// without '=' or a name.
 std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<std::string>& values);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("texgraph 0.1.0"));
     app.require_subcommand(1);
     const Run bake = add_bake_command(app);
+    const Run batch = add_batch_command(app);
     const Run validate = add_validate_command(app);
     const Run nodes = add_nodes_command(app);
     const Run mip = add_mip_command(app);
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (app.got_subcommand("bake")) return bake();
+        if (app.got_subcommand("batch")) return batch();
         if (app.got_subcommand("validate")) return validate();
         if (app.got_subcommand("nodes")) return nodes();
         if (app.got_subcommand("mip")) return mip();

@@ -36,14 +36,17 @@ void add_messages(Json& job, const std::string& captured) {
     job["messages"] = messages;
 }
 
-bool write_report(const std::string& path, Json job, std::string& error) {
+bool write_report(const std::string& path, Json jobs, const Json& extra, std::string& error) {
     namespace fs = std::filesystem;
-    for (auto& f : job["files"]) {
-        std::error_code ec;
-        const auto bytes = fs::file_size(f["path"].get<std::string>(), ec);
-        f["bytes"] = ec ? Json(nullptr) : Json(bytes);
-    }
-    Json report = {{"texgraph_report", 1}, {"jobs", Json::array({std::move(job)})}};
+    for (auto& job : jobs)
+        for (auto& f : job["files"]) {
+            std::error_code ec;
+            const auto bytes = fs::file_size(f["path"].get<std::string>(), ec);
+            f["bytes"] = ec ? Json(nullptr) : Json(bytes);
+        }
+    Json report = {{"texgraph_report", 1}};
+    for (const auto& [key, value] : extra.items()) report[key] = value;
+    report["jobs"] = std::move(jobs);
     std::error_code ec;
     if (const fs::path parent = fs::path(path).parent_path(); !parent.empty())
         fs::create_directories(parent, ec);

@@ -5,10 +5,11 @@
 //    "jobs": [{"graph": ..., "status": "ok" | "failed", "exit_code": 0, "seconds": ...,
 //              "files": [{"path": ..., "bytes": ..., "format": "PNG", ...}], ...}]}
 //
-// One job per bake; a command that runs several bakes in one process appends one job per
-// bake. The report is written atomically (a temporary file renamed into place), after the
-// bake's files are in place, so that "bytes" are the sizes on disk; a failed bake writes its
-// report too, with "status": "failed", its exit code and its error messages.
+// One job per bake; a command that runs several bakes in one process (texgraph batch)
+// writes one job per bake, and its own members (e.g. "batch") before "jobs". The report is written atomically
+// (a temporary file renamed into place), after the bake's files are in place, so that "bytes" are the sizes
+// on disk; a failed bake writes its report too, with "status": "failed", its exit code and its error
+// messages.
 
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -43,9 +44,9 @@ private:
 /// The lines of captured stderr text: "errors" (lines with ": error: "), "messages" (all).
 void add_messages(Json& job, const std::string& captured);
 
-/// Adds the file's size on disk ("bytes") to each of job["files"], then writes
-/// {"texgraph_report": 1, "jobs": [job]} to `path` atomically. False (error set) when it
-/// cannot be written.
-bool write_report(const std::string& path, Json job, std::string& error);
+/// Adds the size on disk ("bytes", null when the file is missing) to each of every job's
+/// "files", then writes {"texgraph_report": 1, ...extra's members, "jobs": jobs} to `path`
+/// atomically. False (error set) when it cannot be written.
+bool write_report(const std::string& path, Json jobs, const Json& extra, std::string& error);
 
 }  // namespace texgraph::cli

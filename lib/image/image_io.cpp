@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -189,11 +191,31 @@ std::optional<FormatInfo> checked_format(const std::string& path, const WriteOpt
     return format;
 }
 
+/// The files' "DateTime": OpenImageIO's EXR and TIFF writers stamp the current time when it
+/// is not given, so that two bakes of the same graph would differ in those bytes. A bake's
+/// files are a function of its inputs: the time is SOURCE_DATE_EPOCH (seconds, UTC) when it
+/// is set, as reproducible builds do, else the Unix epoch.
+std::string file_date_time() {
+    long long seconds = 0;
+    if (const char* env = std::getenv("SOURCE_DATE_EPOCH")) {
+        char* end = nullptr;
+        const long long v = std::strtoll(env, &end, 10);
+        if (end != env && *end == 0 && v >= 0 && v < 253402300800LL) seconds = v;  // before year 10000
+    }
+    const std::time_t t = static_cast<std::time_t>(seconds);
+    std::tm utc{};
+    gmtime_r(&t, &utc);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &utc);
+    return buf;
+}
+
 OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const WriteOptions& options) {
     const bool integer = options.depth == BitDepth::U8 || options.depth == BitDepth::U16;
     OIIO::ImageSpec spec(img.width, img.height, img.channels, type_for(options.depth));
     spec.attribute("oiio:ColorSpace", options.srgb && integer ? "sRGB" : "Linear");
     spec.attribute("Software", "texgraph");
+    spec.attribute("DateTime", file_date_time());
     if (img.channels == 4) spec.alpha_channel = 3;
     if (options.unassociated_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);

@@ -1,0 +1,53 @@
+#pragma once
+// texgraph bake's arguments and the bake of one job, shared by `bake` and `batch`.
+
+#include <string>
+#include <vector>
+
+#include "bake_volume.hpp"
+#include "report.hpp"
+
+namespace texgraph::cli {
+
+class GraphCache;
+
+/// Everything `texgraph bake` takes (flags as given; each bake checks them).
+struct BakeArgs {
+    std::string graph;
+    std::string size = "512";
+    std::string output_path;
+    std::string bit_depth;
+    std::vector<std::string> outputs;
+    std::vector<std::string> sets;  // --set NAME=VALUE
+    int threads = 0;
+    int tile_size = 64;
+    bool quiet = false;
+    // Mip pyramids
+    bool mips = false;
+    std::string mip_filter = "box";
+    std::string mip_mode = "filter";
+    std::string wrap;  // default: repeat for tileable graphs, clamp otherwise
+    std::string dds_format;
+    bool level_files = false;
+    std::string max_memory;  // --max-memory, "" for the default
+    std::string region;      // --region x0,y0,x1,y1, "" for the whole image
+    VolumeFlags volume;      // 3D bakes only
+    std::string profile;     // --profile unreal|unity|...
+    std::string report;      // --report PATH: checked against the outputs, written by the caller
+    std::string name;        // --name: {name}, default the graph file's stem
+    /// Where compiled graphs come from: null reads and compiles the graph (load_graph).
+    GraphCache* graphs = nullptr;
+};
+
+/// Bakes one job (2D, or 3D for a --size WxHxD), printing its errors and (unless quiet) its
+/// summary. Adds what it wrote to `report` (the fields of a report's job: "name", "width",
+/// "height", "files", ...). Returns the exit code.
+int run_bake_job(const BakeArgs& args, Json& report);
+
+/// run_bake_job with the job's record completed whatever the outcome: "status" ("ok" or
+/// "failed"), "exit_code", "seconds", "errors" and "messages" (what it printed to stderr),
+/// "files" (empty unless it succeeded). An exception from the bake is a failed job with its
+/// message, exit code 1. Returns the exit code.
+int run_reported_job(const BakeArgs& args, Json& job);
+
+}  // namespace texgraph::cli

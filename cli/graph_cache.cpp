@@ -1,0 +1,108 @@
+#include "graph_cache.hpp"
+
+#include <iostream>
+
+#include "common.hpp"
+#include "nodes/nodes.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+/// Moves the element at `it` to the front of `list` and drops the oldest beyond `limit`.
+template <class T>
+T& touch(std::list<T>& list, typename std::list<T>::iterator it, size_t limit) {
+    list.splice(list.begin(), list, it);
+    while (list.size() > limit) list.pop_back();
+    return list.front();
+}
+
+}  // namespace
+
+GraphCache::File& GraphCache::find_file(const std::string& path) {
+    // By the path as given: the program keeps it, and messages and sub-graph paths use it.
+    const std::string& key = path;
+    for (auto it = m_files.begin(); it != m_files.end(); ++it)
+        if (it->key == key) return touch(m_files, it, kMaxFiles);
+    File f;
+    f.key = key;
+    std::string text, error;
+    ++m_files_parsed;
+    if (!read_graph_file(path, text, error)) {
+        f.errors = "texgraph: error: " + error + "\n";
+    } else {
+        Diagnostics diags(path);
+        if (auto parsed = parse_graph(text, path, diags))
+            f.graph = std::make_unique<GraphFile>(std::move(*parsed));
+        else
+            f.errors = diags.format();
+        if (!f.graph && f.errors.empty())
+            f.errors = "texgraph: error: " + path + ": the graph did not parse\n";
+    }
+    m_files.push_front(std::move(f));
+    return touch(m_files, m_files.begin(), kMaxFiles);
+}
+
+const GraphFile* GraphCache::file(const std::string& path) {
+    File& f = find_file(path);
+    std::cerr << f.errors;
+    return f.graph.get();
+}
+
+std::optional<std::vector<std::string>> GraphCache::output_names(const std::string& path) {
+    const File& f = find_file(path);
+    if (!f.graph || !f.graph->root.is_object()) return std::nullopt;
+    std::vector<std::string> names;
+    for (const char* key : {"outputs", "pack"})
+        if (const auto* m = f.graph->root.find(key); m && m->value.is_object())
+            for (const auto& o : m->value.members) names.push_back(o.key);
+    if (names.empty()) return std::nullopt;
+    return names;
+}
+
+std::shared_ptr<const Program> GraphCache::get(const std::string& path,
+                                               const std::vector<ParameterOverride>& overrides,
+                                               bool print_warnings) {
+    File& f = find_file(path);
+    if (!f.graph) {
+        std::cerr << f.errors;
+        return nullptr;
+    }
+    // The key: the file, then each override; '\n' and '\0' cannot end a name or value early
+    // because the lengths are part of it.
+    std::string key = f.key;
+    for (const auto& o : overrides)
+        key += "\n" + std::to_string(o.name.size()) + ":" + o.name + std::to_string(o.value.size()) + ":" +
+               o.value;
+    auto it = m_programs.begin();
+    while (it != m_programs.end() && it->key != key) ++it;
+    if (it != m_programs.end()) {
+        ++m_programs_reused;
+    } else {
+        ++m_programs_compiled;
+        Compiled c;
+        c.key = key;
+        Diagnostics diags(path);
+        c.program = compile(*f.graph, builtin_nodes(), diags, cli_compile_options(overrides));
+        for (const auto& d : diags.items())
+            (d.severity == Severity::Error ? c.errors : c.warnings).push_back(diags.format(d));
+        if (!c.program && c.errors.empty())
+            c.errors.push_back("texgraph: error: " + path + ": the graph did not compile");
+        m_programs.push_front(std::move(c));
+        it = m_programs.begin();
+    }
+    Compiled& c = touch(m_programs, it, kMaxPrograms);
+    for (const auto& e : c.errors) std::cerr << e << "\n";
+    if (print_warnings)
+        for (const auto& w : c.warnings) std::cerr << w << "\n";
+    return c.program;
+}
+
+std::shared_ptr<const Program> load_graph_shared(GraphCache* cache, const std::string& path,
+                                                 const std::vector<ParameterOverride>& overrides,
+                                                 bool print_warnings) {
+    if (cache) return cache->get(path, overrides, print_warnings);
+    return load_graph(path, print_warnings, overrides);
+}
+
+}  // namespace texgraph::cli

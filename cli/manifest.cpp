@@ -1,0 +1,762 @@
+#include "manifest.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "bake/material.hpp"
+#include "common.hpp"
+#include "graph/json.hpp"
+#include "graph/parameters.hpp"
+#include "image/image_io.hpp"
+#include "mip/dds.hpp"
+#include "mip/mip_pyramid.hpp"
+#include "volume/vdb.hpp"
+
+namespace texgraph::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxSide = 65536;
+constexpr int kMaxTiles = 256;  // per side
+
+/// The fields a job (and "defaults") may have.
+const std::vector<std::string> kJobFields = {
+    "graph",      "name",       "size",          "output",        "outputs",         "set",
+    "grid",       "seed",       "tiles",         "region",        "bit_depth",       "profile",
+    "mips",       "mip_filter", "mip_mode",      "wrap",          "dds_format",      "level_files",
+    "tile_size",  "bounds",     "volume_format", "vdb_tolerance", "vdb_compression", "vdb_half",
+    "slab_depth", "description"};
+/// Placeholders of "output" that the batch fills in ({output} is the bake's own).
+const std::vector<std::string> kPlaceholders = {"name", "job", "seed", "tile", "tile_x", "tile_y"};
+
+/// The shortest text that reads back as the same double.
+std::string number_text(double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+/// A value as JSON text (for --set): numbers as written back exactly, strings quoted.
+std::string value_json(const JsonValue& v) {
+    switch (v.kind) {
+        case JsonValue::Kind::Number:
+            return number_text(v.number);
+        case JsonValue::Kind::Bool:
+            return v.boolean ? "true" : "false";
+        case JsonValue::Kind::String:
+            return nlohmann::json(v.string).dump();
+        case JsonValue::Kind::Array: {
+            std::string s = "[";
+            for (size_t i = 0; i < v.items.size(); ++i) s += (i ? "," : "") + value_json(v.items[i]);
+            return s + "]";
+        }
+        default:
+            return "null";
+    }
+}
+
+/// A value as it goes into a file name: strings as they are, arrays joined with '_'.
+std::string value_placeholder(const JsonValue& v) {
+    if (v.is_string()) return v.string;
+    if (v.is_array()) {
+        std::string s;
+        for (size_t i = 0; i < v.items.size(); ++i) s += (i ? "_" : "") + value_placeholder(v.items[i]);
+        return s;
+    }
+    return value_json(v);
+}
+
+bool is_integer(const JsonValue& v, double lo, double hi) {
+    return v.is_number() && v.integral && v.number >= lo && v.number <= hi;
+}
+
+/// A manifest job's fields: the defaults', replaced by the job's own ("set" merges).
+struct Fields {
+    std::map<std::string, const JsonMember*> members;
+    std::vector<const JsonMember*> set;  // in order: the defaults', then the job's new names
+    const JsonValue* get(const std::string& key) const {
+        const auto it = members.find(key);
+        return it == members.end() ? nullptr : &it->second->value;
+    }
+};
+
+class ManifestReader {
+public:
+    ManifestReader(std::string path, OutputNames names)
+        : m_path(std::move(path)), m_diags(m_path), m_output_names(std::move(names)) {}
+
+    std::optional<std::vector<BatchJob>> read();
+
+private:
+    void error(SourceLoc loc, const std::string& where, const std::string& message) {
+        m_diags.error(loc, where + message);
+    }
+    void check_fields(const JsonValue& object, const std::string& where);
+    void expand(const Fields& f, size_t source, SourceLoc loc);
+    std::string resolve(const std::string& p) const {
+        if (fs::path(p).is_absolute() || m_folder.empty()) return fs::path(p).lexically_normal().string();
+        return (m_folder / p).lexically_normal().string();
+    }
+
+    std::string m_path;
+    fs::path m_folder;
+    Diagnostics m_diags;
+    OutputNames m_output_names;
+    std::map<std::string, std::optional<std::vector<std::string>>> m_names;  // by graph
+    std::vector<BatchJob> m_jobs;
+    bool m_too_many = false;
+};
+
+void ManifestReader::check_fields(const JsonValue& object, const std::string& where) {
+    for (const auto& m : object.members)
+        if (std::find(kJobFields.begin(), kJobFields.end(), m.key) == kJobFields.end())
+            error(m.key_loc, where, "unknown field '" + m.key + "'" + did_you_mean(m.key, kJobFields));
+}
+
+std::optional<std::vector<BatchJob>> ManifestReader::read() {
+    m_folder = fs::path(m_path).parent_path();
+    std::string text;
+    {
+        std::error_code ec;
+        const auto status = fs::status(m_path, ec);
+        if (ec || !fs::exists(status)) {
+            print_error(m_path + ": cannot open the manifest: no such file");
+            return std::nullopt;
+        }
+        if (!fs::is_regular_file(status)) {
+            print_error(m_path + ": not a regular file");
+            return std::nullopt;
+        }
+        if (fs::file_size(m_path, ec) > kMaxManifestBytes) {
+            print_error(m_path + ": manifests are at most 16 MiB");
+            return std::nullopt;
+        }
+        std::ifstream in(m_path, std::ios::binary);
+        std::ostringstream s;
+        s << in.rdbuf();
+        if (!in || in.bad()) {
+            print_error(m_path + ": cannot read the manifest");
+            return std::nullopt;
+        }
+        text = s.str();
+    }
+    JsonError jerr;
+    const auto root = parse_json(text, jerr);
+    if (!root) {
+        m_diags.error(jerr.loc, jerr.message);
+        std::cerr << m_diags.format();
+        return std::nullopt;
+    }
+    if (!root->is_object()) {
+        m_diags.error(root->loc, "a manifest is a JSON object {\"texgraph_batch\": 1, \"jobs\": [...]}");
+        std::cerr << m_diags.format();
+        return std::nullopt;
+    }
+    const std::vector<std::string> top = {"texgraph_batch", "defaults", "jobs", "description"};
+    for (const auto& m : root->members)
+        if (std::find(top.begin(), top.end(), m.key) == top.end())
+            error(m.key_loc, "", "unknown field '" + m.key + "'" + did_you_mean(m.key, top));
+    const auto* version = root->find("texgraph_batch");
+    if (!version)
+        error(root->loc, "", "missing \"texgraph_batch\": 1 (the manifest format's version)");
+    else if (!is_integer(version->value, 1, 1))
+        error(version->value.loc, "", "\"texgraph_batch\" must be 1, got " + version->value.describe());
+    const JsonValue* defaults = nullptr;
+    if (const auto* d = root->find("defaults")) {
+        if (!d->value.is_object())
+            error(d->value.loc, "",
+                  "\"defaults\" must be an object of job fields, got " + d->value.describe());
+        else
+            defaults = &d->value;
+    }
+    if (defaults) check_fields(*defaults, "defaults: ");
+    const auto* jobs = root->find("jobs");
+    if (!jobs) {
+        error(root->loc, "", "missing \"jobs\" (an array of jobs)");
+    } else if (!jobs->value.is_array() || jobs->value.items.empty()) {
+        error(jobs->value.loc, "",
+              "\"jobs\" must be a non-empty array of jobs, got " + jobs->value.describe());
+    } else {
+        for (size_t k = 0; k < jobs->value.items.size(); ++k) {
+            const JsonValue& job = jobs->value.items[k];
+            const std::string where = "jobs[" + std::to_string(k) + "]: ";
+            if (!job.is_object()) {
+                error(job.loc, where, "a job is an object of fields, got " + job.describe());
+                continue;
+            }
+            check_fields(job, where);
+            Fields f;
+            auto add = [&](const JsonValue& object) {
+                for (const auto& m : object.members) {
+                    if (m.key != "set") {
+                        f.members[m.key] = &m;
+                        continue;
+                    }
+                    if (!m.value.is_object()) continue;  // reported in expand
+                    for (const auto& p : m.value.members) {
+                        auto it = std::find_if(f.set.begin(), f.set.end(),
+                                               [&](const JsonMember* q) { return q->key == p.key; });
+                        if (it == f.set.end())
+                            f.set.push_back(&p);
+                        else
+                            *it = &p;
+                    }
+                    f.members["set"] = &m;
+                }
+            };
+            if (defaults) add(*defaults);
+            add(job);
+            expand(f, k, job.loc);
+            if (m_too_many) break;
+        }
+    }
+    if (m_diags.has_errors()) {
+        std::cerr << m_diags.format();
+        return std::nullopt;
+    }
+    // Two jobs writing one file: the later one is the error, with both named. A key with
+    // {output} stands for every file name in its folder that starts and ends as it does.
+    std::map<std::string, size_t> concrete;                                        // key -> job
+    std::map<std::string, std::vector<std::pair<std::string, size_t>>> wildcards;  // prefix -> (suffix, job)
+    auto clash = [&](size_t a, size_t b, const std::string& file) {
+        const BatchJob& j = m_jobs[std::max(a, b)];
+        const BatchJob& o = m_jobs[std::min(a, b)];
+        if (m_diags.error_count() < 20)
+            error(j.loc, "jobs[" + std::to_string(j.source) + "]: ",
+                  "expanded job " + std::to_string(j.index) + " writes " + file + ", as expanded job " +
+                      std::to_string(o.index) + " (jobs[" + std::to_string(o.source) +
+                      "]) does; put {job}, {seed}, {tile} or a parameter's {NAME} in \"output\"");
+    };
+    for (const BatchJob& j : m_jobs)
+        for (const auto& key : j.output_keys) {
+            const size_t p = key.find("{output}");
+            if (p == std::string::npos) {
+                if (const auto [it, added] = concrete.emplace(key, j.index); !added)
+                    clash(it->second, j.index, key);
+                continue;
+            }
+            auto& list = wildcards[key.substr(0, p)];
+            const std::string suffix = key.substr(p + 8);
+            const auto it =
+                std::find_if(list.begin(), list.end(), [&](const auto& w) { return w.first == suffix; });
+            if (it != list.end())
+                clash(it->second, j.index, key);
+            else
+                list.emplace_back(suffix, j.index);
+        }
+    for (const auto& [key, job] : concrete) {
+        const size_t slash = key.rfind('/');
+        for (size_t len = slash == std::string::npos ? 0 : slash + 1; len <= key.size(); ++len) {
+            const auto it = wildcards.find(key.substr(0, len));
+            if (it == wildcards.end()) continue;
+            for (const auto& [suffix, other] : it->second)
+                if (key.size() >= len + suffix.size() &&
+                    key.compare(key.size() - suffix.size(), suffix.size(), suffix) == 0)
+                    clash(other, job, key);
+        }
+    }
+    if (m_diags.has_errors()) {
+        std::cerr << m_diags.format();
+        return std::nullopt;
+    }
+    return std::move(m_jobs);
+}
+
+void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
+    const std::string where = "jobs[" + std::to_string(source) + "]: ";
+    const size_t errors_before = m_diags.error_count();
+    auto field_error = [&](const std::string& field, const std::string& message) {
+        const auto it = f.members.find(field);
+        error(it == f.members.end() ? loc : it->second->value.loc, where, "field '" + field + "' " + message);
+    };
+    auto string_field = [&](const std::string& field, std::string& out) {
+        const JsonValue* v = f.get(field);
+        if (!v) return false;
+        if (!v->is_string()) {
+            field_error(field, "must be a string, got " + v->describe());
+            return false;
+        }
+        out = v->string;
+        return true;
+    };
+    auto bool_field = [&](const std::string& field, bool& out) {
+        const JsonValue* v = f.get(field);
+        if (!v) return;
+        if (!v->is_bool())
+            field_error(field, "must be true or false, got " + v->describe());
+        else
+            out = v->boolean;
+    };
+    auto choice_field = [&](const std::string& field, std::string& out,
+                            const std::vector<std::string>& choices, bool number_ok = false) {
+        const JsonValue* v = f.get(field);
+        if (!v) return;
+        std::string s;
+        if (number_ok && v->is_number())
+            s = value_json(*v);
+        else if (v->is_string())
+            s = v->string;
+        std::string all;
+        for (const auto& c : choices) all += (all.empty() ? "" : ", ") + c;
+        if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
+            field_error(field, "must be one of " + all + ", got " + v->describe());
+            return;
+        }
+        out = s;
+    };
+
+    BakeArgs a;
+    std::string graph;
+    if (!f.get("graph"))
+        error(loc, where, "missing field 'graph' (the graph file, relative to the manifest)");
+    else if (string_field("graph", graph) && graph.empty())
+        field_error("graph", "must name a graph file");
+    a.graph = graph.empty() ? "" : resolve(graph);
+    std::string output;
+    if (!f.get("output"))
+        error(loc, where, "missing field 'output' (the output path, e.g. \"out/{name}_{seed}.png\")");
+    else if (string_field("output", output) && output.empty())
+        field_error("output", "must be a path");
+
+    // Size: 512, "512x256", "64x64x64" or [512, 256].
+    int sides[3] = {512, 512, 0};
+    int nsides = 1;
+    if (const JsonValue* v = f.get("size")) {
+        std::vector<double> n;
+        bool ok = true;
+        if (v->is_number()) {
+            n = {v->number};
+            ok = v->integral;
+        } else if (v->is_array()) {
+            for (const auto& e : v->items) {
+                n.push_back(e.number);
+                ok = ok && e.is_number() && e.integral;
+            }
+        } else if (v->is_string()) {
+            std::string t = v->string;
+            size_t p = 0;
+            while (ok) {
+                const size_t x = t.find('x', p);
+                const std::string part = t.substr(p, x == std::string::npos ? std::string::npos : x - p);
+                ok = !part.empty() && part.size() <= 6 &&
+                     part.find_first_not_of("0123456789") == std::string::npos;
+                if (ok) n.push_back(std::stod(part));
+                if (x == std::string::npos) break;
+                p = x + 1;
+            }
+        } else {
+            ok = false;
+        }
+        ok = ok && !n.empty() && n.size() <= 3;
+        for (double d : n) ok = ok && d >= 1 && d <= kMaxSide;
+        if (!ok) {
+            field_error(
+                "size",
+                "must be W, WxH or WxHxD (a number, a string \"1024x512\" or an array [1024, 512]) with "
+                "sides in [1, " +
+                    std::to_string(kMaxSide) + "], got " + v->describe());
+        } else {
+            nsides = static_cast<int>(n.size());
+            for (int k = 0; k < nsides; ++k) sides[k] = static_cast<int>(n[k]);
+            if (nsides == 1) sides[1] = sides[0];
+        }
+    }
+    const bool volume = nsides == 3;
+    a.size = std::to_string(sides[0]) + (nsides == 1 ? "" : "x" + std::to_string(sides[1])) +
+             (volume ? "x" + std::to_string(sides[2]) : "");
+
+    // Outputs of the graph to bake.
+    if (const JsonValue* v = f.get("outputs")) {
+        bool ok = v->is_array() && !v->items.empty();
+        if (ok)
+            for (const auto& e : v->items) {
+                ok = ok && e.is_string() && !e.string.empty();
+                if (ok) a.outputs.push_back(e.string);
+            }
+        if (!ok) field_error("outputs", "must be a non-empty array of output names, got " + v->describe());
+    }
+
+    // Name: {name}, default the graph file's name without extension.
+    std::string name = fs::path(graph).stem().string();
+    if (string_field("name", name)) {
+        if (name.empty() || name.size() > 128 ||
+            name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+                std::string::npos)
+            field_error("name",
+                        "must be letters, digits, '_', '-' and '.' (at most 128), got \"" + name + "\"");
+    }
+
+    // Bake flags.
+    {
+        std::vector<std::string> depths = {"8", "16", "half", "float"};
+        choice_field("bit_depth", a.bit_depth, depths, true);
+        std::vector<std::string> profiles;
+        for (ExportProfile p : all_profiles()) profiles.push_back(profile_name(p));
+        choice_field("profile", a.profile, profiles);
+        bool_field("mips", a.mips);
+        bool_field("level_files", a.level_files);
+        choice_field("mip_filter", a.mip_filter, {"box", "triangle", "kaiser", "lanczos3"});
+        choice_field("mip_mode", a.mip_mode, {"filter", "rebake"});
+        choice_field("wrap", a.wrap, {"repeat", "clamp", "mirror"});
+        choice_field("dds_format", a.dds_format, {"rgba8", "rgba8_srgb", "rgba16f", "r16"});
+        choice_field("volume_format", a.volume.format, {"vdb", "atlas", "stack", "dds"});
+        choice_field("vdb_compression", a.volume.compression, {"none", "zip", "blosc"});
+        bool_field("vdb_half", a.volume.half);
+        if (const JsonValue* v = f.get("tile_size")) {
+            if (!is_integer(*v, 1, 4096))
+                field_error("tile_size", "must be an integer in [1, 4096], got " + v->describe());
+            else
+                a.tile_size = static_cast<int>(v->number);
+        }
+        if (const JsonValue* v = f.get("slab_depth")) {
+            if (!is_integer(*v, 1, 65536))
+                field_error("slab_depth", "must be an integer in [1, 65536], got " + v->describe());
+            else
+                a.volume.slab_depth = static_cast<int>(v->number);
+        }
+        if (const JsonValue* v = f.get("vdb_tolerance")) {
+            if (!v->is_number() || v->number < 0)
+                field_error("vdb_tolerance", "must be a number >= 0, got " + v->describe());
+            else
+                a.volume.tolerance = value_json(*v);
+        }
+        if (const JsonValue* v = f.get("bounds")) {
+            bool ok = v->is_array() && v->items.size() == 6;
+            std::string s;
+            for (size_t k = 0; ok && k < 6; ++k) {
+                ok = v->items[k].is_number();
+                s += (k ? "," : "") + value_json(v->items[k]);
+            }
+            if (!ok)
+                field_error("bounds",
+                            "must be an array of 6 numbers [x0, y0, z0, x1, y1, z1], got " + v->describe());
+            else
+                a.volume.bounds = s;
+        }
+        const char* volume_only[] = {"bounds",          "volume_format", "vdb_tolerance",
+                                     "vdb_compression", "vdb_half",      "slab_depth"};
+        for (const char* k : volume_only)
+            if (!volume && f.get(k)) field_error(k, "applies to 3D bakes (a \"size\" of WxHxD)");
+        const char* flat_only[] = {"profile", "region", "tiles"};
+        for (const char* k : flat_only)
+            if (volume && f.get(k)) field_error(k, "applies to 2D bakes (a \"size\" of W or WxH)");
+    }
+
+    // Region or tiles.
+    std::vector<std::array<int, 4>> regions;  // empty: the whole image
+    int tile_columns = 0;
+    if (const JsonValue* v = f.get("region")) {
+        bool ok = v->is_array() && v->items.size() == 4;
+        std::array<int, 4> r{};
+        for (size_t k = 0; ok && k < 4; ++k) {
+            ok = is_integer(v->items[k], 0, kMaxSide);
+            if (ok) r[k] = static_cast<int>(v->items[k].number);
+        }
+        ok = ok && r[0] < r[2] && r[1] < r[3] && r[2] <= sides[0] && r[3] <= sides[1];
+        if (!ok)
+            field_error("region",
+                        "must be [x0, y0, x1, y1] with 0 <= x0 < x1 <= " + std::to_string(sides[0]) +
+                            " and 0 <= y0 < y1 <= " + std::to_string(sides[1]) +
+                            " (pixels of the \"size\" image), got " + v->describe());
+        else
+            regions.push_back(r);
+    }
+    if (const JsonValue* v = f.get("tiles")) {
+        int cols = 0, rows = 0;
+        if (is_integer(*v, 1, kMaxTiles)) {
+            cols = rows = static_cast<int>(v->number);
+        } else if (v->is_array() && v->items.size() == 2 && is_integer(v->items[0], 1, kMaxTiles) &&
+                   is_integer(v->items[1], 1, kMaxTiles)) {
+            cols = static_cast<int>(v->items[0].number);
+            rows = static_cast<int>(v->items[1].number);
+        }
+        if (cols == 0) {
+            field_error("tiles", "must be N or [columns, rows], each an integer in [1, " +
+                                     std::to_string(kMaxTiles) + "], got " + v->describe());
+        } else if (f.get("region")) {
+            field_error("tiles", "and \"region\" do not combine: tiles are regions");
+        } else if (cols > sides[0] || rows > sides[1]) {
+            field_error("tiles", "asks for more tiles than the " + a.size + " image has pixels");
+        } else {
+            regions.clear();
+            tile_columns = cols;
+            for (int ty = 0; ty < rows; ++ty)
+                for (int tx = 0; tx < cols; ++tx)
+                    regions.push_back({static_cast<int>(int64_t{sides[0]} * tx / cols),
+                                       static_cast<int>(int64_t{sides[1]} * ty / rows),
+                                       static_cast<int>(int64_t{sides[0]} * (tx + 1) / cols),
+                                       static_cast<int>(int64_t{sides[1]} * (ty + 1) / rows)});
+        }
+    }
+
+    // Seeds: none (the graph's own), one, or an inclusive range.
+    std::vector<std::optional<int64_t>> seeds = {std::nullopt};
+    if (const JsonValue* v = f.get("seed")) {
+        const double max = static_cast<double>(kMaxSeed);
+        const std::string range = "[0, " + std::to_string(kMaxSeed) + "]";
+        if (is_integer(*v, 0, max)) {
+            seeds = {static_cast<int64_t>(v->number)};
+        } else if (v->is_object()) {
+            const auto* from = v->find("from");
+            const auto* to = v->find("to");
+            for (const auto& m : v->members)
+                if (m.key != "from" && m.key != "to")
+                    error(m.key_loc, where,
+                          "field 'seed': unknown field '" + m.key + "' (a range has \"from\" and \"to\")");
+            if (!from || !to) {
+                field_error("seed", "a range needs \"from\" and \"to\": {\"from\": 1, \"to\": 500}");
+            } else if (!is_integer(from->value, 0, max) || !is_integer(to->value, 0, max)) {
+                error((is_integer(from->value, 0, max) ? to : from)->value.loc, where,
+                      "field 'seed': \"from\" and \"to\" must be integers in " + range + ", got " +
+                          (is_integer(from->value, 0, max) ? to : from)->value.describe());
+            } else if (to->value.number < from->value.number) {
+                error(to->value.loc, where,
+                      "field 'seed': \"to\" must be at least \"from\" (" + value_json(from->value) +
+                          "), got " + value_json(to->value));
+            } else {
+                seeds.clear();
+                const auto lo = static_cast<int64_t>(from->value.number),
+                           hi = static_cast<int64_t>(to->value.number);
+                if (hi - lo >= static_cast<int64_t>(kMaxBatchJobs)) {
+                    field_error("seed", "expands into " + std::to_string(hi - lo + 1) +
+                                            " jobs, more than the " + std::to_string(kMaxBatchJobs) +
+                                            " a manifest may have");
+                    m_too_many = true;
+                    return;
+                }
+                for (int64_t s = lo; s <= hi; ++s) seeds.push_back(s);
+            }
+        } else {
+            field_error("seed", "must be an integer in " + range +
+                                    " or a range {\"from\": 1, \"to\": 500}, got " + v->describe());
+        }
+    }
+
+    // Parameters: "set" (one value each) and "grid" (a list each, expanded).
+    auto parameter_value_ok = [&](const JsonValue& v) {
+        if (v.is_number() || v.is_bool() || v.is_string()) return true;
+        if (!v.is_array() || v.items.empty() || v.items.size() > 4) return false;
+        for (const auto& e : v.items)
+            if (!e.is_number()) return false;
+        return true;
+    };
+    if (const JsonValue* v = f.get("set"); v && !v->is_object())
+        field_error("set",
+                    "must be an object of parameter values {\"roughness\": 0.4}, got " + v->describe());
+    std::map<std::string, const JsonValue*> fixed;
+    for (const JsonMember* m : f.set) {
+        if (m->key == "seed") {
+            error(m->key_loc, where,
+                  "field 'set': the graph seed is the job's \"seed\" field, not a parameter");
+            continue;
+        }
+        if (!parameter_value_ok(m->value)) {
+            error(m->value.loc, where,
+                  "field 'set': parameter '" + m->key +
+                      "' must be a number, true/false, a string or an array of "
+                      "1 to 4 numbers, got " +
+                      m->value.describe());
+            continue;
+        }
+        fixed[m->key] = &m->value;
+    }
+    std::vector<const JsonMember*> grid;
+    if (const JsonValue* v = f.get("grid")) {
+        if (!v->is_object() || v->members.empty()) {
+            field_error("grid",
+                        "must be an object of value lists {\"roughness\": [0.2, 0.5]}, got " + v->describe());
+        } else {
+            for (const auto& m : v->members) {
+                if (m.key == "seed") {
+                    error(m.key_loc, where,
+                          "field 'grid': seeds go in the job's \"seed\" field as a range {\"from\": 1, "
+                          "\"to\": 10}");
+                    continue;
+                }
+                bool ok = m.value.is_array() && !m.value.items.empty();
+                for (const auto& e : m.value.items) ok = ok && parameter_value_ok(e);
+                if (!ok) {
+                    error(m.value.loc, where,
+                          "field 'grid': parameter '" + m.key +
+                              "' must be a non-empty array of values, got " + m.value.describe());
+                    continue;
+                }
+                fixed.erase(m.key);  // the grid's values replace a "set" one
+                grid.push_back(&m);
+            }
+        }
+    }
+
+    // Placeholders in "output": each must be one the job has.
+    bool has_output_placeholder = false;
+    for (size_t p = output.find('{'); p != std::string::npos; p = output.find('{', p + 1)) {
+        const size_t e = output.find('}', p);
+        if (e == std::string::npos) break;
+        const std::string key = output.substr(p + 1, e - p - 1);
+        if (key == "output") {
+            has_output_placeholder = true;
+            continue;
+        }
+        const bool builtin =
+            std::find(kPlaceholders.begin(), kPlaceholders.end(), key) != kPlaceholders.end();
+        bool param = fixed.count(key) > 0;
+        for (const auto* g : grid) param = param || g->key == key;
+        if (!builtin && !param) {
+            std::string all = "{name}, {job}, {output}";
+            if (f.get("seed")) all += ", {seed}";
+            if (tile_columns) all += ", {tile}, {tile_x}, {tile_y}";
+            for (const auto& [k, unused] : fixed) all += ", {" + k + "}";
+            for (const auto* g : grid) all += ", {" + g->key + "}";
+            field_error("output", "has an unknown placeholder {" + key + "} (this job has " + all + ")");
+        } else if (key == "seed" && !f.get("seed")) {
+            field_error("output", "has {seed} but the job has no \"seed\"");
+        } else if (key.rfind("tile", 0) == 0 && builtin && !tile_columns) {
+            field_error("output", "has {" + key + "} but the job has no \"tiles\"");
+        }
+    }
+    if (m_diags.error_count() > errors_before) return;
+
+    // How many: checked before expanding.
+    size_t count = seeds.size() * std::max<size_t>(regions.size(), 1);
+    for (const auto* g : grid) {
+        count *= g->value.items.size();
+        if (count > kMaxBatchJobs) break;
+    }
+    if (count > kMaxBatchJobs || m_jobs.size() + count > kMaxBatchJobs) {
+        error(loc, where,
+              "expands into " +
+                  (count > kMaxBatchJobs ? "more than " + std::to_string(kMaxBatchJobs)
+                                         : std::to_string(count)) +
+                  " jobs; a manifest may have at most " + std::to_string(kMaxBatchJobs) + " in all");
+        m_too_many = true;
+        return;
+    }
+
+    a.name = volume ? "" : name;  // 3D bakes take no --name; {name} is filled in here
+    // What {output} becomes, when the graph says.
+    std::vector<std::string> output_names = a.outputs;
+    if (has_output_placeholder && output_names.empty() && a.profile.empty() && m_output_names) {
+        auto it = m_names.find(a.graph);
+        if (it == m_names.end()) it = m_names.emplace(a.graph, m_output_names(a.graph)).first;
+        if (it->second) output_names = *it->second;
+    }
+    std::vector<size_t> pick(grid.size(), 0);
+    for (const auto& seed : seeds) {
+        std::fill(pick.begin(), pick.end(), 0);
+        for (bool more = true; more;) {
+            // This combination's parameters, by name.
+            std::map<std::string, const JsonValue*> values = fixed;
+            for (size_t g = 0; g < grid.size(); ++g) values[grid[g]->key] = &grid[g]->value.items[pick[g]];
+            for (size_t t = 0; t < std::max<size_t>(regions.size(), 1); ++t) {
+                BatchJob j;
+                j.index = m_jobs.size();
+                j.source = source;
+                j.loc = loc;
+                j.name = name;
+                j.seed = seed;
+                j.args = a;
+                std::string path = replace_all(output, "{name}", name);
+                path = replace_all(path, "{job}", std::to_string(j.index));
+                if (seed) path = replace_all(path, "{seed}", std::to_string(*seed));
+                for (const auto& [k, v] : values) {
+                    j.parameters.emplace_back(k, value_json(*v));
+                    j.args.sets.push_back(k + "=" + value_json(*v));
+                    path = replace_all(path, "{" + k + "}", value_placeholder(*v));
+                }
+                if (seed) j.args.sets.push_back("seed=" + std::to_string(*seed));
+                if (!regions.empty()) {
+                    const auto& r = regions[t];
+                    j.args.region = std::to_string(r[0]) + "," + std::to_string(r[1]) + "," +
+                                    std::to_string(r[2]) + "," + std::to_string(r[3]);
+                    if (tile_columns) {
+                        j.tile = static_cast<int>(t);
+                        path = replace_all(path, "{tile}", std::to_string(t));
+                        path =
+                            replace_all(path, "{tile_x}", std::to_string(static_cast<int>(t) % tile_columns));
+                        path =
+                            replace_all(path, "{tile_y}", std::to_string(static_cast<int>(t) / tile_columns));
+                    }
+                }
+                j.args.output_path = resolve(path);
+                // The files it writes, for the same-path check.
+                const std::string abs = fs::absolute(j.args.output_path).lexically_normal().string();
+                if (!a.profile.empty() && !has_output_placeholder) {
+                    j.output_keys.push_back((fs::path(abs) / "{output}").string());
+                } else if (has_output_placeholder && !output_names.empty()) {
+                    for (const auto& o : output_names)
+                        j.output_keys.push_back(replace_all(abs, "{output}", o));
+                } else {
+                    j.output_keys.push_back(abs);
+                }
+                m_jobs.push_back(std::move(j));
+            }
+            // Next combination: the last key fastest.
+            more = false;
+            for (size_t g = grid.size(); g-- > 0;) {
+                if (++pick[g] < grid[g]->value.items.size()) {
+                    more = true;
+                    break;
+                }
+                pick[g] = 0;
+            }
+        }
+    }
+}
+
+/// A word for a shell command line, quoted when it needs to be.
+std::string shell_word(const std::string& s) {
+    if (!s.empty() &&
+        s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/=:+@%") ==
+            std::string::npos)
+        return s;
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+}  // namespace
+
+std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, const OutputNames& output_names) {
+    return ManifestReader(path, output_names).read();
+}
+
+std::string bake_command_line(const BatchJob& job) {
+    const BakeArgs& a = job.args;
+    std::string s = "texgraph bake " + shell_word(a.graph) + " --size " + a.size;
+    auto flag = [&](const char* name, const std::string& value, const std::string& unset = "") {
+        if (value != unset) s += std::string(" ") + name + " " + shell_word(value);
+    };
+    flag("--name", a.name);
+    for (const auto& set : a.sets) flag("--set", set);
+    for (const auto& o : a.outputs) flag("--output", o);
+    flag("--region", a.region);
+    flag("--bit-depth", a.bit_depth);
+    flag("--profile", a.profile);
+    if (a.mips) s += " --mips";
+    flag("--mip-filter", a.mip_filter, "box");
+    flag("--mip-mode", a.mip_mode, "filter");
+    flag("--wrap", a.wrap);
+    flag("--dds-format", a.dds_format);
+    if (a.level_files) s += " --level-files";
+    flag("--tile-size", std::to_string(a.tile_size), "64");
+    flag("--bounds", a.volume.bounds);
+    flag("--volume-format", a.volume.format);
+    flag("--vdb-tolerance", a.volume.tolerance);
+    flag("--vdb-compression", a.volume.compression);
+    if (a.volume.half) s += " --vdb-half";
+    flag("--slab-depth", std::to_string(a.volume.slab_depth), "0");
+    s += " -o " + shell_word(a.output_path);
+    return s;
+}
+
+}  // namespace texgraph::cli
