@@ -218,6 +218,11 @@ std::optional<std::vector<BatchJob>> ManifestReader::read() {
             add(job);
             expand(f, k, job.loc);
             if (m_too_many) break;
+            if (m_diags.error_count() >= 100) {
+                error(job.loc, "",
+                      "too many errors; the jobs after jobs[" + std::to_string(k) + "] were not checked");
+                break;
+            }
         }
     }
     if (m_diags.has_errors()) {

@@ -215,7 +215,7 @@ OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const 
     OIIO::ImageSpec spec(img.width, img.height, img.channels, type_for(options.depth));
     spec.attribute("oiio:ColorSpace", options.srgb && integer ? "sRGB" : "Linear");
     spec.attribute("Software", "texgraph");
-    spec.attribute("DateTime", file_date_time());
+    if (format.name == "OpenEXR" || format.name == "TIFF") spec.attribute("DateTime", file_date_time());
     if (img.channels == 4) spec.alpha_channel = 3;
     if (options.unassociated_alpha) spec.attribute("oiio:UnassociatedAlpha", 1);
     for (const auto& [k, v] : options.metadata) spec.attribute(k, v);

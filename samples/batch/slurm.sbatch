@@ -1,8 +1,10 @@
 #!/bin/bash
 # A Slurm job array: 8 tasks, each bakes one shard of the manifest.
-#   sbatch samples/batch/slurm.sbatch
-# SLURM_ARRAY_TASK_ID runs 0..7 (--array=0-7), SLURM_ARRAY_TASK_COUNT is 8: texgraph's
-# shards are 0-based, so they go straight into --shard.
+#   sbatch samples/batch/slurm.sbatch                 (from the repository root)
+#   sbatch --array=3,5 samples/batch/slurm.sbatch     (rerun shards 3 and 5 only)
+# --array=0-7 makes SLURM_ARRAY_TASK_ID 0..7; texgraph's shards are 0-based, so it goes
+# straight into --shard. N is written out (not SLURM_ARRAY_TASK_COUNT) so that a rerun of
+# some tasks still slices the manifest into 8.
 #SBATCH --job-name=texgraph-variants
 #SBATCH --array=0-7
 #SBATCH --cpus-per-task=4
@@ -10,7 +12,9 @@
 #SBATCH --time=00:30:00
 #SBATCH --output=logs/texgraph-%A_%a.out
 set -euo pipefail
+N=8
+mkdir -p reports
 texgraph batch samples/batch/variants.json \
-  --shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT}" \
+  --shard "${SLURM_ARRAY_TASK_ID}/${N}" \
   --threads "${SLURM_CPUS_PER_TASK}" --quiet \
   --report "reports/variants.${SLURM_ARRAY_TASK_ID}.json"
