@@ -57,8 +57,9 @@ int run_batch(const BatchArgs& b) {
     if (!b.max_memory.empty() && !parse_max_memory(b.max_memory)) return kExitBadInput;
     // The graphs' files are parsed once, for the same-path check and then for the bakes.
     GraphCache graphs;
-    const auto jobs =
-        read_manifest(b.manifest, [&](const std::string& graph) { return graphs.output_names(graph); });
+    const auto jobs = read_manifest(
+        b.manifest, [&](const std::string& graph) { return graphs.output_names(graph); },
+        [&](const std::string& graph) { return graphs.parameters(graph); });
     if (!jobs) return kExitBadInput;
     if (!b.report.empty()) {
         if (same_path(b.report, b.manifest)) {

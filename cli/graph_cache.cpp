@@ -60,6 +60,14 @@ std::optional<std::vector<std::string>> GraphCache::output_names(const std::stri
     return names;
 }
 
+std::optional<std::vector<ParamDecl>> GraphCache::parameters(const std::string& path) {
+    const File& f = find_file(path);
+    if (!f.graph || !f.graph->root.is_object()) return std::nullopt;
+    const auto* p = f.graph->root.find("parameters");
+    if (!p) return std::vector<ParamDecl>{};
+    return read_parameter_declarations(p->value, [](SourceLoc, const std::string&) {});
+}
+
 std::shared_ptr<const Program> GraphCache::get(const std::string& path,
                                                const std::vector<ParameterOverride>& overrides,
                                                bool print_warnings) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "graph/parameters.hpp"
 #include "graph/program.hpp"
 
 namespace texgraph::cli {
@@ -34,6 +35,10 @@ public:
     /// The names of the graph's "outputs" and "pack" entries, as the file lists them;
     /// nullopt (printing nothing) when the file cannot be read or parsed.
     std::optional<std::vector<std::string>> output_names(const std::string& path);
+
+    /// The graph's declared parameters (those with problems left out: compiling reports
+    /// them); nullopt (printing nothing) when the file cannot be read or parsed.
+    std::optional<std::vector<ParamDecl>> parameters(const std::string& path);
 
     size_t files_parsed() const { return m_files_parsed; }
     size_t programs_compiled() const { return m_programs_compiled; }

@@ -92,8 +92,11 @@ struct Fields {
 
 class ManifestReader {
 public:
-    ManifestReader(std::string path, OutputNames names)
-        : m_path(std::move(path)), m_diags(m_path), m_output_names(std::move(names)) {}
+    ManifestReader(std::string path, OutputNames names, GraphParameters parameters)
+        : m_path(std::move(path)),
+          m_diags(m_path),
+          m_output_names(std::move(names)),
+          m_parameters(std::move(parameters)) {}
 
     std::optional<std::vector<BatchJob>> read();
 
@@ -112,6 +115,8 @@ private:
     fs::path m_folder;
     Diagnostics m_diags;
     OutputNames m_output_names;
+    GraphParameters m_parameters;
+    std::map<std::string, std::optional<std::vector<ParamDecl>>> m_decls;    // by graph
     std::map<std::string, std::optional<std::vector<std::string>>> m_names;  // by graph
     std::vector<BatchJob> m_jobs;
     bool m_too_many = false;
@@ -602,6 +607,42 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
         }
     }
 
+    // Names and values against the graph's declarations, when it can be read.
+    if (m_parameters && !a.graph.empty()) {
+        auto it = m_decls.find(a.graph);
+        if (it == m_decls.end()) it = m_decls.emplace(a.graph, m_parameters(a.graph)).first;
+        if (const auto& decls = it->second) {
+            std::vector<std::string> names;
+            for (const auto& d : *decls) names.push_back(d.name);
+            auto check = [&](const JsonMember& m, const std::string& field,
+                             const std::vector<const JsonValue*>& values) {
+                const auto d = std::find_if(decls->begin(), decls->end(),
+                                            [&](const ParamDecl& p) { return p.name == m.key; });
+                if (d == decls->end()) {
+                    std::string all;
+                    for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+                    error(m.key_loc, where,
+                          "field '" + field + "': the graph " + graph + " has no parameter '" + m.key + "'" +
+                              did_you_mean(m.key, names) +
+                              (all.empty() ? " (it declares none)" : " (it has: " + all + ")"));
+                    return;
+                }
+                for (const JsonValue* v : values)
+                    if (const std::string e = check_parameter_value(*d, *v); !e.empty())
+                        error(v->loc, where, "field '" + field + "': parameter '" + m.key + "' " + e);
+            };
+            for (const JsonMember* m : f.set) {
+                const auto fx = fixed.find(m->key);
+                if (fx != fixed.end() && fx->second == &m->value) check(*m, "set", {&m->value});
+            }
+            for (const JsonMember* g : grid) {
+                std::vector<const JsonValue*> values;
+                for (const auto& v : g->value.items) values.push_back(&v);
+                check(*g, "grid", values);
+            }
+        }
+    }
+
     // Placeholders in "output": each must be one the job has.
     bool has_output_placeholder = false;
     for (size_t p = output.find('{'); p != std::string::npos; p = output.find('{', p + 1)) {
@@ -731,8 +772,9 @@ std::string shell_word(const std::string& s) {
 
 }  // namespace
 
-std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, const OutputNames& output_names) {
-    return ManifestReader(path, output_names).read();
+std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, const OutputNames& output_names,
+                                                   const GraphParameters& parameters) {
+    return ManifestReader(path, output_names, parameters).read();
 }
 
 std::string bake_command_line(const BatchJob& job) {

@@ -22,6 +22,7 @@
 
 #include "bake.hpp"
 #include "graph/diagnostics.hpp"
+#include "graph/parameters.hpp"
 
 namespace texgraph::cli {
 
@@ -54,8 +55,13 @@ struct BatchJob {
 /// packed images), or nullopt when they cannot be told; without it, or then, {output}
 /// stands for any file name in the same-path check.
 using OutputNames = std::function<std::optional<std::vector<std::string>>(const std::string& graph)>;
+/// `parameters(graph)` gives the graph's declared parameters, or nullopt when the file cannot
+/// be read (its bakes then fail on their own); with it, "set" and "grid" names and values
+/// are checked against the declarations before anything is baked.
+using GraphParameters = std::function<std::optional<std::vector<ParamDecl>>(const std::string& graph)>;
 std::optional<std::vector<BatchJob>> read_manifest(const std::string& path,
-                                                   const OutputNames& output_names = {});
+                                                   const OutputNames& output_names = {},
+                                                   const GraphParameters& parameters = {});
 
 /// The `texgraph bake` command line that bakes `job` on its own (the same files, bit for bit).
 std::string bake_command_line(const BatchJob& job);

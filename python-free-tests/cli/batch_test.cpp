@@ -209,13 +209,13 @@ TEST(Batch, BadManifestsAreLocatedAndWriteNothing) {
          "{\"texgraph_batch\": 1, \"jobs\": [{" + g + ", \"grid\": {\"grain\": [" +
              [] {
                  std::string v;
-                 for (int i = 0; i < 400; ++i) v += (i ? "," : "") + std::to_string(i);
+                 for (int i = 0; i < 400; ++i) v += (i ? "," : "") + std::to_string(1 + i * 0.05);
                  return v;
              }() +
              "], \"detail\": [1,2,3,4,5,6,7,8], \"stains\": [" +
              [] {
                  std::string v;
-                 for (int i = 0; i < 40; ++i) v += (i ? "," : "") + std::to_string(i);
+                 for (int i = 0; i < 40; ++i) v += (i ? "," : "") + std::to_string(i / 40.0);
                  return v;
              }() +
              "]}, \"output\": \"{grain}{detail}{stains}.png\"}]}",
@@ -233,6 +233,16 @@ TEST(Batch, BadManifestsAreLocatedAndWriteNothing) {
          "{\"texgraph_batch\": 1, \"defaults\": {\"szie\": 4}, \"jobs\": [{" + g +
              ", \"output\": \"a.png\"}]}",
          "\"szie\"", "defaults: unknown field 'szie' (did you mean 'size'?)"},
+        {"unknown parameter",
+         "{\"texgraph_batch\": 1, \"jobs\": [{" + g + ", \"set\": {\"grian\": 3}, \"output\": \"a.png\"}]}",
+         "\"grian\"",
+         "jobs[0]: field 'set': the graph " + kStone +
+             " has no parameter 'grian' (did you mean 'grain'?) (it has: grain, "
+             "detail, light, dark, stain, stain_mode, stains)"},
+        {"parameter out of range",
+         "{\"texgraph_batch\": 1, \"jobs\": [{" + g +
+             ", \"grid\": {\"grain\": [4, 100]}, \"output\": \"a{grain}.png\"}]}",
+         "100", "jobs[0]: field 'grid': parameter 'grain' must be a number in [1, 32], got 100"},
         {"grid value",
          "{\"texgraph_batch\": 1, \"jobs\": [{" + g + ", \"grid\": {\"grain\": 4}, \"output\": \"a.png\"}]}",
          "4}", "jobs[0]: field 'grid': parameter 'grain' must be a non-empty array of values, got 4"},
@@ -381,7 +391,8 @@ TEST(Batch, AFailedJobDoesNotStopTheOthers) {
   "jobs": [
     {"output": "out/a.png", "outputs": ["albedo"]},
     {"graph": "missing.json", "output": "out/b.png"},
-    {"grid": {"grain": [4, 100]}, "output": "out/c{grain}.png", "outputs": ["height"]},
+    {"grid": {"grain": [4]}, "output": "out/c{grain}.png", "outputs": ["height"]},
+    {"output": "out/e.png", "outputs": ["height"], "bit_depth": "float"},
     {"output": "out/d.png", "outputs": ["height"], "seed": 7}
   ]
 })");
@@ -393,7 +404,7 @@ TEST(Batch, AFailedJobDoesNotStopTheOthers) {
     EXPECT_TRUE(fs::exists(dir / "out/c4.png"));
     EXPECT_TRUE(fs::exists(dir / "out/d.png"));
     EXPECT_FALSE(fs::exists(dir / "out/b.png"));
-    EXPECT_FALSE(fs::exists(dir / "out/c100.png"));
+    EXPECT_FALSE(fs::exists(dir / "out/e.png"));
 
     const auto rep = nlohmann::json::parse(read_file(dir / "report.json"));
     EXPECT_EQ(rep["texgraph_report"], 1);
@@ -415,14 +426,14 @@ TEST(Batch, AFailedJobDoesNotStopTheOthers) {
     ASSERT_EQ(jobs[1]["errors"].size(), 1u);
     EXPECT_EQ(jobs[1]["errors"][0], "texgraph: error: " + (dir / "missing.json").string() +
                                         ": cannot open the graph file: no such file");
-    EXPECT_EQ(jobs[3]["parameters"]["grain"], 100);
-    ASSERT_GE(jobs[3]["errors"].size(), 1u);
-    EXPECT_TRUE(contains(jobs[3]["errors"][0].get<std::string>(), "--set grain=100")) << jobs[3]["errors"];
-    EXPECT_TRUE(contains(jobs[3]["errors"][0].get<std::string>(), "[1, 32]")) << jobs[3]["errors"];
+    EXPECT_EQ(jobs[2]["parameters"]["grain"], 4);
+    ASSERT_EQ(jobs[3]["errors"].size(), 1u);
+    EXPECT_EQ(jobs[3]["errors"][0],
+              "texgraph: error: " + (dir / "out/e.png").string() + ": PNG cannot store --bit-depth float");
     // The good jobs' records are those of bake --report, plus the job's expansion.
     const auto& d = jobs[4];
     EXPECT_EQ(d["seed"], 7);
-    EXPECT_EQ(d["manifest_job"], 3);
+    EXPECT_EQ(d["manifest_job"], 4);
     EXPECT_EQ(d["width"], 16);
     EXPECT_EQ(d["files"][0]["path"], (dir / "out/d.png").string());
     EXPECT_EQ(d["files"][0]["bytes"], fs::file_size(dir / "out/d.png"));
