@@ -458,4 +458,119 @@ Mesh subdivide_midpoint(const Mesh& mesh) {
     return out;
 }
 
+Mesh subdivide_loop(const Mesh& mesh) {
+    if (mesh.triangle_count() * 4 > kMaxMeshTriangles)
+        throw MeshError("subdivision: " + std::to_string(mesh.triangle_count() * 4) +
+                        " triangles, more than the " + std::to_string(kMaxMeshTriangles) + " allowed");
+    // Connectivity by position: one welded vertex for each distinct position.
+    const size_t nv = mesh.positions.size();
+    std::unordered_map<PosKey, uint32_t, PosKeyHash> ids;
+    ids.reserve(nv);
+    std::vector<uint32_t> weld(nv);
+    std::vector<glm::dvec3> wpos;
+    for (size_t i = 0; i < nv; ++i) {
+        const auto [it, inserted] =
+            ids.try_emplace(pos_key(mesh.positions[i]), static_cast<uint32_t>(wpos.size()));
+        if (inserted) wpos.emplace_back(mesh.positions[i]);
+        weld[i] = it->second;
+    }
+    // Welded edges in the order first met (so every sum below runs in a fixed order): the
+    // faces on each and the sum of their opposite vertices. Triangles with two corners at
+    // one position are no faces of the surface.
+    struct Edge {
+        uint32_t a, b;
+        int faces = 0;
+        glm::dvec3 opposite{0.0};
+    };
+    std::vector<Edge> edges;
+    std::unordered_map<uint64_t, uint32_t> edge_of;
+    edge_of.reserve(mesh.indices.size());
+    auto key = [](uint32_t a, uint32_t b) { return (uint64_t{std::min(a, b)} << 32) | std::max(a, b); };
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t w[3] = {weld[mesh.indices[t]], weld[mesh.indices[t + 1]], weld[mesh.indices[t + 2]]};
+        if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) continue;
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = w[k], b = w[(k + 1) % 3], c = w[(k + 2) % 3];
+            const auto [it, inserted] = edge_of.try_emplace(key(a, b), static_cast<uint32_t>(edges.size()));
+            if (inserted) edges.push_back({std::min(a, b), std::max(a, b)});
+            Edge& e = edges[it->second];
+            ++e.faces;
+            e.opposite += wpos[c];
+        }
+    }
+    // Even (old) vertices: Loop's vertex mask inside, the boundary mask on a boundary.
+    const size_t nw = wpos.size();
+    std::vector<glm::dvec3> ring(nw, glm::dvec3(0.0)), border(nw, glm::dvec3(0.0));
+    std::vector<int> valence(nw, 0), borders(nw, 0);
+    for (const Edge& e : edges) {
+        ring[e.a] += wpos[e.b];
+        ring[e.b] += wpos[e.a];
+        ++valence[e.a];
+        ++valence[e.b];
+        if (e.faces != 2) {
+            border[e.a] += wpos[e.b];
+            border[e.b] += wpos[e.a];
+            ++borders[e.a];
+            ++borders[e.b];
+        }
+    }
+    std::vector<glm::vec3> even(nw);
+    for (size_t i = 0; i < nw; ++i) {
+        glm::dvec3 p = wpos[i];
+        if (borders[i] == 0 && valence[i] > 0) {
+            const double n = valence[i];
+            const double c = 0.375 + 0.25 * std::cos(2.0 * 3.14159265358979323846 / n);
+            const double beta = (0.625 - c * c) / n;
+            p = (1.0 - n * beta) * wpos[i] + beta * ring[i];
+        } else if (borders[i] == 2) {
+            p = 0.75 * wpos[i] + 0.125 * border[i];
+        }
+        even[i] = glm::vec3(p);
+    }
+    auto odd = [&](uint32_t wa, uint32_t wb) {
+        if (wa == wb) return glm::vec3(wpos[wa]);
+        const auto it = edge_of.find(key(wa, wb));
+        if (it == edge_of.end() || edges[it->second].faces != 2)
+            return glm::vec3(0.5 * (wpos[wa] + wpos[wb]));
+        return glm::vec3(0.375 * (wpos[wa] + wpos[wb]) + 0.125 * edges[it->second].opposite);
+    };
+
+    // The new mesh: each vertex keeps its uvs, each (unwelded) edge gets one new vertex.
+    Mesh out;
+    out.positions.resize(nv);
+    for (size_t i = 0; i < nv; ++i) out.positions[i] = even[weld[i]];
+    out.uvs = mesh.uvs;
+    std::unordered_map<uint64_t, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+        const auto [it, inserted] = mid.try_emplace(key(a, b), static_cast<uint32_t>(out.positions.size()));
+        if (inserted) {
+            out.positions.push_back(odd(weld[a], weld[b]));
+            out.uvs.push_back(0.5f * (mesh.uvs[a] + mesh.uvs[b]));
+        }
+        return it->second;
+    };
+    out.indices.reserve(mesh.indices.size() * 4);
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+        const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+        out.indices.insert(out.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+    }
+    compute_normals(out);  // no normals yet: smooth over every vertex at one position
+    compute_tangents(out);
+    return out;
+}
+
+void add_ground(Mesh& mesh, glm::vec3 centre, float half_size) {
+    const auto base = static_cast<uint32_t>(mesh.positions.size());
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+            const glm::vec3 p = centre + glm::vec3((2 * i - 1) * half_size, 0.0f, (2 * j - 1) * half_size);
+            add_vertex(mesh, p, glm::vec3(0.0f, 1.0f, 0.0f), glm::vec2(i, j));
+            // u along +X, image-up v along -Z: cross(+Y, +X) = -Z, so the sign is +1.
+            mesh.tangents.emplace_back(1.0f, 0.0f, 0.0f, 1.0f);
+        }
+    // (-,-), (-,+), (+,-) and (+,-), (-,+), (+,+): counter-clockwise seen from above.
+    mesh.indices.insert(mesh.indices.end(), {base, base + 2, base + 1, base + 1, base + 2, base + 3});
+}
+
 }  // namespace texgraph

@@ -90,6 +90,21 @@ void validate_mesh(const Mesh& mesh, const std::string& what);
 /// kMaxMeshTriangles.
 Mesh subdivide_midpoint(const Mesh& mesh);
 
+/// Loop subdivision (Loop 1987): each triangle becomes four; the new vertex on edge (a, b)
+/// with opposite vertices c, d is 3/8 (a + b) + 1/8 (c + d), and an old vertex of valence n
+/// moves to (1 - n beta) v + beta * (sum of its neighbours), beta = (5/8 - (3/8 + cos(2 pi / n)
+/// / 4)^2) / n. Boundary edges take their midpoint and boundary vertices 3/4 v + 1/8 (the two
+/// boundary neighbours); a vertex on more or fewer than two boundary (or non-manifold) edges
+/// stays put. Connectivity is by position, so uv seams (vertices duplicated at one position)
+/// are smoothed across like the rest, and each copy keeps its own uvs (interpolated linearly
+/// along the edges). Normals are recomputed smooth (Loop's surface has no creases),
+/// tangents from the uvs. Throws MeshError when the result would exceed kMaxMeshTriangles.
+Mesh subdivide_loop(const Mesh& mesh);
+
+/// Appends a ground plane: the square of side 2 * half_size centred at `centre`, horizontal
+/// (normal +Y, counter-clockwise seen from above), uv [0, 1]^2; two triangles.
+void add_ground(Mesh& mesh, glm::vec3 centre, float half_size);
+
 /// Moves each vertex along its normal by scale * height(uv), then recomputes normals and
 /// tangents. `height` is called once per vertex.
 template <class HeightFn>

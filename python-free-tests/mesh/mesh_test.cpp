@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 
@@ -115,6 +117,129 @@ TEST(Mesh, MidpointSubdivisionQuadruplesAndStaysWatertight) {
     Mesh d = make_sphere(16, 8);
     displace(d, 0.5f, [](glm::vec2) { return 1.0f; });
     for (const auto& p : d.positions) EXPECT_NEAR(glm::length(p), 1.5f, 1e-5f);
+}
+
+// The regular octahedron (vertices on the axes), each face with its own three vertices (as
+// a flat-shaded OBJ has them): Loop's connectivity comes from the positions.
+Mesh octahedron() {
+    Mesh m;
+    for (int sx = -1; sx <= 1; sx += 2)
+        for (int sy = -1; sy <= 1; sy += 2)
+            for (int sz = -1; sz <= 1; sz += 2) {
+                glm::vec3 a(sx, 0, 0), b(0, sy, 0), c(0, 0, sz);
+                if (sx * sy * sz < 0) std::swap(b, c);  // counter-clockwise seen from outside
+                const glm::vec3 n = glm::normalize(glm::vec3(sx, sy, sz));
+                const auto base = static_cast<uint32_t>(m.positions.size());
+                for (const glm::vec3& p : {a, b, c}) {
+                    m.positions.push_back(p);
+                    m.normals.push_back(n);
+                    m.uvs.emplace_back(0.5f + 0.5f * p.x, 0.5f + 0.5f * p.z);
+                }
+                m.indices.insert(m.indices.end(), {base, base + 1, base + 2});
+            }
+    compute_tangents(m);
+    return m;
+}
+
+size_t distinct_positions(const Mesh& m) {
+    std::vector<std::array<float, 3>> p;
+    for (const auto& v : m.positions) p.push_back({v.x + 0.0f, v.y + 0.0f, v.z + 0.0f});
+    std::sort(p.begin(), p.end());
+    return static_cast<size_t>(std::unique(p.begin(), p.end()) - p.begin());
+}
+
+TEST(Mesh, LoopSubdivisionFollowsLoopsMasks) {
+    const Mesh oct = octahedron();
+    const Mesh s = subdivide_loop(oct);
+    EXPECT_EQ(s.triangle_count(), 32u);
+    // V' = V + E on the welded surface (6 + 12), and it stays closed: V - E + F = 2.
+    EXPECT_EQ(distinct_positions(s), 18u);
+    expect_well_formed(s);
+    // Valence 4: beta = (5/8 - (3/8 + cos(pi/2)/4)^2) / 4 = 31/256. The old vertex at +X has
+    // neighbours summing to 0: it moves to (1 - 4 beta) = 132/256 of the way. A new vertex
+    // on edge (X, Y) is 3/8 (X + Y) + 1/8 (Z - Z).
+    int old_vertices = 0, edge_vertices = 0;
+    for (const auto& p : s.positions) {
+        const glm::vec3 a = glm::abs(p);
+        const float big = std::max({a.x, a.y, a.z});
+        const int axes = (a.x > 0) + (a.y > 0) + (a.z > 0);
+        if (axes == 1) {
+            ++old_vertices;
+            EXPECT_FLOAT_EQ(big, 132.0f / 256.0f);
+        } else {
+            ++edge_vertices;
+            ASSERT_EQ(axes, 2) << p.x << " " << p.y << " " << p.z;
+            EXPECT_FLOAT_EQ(a.x + a.y + a.z, 0.75f);
+            EXPECT_FLOAT_EQ(big, 0.375f);
+        }
+    }
+    EXPECT_EQ(old_vertices, 24);   // 6 positions, a copy for each of the 4 faces on each
+    EXPECT_EQ(edge_vertices, 24);  // 12 edges, a copy for each of the 2 faces on each
+    // The normals are smooth: every copy at one position has the same normal.
+    for (size_t i = 0; i < s.vertex_count(); ++i)
+        for (size_t j = 0; j < s.vertex_count(); ++j)
+            if (s.positions[i] == s.positions[j]) {
+                EXPECT_EQ(s.normals[i], s.normals[j]);
+            }
+}
+
+TEST(Mesh, LoopSubdivisionApproachesTheLimitPosition) {
+    // Loop's limit point of a valence-n vertex: (1 - n chi) v + chi * (sum of neighbours)
+    // with chi = 1 / (3 / (8 beta) + n). For the octahedron's +X vertex: 1 - 4 chi.
+    const double beta = 31.0 / 256.0, chi = 1.0 / (3.0 / (8.0 * beta) + 4.0);
+    const double limit = 1.0 - 4.0 * chi;  // 0.43636...
+    Mesh m = octahedron();
+    double previous = 1.0;
+    for (int level = 1; level <= 6; ++level) {
+        m = subdivide_loop(m);
+        float x = 0.0f;
+        for (const auto& p : m.positions) x = std::max(x, p.x);
+        const double error = std::abs(x - limit);
+        EXPECT_LT(error, previous * 0.7) << "level " << level;  // converges geometrically
+        previous = error;
+    }
+    EXPECT_LT(previous, 1e-3);
+    EXPECT_EQ(m.triangle_count(), 8u << 12);
+    // A cube of six 2-triangle faces (24 vertices) rounds off the same way: closed, smooth.
+    const Mesh cube = subdivide_loop(subdivide_loop(make_cube(1)));
+    EXPECT_EQ(cube.triangle_count(), 12u * 16);
+    EXPECT_EQ(distinct_positions(cube), 8u + 18 + 72);  // V + E, then (V + E) + 3 F
+    expect_well_formed(cube);
+}
+
+TEST(Mesh, LoopSubdivisionUsesTheBoundaryRulesOnOpenMeshes) {
+    // One quad of two triangles: corners take 3/4 v + 1/8 (their two boundary neighbours),
+    // boundary edges their midpoint, and the inner diagonal 3/8 (a + b) + 1/8 (c + d).
+    const Mesh s = subdivide_loop(make_plane(1));
+    EXPECT_EQ(s.triangle_count(), 8u);
+    for (size_t i = 0; i < 4; ++i) EXPECT_EQ(glm::abs(s.positions[i]), glm::vec3(0.75f, 0.0f, 0.75f));
+    int centre = 0, sides = 0;
+    for (size_t i = 4; i < s.vertex_count(); ++i) {
+        const glm::vec3 p = s.positions[i];
+        if (p == glm::vec3(0.0f)) ++centre;
+        if (std::abs(p.x) + std::abs(p.z) == 1.0f && p.y == 0.0f) ++sides;
+    }
+    EXPECT_EQ(centre, 1);
+    EXPECT_EQ(sides, 4);
+    // 2.2 M triangles (one, repeated) would make 8.8 M, over the bound: refused before any work.
+    Mesh big = make_plane(1);
+    big.indices.resize(3 * ((kMaxMeshTriangles / 4) + 1), 0);
+    EXPECT_THROW((void)subdivide_loop(big), MeshError);
+}
+
+TEST(Mesh, GroundIsAnUpFacingSquareUnderTheGivenCentre) {
+    Mesh m = make_sphere(16, 8);
+    const size_t tris = m.triangle_count(), verts = m.vertex_count();
+    add_ground(m, {0.5f, -1.0f, 0.0f}, 2.0f);
+    EXPECT_EQ(m.triangle_count(), tris + 2);
+    EXPECT_EQ(m.vertex_count(), verts + 4);
+    expect_well_formed(m);
+    for (size_t i = verts; i < m.vertex_count(); ++i) {
+        EXPECT_EQ(m.positions[i].y, -1.0f);
+        EXPECT_EQ(std::abs(m.positions[i].x - 0.5f), 2.0f);
+        EXPECT_EQ(std::abs(m.positions[i].z), 2.0f);
+        EXPECT_EQ(m.normals[i], glm::vec3(0, 1, 0));
+    }
 }
 
 }  // namespace
