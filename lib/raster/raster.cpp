@@ -147,40 +147,65 @@ void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p
 std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
                                             int threads) {
+    std::vector<RasterTriangle> out;
+    std::vector<std::vector<RasterTriangle>> parts;
+    setup_triangles(clip, indices, width, height, out, parts, threads);
+    return out;
+}
+
+void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
+                     int height, std::vector<RasterTriangle>& out,
+                     std::vector<std::vector<RasterTriangle>>& parts, int threads) {
     const size_t ntri = indices.size() / 3;
     constexpr size_t kGrain = 8192;
     const size_t chunks = (ntri + kGrain - 1) / kGrain;
-    std::vector<std::vector<RasterTriangle>> parts(chunks);
+    parts.resize(chunks);
     parallel_chunks(ntri, kGrain, threads, [&](size_t first, size_t last) {
         auto& part = parts[first / kGrain];
+        part.clear();
         part.reserve(last - first);
         for (size_t t = first; t < last; ++t)
             clip_and_setup(clip[indices[3 * t]], clip[indices[3 * t + 1]], clip[indices[3 * t + 2]],
                            static_cast<uint32_t>(t), width, height, part);
     });
-    size_t total = 0;
-    for (const auto& p : parts) total += p.size();
-    std::vector<RasterTriangle> out;
-    out.reserve(total);
-    for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
-    return out;
+    // The pieces in chunk order (so in source order), copied in parallel.
+    std::vector<size_t> offset(chunks + 1, 0);
+    for (size_t c = 0; c < chunks; ++c) offset[c + 1] = offset[c] + parts[c].size();
+    out.resize(offset[chunks]);
+    parallel_chunks(chunks, 1, threads, [&](size_t first, size_t last) {
+        for (size_t c = first; c < last; ++c)
+            std::copy(parts[c].begin(), parts[c].end(), out.begin() + static_cast<long>(offset[c]));
+    });
 }
 
 RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int height, int threads) {
     RasterBuffer buf;
+    rasterize(tris, width, height, buf, threads);
+    return buf;
+}
+
+void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, RasterBuffer& buf, int threads,
+               bool depth_only) {
     buf.width = width;
     buf.height = height;
     const size_t npix = static_cast<size_t>(width) * height;
-    buf.depth.assign(npix, std::numeric_limits<float>::infinity());
-    buf.triangle.assign(npix, kNoTriangle);
     const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
     const size_t ntiles = static_cast<size_t>(tiles_x) * tiles_y;
+    // Clearing the buffers is part of the tile pass (each tile clears its own rows), so the
+    // pages are touched by the thread that draws them and a reused buffer is not cleared
+    // twice.
+    buf.depth.resize(npix);
+    if (depth_only)
+        buf.triangle.clear();
+    else
+        buf.triangle.resize(npix);
 
-    // Binning, in triangle order, so each tile sees its triangles in input order. Pixel
-    // range of a triangle: the centres i * 256 + 128 inside its snapped bounding box.
-    struct Range {
-        int x0, x1, y0, y1;  // inclusive pixels
-    };
+    // Binning, so each tile sees its triangles in input order. Pixel range of a triangle:
+    // the centres i * 256 + 128 inside its snapped bounding box. In parallel over up to
+    // kBinChunks runs of triangles: each run counts its triangles per tile, the counts are
+    // laid out tile by tile and run by run (so each tile's list is in input order), and each
+    // run fills its own slots. The bins do not depend on the thread count.
+    using Range = RasterBuffer::Range;
     auto range_of = [&](const RasterTriangle& t) {
         const int64_t xmin = std::min({t.x[0], t.x[1], t.x[2]}), xmax = std::max({t.x[0], t.x[1], t.x[2]});
         const int64_t ymin = std::min({t.y[0], t.y[1], t.y[2]}), ymax = std::max({t.y[0], t.y[1], t.y[2]});
@@ -192,39 +217,70 @@ RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int h
                 std::min(hi(ymax), height - 1)};
         return r;
     };
-    std::vector<size_t> counts(ntiles + 1, 0);
-    std::vector<Range> ranges(tris.size());
-    for (size_t i = 0; i < tris.size(); ++i) {
-        ranges[i] = range_of(tris[i]);
-        const Range& r = ranges[i];
-        if (r.x0 > r.x1 || r.y0 > r.y1) continue;
-        for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
-            for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
-                ++counts[static_cast<size_t>(ty) * tiles_x + tx + 1];
-    }
-    for (size_t i = 0; i < ntiles; ++i) counts[i + 1] += counts[i];
-    // Huge triangles over a huge target: bound the bins (4 bytes per triangle and tile).
-    if (counts[ntiles] > kMaxBinEntries)
-        throw std::length_error("rasterize: " + std::to_string(counts[ntiles]) +
-                                " triangle-tile overlaps, more than the " + std::to_string(kMaxBinEntries) +
-                                " a frame may have (use a smaller size or fewer large triangles)");
-    std::vector<uint32_t> bins(counts[ntiles]);
-    {
-        std::vector<size_t> fill(counts.begin(), counts.end() - 1);
-        for (size_t i = 0; i < tris.size(); ++i) {
+    constexpr size_t kBinChunks = 64;
+    const size_t ntri = tris.size();
+    const size_t run = std::max<size_t>(4096, (ntri + kBinChunks - 1) / kBinChunks);
+    const size_t runs = (ntri + run - 1) / run;
+    std::vector<Range>& ranges = buf.ranges;
+    ranges.resize(ntri);
+    std::vector<uint32_t>& slot = buf.slots;  // per run and tile: count, then next slot
+    slot.assign(runs * ntiles, 0);
+    parallel_chunks(ntri, run, threads, [&](size_t first, size_t last) {
+        uint32_t* count = &slot[first / run * ntiles];
+        for (size_t i = first; i < last; ++i) {
+            ranges[i] = range_of(tris[i]);
             const Range& r = ranges[i];
             if (r.x0 > r.x1 || r.y0 > r.y1) continue;
             for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
                 for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
-                    bins[fill[static_cast<size_t>(ty) * tiles_x + tx]++] = static_cast<uint32_t>(i);
+                    ++count[static_cast<size_t>(ty) * tiles_x + tx];
+        }
+    });
+    std::vector<size_t>& counts = buf.bin_starts;  // tile t's bins are [counts[t], counts[t + 1])
+    counts.resize(ntiles + 1);
+    size_t total = 0;
+    for (size_t tile = 0; tile < ntiles; ++tile) {
+        counts[tile] = total;
+        for (size_t c = 0; c < runs; ++c) {
+            const size_t n = slot[c * ntiles + tile];
+            // Huge triangles over a huge target: bound the bins (4 bytes per triangle and tile).
+            if (total + n > kMaxBinEntries)
+                throw std::length_error(
+                    "rasterize: more than the " + std::to_string(kMaxBinEntries) +
+                    " triangle-tile overlaps a frame may have (use a smaller size or fewer "
+                    "large triangles)");
+            slot[c * ntiles + tile] = static_cast<uint32_t>(total);
+            total += n;
         }
     }
+    counts[ntiles] = total;
+    std::vector<uint32_t>& bins = buf.bins;
+    bins.resize(total);
+    parallel_chunks(ntri, run, threads, [&](size_t first, size_t last) {
+        uint32_t* next = &slot[first / run * ntiles];
+        for (size_t i = first; i < last; ++i) {
+            const Range& r = ranges[i];
+            if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+            for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+                for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
+                    bins[next[static_cast<size_t>(ty) * tiles_x + tx]++] = static_cast<uint32_t>(i);
+        }
+    });
 
     parallel_chunks(ntiles, 1, threads, [&](size_t first, size_t last) {
         for (size_t tile = first; tile < last; ++tile) {
             const int tx0 = static_cast<int>(tile % tiles_x) * kTile,
                       ty0 = static_cast<int>(tile / tiles_x) * kTile;
             const int tx1 = std::min(tx0 + kTile, width) - 1, ty1 = std::min(ty0 + kTile, height) - 1;
+            for (int y = ty0; y <= ty1; ++y) {
+                const size_t row = static_cast<size_t>(y) * width;
+                std::fill(buf.depth.begin() + static_cast<long>(row + tx0),
+                          buf.depth.begin() + static_cast<long>(row + tx1 + 1),
+                          std::numeric_limits<float>::infinity());
+                if (!depth_only)
+                    std::fill(buf.triangle.begin() + static_cast<long>(row + tx0),
+                              buf.triangle.begin() + static_cast<long>(row + tx1 + 1), kNoTriangle);
+            }
             for (size_t b = counts[tile]; b < counts[tile + 1]; ++b) {
                 const uint32_t id = bins[b];
                 const RasterTriangle& t = tris[id];
@@ -258,7 +314,7 @@ RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int h
                             const size_t pix = static_cast<size_t>(y) * width + x;
                             if (z < buf.depth[pix]) {
                                 buf.depth[pix] = z;
-                                buf.triangle[pix] = id;
+                                if (!depth_only) buf.triangle[pix] = id;
                             }
                         }
                         for (int k = 0; k < 3; ++k) e[k] += kSubpixel * dy[k];
@@ -268,7 +324,6 @@ RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int h
             }
         }
     });
-    return buf;
 }
 
 glm::dvec3 screen_barycentrics(const RasterTriangle& t, double px, double py) {

@@ -57,6 +57,11 @@ void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p
 std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
                                             int threads = 0);
+/// The same into `out`, reusing its memory and that of `parts` (one list per chunk of
+/// triangles, kept between frames by the caller).
+void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
+                     int height, std::vector<RasterTriangle>& out,
+                     std::vector<std::vector<RasterTriangle>>& parts, int threads = 0);
 
 /// What a raster pass leaves: per pixel the NDC depth (+inf where nothing was drawn) and
 /// the index into the RasterTriangle list of the triangle seen there (kNoTriangle where
@@ -65,10 +70,24 @@ struct RasterBuffer {
     int width = 0, height = 0;
     std::vector<float> depth;
     std::vector<uint32_t> triangle;
+
+    // The binning's working memory, kept so that the next frame reuses it.
+    struct Range {
+        int x0, x1, y0, y1;  // inclusive pixels of a triangle's bounding box
+    };
+    std::vector<Range> ranges;
+    std::vector<uint32_t> slots, bins;
+    std::vector<size_t> bin_starts;
 };
 
-/// Scan-converts `tris` into a new buffer, parallel over 64 x 64 tiles.
+/// Scan-converts `tris` into a new buffer, parallel over 64 x 64 tiles (the binning of
+/// triangles to tiles too).
 RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int height, int threads = 0);
+/// The same into `buf`, reusing its memory (a frame after a frame of the same size
+/// allocates nothing for the buffers). With `depth_only` only the depth is written and
+/// buf.triangle is left empty (a shadow map's depth pass).
+void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, RasterBuffer& buf,
+               int threads = 0, bool depth_only = false);
 
 /// The barycentric coordinates (alpha, beta, gamma) of screen point (px, py) (in pixels)
 /// in triangle t's screen-space corners: linear in screen space, summing to 1. They are

@@ -19,6 +19,7 @@ struct Fragment {
     glm::vec4 tangent;
     glm::vec2 uv, duv_dx, duv_dy;
     glm::vec3 solid{1.0f};
+    bool ground = false;
 };
 
 glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
@@ -28,7 +29,7 @@ glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
 
 }  // namespace
 
-Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
+Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, RenderScratch* scratch) {
     if (o.width < 1 || o.height < 1 || o.width > kMaxRasterSide || o.height > kMaxRasterSide)
         throw std::invalid_argument("render: size must be in [1, " + std::to_string(kMaxRasterSide) +
                                     "] per side");
@@ -36,14 +37,20 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
     const int W = o.width, H = o.height;
     const glm::dmat4 world_to_clip = camera_matrix(camera, static_cast<double>(W) / H);
 
+    RenderScratch own;
+    RenderScratch& scr = scratch ? *scratch : own;
+
     // Vertex stage.
-    std::vector<glm::vec4> clip(mesh.positions.size());
+    std::vector<glm::vec4>& clip = scr.clip;
+    clip.resize(mesh.positions.size());
     parallel_chunks(clip.size(), 16384, o.threads, [&](size_t first, size_t last) {
         for (size_t i = first; i < last; ++i)
             clip[i] = glm::vec4(world_to_clip * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
     });
-    const std::vector<RasterTriangle> tris = setup_triangles(clip, mesh.indices, W, H, o.threads);
-    const RasterBuffer buf = rasterize(tris, W, H, o.threads);
+    setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.parts, o.threads);
+    const std::vector<RasterTriangle>& tris = scr.triangles;
+    rasterize(tris, W, H, scr.raster, o.threads);
+    const RasterBuffer& buf = scr.raster;
 
     // Camera frame for the background rays: pixel centre -> world direction.
     const glm::dvec3 eye(camera.position);
@@ -62,12 +69,21 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
         std::unique_ptr<EvalContext> ctx;
         if (solid) ctx = std::make_unique<EvalContext>(*scene.solid.program);
         std::vector<float> bx, by, bz;
+        // The uv derivatives of each 2 x 2 quad of the tile for the last triangle seen in it:
+        // they depend on the quad and the triangle only, so the quad's other pixels on the
+        // same triangle reuse them (the same bits as computing them again).
+        struct QuadDerivatives {
+            uint32_t id = kNoTriangle;
+            glm::vec2 dx, dy;
+        };
+        std::vector<QuadDerivatives> quads(static_cast<size_t>(kTile / 2) * (kTile / 2));
         for (size_t tile = first; tile < last; ++tile) {
             const int x0 = static_cast<int>(tile % tiles_x) * kTile,
                       y0 = static_cast<int>(tile / tiles_x) * kTile;
             const int x1 = std::min(x0 + kTile, W), y1 = std::min(y0 + kTile, H);
             frags.clear();
             pixel_of.clear();
+            for (auto& q : quads) q.id = kNoTriangle;
             // Attributes of every covered pixel.
             for (int y = y0; y < y1; ++y)
                 for (int x = x0; x < x1; ++x) {
@@ -87,10 +103,16 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
                     f.tangent =
                         b.x * mesh.tangents[v[0]] + b.y * mesh.tangents[v[1]] + b.z * mesh.tangents[v[2]];
                     f.uv = b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
-                    const double qx = (x & ~1) + 0.5, qy = (y & ~1) + 0.5;
-                    const glm::vec2 q00 = uv_at(qx, qy);
-                    f.duv_dx = uv_at(qx + 1.0, qy) - q00;
-                    f.duv_dy = uv_at(qx, qy + 1.0) - q00;
+                    QuadDerivatives& quad =
+                        quads[static_cast<size_t>((y - y0) >> 1) * (kTile / 2) + ((x - x0) >> 1)];
+                    if (quad.id != id) {
+                        const double qx = (x & ~1) + 0.5, qy = (y & ~1) + 0.5;
+                        const glm::vec2 q00 = uv_at(qx, qy);
+                        quad = {id, uv_at(qx + 1.0, qy) - q00, uv_at(qx, qy + 1.0) - q00};
+                    }
+                    f.duv_dx = quad.dx;
+                    f.duv_dy = quad.dy;
+                    f.ground = t.source >= scene.ground_first_triangle;
                     frags.push_back(f);
                     pixel_of.push_back((y - y0) * kTile + (x - x0));
                 }
@@ -135,32 +157,36 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
                     glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
                     const bool back = glm::dot(n, view_dir) < 0.0f;
                     if (back) n = -n;
-                    // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
-                    glm::vec3 t = glm::vec3(f.tangent);
-                    t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
-                    const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
-                    const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
-                    if (scene.normal_map) {
-                        const glm::vec4 s =
-                            scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
-                        const glm::vec3 ts = glm::vec3(s) * 2.0f - 1.0f;
-                        n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
-                    } else if (scene.height_map && o.bump != 0.0f) {
-                        // Central differences of the height over one texel of level 0;
-                        // image v runs down, so the slope along image-up v is -dh/dv.
-                        const Texture& hm = *scene.height_map;
-                        const float du = 1.0f / hm.width(), dv = 1.0f / hm.height();
-                        const float dhdu = (hm.bilinear(0, f.uv + glm::vec2(du, 0)).r -
-                                            hm.bilinear(0, f.uv - glm::vec2(du, 0)).r) /
-                                           (2 * du);
-                        const float dhdv = (hm.bilinear(0, f.uv + glm::vec2(0, dv)).r -
-                                            hm.bilinear(0, f.uv - glm::vec2(0, dv)).r) /
-                                           (2 * dv);
-                        const glm::vec3 ts = glm::normalize(glm::vec3(-o.bump * dhdu, o.bump * dhdv, 1.0f));
+                    if (!f.ground && (scene.normal_map || (scene.height_map && o.bump != 0.0f))) {
+                        // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
+                        glm::vec3 t = glm::vec3(f.tangent);
+                        t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
+                        const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
+                        const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
+                        glm::vec3 ts;
+                        if (scene.normal_map) {
+                            const glm::vec4 s = scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter,
+                                                                         o.max_anisotropy);
+                            ts = glm::vec3(s) * 2.0f - 1.0f;
+                        } else {
+                            // Central differences of the height over one texel of level 0;
+                            // image v runs down, so the slope along image-up v is -dh/dv.
+                            const Texture& hm = *scene.height_map;
+                            const float du = 1.0f / hm.width(), dv = 1.0f / hm.height();
+                            const float dhdu = (hm.bilinear(0, f.uv + glm::vec2(du, 0)).r -
+                                                hm.bilinear(0, f.uv - glm::vec2(du, 0)).r) /
+                                               (2 * du);
+                            const float dhdv = (hm.bilinear(0, f.uv + glm::vec2(0, dv)).r -
+                                                hm.bilinear(0, f.uv - glm::vec2(0, dv)).r) /
+                                               (2 * dv);
+                            ts = glm::normalize(glm::vec3(-o.bump * dhdu, o.bump * dhdv, 1.0f));
+                        }
                         n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
                     }
                     glm::vec3 base(1.0f);
-                    if (solid)
+                    if (f.ground)
+                        base = glm::vec3(kGroundAlbedo);
+                    else if (solid)
                         base = f.solid;
                     else if (scene.texture)
                         base = glm::vec3(
@@ -169,7 +195,8 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o) {
                     if (o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong) {
                         const Material& m = o.material;
                         const float ndl = std::max(0.0f, glm::dot(n, to_light));
-                        const float lit = scene.shadows ? scene.shadows->lit(f.p, n) : 1.0f;
+                        // Where n.l is 0 the light's terms are 0 whatever the shadow: no lookup.
+                        const float lit = scene.shadows && ndl > 0.0f ? scene.shadows->lit(f.p, n) : 1.0f;
                         const glm::vec3 h = normalize_or(to_light + view_dir, n);
                         const float spec =
                             ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;

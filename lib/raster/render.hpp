@@ -19,9 +19,11 @@
 //   is seen, 0 elsewhere. No tone mapping.
 // - Bit-identical for any thread count.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -30,6 +32,7 @@
 #include "mesh/mesh.hpp"
 #include "raster/camera.hpp"
 #include "raster/envmap.hpp"
+#include "raster/raster.hpp"
 #include "raster/sampler.hpp"
 #include "raster/shadow.hpp"
 
@@ -70,9 +73,27 @@ struct Scene {
     const Texture* height_map = nullptr;  // bump mapping with RenderOptions::bump
     const ShadowMap* shadows = nullptr;
     const EnvironmentMap* environment = nullptr;
+    /// Triangles of the mesh from this index on are the ground (see add_ground): shaded with
+    /// the grey kGroundAlbedo, without the texture, normal, bump or solid maps.
+    size_t ground_first_triangle = SIZE_MAX;
+};
+
+inline constexpr float kGroundAlbedo = 0.8f;
+
+/// The buffers of the camera pass (vertex stage, triangles, raster buffer), kept from frame
+/// to frame by a caller that draws several (a turntable, a benchmark): a frame of the same
+/// size and mesh after another allocates nothing for them. One per concurrent render().
+struct RenderScratch {
+    std::vector<glm::vec4> clip;
+    std::vector<RasterTriangle> triangles;
+    std::vector<std::vector<RasterTriangle>> parts;
+    RasterBuffer raster;
 };
 
 /// Renders the frame. Throws std::invalid_argument for a size outside [1, kMaxRasterSide].
-Image render(const Scene& scene, const Camera& camera, const RenderOptions& options);
+/// `scratch` (optional) is reused and left holding this frame's buffers; the image does not
+/// depend on it.
+Image render(const Scene& scene, const Camera& camera, const RenderOptions& options,
+             RenderScratch* scratch = nullptr);
 
 }  // namespace texgraph

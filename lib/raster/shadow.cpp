@@ -29,10 +29,14 @@ ShadowMap::ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions&
     m_ndc_per_world = 2.0 / (4.0 * r);
 
     std::vector<glm::vec4> clip(mesh.positions.size());
-    for (size_t i = 0; i < clip.size(); ++i)
-        clip[i] = glm::vec4(m_light * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
+    parallel_chunks(clip.size(), 16384, o.threads, [&](size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i)
+            clip[i] = glm::vec4(m_light * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
+    });
     const auto tris = setup_triangles(clip, mesh.indices, m_res, m_res, o.threads);
-    m_depth = rasterize(tris, m_res, m_res, o.threads).depth;
+    RasterBuffer buf;
+    rasterize(tris, m_res, m_res, buf, o.threads, /*depth_only=*/true);
+    m_depth = std::move(buf.depth);
 }
 
 float ShadowMap::lit(glm::vec3 p, glm::vec3 n) const {

@@ -1,8 +1,9 @@
 // The preview rasterizer (BM_Raster_*): one 1024^2 frame of a 262k-triangle sphere (512
 // meridians, 257 parallels) with a trilinear 1024^2 texture and Blinn-Phong shading, on
 // every core; with a 2048^2 shadow map (its depth pass counted in each frame, as
-// `texgraph preview --shadows` does); and the scan conversion alone. Items per second are
-// frames per second.
+// `texgraph preview --shadows` does); and the scan conversion alone. The camera pass's
+// buffers are reused from frame to frame (RenderScratch). Items per second are frames per
+// second.
 
 #include <benchmark/benchmark.h>
 
@@ -41,6 +42,7 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     RenderOptions o;
     o.width = o.height = 1024;
     const Camera cam;
+    RenderScratch scratch;  // reused from frame to frame, as a turntable does
     for (auto _ : state) {
         std::unique_ptr<ShadowMap> sm;
         if (state.range(0)) {
@@ -49,7 +51,7 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
             sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so);
             scene.shadows = sm.get();
         }
-        const Image img = render(scene, cam, o);
+        const Image img = render(scene, cam, o, &scratch);
         benchmark::DoNotOptimize(img.data());
     }
     state.SetItemsProcessed(state.iterations());
@@ -67,9 +69,12 @@ void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
     const glm::dmat4 vp = camera_matrix(Camera{}, 1.0);
     std::vector<glm::vec4> clip;
     for (const auto& p : m.positions) clip.emplace_back(vp * glm::dvec4(glm::dvec3(p), 1.0));
+    std::vector<RasterTriangle> tris;
+    std::vector<std::vector<RasterTriangle>> parts;
+    RasterBuffer b;
     for (auto _ : state) {
-        const auto tris = setup_triangles(clip, m.indices, 1024, 1024);
-        const RasterBuffer b = rasterize(tris, 1024, 1024);
+        setup_triangles(clip, m.indices, 1024, 1024, tris, parts);
+        rasterize(tris, 1024, 1024, b);
         benchmark::DoNotOptimize(b.depth.data());
     }
     state.SetItemsProcessed(state.iterations());

@@ -385,6 +385,74 @@ TEST(RasterRender, BitIdenticalForAnyThreadCount) {
     EXPECT_GT(covered, o.width * o.height / 4);
 }
 
+TEST(RasterRender, GroundIsUntexturedGreyAndReceivesShadows) {
+    Image img(8, 8, 3);
+    for (size_t i = 0; i < img.size(); i += 3)
+        img.data()[i] = 0.25f, img.data()[i + 1] = 0.5f, img.data()[i + 2] = 2.0f;
+    const Texture tex(img, WrapMode::Clamp);
+    Mesh mesh = make_sphere(48, 24);
+    Scene scene;
+    scene.ground_first_triangle = mesh.triangle_count();
+    add_ground(mesh, {0.0f, -1.001f, 0.0f}, 2.0f);
+    scene.mesh = &mesh;
+    scene.texture = &tex;
+    Camera cam;
+    cam.position = {0.0f, 2.5f, 3.5f};
+    RenderOptions o;
+    o.width = o.height = 64;
+    o.shading = Shading::Unlit;
+    o.texture_mode = TextureMode::Replace;
+    const Image flat = render(scene, cam, o);
+    int sphere = 0, ground = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const float* p = flat.pixel(x, y);
+            if (p[3] == 0) continue;
+            if (p[2] == 2.0f) {
+                ++sphere;
+            } else {
+                ++ground;
+                EXPECT_EQ(p[0], kGroundAlbedo);
+                EXPECT_EQ(p[2], kGroundAlbedo);
+            }
+        }
+    EXPECT_GT(sphere, 400);
+    EXPECT_GT(ground, 800);
+    // Light straight down: the unit sphere's shadow is the unit disc on the ground, where
+    // only the ambient term remains (ka * 0.8); outside it the ground is lit by n.l = 1.
+    ShadowOptions so;
+    so.resolution = 512;
+    so.pcf = 1;
+    const ShadowMap sm(mesh, {0, -1, 0}, so);
+    EXPECT_EQ(sm.lit({0.0f, -1.001f, 0.6f}, {0, 1, 0}), 0.0f);
+    EXPECT_EQ(sm.lit({1.5f, -1.001f, 0.0f}, {0, 1, 0}), 1.0f);
+    scene.shadows = &sm;
+    scene.texture = nullptr;
+    o.shading = Shading::Phong;
+    o.texture_mode = TextureMode::Modulate;
+    o.light_dir = {0, -1, 0};
+    o.material.ks = 0.0f;
+    const Image lit = render(scene, cam, o);
+    int dark = 0, bright = 0, others = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const float* p = lit.pixel(x, y);
+            const float* f = flat.pixel(x, y);
+            if (p[3] == 0 || f[2] == 2.0f) continue;  // not the ground
+            const float a = o.material.ka * kGroundAlbedo, full = a + o.material.kd * kGroundAlbedo;
+            // Hard shadows (pcf 1) and a flat ground: each pixel is one or the other.
+            if (std::abs(p[0] - a) < 1e-6f)
+                ++dark;
+            else if (std::abs(p[0] - full) < 1e-5f)
+                ++bright;
+            else
+                ++others;
+        }
+    EXPECT_EQ(others, 0);
+    EXPECT_GT(dark, 50);
+    EXPECT_GT(bright, 400);
+}
+
 TEST(RasterRender, UnlitReplaceIsTheSampledTexture) {
     // A constant texture: every covered pixel is exactly it, with no shading or tone mapping.
     Image img(8, 8, 3);
