@@ -16,6 +16,7 @@
 #include "mesh/mesh.hpp"
 #include "raster/raster.hpp"
 #include "raster/render.hpp"
+#include "raster/scene_file.hpp"
 
 namespace texgraph::cli {
 
@@ -27,20 +28,8 @@ constexpr int kMaxTextureSide = 16384;
 // Texels of one texture (its RGBA float pyramid is 21 bytes a texel: about 1.4 GiB) and
 // pixels of one frame (about 24 bytes a pixel with the raster buffers).
 constexpr double kMaxTexels = double(size_t{1} << 26);
-constexpr double kMaxFramePixels = double(size_t{1} << 26);
+constexpr double kMaxFramePixels = kMaxPreviewPixels;
 constexpr size_t kDisplaceTriangles = size_t{1} << 21;
-
-struct PreviewArgs {
-    std::string mesh, texture, graph, normal_map, height_map, env_cube, env_sphere;
-    bool solid = false, shadows = false, no_perspective = false, quiet = false;
-    std::optional<double> bump, displace;
-    double reflect = 0.0;
-    std::string shading = "phong", texture_mode = "modulate", filter = "trilinear", wrap = "repeat";
-    std::string camera_pos, camera_target, light_dir, size, output;
-    double fov = 40.0;
-    double ka = 0.15, kd = 0.85, ks = 0.25, shininess = 32.0;
-    int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0, anisotropy = 1, turntable = 0;
-};
 
 bool parse_vec3(const std::string& flag, const std::string& text, glm::vec3& out) {
     std::array<float, 3> v{};
@@ -123,8 +112,15 @@ std::string frame_path(const std::string& output, int k) {
     return output.substr(0, dot) + index + output.substr(dot);
 }
 
-int run_preview(const PreviewArgs& a) {
+int run_preview(const PreviewSettings& a, bool quiet) {
     // Flags first: every bad value is a usage error before any work.
+    for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--mesh", &a.mesh},
+                                      {"--size", &a.size},
+                                      {"-o", &a.output}})
+        if (value->empty()) {
+            print_error(std::string(flag) + " is required (on the command line or in the --scene file)");
+            return kExitBadInput;
+        }
     std::optional<WrapMode> wrap;
     if (!parse_wrap_flag(a.wrap, wrap)) return kExitBadInput;
     const auto filter = parse_texture_filter(a.filter);
@@ -136,7 +132,7 @@ int run_preview(const PreviewArgs& a) {
     ro.filter = *filter;
     ro.max_anisotropy = a.anisotropy;
     ro.threads = a.threads;
-    ro.perspective_correct = !a.no_perspective;
+    ro.perspective_correct = !a.no_perspective_correct;
     if (a.shading == "unlit") {
         ro.shading = Shading::Unlit;
     } else if (a.shading != "phong") {
@@ -217,6 +213,11 @@ int run_preview(const PreviewArgs& a) {
     ro.material = {static_cast<float>(a.ka), static_cast<float>(a.kd), static_cast<float>(a.ks),
                    static_cast<float>(a.shininess)};
     if (a.bump) ro.bump = static_cast<float>(*a.bump);
+    if (a.subdivide_scheme != "loop" && a.subdivide_scheme != "midpoint") {
+        print_error("--subdivide-scheme: expected loop or midpoint, got '" + a.subdivide_scheme + "'");
+        return kExitBadInput;
+    }
+    const bool loop = a.subdivide_scheme == "loop";
 
     const auto t0 = std::chrono::steady_clock::now();
     // The mesh.
@@ -228,6 +229,13 @@ int run_preview(const PreviewArgs& a) {
         validate_mesh(mesh, a.mesh);
     } catch (const MeshError& e) {
         print_error(std::string("--mesh: ") + e.what());
+        return kExitBadInput;
+    }
+    try {
+        for (int level = 0; level < a.subdivide; ++level)
+            mesh = loop ? subdivide_loop(mesh) : subdivide_midpoint(mesh);
+    } catch (const MeshError& e) {
+        print_error(std::string("--subdivide: ") + e.what());
         return kExitBadInput;
     }
 
@@ -280,7 +288,7 @@ int run_preview(const PreviewArgs& a) {
             for (int level = 0; level < 8 && mesh.triangle_count() * 4 <= kDisplaceTriangles &&
                                 mesh.triangle_count() < size_t{1} << 19;
                  ++level)
-                mesh = subdivide_midpoint(mesh);
+                mesh = loop ? subdivide_loop(mesh) : subdivide_midpoint(mesh);
         } catch (const MeshError& e) {
             print_error(std::string("--displace: ") + e.what());
             return kExitBadInput;
@@ -323,7 +331,15 @@ int run_preview(const PreviewArgs& a) {
         const float dist = radius / std::sin(glm::radians(camera.fov_deg) * 0.5f) * 1.05f;
         camera.position = camera.target + glm::normalize(glm::vec3(0.0f, 0.35f, 1.0f)) * dist;
     }
-    const float far_plane = glm::length(camera.position - centre) + 2.0f * radius;
+    if (a.ground) {
+        // A square twice the mesh's bounding sphere wide, just under its lowest point (not
+        // at it: a flat bottom face would tie with it in depth).
+        float lowest = centre.y;
+        for (const auto& p : mesh.positions) lowest = std::min(lowest, p.y);
+        scene.ground_first_triangle = mesh.triangle_count();
+        add_ground(mesh, glm::vec3(centre.x, lowest - 1e-3f * radius, centre.z), 2.0f * radius);
+    }
+    const float far_plane = glm::length(camera.position - centre) + (a.ground ? 3.0f : 2.0f) * radius;
     camera.far_plane = far_plane;
     camera.near_plane = far_plane * 1e-4f;
     if (env.kind == EnvironmentMap::Kind::Sphere)
@@ -334,6 +350,8 @@ int run_preview(const PreviewArgs& a) {
         ShadowOptions so;
         so.resolution = a.shadow_res;
         so.pcf = a.pcf;
+        so.constant_bias = static_cast<float>(a.shadow_bias);
+        so.slope_bias = static_cast<float>(a.shadow_slope_bias);
         so.threads = a.threads;
         shadow_map = std::make_unique<ShadowMap>(mesh, ro.light_dir, so);
         scene.shadows = shadow_map.get();
@@ -367,6 +385,7 @@ int run_preview(const PreviewArgs& a) {
         const int rows = (n + cols - 1) / cols;
         Image sheet(cols * ro.width, rows * ro.height, 4);
         const glm::vec3 offset = camera.position - camera.target;
+        RenderScratch scratch;  // the frames share their buffers
         std::string first_name;
         for (int k = 0; k < n; ++k) {
             const float angle = 2.0f * 3.14159265f * static_cast<float>(k) / static_cast<float>(n);
@@ -374,7 +393,7 @@ int run_preview(const PreviewArgs& a) {
             Camera cam = camera;
             cam.position = camera.target +
                            glm::vec3(c * offset.x + s * offset.z, offset.y, -s * offset.x + c * offset.z);
-            const Image frame = render(scene, cam, ro);
+            const Image frame = render(scene, cam, ro, &scratch);
             const std::string path = frame_path(a.output, k);
             if (k == 0) first_name = path;
             if (!files.write(frame, path, wo, error)) {
@@ -393,65 +412,57 @@ int run_preview(const PreviewArgs& a) {
                           ") and the contact sheet " + a.output);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return commit_and_report(files, summary, seconds, a.quiet);
+    return commit_and_report(files, summary, seconds, quiet);
 }
 
 }  // namespace
 
 Run add_preview_command(CLI::App& app) {
-    auto args = std::make_shared<PreviewArgs>();
+    auto args = std::make_shared<PreviewSettings>();
+    auto scene = std::make_shared<std::string>();
+    auto quiet = std::make_shared<bool>(false);
     auto* cmd = app.add_subcommand("preview", "Draw a mesh with a texture (software rasterizer)");
-    cmd->add_option("--mesh", args->mesh, "sphere, cube, plane, torus or FILE.obj")->required();
-    cmd->add_option("--texture", args->texture, "Colour texture image (sRGB files are decoded)");
-    cmd->add_option("--graph", args->graph, "A graph file: its first output, baked (or live with --solid)");
-    cmd->add_flag("--solid", args->solid, "Evaluate the graph live at each fragment's 3D position");
-    cmd->add_option("--texture-size", args->texture_size, "Bake size of a --graph 2D texture (default 1024)")
-        ->check(CLI::Range(1, 4096));
-    cmd->add_option("--normal-map", args->normal_map, "Tangent-space normal map (OpenGL, +Y up)");
-    cmd->add_option("--height-map", args->height_map, "Height map for --bump or --displace");
-    cmd->add_option("--bump", args->bump, "Bump mapping: slope scale of the height map");
-    cmd->add_option("--displace", args->displace, "Displacement: subdivide, move vertices by S * height");
-    cmd->add_option("--shading", args->shading, "unlit or phong (default phong)");
-    cmd->add_option("--texture-mode", args->texture_mode, "replace or modulate (default modulate)");
-    cmd->add_option("--filter", args->filter, "nearest, bilinear or trilinear (default trilinear)");
-    cmd->add_option("--anisotropy", args->anisotropy,
-                    "Anisotropic filtering: at most N samples along the footprint (default 1: off)")
-        ->check(CLI::Range(1, 16));
-    cmd->add_option("--wrap", args->wrap, "repeat, clamp or mirror (default repeat)");
-    cmd->add_option("--camera-pos", args->camera_pos, "Eye position x,y,z (default: framing the mesh)");
-    cmd->add_option("--camera-target", args->camera_target,
-                    "Point looked at x,y,z (default: the mesh's centre)");
-    cmd->add_option("--fov", args->fov, "Vertical field of view in degrees (default 40)")
-        ->check(CLI::Range(0.01, 179.0));
-    cmd->add_option("--light-dir", args->light_dir,
-                    "Direction the light travels x,y,z (default -0.4,-1,-0.6)");
-    cmd->add_flag("--shadows", args->shadows, "Shadow mapping");
-    cmd->add_option("--shadow-res", args->shadow_res, "Shadow map resolution (default 2048)")
-        ->check(CLI::Range(16, 8192));
-    cmd->add_option("--pcf", args->pcf, "Percentage-closer filter kernel side, odd (default 3)")
-        ->check(CLI::Range(1, 15));
-    cmd->add_option("--env-cube", args->env_cube, "Cube map faces: a path with {face} (px nx py ny pz nz)");
-    cmd->add_option("--env-sphere", args->env_sphere, "Sphere map image");
-    cmd->add_option("--reflect", args->reflect, "Reflection of the environment, 0..1 (default 0)")
-        ->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--ka", args->ka, "Ambient coefficient (default 0.15)")->check(CLI::Range(0.0, 100.0));
-    cmd->add_option("--kd", args->kd, "Diffuse coefficient (default 0.85)")->check(CLI::Range(0.0, 100.0));
-    cmd->add_option("--ks", args->ks, "Specular coefficient (default 0.25)")->check(CLI::Range(0.0, 100.0));
-    cmd->add_option("--shininess", args->shininess, "Specular exponent (default 32)")
-        ->check(CLI::Range(0.0, 10000.0));
-    cmd->add_flag("--no-perspective-correct", args->no_perspective,
-                  "Interpolate in screen space (shows the artifact the correction removes)");
-    cmd->add_option("--turntable", args->turntable,
-                    "Write N frames around the object (name.000.png ...) and their contact sheet at -o")
-        ->check(CLI::Range(1, 360));
-    cmd->add_option("--size", args->size, "Frame size WxH")->required();
-    cmd->add_option("-o,--output-path", args->output,
-                    "Output image: .png (sRGB 8-bit) or .exr (linear float)")
-        ->required();
-    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_flag("-q,--quiet", args->quiet, "No summary");
-    return [args] { return run_preview(*args); };
+    cmd->add_option("--scene", *scene,
+                    "A scene JSON file with any of the settings below; flags given here override it");
+    // One flag per setting, from the table the scene file is read with.
+    using P = PreviewSettings;
+    auto options = std::make_shared<std::vector<CLI::Option*>>();  // parallel to scene_fields()
+    for (const auto& f : scene_fields()) {
+        CLI::Option* opt = nullptr;
+        switch (f.kind) {
+            case SceneFieldKind::Flag:
+                opt = cmd->add_flag(f.flag, (*args).*std::get<bool P::*>(f.member), f.help);
+                break;
+            case SceneFieldKind::Integer:
+                opt = cmd->add_option(f.flag, (*args).*std::get<int P::*>(f.member), f.help)
+                          ->check(CLI::Range(static_cast<int>(f.min), static_cast<int>(f.max)));
+                break;
+            case SceneFieldKind::Number:
+                opt = cmd->add_option(f.flag, (*args).*std::get<double P::*>(f.member), f.help)
+                          ->check(CLI::Range(f.min, f.max));
+                break;
+            case SceneFieldKind::OptionalNumber:  // bounded in run_preview, with its own message
+                opt =
+                    cmd->add_option(f.flag, (*args).*std::get<std::optional<double> P::*>(f.member), f.help);
+                break;
+            default:
+                opt = cmd->add_option(f.flag, (*args).*std::get<std::string P::*>(f.member), f.help);
+                break;
+        }
+        options->push_back(opt);
+    }
+    cmd->add_flag("-q,--quiet", *quiet, "No summary");
+    return [args, scene, quiet, options] {
+        if (scene->empty()) return run_preview(*args, *quiet);
+        Diagnostics diags(*scene);
+        auto settings = load_scene(*scene, diags);
+        for (const auto& d : diags.items()) std::cerr << diags.format(d) << "\n";
+        if (!settings) return kExitBadInput;
+        const auto& fields = scene_fields();
+        for (size_t i = 0; i < fields.size(); ++i)
+            if ((*options)[i]->count() > 0) copy_setting(fields[i], *args, *settings);
+        return run_preview(*settings, *quiet);
+    };
 }
 
 }  // namespace texgraph::cli

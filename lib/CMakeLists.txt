@@ -70,5 +70,6 @@ add_library(texgraph_raster STATIC
   raster/envmap.cpp
   raster/shadow.cpp
   raster/render.cpp
+  raster/scene_file.cpp
 )
 target_link_libraries(texgraph_raster PUBLIC texgraph_mesh texgraph_mip texgraph_graph glm::glm TBB::tbb)

@@ -28,6 +28,7 @@ add_executable(texgraph_tests
   raster/raster_test.cpp
   raster/preview_cli_test.cpp
   raster/golden_test.cpp
+  raster/scene_file_test.cpp
   nodes/volume_node_test.cpp
   nodes/image_node_test.cpp
   nodes/surface_test.cpp

@@ -3,16 +3,18 @@
 #   atlas_sidecar  the JSON sidecar of a slice atlas (the volume node's atlas input)
 #   volume_vdb     whole .vdb files (the volume node's VDB input)
 #   image_file     whole image files (the image node's input), compiled and baked 8x8
+#   scene          preview scene files (texgraph preview --scene)
 # Every build makes replay_NAME (the target plus a main that feeds it files) and a CTest
 # test running it over corpus/NAME: the seed inputs and every regression input fuzzing
 # found. With -DTEXGRAPH_FUZZ=ON (clang only) it also makes fuzz_NAME, libFuzzer binaries;
 # .ci/run fuzzes each for a bounded time (see docs/reliability.md).
-set(fuzz_targets graph atlas_sidecar volume_vdb image_file)
+set(fuzz_targets graph atlas_sidecar volume_vdb image_file scene)
 # Seed inputs kept elsewhere in the tree, used beside corpus/NAME.
 set(data ${PROJECT_SOURCE_DIR}/python-free-tests/data)
 set(seeds_graph ${PROJECT_SOURCE_DIR}/samples ${data}/good ${data}/bad ${data}/volume/noise16.json)
 set(seeds_volume_vdb ${data}/volume/noise16.vdb)
 set(seeds_image_file ${data}/images)
+set(seeds_scene ${PROJECT_SOURCE_DIR}/samples/scenes ${data}/bad_scene)
 
 foreach(name IN LISTS fuzz_targets)
   # graph_fuzz.cpp is the graph target; volume_fuzz.cpp both volume targets, told apart by
@@ -23,6 +25,8 @@ foreach(name IN LISTS fuzz_targets)
     set(sources graph_fuzz.cpp)
   elseif(name STREQUAL "image_file")
     set(sources image_fuzz.cpp)
+  elseif(name STREQUAL "scene")
+    set(sources scene_fuzz.cpp)
   elseif(name STREQUAL "atlas_sidecar")
     set(kind 1)
   else()
@@ -41,7 +45,7 @@ foreach(name IN LISTS fuzz_targets)
       target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     endif()
     target_compile_definitions(${target} PRIVATE TEXGRAPH_FUZZ_VOLUME_KIND=${kind})
-    target_link_libraries(${target} PRIVATE texgraph_bake)
+    target_link_libraries(${target} PRIVATE texgraph_bake texgraph_raster)
   endforeach()
   if(TEXGRAPH_BUILD_TESTS)
     add_test(NAME Fuzz.${name}_corpus
