@@ -79,6 +79,14 @@ glm::vec4 Texture::bilinear(int level, glm::vec2 uv) const {
     const int i = floor_index(x), j = floor_index(y);
     const float fx = std::isfinite(x) ? x - std::floor(x) : 0.0f,
                 fy = std::isfinite(y) ? y - std::floor(y) : 0.0f;
+    if (i >= 0 && j >= 0 && i + 1 < l.width && j + 1 < l.height) {
+        // Inside the level every wrap mode is the identity: read the 2 x 2 block directly.
+        const float* p = m_pyramid.data(level) + (static_cast<size_t>(j) * l.width + i) * 4;
+        const float* q = p + static_cast<size_t>(l.width) * 4;
+        const glm::vec4 a(p[0], p[1], p[2], p[3]), b(p[4], p[5], p[6], p[7]);
+        const glm::vec4 c(q[0], q[1], q[2], q[3]), d(q[4], q[5], q[6], q[7]);
+        return lerp(lerp(a, b, fx), lerp(c, d, fx), fy);
+    }
     const glm::vec4 a = texel(level, i, j), b = texel(level, i + 1, j);
     const glm::vec4 c = texel(level, i, j + 1), d = texel(level, i + 1, j + 1);
     return lerp(lerp(a, b, fx), lerp(c, d, fx), fy);

@@ -1,7 +1,8 @@
 // The preview rasterizer (BM_Raster_*): one 1024^2 frame of a 262k-triangle sphere (512
 // meridians, 257 parallels) with a trilinear 1024^2 texture and Blinn-Phong shading, on
 // every core; with a 2048^2 shadow map (its depth pass counted in each frame, as
-// `texgraph preview --shadows` does); and the scan conversion alone. The camera pass's
+// `texgraph preview --shadows` does); the shadow map's depth pass alone; and the scan
+// conversion alone. CPU time is the process's (every thread). The camera pass's
 // buffers are reused from frame to frame (RenderScratch). Items per second are frames per
 // second.
 
@@ -36,6 +37,7 @@ const Texture& bench_texture() {
 }
 
 void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
+    (void)bench_texture();  // built before the timing
     Scene scene;
     scene.mesh = &bench_sphere();
     scene.texture = &bench_texture();
@@ -62,6 +64,22 @@ BENCHMARK(BM_Raster_Sphere262k_Trilinear_1024)
     ->Arg(1)
     ->ArgName("shadows")
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+void BM_Raster_Sphere262k_ShadowPass_2048(benchmark::State& state) {
+    const RenderOptions o;
+    ShadowOptions so;
+    so.resolution = 2048;
+    for (auto _ : state) {
+        const ShadowMap sm(bench_sphere(), o.light_dir, so);
+        benchmark::DoNotOptimize(&sm);
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Raster_Sphere262k_ShadowPass_2048)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
@@ -79,7 +97,10 @@ void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
     }
     state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_Raster_Sphere262k_ScanOnly_1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Raster_Sphere262k_ScanOnly_1024)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace texgraph

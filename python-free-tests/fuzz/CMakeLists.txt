@@ -21,12 +21,17 @@ foreach(name IN LISTS fuzz_targets)
   # TEXGRAPH_FUZZ_VOLUME_KIND (1: atlas sidecar, 2: VDB file); image_fuzz.cpp the image target.
   set(sources volume_fuzz.cpp)
   set(kind 0)
+  set(libs texgraph_bake)
   if(name STREQUAL "graph")
     set(sources graph_fuzz.cpp)
   elseif(name STREQUAL "image_file")
     set(sources image_fuzz.cpp)
   elseif(name STREQUAL "scene")
-    set(sources scene_fuzz.cpp)
+    # The scene parser needs only the JSON reader and diagnostics: built here from their
+    # sources, so the target does not wait for the node library.
+    set(sources scene_fuzz.cpp ${PROJECT_SOURCE_DIR}/lib/raster/scene_file.cpp
+                ${PROJECT_SOURCE_DIR}/lib/graph/json.cpp ${PROJECT_SOURCE_DIR}/lib/graph/diagnostics.cpp)
+    set(libs texgraph_options glm::glm)
   elseif(name STREQUAL "atlas_sidecar")
     set(kind 1)
   else()
@@ -45,7 +50,8 @@ foreach(name IN LISTS fuzz_targets)
       target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     endif()
     target_compile_definitions(${target} PRIVATE TEXGRAPH_FUZZ_VOLUME_KIND=${kind})
-    target_link_libraries(${target} PRIVATE texgraph_bake texgraph_raster)
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+    target_link_libraries(${target} PRIVATE ${libs})
   endforeach()
   if(TEXGRAPH_BUILD_TESTS)
     add_test(NAME Fuzz.${name}_corpus
