@@ -60,6 +60,7 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
     const double aspect = static_cast<double>(W) / H;
     const glm::vec3 to_light = normalize_or(-o.light_dir, glm::vec3(0, 1, 0));
     const bool solid = scene.solid.program && scene.solid.output;
+    const bool has_environment = scene.environment && scene.environment->kind != EnvironmentMap::Kind::None;
 
     Image out(W, H, 4);
     const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
@@ -142,14 +143,14 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
                 for (int x = x0; x < x1; ++x) {
                     float* px = out.pixel(x, y);
                     const int local = (y - y0) * kTile + (x - x0);
+                    const bool covered = next < frags.size() && pixel_of[next] == local;
+                    if (!covered && !has_environment) continue;  // stays transparent black
                     const glm::dvec3 ray_eye(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect,
                                              (1.0 - (y + 0.5) / H * 2.0) * tan_half, -1.0);
                     const glm::vec3 ray = glm::vec3(glm::normalize(eye_to_world * ray_eye));
-                    if (next >= frags.size() || pixel_of[next] != local) {
-                        if (scene.environment && scene.environment->kind != EnvironmentMap::Kind::None) {
-                            const glm::vec3 c = scene.environment->lookup(ray);
-                            px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
-                        }
+                    if (!covered) {  // the environment as the background
+                        const glm::vec3 c = scene.environment->lookup(ray);
+                        px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
                         continue;
                     }
                     const Fragment& f = frags[next++];
@@ -202,8 +203,7 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
                             ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;
                         c = m.ka * base + lit * (m.kd * ndl * base + glm::vec3(m.ks * spec));
                     }
-                    if (scene.environment && scene.environment->kind != EnvironmentMap::Kind::None &&
-                        o.reflect > 0.0f) {
+                    if (has_environment && o.reflect > 0.0f) {
                         const glm::vec3 r = glm::reflect(ray, n);
                         c = glm::mix(c, scene.environment->lookup(r), o.reflect);
                     }
