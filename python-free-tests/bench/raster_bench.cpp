@@ -1,8 +1,10 @@
 // The preview rasterizer (BM_Raster_*): one 1024^2 frame of a 262k-triangle sphere (512
 // meridians, 257 parallels) with a trilinear 1024^2 texture and Blinn-Phong shading, on
 // every core; with a 2048^2 shadow map (its depth pass counted in each frame, as
-// `texgraph preview --shadows` does); and the scan conversion alone. Items per second are
-// frames per second.
+// `texgraph preview --shadows` does); the shadow map's depth pass alone; and the scan
+// conversion alone. CPU time is the process's (every thread). The camera pass's
+// buffers are reused from frame to frame (RenderScratch). Items per second are frames per
+// second.
 
 #include <benchmark/benchmark.h>
 
@@ -35,12 +37,14 @@ const Texture& bench_texture() {
 }
 
 void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
+    (void)bench_texture();  // built before the timing
     Scene scene;
     scene.mesh = &bench_sphere();
     scene.texture = &bench_texture();
     RenderOptions o;
     o.width = o.height = 1024;
     const Camera cam;
+    RenderScratch scratch;  // reused from frame to frame, as a turntable does
     for (auto _ : state) {
         std::unique_ptr<ShadowMap> sm;
         if (state.range(0)) {
@@ -49,7 +53,7 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
             sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so);
             scene.shadows = sm.get();
         }
-        const Image img = render(scene, cam, o);
+        const Image img = render(scene, cam, o, &scratch);
         benchmark::DoNotOptimize(img.data());
     }
     state.SetItemsProcessed(state.iterations());
@@ -60,6 +64,22 @@ BENCHMARK(BM_Raster_Sphere262k_Trilinear_1024)
     ->Arg(1)
     ->ArgName("shadows")
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+
+void BM_Raster_Sphere262k_ShadowPass_2048(benchmark::State& state) {
+    const RenderOptions o;
+    ShadowOptions so;
+    so.resolution = 2048;
+    for (auto _ : state) {
+        const ShadowMap sm(bench_sphere(), o.light_dir, so);
+        benchmark::DoNotOptimize(&sm);
+    }
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Raster_Sphere262k_ShadowPass_2048)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
@@ -67,14 +87,20 @@ void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
     const glm::dmat4 vp = camera_matrix(Camera{}, 1.0);
     std::vector<glm::vec4> clip;
     for (const auto& p : m.positions) clip.emplace_back(vp * glm::dvec4(glm::dvec3(p), 1.0));
+    std::vector<RasterTriangle> tris;
+    std::vector<std::vector<RasterTriangle>> parts;
+    RasterBuffer b;
     for (auto _ : state) {
-        const auto tris = setup_triangles(clip, m.indices, 1024, 1024);
-        const RasterBuffer b = rasterize(tris, 1024, 1024);
+        setup_triangles(clip, m.indices, 1024, 1024, tris, parts);
+        rasterize(tris, 1024, 1024, b);
         benchmark::DoNotOptimize(b.depth.data());
     }
     state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_Raster_Sphere262k_ScanOnly_1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Raster_Sphere262k_ScanOnly_1024)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace texgraph
