@@ -24,6 +24,7 @@ add_executable(texgraph_tests
   mip/mip_cli_test.cpp
   volume/vdb_test.cpp
   volume/atlas_test.cpp
+  parallel/parallel_test.cpp
   mesh/mesh_test.cpp
   raster/raster_test.cpp
   raster/preview_cli_test.cpp

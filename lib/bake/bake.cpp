@@ -1,10 +1,5 @@
 #include "bake/bake.hpp"
 
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -13,6 +8,7 @@
 #include <stdexcept>
 
 #include "noise/perlin.hpp"
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
 
@@ -127,7 +123,7 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
-    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states([&] {
+    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states([&] {
         auto s = std::make_unique<BakeThread>(program);
         s->u.resize(static_cast<size_t>(tile));
         return s;
@@ -186,13 +182,12 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
         }
     };
 
-    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
+    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
+    parallel::Arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, tile_count, 1),
-                          [&](const tbb::blocked_range<size_t>& r) {
-                              for (size_t t = r.begin(); t != r.end(); ++t) bake_tile(t);
-                          });
+        parallel::parallel_for_ranges(size_t{0}, tile_count, 1, [&](size_t b, size_t e) {
+            for (size_t t = b; t != e; ++t) bake_tile(t);
+        });
     });
 }
 
@@ -227,7 +222,7 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     for (int j = 0; j < H; ++j) ys[j] = centre(j, H, bd[1], bd[4]);
     const float texel = static_cast<float>(std::max((bd[3] - bd[0]) / W, (bd[4] - bd[1]) / H));
 
-    tbb::enumerable_thread_specific<std::unique_ptr<BakeThread>> states(
+    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states(
         [&] { return std::make_unique<BakeThread>(program); });
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
@@ -261,11 +256,11 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
         }
     };
 
-    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
+    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
+    parallel::Arena arena(threads);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<int>(0, slices, 1), [&](const tbb::blocked_range<int>& r) {
-            for (int k = r.begin(); k != r.end(); ++k) bake_slice(k);
+        parallel::parallel_for_ranges(0, slices, 1, [&](int b, int e) {
+            for (int k = b; k != e; ++k) bake_slice(k);
         });
     });
 }

@@ -1,13 +1,11 @@
 #include "mip/mip_pyramid.hpp"
 
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
 
@@ -328,12 +326,12 @@ void downsample_2d(const float* src, int sw, int sh, float* dst, int dw, int dh,
     const AxisFilter fx = axis_filter(sw, dw, o.filter), fy = axis_filter(sh, dh, o.filter);
     const int pad = row_padding(fx);
     const size_t row_floats = static_cast<size_t>(sw) * nc;
-    tbb::enumerable_thread_specific<Scratch> scratch;
-    tbb::parallel_for(tbb::blocked_range<int>(0, dh), [&](const tbb::blocked_range<int>& r) {
+    parallel::ThreadLocal<Scratch> scratch;
+    parallel::parallel_for_ranges(0, dh, 1, [&](int rb, int re) {
         Scratch& s = scratch.local();
         s.row.resize(row_floats + 2 * static_cast<size_t>(pad) * nc);
         float* row = s.row.data() + static_cast<size_t>(pad) * nc;
-        for (int j = r.begin(); j < r.end(); ++j) {
+        for (int j = rb; j < re; ++j) {
             const float* w = fy.weight.data() + static_cast<size_t>(j) * fy.taps;
             const int first = fy.first[static_cast<size_t>(j)];
             s.rows.clear();
@@ -360,8 +358,8 @@ void downsample_3d(const float* src, const MipLevel& s, float* dst, const MipLev
     const AxisFilter fz = axis_filter(s.depth, d.depth, o.filter);
     const size_t slice = static_cast<size_t>(s.width) * s.height * nc;
     const size_t out_slice = static_cast<size_t>(d.width) * d.height * nc;
-    tbb::enumerable_thread_specific<std::vector<float>> scratch;
-    tbb::parallel_for(0, d.depth, [&](int k) {
+    parallel::ThreadLocal<std::vector<float>> scratch;
+    parallel::parallel_for(0, d.depth, [&](int k) {
         std::vector<float>& tmp = scratch.local();
         tmp.assign(slice, 0.0f);
         const float* w = fz.weight.data() + static_cast<size_t>(k) * fz.taps;
@@ -419,8 +417,8 @@ void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
         if (opaque) alpha = -1;
     }
     const bool normals = options.normal_map && nc >= 3;
-    const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-    tbb::task_arena arena(threads);
+    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
+    parallel::Arena arena(threads);
     arena.execute([&] {
         // Filter premultiplied colour; level 0 is restored afterwards, exactly.
         std::vector<float> base;

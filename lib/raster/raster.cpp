@@ -7,8 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
 
@@ -91,11 +90,11 @@ void parallel_chunks(size_t n, size_t grain, int threads, const std::function<vo
     grain = std::max<size_t>(grain, 1);
     const size_t chunks = (n + grain - 1) / grain;
     auto run = [&] {
-        tbb::parallel_for(size_t{0}, chunks,
-                          [&](size_t c) { body(c * grain, std::min(n, (c + 1) * grain)); });
+        parallel::parallel_for(size_t{0}, chunks,
+                               [&](size_t c) { body(c * grain, std::min(n, (c + 1) * grain)); });
     };
     if (threads > 0) {
-        tbb::task_arena arena(threads);
+        parallel::Arena arena(threads);
         arena.execute(run);
     } else {
         run();

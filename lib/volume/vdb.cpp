@@ -7,8 +7,9 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#ifdef TEXGRAPH_STD_THREADS
+#include <tbb/global_control.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <stdexcept>
 
 #include "image/allocation_guard.hpp"
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
 
@@ -32,6 +34,12 @@ using openvdb::CoordBBox;
 void initialise_openvdb() {
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
+#ifdef TEXGRAPH_STD_THREADS
+    // OpenVDB's own algorithms (pruning, I/O) run on oneTBB, whose synchronisation
+    // ThreadSanitizer cannot see: keep oneTBB to the calling thread in these builds, so
+    // that every thread texgraph starts is one of its own (parallel/parallel.hpp).
+    static tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+#endif
 }
 
 /// What differs between float and colour grids.
@@ -75,7 +83,7 @@ openvdb::math::Transform::Ptr bake_transform(const VdbWriteOptions& o) {
 /// serially, filled in parallel (each by one task), and the new ones with active voxels
 /// added to the tree.
 template <class GridT>
-void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::task_arena& arena) {
+void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, parallel::Arena& arena) {
     using Traits = GridTraits<GridT>;
     using TreeT = typename GridT::TreeType;
     using LeafT = typename TreeT::LeafNodeType;
@@ -102,7 +110,7 @@ void insert_slab(GridT& grid, const Volume& slab, int z0, float tolerance, tbb::
             }
         const int za = std::max(lz, z0), zb = std::min(lz + kDim, z1);
         arena.execute([&] {
-            tbb::parallel_for(size_t{0}, leaves.size(), [&](size_t t) {
+            parallel::parallel_for(size_t{0}, leaves.size(), [&](size_t t) {
                 LeafT& leaf = *leaves[t];
                 const Coord o = leaf.origin();
                 for (int z = za; z < zb; ++z)
@@ -179,7 +187,7 @@ struct VdbWriter::Impl {
     VdbWriteOptions options;
     std::vector<VdbGridSpec> specs;
     std::vector<openvdb::GridBase::Ptr> grids;
-    tbb::task_arena arena;
+    std::unique_ptr<parallel::Arena> arena;
 };
 
 VdbWriter::VdbWriter(std::vector<VdbGridSpec> grids, VdbWriteOptions options)
@@ -187,7 +195,7 @@ VdbWriter::VdbWriter(std::vector<VdbGridSpec> grids, VdbWriteOptions options)
     initialise_openvdb();
     m_impl->options = std::move(options);
     m_impl->specs = std::move(grids);
-    if (m_impl->options.threads > 0) m_impl->arena.initialize(m_impl->options.threads);
+    m_impl->arena = std::make_unique<parallel::Arena>(m_impl->options.threads);
     const auto transform = bake_transform(m_impl->options);
     const auto& o = m_impl->options;
     for (const auto& spec : m_impl->specs) {
@@ -218,9 +226,9 @@ void VdbWriter::add_slab(size_t grid, const Volume& slab, int z0) {
         throw std::invalid_argument("VDB slab does not fit its grid");
     openvdb::GridBase& g = *m_impl->grids[grid];
     if (auto* f = dynamic_cast<openvdb::FloatGrid*>(&g))
-        insert_slab(*f, slab, z0, o.tolerance, m_impl->arena);
+        insert_slab(*f, slab, z0, o.tolerance, *m_impl->arena);
     else
-        insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, m_impl->arena);
+        insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, *m_impl->arena);
 }
 
 bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
