@@ -62,7 +62,15 @@ target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgrap
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)
 add_library(texgraph_mesh STATIC mesh/mesh.cpp)
-target_link_libraries(texgraph_mesh PUBLIC texgraph_options glm::glm PRIVATE tinyobjloader::tinyobjloader)
+target_link_libraries(texgraph_mesh PUBLIC texgraph_options glm::glm)
+# The sanitizer and fuzz builds compile tinyobjloader's parser from its header, instrumented
+# (its own warnings off); the others link Debian's library.
+if(TEXGRAPH_SANITIZE)
+  target_sources(texgraph_mesh PRIVATE mesh/tiny_obj_loader_impl.cpp)
+  set_source_files_properties(mesh/tiny_obj_loader_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
+else()
+  target_link_libraries(texgraph_mesh PRIVATE tinyobjloader::tinyobjloader)
+endif()
 add_library(texgraph_raster STATIC
   raster/camera.cpp
   raster/raster.cpp

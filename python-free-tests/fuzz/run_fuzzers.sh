@@ -19,12 +19,13 @@ declare -A seeds=(
   [atlas_sidecar]="$here/corpus/atlas_sidecar"
   [volume_vdb]="$here/corpus/volume_vdb $data/volume"
   [image_file]="$here/corpus/image_file $data/images"
+  [obj_file]="$here/corpus/obj_file $data/raster"
 )
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=suppressions=$root/python-free-tests/lsan.supp
 
-for name in graph atlas_sidecar volume_vdb image_file; do
+for name in graph atlas_sidecar volume_vdb image_file obj_file; do
   scratch=$(mktemp -d /tmp/texgraph-fuzz-corpus.XXXXXX)
   echo "fuzz: $name for ${seconds}s"
   # shellcheck disable=SC2086  # the seed folders are separate arguments
