@@ -36,7 +36,7 @@ struct PreviewArgs {
     std::optional<double> bump, displace;
     double reflect = 0.0;
     std::string shading = "phong", texture_mode = "modulate", filter = "trilinear", wrap = "repeat";
-    std::string camera_pos, camera_target, light_dir, size, output;
+    std::string camera_pos, camera_target, light_dir, size, output, max_memory;
     double fov = 40.0;
     double ka = 0.15, kd = 0.85, ks = 0.25, shininess = 32.0;
     int shadow_res = 2048, pcf = 3, texture_size = 1024, threads = 0, anisotropy = 1, turntable = 0;
@@ -121,6 +121,47 @@ std::string frame_path(const std::string& output, int k) {
     char index[16];
     std::snprintf(index, sizeof index, ".%03d", k);
     return output.substr(0, dot) + index + output.substr(dot);
+}
+
+// Bytes of a texture made from a W x H file of `channels` channels: the float image read
+// and its RGBA float pyramid (4/3 of 16 bytes a texel).
+double texture_bytes(double w, double h, double channels) { return w * h * (4.0 * channels + 64.0 / 3.0); }
+
+// The memory a preview plans to use, from the sizes known before any texture is read: the
+// mesh as drawn (after --displace's subdivision: 60 bytes a vertex with the welding map,
+// 124 a triangle with its raster setup), each texture (headers read here), the frame's
+// buffers (24 bytes a pixel), the contact sheet and the shadow map. nullopt after printing
+// an error for a texture whose header cannot be read.
+std::optional<double> preview_bytes(const PreviewArgs& a, const RenderOptions& ro, const Mesh& mesh,
+                                    const std::vector<std::pair<std::string, std::string>>& images) {
+    double triangles = static_cast<double>(mesh.triangle_count());
+    double vertices = static_cast<double>(mesh.vertex_count());
+    if (a.displace) {
+        // As the subdivision loop in run_preview: each level makes 4 triangles of one and at
+        // most 3 vertices per old triangle (fewer where edges are shared).
+        for (int level = 0;
+             level < 8 && triangles * 4 <= double(kDisplaceTriangles) && triangles < double(size_t{1} << 19);
+             ++level) {
+            vertices += 3 * triangles;
+            triangles *= 4;
+        }
+    }
+    double bytes = vertices * 60.0 + triangles * 124.0;
+    for (const auto& [flag, path] : images) {
+        std::string error;
+        const auto info = read_image_info(path, error);
+        if (!info) {
+            print_error(flag + ": " + error);
+            return std::nullopt;
+        }
+        bytes += texture_bytes(info->width, info->height, info->channels);
+    }
+    if (!a.graph.empty()) bytes += texture_bytes(a.texture_size, a.texture_size, 4);
+    const double pixels = double(ro.width) * ro.height;
+    bytes += pixels * 24.0;
+    if (a.turntable > 0) bytes += pixels * a.turntable * 16.0;
+    if (a.shadows) bytes += double(a.shadow_res) * a.shadow_res * 28.0;
+    return bytes;
 }
 
 int run_preview(const PreviewArgs& a) {
@@ -213,6 +254,36 @@ int run_preview(const PreviewArgs& a) {
                     " make a contact sheet of more than 64 M pixels");
         return kExitBadInput;
     }
+    if (!a.env_cube.empty() && a.env_cube.find("{face}") == std::string::npos) {
+        print_error("--env-cube: the pattern must contain {face} (replaced by px nx py ny pz nz), got '" +
+                    a.env_cube + "'");
+        return kExitBadInput;
+    }
+    const auto limit = parse_max_memory(a.max_memory);
+    if (!limit) return kExitBadInput;
+    // Every file this run reads, by flag; the output and the turntable's frames must be none
+    // of them.
+    std::vector<std::pair<std::string, std::string>> images;
+    for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--texture", a.texture},
+                                     {"--normal-map", a.normal_map},
+                                     {"--height-map", a.height_map},
+                                     {"--env-sphere", a.env_sphere}})
+        if (!path.empty()) images.emplace_back(flag, path);
+    if (!a.env_cube.empty())
+        for (int f = 0; f < 6; ++f)
+            images.emplace_back("--env-cube",
+                                replace_all(a.env_cube, "{face}", cube_face_name(static_cast<CubeFace>(f))));
+    std::vector<std::pair<std::string, std::string>> inputs = images;
+    inputs.emplace_back("--mesh", a.mesh);
+    if (!a.graph.empty()) inputs.emplace_back("--graph", a.graph);
+    std::vector<std::string> outputs = {a.output};
+    for (int k = 0; k < a.turntable; ++k) outputs.push_back(frame_path(a.output, k));
+    for (const auto& out : outputs)
+        for (const auto& [flag, path] : inputs)
+            if (same_path(out, path)) {
+                print_error(out + ": refusing to overwrite the " + flag + " file");
+                return kExitBadInput;
+            }
     ro.reflect = static_cast<float>(a.reflect);
     ro.material = {static_cast<float>(a.ka), static_cast<float>(a.kd), static_cast<float>(a.ks),
                    static_cast<float>(a.shininess)};
@@ -231,6 +302,14 @@ int run_preview(const PreviewArgs& a) {
         return kExitBadInput;
     }
 
+    const auto planned = preview_bytes(a, ro, mesh, images);
+    if (!planned) return kExitBadInput;
+    if (*planned > static_cast<double>(*limit)) {
+        print_error("the preview needs about " + std::to_string(static_cast<size_t>(*planned) >> 20) +
+                    " MiB (mesh, textures, frame), " + memory_limit_text(*limit));
+        return kExitBadInput;
+    }
+
     // Textures.
     std::unique_ptr<Program> program;
     Texture texture, normal_map, height_map;
@@ -245,6 +324,8 @@ int run_preview(const PreviewArgs& a) {
     if (!a.graph.empty()) {
         program = load_graph(a.graph);
         if (!program) return kExitBadInput;
+        for (const auto& out : outputs)
+            if (!check_not_an_input(out, a.graph, *program)) return kExitBadInput;
         if (program->outputs().empty()) {
             print_error(a.graph + ": the graph has no outputs");
             return kExitBadInput;
@@ -297,11 +378,6 @@ int run_preview(const PreviewArgs& a) {
         env.kind = EnvironmentMap::Kind::Sphere;
         env.sphere = Texture(*img, WrapMode::Clamp, a.threads);
     } else if (!a.env_cube.empty()) {
-        if (a.env_cube.find("{face}") == std::string::npos) {
-            print_error("--env-cube: the pattern must contain {face} (replaced by px nx py ny pz nz), got '" +
-                        a.env_cube + "'");
-            return kExitBadInput;
-        }
         env.kind = EnvironmentMap::Kind::Cube;
         for (int f = 0; f < 6; ++f) {
             const auto img = read_texture(
@@ -450,6 +526,9 @@ Run add_preview_command(CLI::App& app) {
         ->required();
     cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(0, 1024));
+    cmd->add_option(
+        "--max-memory", args->max_memory,
+        "Refuse a preview whose estimated memory is above SIZE (default: half of physical memory)");
     cmd->add_flag("-q,--quiet", args->quiet, "No summary");
     return [args] { return run_preview(*args); };
 }

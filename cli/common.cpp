@@ -62,6 +62,9 @@ std::string memory_limit_text(size_t limit) {
 
 bool same_path(const std::string& a, const std::string& b) {
     namespace fs = std::filesystem;
+    // Two existing names of one file (a symbolic or hard link) are the same file too.
+    std::error_code ec;
+    if (fs::equivalent(a, b, ec) && !ec) return true;
     return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
 }
 

@@ -73,7 +73,8 @@ std::optional<size_t> parse_max_memory(const std::string& value);
 /// "more than --max-memory allows (N MiB, half of this machine's memory by default)".
 std::string memory_limit_text(size_t limit);
 
-/// Whether two paths name the same file (after making them absolute and normal).
+/// Whether two paths name the same file: one existing file (links followed), or the same
+/// path after making both absolute and normal.
 bool same_path(const std::string& a, const std::string& b);
 
 /// False (after printing an error) when `output` would overwrite the graph file or a file

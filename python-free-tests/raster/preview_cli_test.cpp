@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "image/image_io.hpp"
@@ -103,6 +105,81 @@ TEST(PreviewCli, BadInputIsAnErrorWithExitCode2AndNoFile) {
         EXPECT_NE(out.find(c.message), std::string::npos) << out;
         EXPECT_FALSE(fs::exists(dir + "/out.png"));
     }
+}
+
+std::string file_bytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(PreviewCli, RefusesToOverwriteAnInputAndLeavesItIntact) {
+    const std::string dir = test::temp_dir();
+    Image tex(8, 8, 3);
+    std::string error;
+    ASSERT_TRUE(write_image(tex, dir + "/tex.png", WriteOptions{}, error)) << error;
+    std::ofstream(dir + "/g.json")
+        << R"({"texgraph": 1, "nodes": {"im": {"type": "image", "path": "tex.png"}}, "outputs": {"o": "im"}})";
+    fs::create_symlink(dir + "/tex.png", dir + "/link.png");
+    const std::string before = file_bytes(dir + "/tex.png");
+    const struct {
+        std::string args, message;
+    } cases[] = {
+        {"--mesh sphere --texture " + dir + "/tex.png -o " + dir + "/tex.png",
+         "tex.png: refusing to overwrite the --texture file"},
+        {"--mesh sphere --texture " + dir + "/tex.png -o " + dir + "/link.png",  // a link to it
+         "link.png: refusing to overwrite the --texture file"},
+        {"--mesh sphere --height-map " + dir + "/tex.png --bump 1 -o " + dir + "/./tex.png",
+         "refusing to overwrite the --height-map file"},
+        {"--mesh sphere --env-cube " + dir + "/{face}.png -o " + dir + "/nz.png",
+         "nz.png: refusing to overwrite the --env-cube file"},
+        {"--mesh sphere --graph " + dir + "/g.json -o " + dir + "/tex.png",  // its image node reads it
+         "tex.png: refusing to overwrite a file the graph reads (node 'im')"},
+        {"--mesh sphere --texture " + dir + "/tex.png --turntable 3 -o " + dir + "/tex.png",
+         "refusing to overwrite the --texture file"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args);
+        std::string out;
+        EXPECT_EQ(texgraph("preview --size 16x16 " + c.args, &out), 2) << out;
+        EXPECT_NE(out.find(c.message), std::string::npos) << out;
+    }
+    // A turntable frame that is the texture: tex.000.png.
+    fs::copy_file(dir + "/tex.png", dir + "/t.000.png");
+    std::string out;
+    EXPECT_EQ(texgraph("preview --size 16x16 --mesh sphere --texture " + dir +
+                           "/t.000.png --turntable 2 -o " + dir + "/t.png",
+                       &out),
+              2);
+    EXPECT_NE(out.find("t.000.png: refusing to overwrite the --texture file"), std::string::npos) << out;
+    EXPECT_EQ(file_bytes(dir + "/tex.png"), before);
+    EXPECT_EQ(file_bytes(dir + "/t.000.png"), before);
+    EXPECT_FALSE(fs::exists(dir + "/t.png"));
+    EXPECT_FALSE(fs::exists(dir + "/t.001.png"));
+}
+
+TEST(PreviewCli, APreviewOverMaxMemoryIsRefusedBeforeAnyWork) {
+    const std::string dir = test::temp_dir();
+    Image tex(64, 64, 1);
+    std::string error;
+    ASSERT_TRUE(write_image(tex, dir + "/h.png", WriteOptions{}, error)) << error;
+    std::string out;
+    // 2048 x 2048 pixels at 24 bytes are 96 MiB.
+    EXPECT_EQ(texgraph("preview --mesh sphere --size 2048x2048 --max-memory 64M -o " + dir + "/a.png", &out),
+              2)
+        << out;
+    EXPECT_NE(out.find("the preview needs about"), std::string::npos) << out;
+    EXPECT_NE(out.find("more than --max-memory allows (64 MiB"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(dir + "/a.png"));
+    // --displace subdivides the sphere's 3,968 triangles to about a million (over 120 MiB
+    // with their vertices); the same preview without it fits.
+    const std::string args = " --height-map " + dir + "/h.png --size 16x16 --max-memory 100M -o " + dir;
+    EXPECT_EQ(texgraph("preview --mesh sphere --displace 0.1" + args + "/d.png", &out), 2) << out;
+    EXPECT_NE(out.find("the preview needs about"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(dir + "/d.png"));
+    EXPECT_EQ(texgraph("preview --mesh sphere --bump 0.1 -q" + args + "/b.png", &out), 0) << out;
+    EXPECT_TRUE(fs::exists(dir + "/b.png"));
+    EXPECT_EQ(texgraph("preview --mesh sphere --size 16x16 --max-memory 12X -o " + dir + "/x.png", &out), 2);
+    EXPECT_NE(out.find("--max-memory: expected a size such as 512M"), std::string::npos) << out;
 }
 
 }  // namespace
