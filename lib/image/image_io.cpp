@@ -127,8 +127,16 @@ namespace {
 void init_io_threads() {
     static std::once_flag once;
     std::call_once(once, [] {
+#ifdef TEXGRAPH_STD_THREADS
+        // ThreadSanitizer builds: OpenImageIO's and OpenEXR's pools hand work between
+        // threads through atomics TSan cannot see (as oneTBB's, parallel/parallel.hpp), so
+        // files are read and written on the calling thread.
+        OIIO::attribute("threads", 1);
+        OIIO::attribute("exr_threads", -1);
+#else
         const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
         OIIO::attribute("exr_threads", cores);
+#endif
     });
 }
 
