@@ -112,7 +112,48 @@ std::string frame_path(const std::string& output, int k) {
     return output.substr(0, dot) + index + output.substr(dot);
 }
 
-int run_preview(const PreviewSettings& a, bool quiet) {
+// Bytes of a texture made from a W x H file of `channels` channels: the float image read
+// and its RGBA float pyramid (4/3 of 16 bytes a texel).
+double texture_bytes(double w, double h, double channels) { return w * h * (4.0 * channels + 64.0 / 3.0); }
+
+// The memory a preview plans to use, from the sizes known before any texture is read: the
+// mesh as drawn (after --displace's subdivision: 60 bytes a vertex with the welding map,
+// 124 a triangle with its raster setup), each texture (headers read here), the frame's
+// buffers (24 bytes a pixel), the contact sheet and the shadow map. nullopt after printing
+// an error for a texture whose header cannot be read.
+std::optional<double> preview_bytes(const PreviewSettings& a, const RenderOptions& ro, const Mesh& mesh,
+                                    const std::vector<std::pair<std::string, std::string>>& images) {
+    double triangles = static_cast<double>(mesh.triangle_count());
+    double vertices = static_cast<double>(mesh.vertex_count());
+    if (a.displace) {
+        // As the subdivision loop in run_preview: each level makes 4 triangles of one and at
+        // most 3 vertices per old triangle (fewer where edges are shared).
+        for (int level = 0;
+             level < 8 && triangles * 4 <= double(kDisplaceTriangles) && triangles < double(size_t{1} << 19);
+             ++level) {
+            vertices += 3 * triangles;
+            triangles *= 4;
+        }
+    }
+    double bytes = vertices * 60.0 + triangles * 124.0;
+    for (const auto& [flag, path] : images) {
+        std::string error;
+        const auto info = read_image_info(path, error);
+        if (!info) {
+            print_error(flag + ": " + error);
+            return std::nullopt;
+        }
+        bytes += texture_bytes(info->width, info->height, info->channels);
+    }
+    if (!a.graph.empty()) bytes += texture_bytes(a.texture_size, a.texture_size, 4);
+    const double pixels = double(ro.width) * ro.height;
+    bytes += pixels * 24.0;
+    if (a.turntable > 0) bytes += pixels * a.turntable * 16.0;
+    if (a.shadows) bytes += double(a.shadow_res) * a.shadow_res * 28.0;
+    return bytes;
+}
+
+int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_memory) {
     // Flags first: every bad value is a usage error before any work.
     for (const auto& [flag, value] : {std::pair<const char*, const std::string*>{"--mesh", &a.mesh},
                                       {"--size", &a.size},
@@ -209,6 +250,36 @@ int run_preview(const PreviewSettings& a, bool quiet) {
                     " make a contact sheet of more than 64 M pixels");
         return kExitBadInput;
     }
+    if (!a.env_cube.empty() && a.env_cube.find("{face}") == std::string::npos) {
+        print_error("--env-cube: the pattern must contain {face} (replaced by px nx py ny pz nz), got '" +
+                    a.env_cube + "'");
+        return kExitBadInput;
+    }
+    const auto limit = parse_max_memory(max_memory);
+    if (!limit) return kExitBadInput;
+    // Every file this run reads, by flag; the output and the turntable's frames must be none
+    // of them.
+    std::vector<std::pair<std::string, std::string>> images;
+    for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"--texture", a.texture},
+                                     {"--normal-map", a.normal_map},
+                                     {"--height-map", a.height_map},
+                                     {"--env-sphere", a.env_sphere}})
+        if (!path.empty()) images.emplace_back(flag, path);
+    if (!a.env_cube.empty())
+        for (int f = 0; f < 6; ++f)
+            images.emplace_back("--env-cube",
+                                replace_all(a.env_cube, "{face}", cube_face_name(static_cast<CubeFace>(f))));
+    std::vector<std::pair<std::string, std::string>> inputs = images;
+    inputs.emplace_back("--mesh", a.mesh);
+    if (!a.graph.empty()) inputs.emplace_back("--graph", a.graph);
+    std::vector<std::string> outputs = {a.output};
+    for (int k = 0; k < a.turntable; ++k) outputs.push_back(frame_path(a.output, k));
+    for (const auto& out : outputs)
+        for (const auto& [flag, path] : inputs)
+            if (same_path(out, path)) {
+                print_error(out + ": refusing to overwrite the " + flag + " file");
+                return kExitBadInput;
+            }
     ro.reflect = static_cast<float>(a.reflect);
     ro.material = {static_cast<float>(a.ka), static_cast<float>(a.kd), static_cast<float>(a.ks),
                    static_cast<float>(a.shininess)};
@@ -239,6 +310,14 @@ int run_preview(const PreviewSettings& a, bool quiet) {
         return kExitBadInput;
     }
 
+    const auto planned = preview_bytes(a, ro, mesh, images);
+    if (!planned) return kExitBadInput;
+    if (*planned > static_cast<double>(*limit)) {
+        print_error("the preview needs about " + std::to_string(static_cast<size_t>(*planned) >> 20) +
+                    " MiB (mesh, textures, frame), " + memory_limit_text(*limit));
+        return kExitBadInput;
+    }
+
     // Textures.
     std::unique_ptr<Program> program;
     Texture texture, normal_map, height_map;
@@ -253,6 +332,8 @@ int run_preview(const PreviewSettings& a, bool quiet) {
     if (!a.graph.empty()) {
         program = load_graph(a.graph);
         if (!program) return kExitBadInput;
+        for (const auto& out : outputs)
+            if (!check_not_an_input(out, a.graph, *program)) return kExitBadInput;
         if (program->outputs().empty()) {
             print_error(a.graph + ": the graph has no outputs");
             return kExitBadInput;
@@ -305,11 +386,6 @@ int run_preview(const PreviewSettings& a, bool quiet) {
         env.kind = EnvironmentMap::Kind::Sphere;
         env.sphere = Texture(*img, WrapMode::Clamp, a.threads);
     } else if (!a.env_cube.empty()) {
-        if (a.env_cube.find("{face}") == std::string::npos) {
-            print_error("--env-cube: the pattern must contain {face} (replaced by px nx py ny pz nz), got '" +
-                        a.env_cube + "'");
-            return kExitBadInput;
-        }
         env.kind = EnvironmentMap::Kind::Cube;
         for (int f = 0; f < 6; ++f) {
             const auto img = read_texture(
@@ -421,6 +497,7 @@ Run add_preview_command(CLI::App& app) {
     auto args = std::make_shared<PreviewSettings>();
     auto scene = std::make_shared<std::string>();
     auto quiet = std::make_shared<bool>(false);
+    auto max_memory = std::make_shared<std::string>();
     auto* cmd = app.add_subcommand("preview", "Draw a mesh with a texture (software rasterizer)");
     cmd->add_option("--scene", *scene,
                     "A scene JSON file with any of the settings below; flags given here override it");
@@ -451,9 +528,12 @@ Run add_preview_command(CLI::App& app) {
         }
         options->push_back(opt);
     }
+    cmd->add_option(
+        "--max-memory", *max_memory,
+        "Refuse a preview whose estimated memory is above SIZE (default: half of physical memory)");
     cmd->add_flag("-q,--quiet", *quiet, "No summary");
-    return [args, scene, quiet, options] {
-        if (scene->empty()) return run_preview(*args, *quiet);
+    return [args, scene, quiet, max_memory, options] {
+        if (scene->empty()) return run_preview(*args, *quiet, *max_memory);
         Diagnostics diags(*scene);
         auto settings = load_scene(*scene, diags);
         for (const auto& d : diags.items()) std::cerr << diags.format(d) << "\n";
@@ -461,7 +541,7 @@ Run add_preview_command(CLI::App& app) {
         const auto& fields = scene_fields();
         for (size_t i = 0; i < fields.size(); ++i)
             if ((*options)[i]->count() > 0) copy_setting(fields[i], *args, *settings);
-        return run_preview(*settings, *quiet);
+        return run_preview(*settings, *quiet, *max_memory);
     };
 }
 

@@ -4,17 +4,19 @@
 #   volume_vdb     whole .vdb files (the volume node's VDB input)
 #   image_file     whole image files (the image node's input), compiled and baked 8x8
 #   scene          preview scene files (texgraph preview --scene)
+#   obj_file       whole .obj files (preview --mesh), loaded, validated, subdivided, displaced
 # Every build makes replay_NAME (the target plus a main that feeds it files) and a CTest
 # test running it over corpus/NAME: the seed inputs and every regression input fuzzing
 # found. With -DTEXGRAPH_FUZZ=ON (clang only) it also makes fuzz_NAME, libFuzzer binaries;
 # .ci/run fuzzes each for a bounded time (see docs/reliability.md).
-set(fuzz_targets graph atlas_sidecar volume_vdb image_file scene)
+set(fuzz_targets graph atlas_sidecar volume_vdb image_file scene obj_file)
 # Seed inputs kept elsewhere in the tree, used beside corpus/NAME.
 set(data ${PROJECT_SOURCE_DIR}/python-free-tests/data)
 set(seeds_graph ${PROJECT_SOURCE_DIR}/samples ${data}/good ${data}/bad ${data}/volume/noise16.json)
 set(seeds_volume_vdb ${data}/volume/noise16.vdb)
 set(seeds_image_file ${data}/images)
 set(seeds_scene ${PROJECT_SOURCE_DIR}/samples/scenes ${data}/bad_scene)
+set(seeds_obj_file ${data}/raster)
 
 foreach(name IN LISTS fuzz_targets)
   # graph_fuzz.cpp is the graph target; volume_fuzz.cpp both volume targets, told apart by
@@ -32,6 +34,9 @@ foreach(name IN LISTS fuzz_targets)
     set(sources scene_fuzz.cpp ${PROJECT_SOURCE_DIR}/lib/raster/scene_file.cpp
                 ${PROJECT_SOURCE_DIR}/lib/graph/json.cpp ${PROJECT_SOURCE_DIR}/lib/graph/diagnostics.cpp)
     set(libs texgraph_options glm::glm)
+  elseif(name STREQUAL "obj_file")
+    set(sources obj_fuzz.cpp)
+    set(libs texgraph_mesh)
   elseif(name STREQUAL "atlas_sidecar")
     set(kind 1)
   else()
