@@ -85,6 +85,32 @@ void BM_Kernel_Perlin3D(benchmark::State& state) {
     state.SetLabel(noise::simd_target_active());
 }
 
+// The kernels' per-lane path: the points of the 2D / 3D grid above (a 1024-point row of
+// each) in a scrambled order, so that no vector of samples is part of a row.
+void kernel_scattered(benchmark::State& state, bool planar) {
+    noise::PerlinParams prm;
+    const noise::PerlinLattice lat(0, prm);
+    const size_t n = 1 << 16;
+    std::vector<float> x(n), y(n), z(n), out(n);
+    for (size_t i = 0; i < n; ++i) {
+        const size_t k = (i * 40503u) % n;  // odd multiplier: a permutation of 0..n-1
+        x[i] = static_cast<float>(k % 1024) * kFreq;
+        y[i] = static_cast<float>(k / 1024) * kFreq;
+        z[i] = static_cast<float>((k * 7) % 128) * kFreq;
+    }
+    for (auto _ : state) {
+        if (planar)
+            noise::perlin_block_planar(lat, x.data(), y.data(), 0.0f, n, out.data());
+        else
+            noise::perlin_block(lat, x.data(), y.data(), z.data(), n, out.data());
+        benchmark::DoNotOptimize(out.data());
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(n));
+    state.SetLabel(noise::simd_target_active());
+}
+void BM_Kernel_Perlin2D_Scattered(benchmark::State& state) { kernel_scattered(state, true); }
+void BM_Kernel_Perlin3D_Scattered(benchmark::State& state) { kernel_scattered(state, false); }
+
 // A graph over the 1024^2 grid through bake_2d on one thread. In uv units the frequency
 // 0.02 per sample is 20.48; tileable graphs use 20 (an integer period).
 void graph_2d(benchmark::State& state, bool tileable, int octaves) {
@@ -109,6 +135,8 @@ void BM_Graph_Fbm3D_6_Tileable(benchmark::State& s) { graph_3d(s, true, 6); }
 
 BENCHMARK(BM_Kernel_Perlin2D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Kernel_Perlin3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Kernel_Perlin2D_Scattered)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Kernel_Perlin3D_Scattered)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Perlin2D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Perlin2D_Tileable)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Perlin3D)->Unit(benchmark::kMillisecond);
