@@ -12,7 +12,9 @@
 #endif
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -231,6 +233,63 @@ void VdbWriter::add_slab(size_t grid, const Volume& slab, int z0) {
         insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, *m_impl->arena);
 }
 
+namespace {
+
+/// OpenVDB writes a random UUID into every file's header (36 characters at byte 21 for file
+/// versions from 222 on), so two writes of the same grids would differ. This replaces it with
+/// one derived from the rest of the file (two 64-bit FNV-1a hashes, mixed, written as an
+/// RFC 9562 version-8 UUID): the same grids give the same bytes, different files still get
+/// different UUIDs. A file that does not look as expected is left as OpenVDB wrote it.
+void content_uuid(const std::string& path) {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    char head[57];
+    if (!f.read(head, sizeof head)) return;
+    const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+    uint32_t version = 0;
+    std::memcpy(&version, head + 8, 4);
+    if (std::memcmp(head, magic, 8) != 0 || version < 222 || version > 1000) return;
+    const char* uuid = head + 21;
+    for (int i = 0; i < 36; ++i) {
+        const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+        if (dash != (uuid[i] == '-') || (!dash && !std::isxdigit(static_cast<unsigned char>(uuid[i]))))
+            return;
+    }
+    uint64_t h1 = 0xcbf29ce484222325ull, h2 = 0x84222325cbf29ce4ull;
+    char buf[1 << 16];
+    while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+        for (std::streamsize i = 0; i < f.gcount(); ++i) {
+            const auto b = static_cast<unsigned char>(buf[i]);
+            h1 = (h1 ^ b) * 0x100000001b3ull;
+            h2 = (h2 ^ b) * 0x100000001b3ull;
+        }
+    }
+    auto mix = [](uint64_t z) {  // SplitMix64's finaliser
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return z ^ (z >> 31);
+    };
+    uint8_t bytes[16];
+    const uint64_t a = mix(h1), b = mix(h2 ^ a);
+    for (int i = 0; i < 8; ++i) {
+        bytes[i] = static_cast<uint8_t>(a >> (8 * i));
+        bytes[8 + i] = static_cast<uint8_t>(b >> (8 * i));
+    }
+    bytes[6] = static_cast<uint8_t>((bytes[6] & 0x0f) | 0x80);  // version 8
+    bytes[8] = static_cast<uint8_t>((bytes[8] & 0x3f) | 0x80);  // variant 10
+    static const char* kHex = "0123456789abcdef";
+    std::string text;
+    for (int i = 0; i < 16; ++i) {
+        if (i == 4 || i == 6 || i == 8 || i == 10) text += '-';
+        text += kHex[bytes[i] >> 4];
+        text += kHex[bytes[i] & 15];
+    }
+    f.clear();
+    f.seekp(21);
+    f.write(text.data(), 36);
+}
+
+}  // namespace
+
 bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
     const auto& o = m_impl->options;
     try {
@@ -260,6 +319,7 @@ bool VdbWriter::write(const std::string& path, const std::string& display_path, 
         file.setCompression(flags);
         file.write(grids, meta);
         file.close();
+        content_uuid(path);
     } catch (const std::exception& e) {
         error = display_path + ": cannot write the VDB file: " + e.what();
         return false;

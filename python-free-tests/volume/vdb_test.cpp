@@ -191,6 +191,28 @@ TEST(VdbExport, HalfStorageAndEveryCompressionReadBack) {
     EXPECT_LT(sizes["half"], sizes["blosc"]);
 }
 
+// OpenVDB's random header UUID is replaced by one made from the file's contents: the same
+// grids give the same bytes (shards and reruns of a batch compare equal), other grids
+// another UUID, and OpenVDB still reads the file.
+TEST(VdbExport, TheSameGridsGiveTheSameFileBytes) {
+    const Baked b = bake_whole(12, 10, 8, {0, 0, 0, 1, 1, 1});
+    auto bytes = [](const std::string& path) {
+        std::ifstream in(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string first = write_vdb(b, 3, {}, "same1.vdb");
+    const std::string one = bytes(first);
+    const std::string two = bytes(write_vdb(b, 8, {}, "same2.vdb"));
+    ASSERT_GT(one.size(), 57u);
+    EXPECT_TRUE(one == two);
+    const std::string uuid = one.substr(21, 36);
+    EXPECT_EQ(uuid[8], '-');
+    EXPECT_EQ(uuid[14], '8');  // version 8: derived, not random
+    const Baked other = bake_whole(12, 10, 9, {0, 0, 0, 1, 1, 1});
+    EXPECT_NE(bytes(write_vdb(other, 3, {}, "other.vdb")).substr(21, 36), uuid);
+    EXPECT_EQ(read_grids(first)->size(), 2u);
+}
+
 TEST(VdbExport, WriteFailureNamesTheFile) {
     const Baked b = bake_whole(8, 8, 8, {0, 0, 0, 1, 1, 1});
     VdbWriteOptions w;
