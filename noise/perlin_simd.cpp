@@ -431,6 +431,39 @@ HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, VF& base, VF& floor
     return true;
 }
 
+// The row path's loop (16-lane targets), shared by the 3D and the planar 2D kernel.
+// coefs(x cells, lattice y, lattice z) gives the per-lane coefficients; without zs every
+// lattice z is 0.
+template <bool kHasZ, class Coefs>
+HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
+                           const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
+                           float* HWY_RESTRICT out, const Coefs& coefs) {
+    const size_t N = hn::Lanes(df);
+    RowTable t;
+    t.ykey = t.zkey = hn::Zero(di);
+    t.base = hn::Zero(df);
+    t.k = {t.base, t.base, t.base, t.base};
+    for (size_t i = 0; i < n; i += N) {
+        const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
+        const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
+        VF lz = hn::Zero(df);
+        if constexpr (kHasZ) lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
+        const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
+        const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
+        Along k;
+        if (row_covers(df, t, yb, zb, fl)) {
+            k = row_lookup(df, di, t, fl);
+        } else {
+            VF base, floors;
+            if (row_cells(df, di, yb, zb, fl, base, floors))
+                t = {yb, zb, base, coefs(wrap_cell(df, floors, c.px, c.ipx), ly, lz), true};
+            k = row_covers(df, t, yb, zb, fl) ? row_lookup(df, di, t, fl)
+                                              : coefs(wrap_cell(df, fl, c.px, c.ipx), ly, lz);
+        }
+        hn::StoreU(along_value(df, k, xf), df, out + i);
+    }
+}
+
 void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
              const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out, float scale) {
     const DF df;
@@ -439,37 +472,12 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const Consts c = make_consts(df, lat, scale);
     const Hash3 hash(lat);
     if constexpr (kRows) {
-        RowTable t;
-        t.ykey = t.zkey = hn::Zero(di);
-        t.base = hn::Zero(df);
-        t.k = {t.base, t.base, t.base, t.base};
-        for (size_t i = 0; i < n; i += N) {
-            const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
-            const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
-            const VF lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
-            const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
-            const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
-            Along k;
-            if (row_covers(df, t, yb, zb, fl)) {
-                k = row_lookup(df, di, t, fl);
-            } else {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy);
-                const Axis az = split_axis(df, lz, c.pz, c.ipz);
-                VI h[8];
-                VF base, floors;
-                if (row_cells(df, di, yb, zb, fl, base, floors)) {
-                    hash(df, di, wrap_cell(df, floors, c.px, c.ipx), ay.cell, az.cell, h);
-                    t = {yb, zb, base, along_3d(df, h, ay.frac, az.frac), true};
-                }
-                if (row_covers(df, t, yb, zb, fl)) {
-                    k = row_lookup(df, di, t, fl);
-                } else {
-                    hash(df, di, wrap_cell(df, fl, c.px, c.ipx), ay.cell, az.cell, h);
-                    k = along_3d(df, h, ay.frac, az.frac);
-                }
-            }
-            hn::StoreU(along_value(df, k, xf), df, out + i);
-        }
+        row_kernel<true>(df, di, c, xs, ys, zs, n, out, [&](VF xcell, VF ly, VF lz) HWY_ATTR {
+            const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
+            VI h[8];
+            hash(df, di, xcell, ay.cell, az.cell, h);
+            return along_3d(df, h, ay.frac, az.frac);
+        });
     } else {
         for (size_t i = 0; i < n; i += N) {
             const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
@@ -490,35 +498,12 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const Consts c = make_consts(df, lat, scale);
     const Hash2 hash(lat);
     if constexpr (kRows) {
-        RowTable t;
-        t.ykey = t.zkey = hn::Zero(di);
-        t.base = hn::Zero(df);
-        t.k = {t.base, t.base, t.base, t.base};
-        for (size_t i = 0; i < n; i += N) {
-            const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
-            const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
-            const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
-            const VI yb = hn::BitCast(di, ly), zb = hn::Zero(di);
-            Along k;
-            if (row_covers(df, t, yb, zb, fl)) {
-                k = row_lookup(df, di, t, fl);
-            } else {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy);
-                VI h[4];
-                VF base, floors;
-                if (row_cells(df, di, yb, zb, fl, base, floors)) {
-                    hash(df, di, wrap_cell(df, floors, c.px, c.ipx), ay.cell, h);
-                    t = {yb, zb, base, along_2d(df, h, ay.frac), true};
-                }
-                if (row_covers(df, t, yb, zb, fl)) {
-                    k = row_lookup(df, di, t, fl);
-                } else {
-                    hash(df, di, wrap_cell(df, fl, c.px, c.ipx), ay.cell, h);
-                    k = along_2d(df, h, ay.frac);
-                }
-            }
-            hn::StoreU(along_value(df, k, xf), df, out + i);
-        }
+        row_kernel<false>(df, di, c, xs, ys, nullptr, n, out, [&](VF xcell, VF ly, VF) HWY_ATTR {
+            const Axis ay = split_axis(df, ly, c.py, c.ipy);
+            VI h[4];
+            hash(df, di, xcell, ay.cell, h);
+            return along_2d(df, h, ay.frac);
+        });
     } else {
         for (size_t i = 0; i < n; i += N) {
             const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
