@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Rebakes docs/gallery/ from samples/: each sample's first colour output at 256x256, and a
+# Rebakes docs/gallery/ from samples/ (and samples/subgraphs/): each sample's first colour
+# output at 256x256, and a
 # contact sheet docs/gallery/samples.png (five across). Volume samples (samples/*_volume.json)
 # show their middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
 # [0.49, 0.51]), grey copied into R, G, B. The solid textures (list below) also get
@@ -13,8 +14,13 @@ tg=${TEXGRAPH:-build/texgraph}
 out=docs/gallery
 mkdir -p "$out"
 sheet=()
-for graph in samples/*.json; do
-  name=$(basename "$graph" .json)
+# Sample graphs: samples/*.json and the sub-graph samples (samples/subgraphs/, pictures
+# named subgraphs_NAME.png).
+sample_name() {
+  case "$1" in samples/subgraphs/*) echo "subgraphs_$(basename "$1" .json)" ;; *) basename "$1" .json ;; esac
+}
+for graph in samples/*.json samples/subgraphs/*.json; do
+  name=$(sample_name "$graph")
   # The first output whose node gives a colour: bake every output, keep the sRGB PNGs.
   tmp=$(mktemp -d)
   if [[ "$name" == *_volume ]]; then
@@ -66,8 +72,8 @@ echo "gallery: $out/samples.png"
 # evaluated live at each fragment's 3D position (--solid), the others as their first output
 # baked into a texture; then a contact sheet of them, five across.
 spheres=()
-for graph in samples/*.json; do
-  name=$(basename "$graph" .json)
+for graph in samples/*.json samples/subgraphs/*.json; do
+  name=$(sample_name "$graph")
   [[ "$name" == *_volume ]] && continue
   solid=()
   case "$name" in marble | wood | granite | clouds) solid=(--solid) ;; esac
