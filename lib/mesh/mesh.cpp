@@ -428,6 +428,22 @@ Mesh load_obj(const std::string& path) {
     return mesh;
 }
 
+namespace {
+
+/// Splits every triangle (a, b, c) of `indices` into four through its edges' new vertices,
+/// midpoint(a, b) etc. (the scheme decides where they go), appending to `out`.
+template <class Midpoint>
+void split_triangles(const std::vector<uint32_t>& indices, Midpoint& midpoint, std::vector<uint32_t>& out) {
+    out.reserve(indices.size() * 4);
+    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+        const uint32_t a = indices[t], b = indices[t + 1], c = indices[t + 2];
+        const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+        out.insert(out.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+    }
+}
+
+}  // namespace
+
 Mesh subdivide_midpoint(const Mesh& mesh) {
     if (mesh.triangle_count() * 4 > kMaxMeshTriangles)
         throw MeshError("subdivision: " + std::to_string(mesh.triangle_count() * 4) +
@@ -448,12 +464,7 @@ Mesh subdivide_midpoint(const Mesh& mesh) {
         }
         return it->second;
     };
-    out.indices.reserve(mesh.indices.size() * 4);
-    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-        out.indices.insert(out.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
-    }
+    split_triangles(mesh.indices, midpoint, out.indices);
     compute_tangents(out);
     return out;
 }
@@ -549,12 +560,7 @@ Mesh subdivide_loop(const Mesh& mesh) {
         }
         return it->second;
     };
-    out.indices.reserve(mesh.indices.size() * 4);
-    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-        out.indices.insert(out.indices.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
-    }
+    split_triangles(mesh.indices, midpoint, out.indices);
     compute_normals(out);  // no normals yet: smooth over every vertex at one position
     compute_tangents(out);
     return out;
