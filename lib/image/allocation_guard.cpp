@@ -1,5 +1,7 @@
 #include "image/allocation_guard.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
@@ -13,10 +15,27 @@ namespace {
 // before and after every other initialiser).
 constinit thread_local size_t t_max_allocation = std::numeric_limits<size_t>::max();
 
+// Blocks of at least kLargeBlock bytes (images, pyramids, raster buffers) are aligned to
+// 2 MiB and advised for transparent huge pages: the kernel then backs them with 2 MiB pages
+// when first touched, one fault where 4 KiB pages take 512. On the virtual machines
+// texgraph was measured on, first-touch faults of 4 KiB pages cost about 3 ms per MiB
+// (docs/performance.md). Where the kernel has no huge pages the advice is ignored.
+constexpr size_t kHugePage = size_t{2} << 20;
+constexpr size_t kLargeBlock = size_t{4} << 20;
+
+void* malloc_block(size_t bytes) {
+    if (bytes < kLargeBlock || bytes > std::numeric_limits<size_t>::max() - kHugePage)
+        return std::malloc(bytes ? bytes : 1);
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (p) madvise(p, rounded, MADV_HUGEPAGE);
+    return p;
+}
+
 void* allocate(size_t bytes) {
     if (bytes > t_max_allocation) throw std::bad_alloc();
     for (;;) {
-        if (void* p = std::malloc(bytes ? bytes : 1)) return p;
+        if (void* p = malloc_block(bytes)) return p;
         const std::new_handler handler = std::get_new_handler();
         if (!handler) throw std::bad_alloc();
         handler();

@@ -9,7 +9,9 @@
 //
 // texgraph replaces the global (non-aligned) operator new and delete to do this: they
 // allocate with malloc and free with free, as libstdc++'s own do, and cost one
-// thread-local comparison per allocation. Aligned new and delete are left as they are.
+// thread-local comparison per allocation. Blocks of 4 MiB and more are 2 MiB aligned and
+// advised for transparent huge pages (allocation_guard.cpp). Aligned new and delete are
+// left as they are.
 
 #include <cstddef>
 

@@ -47,6 +47,14 @@ ClipVertex intersect(const ClipVertex& a0, const ClipVertex& b0, int k) {
     return {a.p + t * (b.p - a.p), a.weights + t * (b.weights - a.weights)};
 }
 
+// std::llround (half away from zero) without the library call, for |v| < 2^52: v - i is
+// exact there.
+int64_t round_half_away(double v) {
+    const auto i = static_cast<int64_t>(v);
+    const double f = v - static_cast<double>(i);
+    return i + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+}
+
 int64_t edge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t py) {
     return (px - ax) * (by - ay) - (py - ay) * (bx - ax);
 }
@@ -61,8 +69,8 @@ void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_
         const double iw = 1.0 / w;
         const double sx = (v[k]->p.x * iw * 0.5 + 0.5) * width;
         const double sy = (0.5 - v[k]->p.y * iw * 0.5) * height;
-        t.x[k] = std::llround(sx * kSubpixel);
-        t.y[k] = std::llround(sy * kSubpixel);
+        t.x[k] = round_half_away(sx * kSubpixel);
+        t.y[k] = round_half_away(sy * kSubpixel);
         t.z[k] = static_cast<float>(v[k]->p.z * iw);
         t.inv_w[k] = static_cast<float>(iw);
         t.weights[k] = glm::vec3(v[k]->weights);
@@ -81,6 +89,71 @@ void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_
     t.area2 = area;
     t.source = source;
     out.push_back(t);
+}
+
+// Draws the binned triangles [first, last) of the tile whose inclusive pixel bounds are
+// (tx0, ty0) .. (tx1, ty1), in order.
+template <bool kDepthOnly>
+void scan_tile(const std::vector<RasterTriangle>& tris, const std::vector<RasterBuffer::Range>& ranges,
+               const uint32_t* first, const uint32_t* last, int tx0, int ty0, int tx1, int ty1, int width,
+               RasterBuffer& buf) {
+    float* const depth = buf.depth.data();
+    uint32_t* const triangle = buf.triangle.data();
+    for (const uint32_t* b = first; b != last; ++b) {
+        const uint32_t id = *b;
+        const RasterTriangle& t = tris[id];
+        const RasterBuffer::Range& r = ranges[id];
+        const int x0 = std::max(r.x0, tx0), x1 = std::min(r.x1, tx1);
+        const int y0 = std::max(r.y0, ty0), y1 = std::min(r.y1, ty1);
+        if (x0 > x1 || y0 > y1) continue;
+        // Edge k is the one opposite corner k, from corner k+1 to corner k+2. The bias makes
+        // "E == 0" fail on edges that are neither top nor left. Along a row E_k grows by
+        // step_x[k] per pixel; down a column it shrinks by step_y[k].
+        int64_t e_row[3], step_x[3], step_y[3], bias[3];
+        const int64_t px = int64_t{x0} * kSubpixel + kSubpixel / 2,
+                      py = int64_t{y0} * kSubpixel + kSubpixel / 2;
+        for (int k = 0; k < 3; ++k) {
+            const int a = (k + 1) % 3, c = (k + 2) % 3;
+            const int64_t dx = t.x[c] - t.x[a], dy = t.y[c] - t.y[a];
+            const bool top_left = dy > 0 || (dy == 0 && dx < 0);
+            bias[k] = top_left ? 0 : -1;
+            e_row[k] = edge(t.x[a], t.y[a], t.x[c], t.y[c], px, py) + bias[k];
+            step_x[k] = kSubpixel * dy;
+            step_y[k] = kSubpixel * dx;
+        }
+        // Depth from the exact (unbiased) edge values: z = z2 + (z0 - z2) a0 + (z1 - z2) a1
+        // with a_k = E_k / area. The edge values are integers below 2^53, so their doubles
+        // step exactly.
+        const double inv_area = 1.0 / static_cast<double>(t.area2);
+        const double cz0 = (static_cast<double>(t.z[0]) - t.z[2]) * inv_area;
+        const double cz1 = (static_cast<double>(t.z[1]) - t.z[2]) * inv_area;
+        const double z2 = t.z[2];
+        const double fx0 = static_cast<double>(step_x[0]), fx1 = static_cast<double>(step_x[1]);
+        double f_row0 = static_cast<double>(e_row[0] - bias[0]),
+               f_row1 = static_cast<double>(e_row[1] - bias[1]);
+        for (int y = y0; y <= y1; ++y) {
+            int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
+            double f0 = f_row0, f1 = f_row1;
+            float* drow = depth + static_cast<size_t>(y) * width;
+            bool entered = false;
+            for (int x = x0; x <= x1; ++x) {
+                if ((e0 | e1 | e2) >= 0) {
+                    entered = true;
+                    const float z = static_cast<float>(z2 + cz0 * f0 + cz1 * f1);
+                    if (z < drow[x]) {
+                        drow[x] = z;
+                        if constexpr (!kDepthOnly) triangle[static_cast<size_t>(y) * width + x] = id;
+                    }
+                } else if (entered) {
+                    break;  // a triangle is convex: its row ends here
+                }
+                e0 += step_x[0], e1 += step_x[1], e2 += step_x[2];
+                f0 += fx0, f1 += fx1;
+            }
+            e_row[0] -= step_y[0], e_row[1] -= step_y[1], e_row[2] -= step_y[2];
+            f_row0 -= static_cast<double>(step_y[0]), f_row1 -= static_cast<double>(step_y[1]);
+        }
+    }
 }
 
 }  // namespace
@@ -280,47 +353,12 @@ void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, R
                     std::fill(buf.triangle.begin() + static_cast<long>(row + tx0),
                               buf.triangle.begin() + static_cast<long>(row + tx1 + 1), kNoTriangle);
             }
-            for (size_t b = counts[tile]; b < counts[tile + 1]; ++b) {
-                const uint32_t id = bins[b];
-                const RasterTriangle& t = tris[id];
-                const Range& r = ranges[id];
-                const int x0 = std::max(r.x0, tx0), x1 = std::min(r.x1, tx1);
-                const int y0 = std::max(r.y0, ty0), y1 = std::min(r.y1, ty1);
-                if (x0 > x1 || y0 > y1) continue;
-                // Edge k is the one opposite corner k, from corner k+1 to corner k+2. The
-                // bias makes "E == 0" fail on edges that are neither top nor left.
-                int64_t e_row[3], dx[3], dy[3], bias[3];
-                const int64_t px = int64_t{x0} * kSubpixel + kSubpixel / 2,
-                              py = int64_t{y0} * kSubpixel + kSubpixel / 2;
-                for (int k = 0; k < 3; ++k) {
-                    const int a = (k + 1) % 3, c = (k + 2) % 3;
-                    dx[k] = t.x[c] - t.x[a];
-                    dy[k] = t.y[c] - t.y[a];
-                    const bool top_left = dy[k] > 0 || (dy[k] == 0 && dx[k] < 0);
-                    bias[k] = top_left ? 0 : -1;
-                    e_row[k] = edge(t.x[a], t.y[a], t.x[c], t.y[c], px, py) + bias[k];
-                }
-                const double inv_area = 1.0 / static_cast<double>(t.area2);
-                for (int y = y0; y <= y1; ++y) {
-                    int64_t e[3] = {e_row[0], e_row[1], e_row[2]};
-                    for (int x = x0; x <= x1; ++x) {
-                        if ((e[0] | e[1] | e[2]) >= 0) {
-                            // Without the fill-rule biases: the exact screen-space weights.
-                            const double a0 = static_cast<double>(e[0] - bias[0]) * inv_area;
-                            const double a1 = static_cast<double>(e[1] - bias[1]) * inv_area;
-                            const double a2 = 1.0 - a0 - a1;
-                            const float z = static_cast<float>(a0 * t.z[0] + a1 * t.z[1] + a2 * t.z[2]);
-                            const size_t pix = static_cast<size_t>(y) * width + x;
-                            if (z < buf.depth[pix]) {
-                                buf.depth[pix] = z;
-                                if (!depth_only) buf.triangle[pix] = id;
-                            }
-                        }
-                        for (int k = 0; k < 3; ++k) e[k] += kSubpixel * dy[k];
-                    }
-                    for (int k = 0; k < 3; ++k) e_row[k] -= kSubpixel * dx[k];
-                }
-            }
+            const uint32_t* first = bins.data() + counts[tile];
+            const uint32_t* last = bins.data() + counts[tile + 1];
+            if (depth_only)
+                scan_tile<true>(tris, ranges, first, last, tx0, ty0, tx1, ty1, width, buf);
+            else
+                scan_tile<false>(tris, ranges, first, last, tx0, ty0, tx1, ty1, width, buf);
         }
     });
 }

@@ -62,7 +62,8 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
     const bool solid = scene.solid.program && scene.solid.output;
     const bool has_environment = scene.environment && scene.environment->kind != EnvironmentMap::Kind::None;
 
-    Image out(W, H, 4);
+    // Every pixel is written below, by the thread that shades its tile.
+    Image out = Image::uninitialized(W, H, 4);
     const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
     parallel_chunks(static_cast<size_t>(tiles_x) * tiles_y, 1, o.threads, [&](size_t first, size_t last) {
         std::vector<Fragment> frags;
@@ -144,7 +145,10 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
                     float* px = out.pixel(x, y);
                     const int local = (y - y0) * kTile + (x - x0);
                     const bool covered = next < frags.size() && pixel_of[next] == local;
-                    if (!covered && !has_environment) continue;  // stays transparent black
+                    if (!covered && !has_environment) {  // transparent black
+                        px[0] = px[1] = px[2] = px[3] = 0.0f;
+                        continue;
+                    }
                     const glm::dvec3 ray_eye(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect,
                                              (1.0 - (y + 0.5) / H * 2.0) * tan_half, -1.0);
                     const glm::vec3 ray = glm::vec3(glm::normalize(eye_to_world * ray_eye));

@@ -5,11 +5,20 @@
 
 #include "raster/camera.hpp"
 #include "raster/raster.hpp"
+#include "raster/render.hpp"
 
 namespace texgraph {
 
-ShadowMap::ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions& o)
-    : m_res(o.resolution), m_pcf(std::max(1, o.pcf | 1)), m_constant(o.constant_bias), m_slope(o.slope_bias) {
+ShadowMap::ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions& o, RenderScratch* scratch)
+    : m_res(o.resolution),
+      m_pcf(std::max(1, o.pcf | 1)),
+      m_threads(o.threads),
+      m_constant(o.constant_bias),
+      m_slope(o.slope_bias) {
+    update(mesh, light_dir, scratch);
+}
+
+void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scratch) {
     glm::vec3 centre;
     float radius;
     mesh.bounds(centre, radius);
@@ -25,39 +34,54 @@ ShadowMap::ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions&
     proj[2][2] = -2.0 / (4.0 * r);
     proj[3][2] = -1.0;
     m_light = proj * view;
-    m_texel_world = 2.0 * r / m_res;
-    m_ndc_per_world = 2.0 / (4.0 * r);
+    // NDC to texels: sx = (x / 2 + 1/2) res, sy = (1/2 - y / 2) res; z stays (w is 1).
+    glm::dmat4 to_texel(1.0);
+    to_texel[0][0] = 0.5 * m_res;
+    to_texel[1][1] = -0.5 * m_res;
+    to_texel[3][0] = 0.5 * m_res;
+    to_texel[3][1] = 0.5 * m_res;
+    m_to_texel = glm::mat4(to_texel * m_light);
+    // A texel's world size, 2r / res, in light NDC z units (2 / 4r per world unit).
+    m_bias_unit = static_cast<float>((2.0 * r / m_res) * (2.0 / (4.0 * r)));
 
-    std::vector<glm::vec4> clip(mesh.positions.size());
-    parallel_chunks(clip.size(), 16384, o.threads, [&](size_t first, size_t last) {
+    RenderScratch own;
+    RenderScratch& scr = scratch ? *scratch : own;
+    std::vector<glm::vec4>& clip = scr.clip;
+    clip.resize(mesh.positions.size());
+    parallel_chunks(clip.size(), 16384, m_threads, [&](size_t first, size_t last) {
         for (size_t i = first; i < last; ++i)
             clip[i] = glm::vec4(m_light * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
     });
-    const auto tris = setup_triangles(clip, mesh.indices, m_res, m_res, o.threads);
-    RasterBuffer buf;
-    rasterize(tris, m_res, m_res, buf, o.threads, /*depth_only=*/true);
-    m_depth = std::move(buf.depth);
+    setup_triangles(clip, mesh.indices, m_res, m_res, scr.triangles, scr.parts, m_threads);
+    // The depth is drawn into this map's own memory, lent to the raster buffer meanwhile.
+    std::swap(scr.raster.depth, m_depth);
+    rasterize(scr.triangles, m_res, m_res, scr.raster, m_threads, /*depth_only=*/true);
+    std::swap(scr.raster.depth, m_depth);
 }
 
 float ShadowMap::lit(glm::vec3 p, glm::vec3 n) const {
-    const glm::dvec4 q = m_light * glm::dvec4(glm::dvec3(p), 1.0);
-    const double sx = (q.x * 0.5 + 0.5) * m_res, sy = (0.5 - q.y * 0.5) * m_res;
+    const glm::vec4 q = m_to_texel * glm::vec4(p, 1.0f);
+    const float sx = q.x, sy = q.y;
     const float cos_t = std::clamp(glm::dot(glm::normalize(n), m_to_light), 0.0f, 1.0f);
     const float tan_t = cos_t > 0.0995f ? std::sqrt(1.0f - cos_t * cos_t) / cos_t : 10.0f;
-    const double bias = m_texel_world * (m_constant + m_slope * tan_t) * m_ndc_per_world;
-    const double z = q.z - bias;
-    if (!std::isfinite(sx) || !std::isfinite(sy)) return 1.0f;
+    const float z = q.z - m_bias_unit * (m_constant + m_slope * tan_t);
+    // Far outside the map (or not a number): nothing there casts a shadow.
+    if (!(sx > -1e9f && sx < 1e9f && sy > -1e9f && sy < 1e9f)) return 1.0f;
     const int ci = static_cast<int>(std::floor(sx)), cj = static_cast<int>(std::floor(sy));
     const int h = m_pcf / 2;
-    int lit_count = 0, total = 0;
-    for (int dj = -h; dj <= h; ++dj)
-        for (int di = -h; di <= h; ++di) {
-            const int i = ci + di, j = cj + dj;
-            ++total;
-            // Outside the map nothing casts a shadow.
-            if (i < 0 || j < 0 || i >= m_res || j >= m_res || z <= depth(i, j)) ++lit_count;
+    int lit_count = 0;
+    if (ci - h >= 0 && cj - h >= 0 && ci + h < m_res && cj + h < m_res) {
+        for (int j = cj - h; j <= cj + h; ++j) {
+            const float* row = &m_depth[static_cast<size_t>(j) * m_res];
+            for (int i = ci - h; i <= ci + h; ++i) lit_count += z <= row[i];
         }
-    return static_cast<float>(lit_count) / static_cast<float>(total);
+    } else {
+        for (int j = cj - h; j <= cj + h; ++j)
+            for (int i = ci - h; i <= ci + h; ++i)
+                // Outside the map nothing casts a shadow.
+                lit_count += i < 0 || j < 0 || i >= m_res || j >= m_res || z <= depth(i, j);
+    }
+    return static_cast<float>(lit_count) / static_cast<float>(m_pcf * m_pcf);
 }
 
 }  // namespace texgraph

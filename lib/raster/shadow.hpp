@@ -19,6 +19,8 @@
 
 namespace texgraph {
 
+struct RenderScratch;
+
 struct ShadowOptions {
     int resolution = 2048;
     float constant_bias = 1.0f;
@@ -29,8 +31,14 @@ struct ShadowOptions {
 
 class ShadowMap {
 public:
-    /// Renders the depth pass of `mesh` for light travelling along `light_dir`.
-    ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions& options);
+    /// Renders the depth pass of `mesh` for light travelling along `light_dir`. `scratch`
+    /// (optional) lends the vertex stage and binning their memory, as in render().
+    ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions& options,
+              RenderScratch* scratch = nullptr);
+    /// Renders the depth pass again (the light or the mesh moved), into this map's memory:
+    /// with `scratch` kept from the last call, a frame of the same mesh allocates nothing.
+    /// The result is the one a new ShadowMap would hold.
+    void update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scratch = nullptr);
     /// The fraction of light reaching world point p with unit normal n: 1 lit, 0 shadowed.
     float lit(glm::vec3 p, glm::vec3 n) const;
     int resolution() const { return m_res; }
@@ -38,13 +46,14 @@ public:
     float depth(int i, int j) const { return m_depth[static_cast<size_t>(j) * m_res + i]; }
 
 private:
-    glm::dmat4 m_light;  // world to light clip
+    glm::dmat4 m_light;    // world to light clip
+    glm::mat4 m_to_texel;  // world to (texel x, texel y, light NDC z): the lookup's transform
     glm::vec3 m_to_light;
     int m_res;
     int m_pcf;
+    int m_threads;
     float m_constant, m_slope;
-    double m_texel_world;    // world size of a texel
-    double m_ndc_per_world;  // light NDC z units per world unit
+    float m_bias_unit;  // light NDC z of one texel's world size
     std::vector<float> m_depth;
 };
 

@@ -1,9 +1,10 @@
 // The preview rasterizer (BM_Raster_*): one 1024^2 frame of a 262k-triangle sphere (512
 // meridians, 257 parallels) with a trilinear 1024^2 texture and Blinn-Phong shading, on
-// every core; with a 2048^2 shadow map (its depth pass counted in each frame, as
-// `texgraph preview --shadows` does); the shadow map's depth pass alone; and the scan
-// conversion alone. CPU time is the process's (every thread). The camera pass's
-// buffers are reused from frame to frame (RenderScratch). Items per second are frames per
+// every core; with a 2048^2 shadow map whose depth pass is drawn again in each frame (as a
+// real-time renderer does; `texgraph preview --shadows` draws it once per run); the shadow
+// map's depth pass alone; and the scan conversion alone. CPU time is the process's (every
+// thread). Both passes reuse their buffers from frame to frame (RenderScratch,
+// ShadowMap::update). Items per second are frames per
 // second.
 
 #include <benchmark/benchmark.h>
@@ -45,12 +46,17 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     o.width = o.height = 1024;
     const Camera cam;
     RenderScratch scratch;  // reused from frame to frame, as a turntable does
+    RenderScratch shadow_scratch;
+    ShadowOptions so;
+    so.resolution = 2048;
+    std::unique_ptr<ShadowMap> sm;
     for (auto _ : state) {
-        std::unique_ptr<ShadowMap> sm;
         if (state.range(0)) {
-            ShadowOptions so;
-            so.resolution = 2048;
-            sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so);
+            // The depth pass is drawn again every frame (into the memory of the last one).
+            if (sm)
+                sm->update(bench_sphere(), o.light_dir, &shadow_scratch);
+            else
+                sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so, &shadow_scratch);
             scene.shadows = sm.get();
         }
         const Image img = render(scene, cam, o, &scratch);
@@ -71,8 +77,10 @@ void BM_Raster_Sphere262k_ShadowPass_2048(benchmark::State& state) {
     const RenderOptions o;
     ShadowOptions so;
     so.resolution = 2048;
+    RenderScratch scratch;
+    ShadowMap sm(bench_sphere(), o.light_dir, so, &scratch);
     for (auto _ : state) {
-        const ShadowMap sm(bench_sphere(), o.light_dir, so);
+        sm.update(bench_sphere(), o.light_dir, &scratch);
         benchmark::DoNotOptimize(&sm);
     }
     state.SetItemsProcessed(state.iterations());
