@@ -421,6 +421,10 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
     if (env.kind == EnvironmentMap::Kind::Sphere)
         env.world_to_eye = glm::dmat3(view_matrix(glm::dvec3(camera.position), glm::dvec3(camera.target)));
 
+    // Closed parts' back faces are hidden from an eye (or light) outside them: not drawn.
+    const ClosedParts closed = find_closed_parts(mesh);
+    scene.closed = &closed;
+
     std::unique_ptr<ShadowMap> shadow_map;
     if (a.shadows) {
         ShadowOptions so;
@@ -429,6 +433,7 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
         so.constant_bias = static_cast<float>(a.shadow_bias);
         so.slope_bias = static_cast<float>(a.shadow_slope_bias);
         so.threads = a.threads;
+        so.closed = &closed;
         shadow_map = std::make_unique<ShadowMap>(mesh, ro.light_dir, so);
         scene.shadows = shadow_map.get();
     }
@@ -462,6 +467,7 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
         Image sheet(cols * ro.width, rows * ro.height, 4);
         const glm::vec3 offset = camera.position - camera.target;
         RenderScratch scratch;  // the frames share their buffers
+        Image frame;            // and their framebuffer (each is written before the next)
         std::string first_name;
         for (int k = 0; k < n; ++k) {
             const float angle = 2.0f * 3.14159265f * static_cast<float>(k) / static_cast<float>(n);
@@ -469,7 +475,7 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
             Camera cam = camera;
             cam.position = camera.target +
                            glm::vec3(c * offset.x + s * offset.z, offset.y, -s * offset.x + c * offset.z);
-            const Image frame = render(scene, cam, ro, &scratch);
+            render(scene, cam, ro, frame, &scratch);
             const std::string path = frame_path(a.output, k);
             if (k == 0) first_name = path;
             if (!files.write(frame, path, wo, error)) {

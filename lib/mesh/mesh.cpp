@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
@@ -84,6 +85,21 @@ PosKey pos_key(glm::vec3 p) {
     std::memcpy(&k.y, &p.y, 4);
     std::memcpy(&k.z, &p.z, 4);
     return k;
+}
+
+// The welded vertex of each vertex: vertices at one position (bit for bit) share one, in
+// the order first met; `first(i)` is called for the first vertex i of each.
+template <class First>
+std::vector<uint32_t> weld_positions(const std::vector<glm::vec3>& positions, First&& first) {
+    std::unordered_map<PosKey, uint32_t, PosKeyHash> ids;
+    ids.reserve(positions.size());
+    std::vector<uint32_t> weld(positions.size());
+    for (size_t i = 0; i < positions.size(); ++i) {
+        const auto [it, inserted] = ids.try_emplace(pos_key(positions[i]), static_cast<uint32_t>(ids.size()));
+        if (inserted) first(static_cast<uint32_t>(i));
+        weld[i] = it->second;
+    }
+    return weld;
 }
 
 glm::vec3 any_orthogonal(glm::vec3 n) {
@@ -203,7 +219,9 @@ Mesh make_torus(int segments, int sides) {
     constexpr float R = 1.0f, r = 0.35f;
     Mesh m;
     add_grid(m, segments, sides, [](float s, float t, glm::vec3& p, glm::vec3& nn, glm::vec2& uv) {
-        const float phi = 2 * kPi * s, theta = 2 * kPi * t;
+        // The seams (s or t = 1) at exactly the positions of s or t = 0, so the surface is
+        // closed where its vertices are welded by position.
+        const float phi = s == 1.0f ? 0.0f : 2 * kPi * s, theta = t == 1.0f ? 0.0f : 2 * kPi * t;
         const glm::vec3 radial(std::sin(phi), 0.0f, std::cos(phi));
         nn = std::cos(theta) * radial + glm::vec3(0.0f, std::sin(theta), 0.0f);
         p = R * radial + r * nn;
@@ -475,16 +493,9 @@ Mesh subdivide_loop(const Mesh& mesh) {
                         " triangles, more than the " + std::to_string(kMaxMeshTriangles) + " allowed");
     // Connectivity by position: one welded vertex for each distinct position.
     const size_t nv = mesh.positions.size();
-    std::unordered_map<PosKey, uint32_t, PosKeyHash> ids;
-    ids.reserve(nv);
-    std::vector<uint32_t> weld(nv);
     std::vector<glm::dvec3> wpos;
-    for (size_t i = 0; i < nv; ++i) {
-        const auto [it, inserted] =
-            ids.try_emplace(pos_key(mesh.positions[i]), static_cast<uint32_t>(wpos.size()));
-        if (inserted) wpos.emplace_back(mesh.positions[i]);
-        weld[i] = it->second;
-    }
+    const std::vector<uint32_t> weld =
+        weld_positions(mesh.positions, [&](uint32_t i) { wpos.emplace_back(mesh.positions[i]); });
     // Welded edges in the order first met (so every sum below runs in a fixed order): the
     // faces on each and the sum of their opposite vertices. Triangles with two corners at
     // one position are no faces of the surface.
@@ -577,6 +588,89 @@ void add_ground(Mesh& mesh, glm::vec3 centre, float half_size) {
         }
     // (-,-), (-,+), (+,-) and (+,-), (-,+), (+,+): counter-clockwise seen from above.
     mesh.indices.insert(mesh.indices.end(), {base, base + 2, base + 1, base + 1, base + 2, base + 3});
+}
+
+ClosedParts find_closed_parts(const Mesh& mesh) {
+    const size_t ntri = mesh.triangle_count();
+    ClosedParts out;
+    out.side.assign(ntri, 0);
+    const std::vector<uint32_t> weld = weld_positions(mesh.positions, [](uint32_t) {});
+    // Directed edges of the faces (triangles with three distinct welded corners), sorted by
+    // their undirected key: a closed edge is met exactly twice, once each way.
+    struct Edge {
+        uint64_t key;
+        uint32_t tri;
+        bool forward;  // from the smaller welded vertex to the larger
+        bool operator<(const Edge& o) const { return key < o.key || (key == o.key && tri < o.tri); }
+    };
+    std::vector<Edge> edges;
+    edges.reserve(3 * ntri);
+    std::vector<uint8_t> face(ntri, 0);
+    for (size_t t = 0; t < ntri; ++t) {
+        const uint32_t w[3] = {weld[mesh.indices[3 * t]], weld[mesh.indices[3 * t + 1]],
+                               weld[mesh.indices[3 * t + 2]]};
+        if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
+        face[t] = 1;
+        for (int k = 0; k < 3; ++k) {
+            const uint32_t a = w[k], b = w[(k + 1) % 3];
+            edges.push_back(
+                {(uint64_t{std::min(a, b)} << 32) | std::max(a, b), static_cast<uint32_t>(t), a < b});
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    // Parts: faces joined across closed edges (union-find). A part with any other edge (met
+    // once, or more than twice, or twice the same way) is open.
+    std::vector<uint32_t> parent(ntri);
+    for (size_t t = 0; t < ntri; ++t) parent[t] = static_cast<uint32_t>(t);
+    auto find = [&](uint32_t t) {
+        while (parent[t] != t) t = parent[t] = parent[parent[t]];
+        return t;
+    };
+    std::vector<uint8_t> open(ntri, 0);
+    for (size_t i = 0; i < edges.size();) {
+        size_t j = i + 1;
+        while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+        if (j - i == 2 && edges[i].forward != edges[i + 1].forward) {
+            const uint32_t a = find(edges[i].tri), b = find(edges[i + 1].tri);
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        } else {
+            for (size_t k = i; k < j; ++k) open[edges[k].tri] = 1;
+        }
+        i = j;
+    }
+    // Each closed part's signed volume (sum over its faces of p0 . (p1 x p2) / 6) says which
+    // way its faces' counter-clockwise sides look: out where it is positive.
+    std::vector<double> volume(ntri, 0.0);
+    std::vector<uint8_t> part_open(ntri, 0);
+    for (size_t t = 0; t < ntri; ++t) {
+        if (!face[t]) continue;
+        const uint32_t r = find(static_cast<uint32_t>(t));
+        if (open[t]) part_open[r] = 1;
+        const glm::dvec3 p0(mesh.positions[mesh.indices[3 * t]]), p1(mesh.positions[mesh.indices[3 * t + 1]]),
+            p2(mesh.positions[mesh.indices[3 * t + 2]]);
+        volume[r] += glm::dot(p0, glm::cross(p1, p2)) / 6.0;
+    }
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (size_t t = 0; t < ntri; ++t) {
+        if (!face[t]) continue;
+        const uint32_t r = find(static_cast<uint32_t>(t));
+        if (part_open[r] || volume[r] == 0.0) continue;
+        out.side[t] = volume[r] > 0.0 ? 1 : -1;
+        for (int k = 0; k < 3; ++k) {
+            lo = glm::min(lo, mesh.positions[mesh.indices[3 * t + k]]);
+            hi = glm::max(hi, mesh.positions[mesh.indices[3 * t + k]]);
+        }
+    }
+    if (lo.x <= hi.x) {
+        out.centre = 0.5f * (lo + hi);
+        out.radius = 0.0f;
+        for (size_t t = 0; t < ntri; ++t)
+            if (out.side[t])
+                for (int k = 0; k < 3; ++k)
+                    out.radius = std::max(out.radius,
+                                          glm::length(mesh.positions[mesh.indices[3 * t + k]] - out.centre));
+    }
+    return out;
 }
 
 }  // namespace texgraph

@@ -105,6 +105,22 @@ Mesh subdivide_loop(const Mesh& mesh);
 /// (normal +Y, counter-clockwise seen from above), uv [0, 1]^2; two triangles.
 void add_ground(Mesh& mesh, glm::vec3 centre, float half_size);
 
+/// The closed parts of a mesh, whose insides no eye outside them can see. A part is a set of
+/// faces joined across edges that exactly two faces share, one running each way; it is
+/// closed when every edge of it is such an edge. Vertices at one position (bit for bit) are
+/// one vertex here, so uv seams and a cube's split corners are no holes. Triangles with two
+/// corners at one position are no faces.
+struct ClosedParts {
+    /// Per triangle: +1 where the triangle is in a closed part and its counter-clockwise
+    /// side faces out of the part, -1 where its clockwise side does (the part is inside
+    /// out), 0 in an open part (or for a triangle that is no face).
+    std::vector<int8_t> side;
+    /// A sphere holding every triangle of a closed part (radius < 0: there are none).
+    glm::vec3 centre{0.0f};
+    float radius = -1.0f;
+};
+ClosedParts find_closed_parts(const Mesh& mesh);
+
 /// Moves each vertex along its normal by scale * height(uv), then recomputes normals and
 /// tangents. `height` is called once per vertex.
 template <class HeightFn>

@@ -60,7 +60,7 @@ int64_t edge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t
 }
 
 void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_t source, int width,
-          int height, std::vector<RasterTriangle>& out) {
+          int height, int cull, std::vector<RasterTriangle>& out) {
     RasterTriangle t;
     const ClipVertex* v[3] = {&a, &b, &c};
     for (int k = 0; k < 3; ++k) {
@@ -77,6 +77,8 @@ void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_
     }
     int64_t area = edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
     if (area == 0) return;
+    // A positive area is counter-clockwise in NDC (y up): the side the viewer sees.
+    if (cull != 0 && (area > 0) != (cull > 0)) return;
     if (area < 0) {
         // One winding for all: swap two corners (with everything they carry).
         std::swap(t.x[1], t.x[2]);
@@ -175,7 +177,7 @@ void parallel_chunks(size_t n, size_t grain, int threads, const std::function<vo
 }
 
 void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
-                    int height, std::vector<RasterTriangle>& out) {
+                    int height, std::vector<RasterTriangle>& out, int cull) {
     std::array<ClipVertex, 3> tri = {ClipVertex{glm::dvec4(p0), {1, 0, 0}},
                                      ClipVertex{glm::dvec4(p1), {0, 1, 0}},
                                      ClipVertex{glm::dvec4(p2), {0, 0, 1}}};
@@ -191,7 +193,7 @@ void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p
     }
     if (outside_all) return;  // wholly outside one plane
     if (!outside_any) {
-        emit(tri[0], tri[1], tri[2], source, width, height, out);
+        emit(tri[0], tri[1], tri[2], source, width, height, cull, out);
         return;
     }
     // Sutherland-Hodgman against each plane the triangle crosses: at most 9 vertices.
@@ -213,21 +215,21 @@ void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p
         std::swap(cur, next);
         n = m;
     }
-    for (size_t i = 1; i + 1 < n; ++i) emit(cur[0], cur[i], cur[i + 1], source, width, height, out);
+    for (size_t i = 1; i + 1 < n; ++i) emit(cur[0], cur[i], cur[i + 1], source, width, height, cull, out);
 }
 
 std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
-                                            int threads) {
+                                            int threads, const int8_t* cull) {
     std::vector<RasterTriangle> out;
     std::vector<std::vector<RasterTriangle>> parts;
-    setup_triangles(clip, indices, width, height, out, parts, threads);
+    setup_triangles(clip, indices, width, height, out, parts, threads, cull);
     return out;
 }
 
 void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
                      int height, std::vector<RasterTriangle>& out,
-                     std::vector<std::vector<RasterTriangle>>& parts, int threads) {
+                     std::vector<std::vector<RasterTriangle>>& parts, int threads, const int8_t* cull) {
     const size_t ntri = indices.size() / 3;
     constexpr size_t kGrain = 8192;
     const size_t chunks = (ntri + kGrain - 1) / kGrain;
@@ -238,7 +240,7 @@ void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint3
         part.reserve(last - first);
         for (size_t t = first; t < last; ++t)
             clip_and_setup(clip[indices[3 * t]], clip[indices[3 * t + 1]], clip[indices[3 * t + 2]],
-                           static_cast<uint32_t>(t), width, height, part);
+                           static_cast<uint32_t>(t), width, height, part, cull ? cull[t] : 0);
     });
     // The pieces in chunk order (so in source order), copied in parallel.
     std::vector<size_t> offset(chunks + 1, 0);

@@ -18,7 +18,8 @@
 // - Depth test: smaller NDC depth wins; on equal depth the triangle earlier in the input
 //   wins. Each tile handles its triangles in input order, so the result is bit-identical
 //   for any thread count.
-// - No face culling: both sides of a triangle are drawn.
+// - No face culling by default: both sides of a triangle are drawn. Callers may drop the
+//   back faces of closed parts of a mesh (ClosedParts), which no eye outside them sees.
 
 #include <cstddef>
 #include <cstdint>
@@ -48,20 +49,24 @@ struct RasterTriangle {
 
 /// Clips triangle (p0, p1, p2) given in clip space against the view volume and appends the
 /// resulting triangles (0 to 7) to `out`, snapped for a width x height target; degenerate
-/// ones (zero area after snapping) are dropped.
+/// ones (zero area after snapping) are dropped. With `cull` +1 the triangle is dropped
+/// where the viewer sees its clockwise side (in NDC, y up), with -1 where it sees the
+/// counter-clockwise side, with 0 never (ClosedParts::side: the back faces of closed parts).
 void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
-                    int height, std::vector<RasterTriangle>& out);
+                    int height, std::vector<RasterTriangle>& out, int cull = 0);
 
 /// Every triangle of an indexed mesh whose vertices are already in clip space, in source
 /// order (parallel over chunks; the order and the bits do not depend on the thread count).
+/// `cull` (optional) holds clip_and_setup's `cull` for each triangle.
 std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
-                                            int threads = 0);
+                                            int threads = 0, const int8_t* cull = nullptr);
 /// The same into `out`, reusing its memory and that of `parts` (one list per chunk of
 /// triangles, kept between frames by the caller).
 void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
                      int height, std::vector<RasterTriangle>& out,
-                     std::vector<std::vector<RasterTriangle>>& parts, int threads = 0);
+                     std::vector<std::vector<RasterTriangle>>& parts, int threads = 0,
+                     const int8_t* cull = nullptr);
 
 /// What a raster pass leaves: per pixel the NDC depth (+inf where nothing was drawn) and
 /// the index into the RasterTriangle list of the triangle seen there (kNoTriangle where

@@ -30,6 +30,13 @@ glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
 }  // namespace
 
 Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, RenderScratch* scratch) {
+    Image out;
+    render(scene, camera, o, out, scratch);
+    return out;
+}
+
+void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Image& out,
+            RenderScratch* scratch) {
     if (o.width < 1 || o.height < 1 || o.width > kMaxRasterSide || o.height > kMaxRasterSide)
         throw std::invalid_argument("render: size must be in [1, " + std::to_string(kMaxRasterSide) +
                                     "] per side");
@@ -47,7 +54,20 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
         for (size_t i = first; i < last; ++i)
             clip[i] = glm::vec4(world_to_clip * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
     });
-    setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.parts, o.threads);
+    // Back faces of closed parts are culled when the eye is outside the sphere that holds
+    // them by more than the near plane's reach from the eye (so the plane cuts none).
+    const int8_t* cull = nullptr;
+    if (scene.closed && scene.closed->radius >= 0.0f && scene.closed->side.size() == mesh.triangle_count()) {
+        const double t = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
+        const double aspect_ratio = static_cast<double>(W) / H;
+        const double near_reach =
+            camera.near_plane * std::sqrt(1.0 + t * t * (1.0 + aspect_ratio * aspect_ratio));
+        const double eye_distance =
+            glm::length(glm::dvec3(camera.position) - glm::dvec3(scene.closed->centre));
+        if (eye_distance > (static_cast<double>(scene.closed->radius) + near_reach) * (1.0 + 1e-6))
+            cull = scene.closed->side.data();
+    }
+    setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.parts, o.threads, cull);
     const std::vector<RasterTriangle>& tris = scr.triangles;
     rasterize(tris, W, H, scr.raster, o.threads);
     const RasterBuffer& buf = scr.raster;
@@ -63,7 +83,7 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
     const bool has_environment = scene.environment && scene.environment->kind != EnvironmentMap::Kind::None;
 
     // Every pixel is written below, by the thread that shades its tile.
-    Image out = Image::uninitialized(W, H, 4);
+    if (out.width() != W || out.height() != H || out.channels() != 4) out = Image::uninitialized(W, H, 4);
     const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
     parallel_chunks(static_cast<size_t>(tiles_x) * tiles_y, 1, o.threads, [&](size_t first, size_t last) {
         std::vector<Fragment> frags;
@@ -215,7 +235,6 @@ Image render(const Scene& scene, const Camera& camera, const RenderOptions& o, R
                 }
         }
     });
-    return out;
 }
 
 }  // namespace texgraph

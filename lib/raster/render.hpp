@@ -76,6 +76,10 @@ struct Scene {
     /// Triangles of the mesh from this index on are the ground (see add_ground): shaded with
     /// the grey kGroundAlbedo, without the texture, normal, bump or solid maps.
     size_t ground_first_triangle = SIZE_MAX;
+    /// The mesh's closed parts (optional, find_closed_parts): when the eye is outside the
+    /// sphere that holds them, and the near plane cannot cut them, their back faces are not
+    /// drawn (they are hidden behind their front faces; the frame is the same).
+    const ClosedParts* closed = nullptr;
 };
 
 inline constexpr float kGroundAlbedo = 0.8f;
@@ -95,5 +99,10 @@ struct RenderScratch {
 /// depend on it.
 Image render(const Scene& scene, const Camera& camera, const RenderOptions& options,
              RenderScratch* scratch = nullptr);
+/// The same into `out` (RGBA): an image of the frame's size is drawn over in place, so a
+/// caller drawing many frames (a turntable, a benchmark) reuses one framebuffer; any other
+/// is replaced. The pixels are those render() returns.
+void render(const Scene& scene, const Camera& camera, const RenderOptions& options, Image& out,
+            RenderScratch* scratch = nullptr);
 
 }  // namespace texgraph

@@ -13,6 +13,7 @@ ShadowMap::ShadowMap(const Mesh& mesh, glm::vec3 light_dir, const ShadowOptions&
     : m_res(o.resolution),
       m_pcf(std::max(1, o.pcf | 1)),
       m_threads(o.threads),
+      m_closed(o.closed),
       m_constant(o.constant_bias),
       m_slope(o.slope_bias) {
     update(mesh, light_dir, scratch);
@@ -52,7 +53,11 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
         for (size_t i = first; i < last; ++i)
             clip[i] = glm::vec4(m_light * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
     });
-    setup_triangles(clip, mesh.indices, m_res, m_res, scr.triangles, scr.parts, m_threads);
+    // The light is outside the map's sphere, which holds the mesh: a closed part's back
+    // faces are behind its front faces from there, so the depth is the same without them.
+    const int8_t* cull =
+        m_closed && m_closed->side.size() == mesh.triangle_count() ? m_closed->side.data() : nullptr;
+    setup_triangles(clip, mesh.indices, m_res, m_res, scr.triangles, scr.parts, m_threads, cull);
     // The depth is drawn into this map's own memory, lent to the raster buffer meanwhile.
     std::swap(scr.raster.depth, m_depth);
     rasterize(scr.triangles, m_res, m_res, scr.raster, m_threads, /*depth_only=*/true);

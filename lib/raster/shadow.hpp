@@ -27,6 +27,9 @@ struct ShadowOptions {
     float slope_bias = 1.0f;
     int pcf = 3;
     int threads = 0;
+    /// The mesh's closed parts (optional; must outlive the map's constructor and update
+    /// calls): their back faces, which the light never reaches first, are not drawn.
+    const ClosedParts* closed = nullptr;
 };
 
 class ShadowMap {
@@ -52,6 +55,7 @@ private:
     int m_res;
     int m_pcf;
     int m_threads;
+    const ClosedParts* m_closed;
     float m_constant, m_slope;
     float m_bias_unit;  // light NDC z of one texel's world size
     std::vector<float> m_depth;

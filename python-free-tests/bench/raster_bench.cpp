@@ -42,6 +42,10 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     Scene scene;
     scene.mesh = &bench_sphere();
     scene.texture = &bench_texture();
+    // Closed parts are found once per mesh, as `texgraph preview` does: the sphere's back
+    // faces are not drawn in either pass.
+    static const ClosedParts closed = find_closed_parts(bench_sphere());
+    scene.closed = &closed;
     RenderOptions o;
     o.width = o.height = 1024;
     const Camera cam;
@@ -49,7 +53,9 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     RenderScratch shadow_scratch;
     ShadowOptions so;
     so.resolution = 2048;
+    so.closed = &closed;
     std::unique_ptr<ShadowMap> sm;
+    Image img;  // the framebuffer, drawn over each frame
     for (auto _ : state) {
         if (state.range(0)) {
             // The depth pass is drawn again every frame (into the memory of the last one).
@@ -59,7 +65,7 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
                 sm = std::make_unique<ShadowMap>(bench_sphere(), o.light_dir, so, &shadow_scratch);
             scene.shadows = sm.get();
         }
-        const Image img = render(scene, cam, o, &scratch);
+        render(scene, cam, o, img, &scratch);
         benchmark::DoNotOptimize(img.data());
     }
     state.SetItemsProcessed(state.iterations());
@@ -77,6 +83,8 @@ void BM_Raster_Sphere262k_ShadowPass_2048(benchmark::State& state) {
     const RenderOptions o;
     ShadowOptions so;
     so.resolution = 2048;
+    static const ClosedParts closed = find_closed_parts(bench_sphere());
+    so.closed = &closed;
     RenderScratch scratch;
     ShadowMap sm(bench_sphere(), o.light_dir, so, &scratch);
     for (auto _ : state) {

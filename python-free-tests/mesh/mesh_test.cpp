@@ -242,5 +242,56 @@ TEST(Mesh, GroundIsAnUpFacingSquareUnderTheGivenCentre) {
     }
 }
 
+TEST(Mesh, ClosedPartsOfPrimitivesFaceOut) {
+    // The sphere's uv seam and poles and the cube's split corners are welded by position.
+    for (const char* name : {"sphere", "cube", "torus"}) {
+        SCOPED_TRACE(name);
+        const Mesh m = make_primitive(name);
+        const ClosedParts c = find_closed_parts(m);
+        ASSERT_EQ(c.side.size(), m.triangle_count());
+        size_t out = 0, none = 0;
+        for (size_t t = 0; t < m.triangle_count(); ++t) {
+            out += c.side[t] == 1;
+            none += c.side[t] == 0;
+            if (c.side[t] == 0) {  // only the sphere's pole triangles, which have no area
+                const glm::vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                                d = m.positions[m.indices[3 * t + 2]];
+                EXPECT_TRUE(a == b || b == d || d == a) << "triangle " << t;
+            }
+            EXPECT_NE(c.side[t], -1);
+        }
+        EXPECT_GT(out, m.triangle_count() / 2);
+        glm::vec3 centre;
+        float radius;
+        m.bounds(centre, radius);
+        EXPECT_NEAR(c.radius, radius, 1e-5f);
+    }
+}
+
+TEST(Mesh, OpenOrInsideOutPartsAreFoundAsSuch) {
+    EXPECT_EQ(find_closed_parts(make_plane(3)).radius, -1.0f);
+    for (int8_t s : find_closed_parts(make_plane(3)).side) EXPECT_EQ(s, 0);
+    // Inside out: every triangle's winding reversed.
+    Mesh inv = make_cube(2);
+    for (size_t t = 0; t < inv.triangle_count(); ++t)
+        std::swap(inv.indices[3 * t + 1], inv.indices[3 * t + 2]);
+    for (int8_t s : find_closed_parts(inv).side) EXPECT_EQ(s, -1);
+    // One face missing opens the whole part.
+    Mesh holed = make_cube(2);
+    holed.indices.resize(holed.indices.size() - 3);
+    for (int8_t s : find_closed_parts(holed).side) EXPECT_EQ(s, 0);
+    // One triangle flipped: its edges run the same way as its neighbours'.
+    Mesh flipped = make_cube(2);
+    std::swap(flipped.indices[1], flipped.indices[2]);
+    for (int8_t s : find_closed_parts(flipped).side) EXPECT_EQ(s, 0);
+    // A closed cube and an open ground are two parts.
+    Mesh both = make_cube(1);
+    const size_t ground = both.triangle_count();
+    add_ground(both, {0, -1.5f, 0}, 4.0f);
+    const ClosedParts c = find_closed_parts(both);
+    for (size_t t = 0; t < c.side.size(); ++t) EXPECT_EQ(c.side[t], t < ground ? 1 : 0) << t;
+    EXPECT_NEAR(c.radius, std::sqrt(3.0f), 1e-5f);  // the cube's alone
+}
+
 }  // namespace
 }  // namespace texgraph

@@ -353,6 +353,103 @@ TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
     EXPECT_LT(half, 1.0f);
 }
 
+// The box-over-floor scene of the shadow test: a closed cube over an open plane.
+Mesh box_over_floor() {
+    Mesh scene = make_plane(4);
+    for (auto& p : scene.positions) p *= 3.0f;
+    const Mesh box = make_cube(1);
+    const auto base = static_cast<uint32_t>(scene.positions.size());
+    for (size_t i = 0; i < box.vertex_count(); ++i) {
+        scene.positions.push_back(box.positions[i] * 0.5f + glm::vec3(0, 1.5f, 0));
+        scene.normals.push_back(box.normals[i]);
+        scene.uvs.push_back(box.uvs[i]);
+        scene.tangents.push_back(box.tangents[i]);
+    }
+    for (uint32_t i : box.indices) scene.indices.push_back(base + i);
+    return scene;
+}
+
+TEST(RasterCulling, BackFacesOfClosedPartsAreDroppedFromOutside) {
+    const Mesh sphere = make_sphere(64, 32);
+    const ClosedParts closed = find_closed_parts(sphere);
+    const glm::dmat4 vp = camera_matrix(Camera{}, 1.0);
+    std::vector<glm::vec4> clip;
+    for (const auto& p : sphere.positions) clip.emplace_back(vp * glm::dvec4(glm::dvec3(p), 1.0));
+    const auto all = setup_triangles(clip, sphere.indices, 256, 256);
+    const auto front = setup_triangles(clip, sphere.indices, 256, 256, 0, closed.side.data());
+    // From 3.3 radii away the eye sees 35% of the sphere's area (a cap of height 1 - 1/3.3),
+    // fewer of its triangles (they are smaller towards the poles).
+    EXPECT_GT(front.size(), all.size() / 4);
+    EXPECT_LT(front.size(), all.size() * 2 / 5);
+    // Each kept triangle faces the eye: its outward normal points towards it (to rounding,
+    // for the triangles seen edge-on at the outline).
+    const glm::vec3 eye = Camera{}.position;
+    for (const RasterTriangle& t : front) {
+        const uint32_t* v = &sphere.indices[3 * t.source];
+        const glm::vec3 a = sphere.positions[v[0]], b = sphere.positions[v[1]], c = sphere.positions[v[2]];
+        EXPECT_GT(glm::dot(glm::cross(b - a, c - a), eye - a), -1e-4f) << t.source;
+    }
+    // The depth buffers are the same.
+    const RasterBuffer ba = rasterize(all, 256, 256), bf = rasterize(front, 256, 256);
+    EXPECT_EQ(0, std::memcmp(ba.depth.data(), bf.depth.data(), ba.depth.size() * sizeof(float)));
+}
+
+TEST(RasterCulling, ShadowMapsAndFramesAreTheSameWithoutBackFaces) {
+    struct Case {
+        const char* name;
+        Mesh mesh;
+        glm::vec3 light;
+    };
+    Case cases[] = {{"sphere", make_sphere(96, 48), {-0.4f, -1, -0.6f}},
+                    {"torus", make_torus(64, 32), {0.3f, -1, 0.2f}},
+                    {"box over floor", box_over_floor(), {0.2f, -1, 0.1f}}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const ClosedParts closed = find_closed_parts(c.mesh);
+        ShadowOptions so;
+        so.resolution = 512;
+        const ShadowMap plain(c.mesh, c.light, so);
+        so.closed = &closed;
+        const ShadowMap culled(c.mesh, c.light, so);
+        int differ = 0;
+        for (int j = 0; j < 512; ++j)
+            for (int i = 0; i < 512; ++i) differ += plain.depth(i, j) != culled.depth(i, j);
+        EXPECT_EQ(differ, 0);
+
+        Scene scene;
+        scene.mesh = &c.mesh;
+        scene.shadows = &plain;
+        RenderOptions o;
+        o.width = o.height = 160;
+        Camera cam;
+        cam.position = {1.5f, 2.5f, 5.0f};
+        const Image a = render(scene, cam, o);
+        scene.closed = &closed;
+        const Image b = render(scene, cam, o);
+        EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+    }
+}
+
+TEST(RasterCulling, NothingIsCulledWithTheEyeInsideAClosedPart) {
+    Mesh room = make_cube(2);
+    for (auto& p : room.positions) p *= 4.0f;
+    const ClosedParts closed = find_closed_parts(room);
+    Scene scene;
+    scene.mesh = &room;
+    RenderOptions o;
+    o.width = o.height = 64;
+    Camera cam;
+    cam.position = {0.5f, 0.3f, 1.0f};
+    const Image a = render(scene, cam, o);
+    scene.closed = &closed;
+    const Image b = render(scene, cam, o);
+    int covered = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) covered += b.pixel(x, y)[3] > 0;
+    EXPECT_EQ(covered, 64 * 64);  // the walls all round
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+}
+
 TEST(RasterRender, BitIdenticalForAnyThreadCount) {
     const Mesh sphere = make_sphere(48, 24);
     const Texture tex(checker(64, 4), WrapMode::Repeat);
