@@ -63,22 +63,25 @@ void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_
           int height, int cull, std::vector<RasterTriangle>& out) {
     RasterTriangle t;
     const ClipVertex* v[3] = {&a, &b, &c};
+    double iw[3];
     for (int k = 0; k < 3; ++k) {
         const double w = v[k]->p.w;
         if (!(w > 0.0)) return;
-        const double iw = 1.0 / w;
-        const double sx = (v[k]->p.x * iw * 0.5 + 0.5) * width;
-        const double sy = (0.5 - v[k]->p.y * iw * 0.5) * height;
+        iw[k] = 1.0 / w;
+        const double sx = (v[k]->p.x * iw[k] * 0.5 + 0.5) * width;
+        const double sy = (0.5 - v[k]->p.y * iw[k] * 0.5) * height;
         t.x[k] = round_half_away(sx * kSubpixel);
         t.y[k] = round_half_away(sy * kSubpixel);
-        t.z[k] = static_cast<float>(v[k]->p.z * iw);
-        t.inv_w[k] = static_cast<float>(iw);
-        t.weights[k] = glm::vec3(v[k]->weights);
     }
     int64_t area = edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
     if (area == 0) return;
     // A positive area is counter-clockwise in NDC (y up): the side the viewer sees.
     if (cull != 0 && (area > 0) != (cull > 0)) return;
+    for (int k = 0; k < 3; ++k) {
+        t.z[k] = static_cast<float>(v[k]->p.z * iw[k]);
+        t.inv_w[k] = static_cast<float>(iw[k]);
+        t.weights[k] = glm::vec3(v[k]->weights);
+    }
     if (area < 0) {
         // One winding for all: swap two corners (with everything they carry).
         std::swap(t.x[1], t.x[2]);
@@ -376,15 +379,32 @@ glm::dvec3 screen_barycentrics(const RasterTriangle& t, double px, double py) {
     return {a0, a1, 1.0 - a0 - a1};
 }
 
-glm::vec3 source_barycentrics(const RasterTriangle& t, double px, double py, bool perspective) {
-    const glm::dvec3 a = screen_barycentrics(t, px, py);
-    glm::dvec3 q = a;
-    if (perspective) {
-        q = glm::dvec3(a.x * t.inv_w[0], a.y * t.inv_w[1], a.z * t.inv_w[2]);
-        q /= (q.x + q.y + q.z);
+SourcePlanes::SourcePlanes(const RasterTriangle& t, bool perspective) {
+    rx = static_cast<double>(t.x[0]) / kSubpixel;
+    ry = static_cast<double>(t.y[0]) / kSubpixel;
+    // Screen barycentric a_k = E_k / area: 1, 0, 0 at corner 0, and E_k's slopes per pixel.
+    const double inv = 1.0 / static_cast<double>(t.area2);
+    n0 = nx = ny = glm::dvec3(0.0);
+    d0 = ddx = ddy = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        const int a = (k + 1) % 3, c = (k + 2) % 3;
+        const double gx = static_cast<double>(kSubpixel * (t.y[c] - t.y[a])) * inv;
+        const double gy = -static_cast<double>(kSubpixel * (t.x[c] - t.x[a])) * inv;
+        const double iw = perspective ? static_cast<double>(t.inv_w[k]) : 1.0;
+        const glm::dvec3 wk(t.weights[k]);
+        if (k == 0) {
+            n0 = iw * wk;
+            d0 = iw;
+        }
+        nx += (iw * gx) * wk;
+        ny += (iw * gy) * wk;
+        ddx += iw * gx;
+        ddy += iw * gy;
     }
-    return glm::vec3(q.x * glm::dvec3(t.weights[0]) + q.y * glm::dvec3(t.weights[1]) +
-                     q.z * glm::dvec3(t.weights[2]));
+}
+
+glm::vec3 source_barycentrics(const RasterTriangle& t, double px, double py, bool perspective) {
+    return SourcePlanes(t, perspective).at(px, py);
 }
 
 }  // namespace texgraph

@@ -108,6 +108,22 @@ glm::dvec3 screen_barycentrics(const RasterTriangle& t, double px, double py);
 /// 2 x 2 quads do).
 glm::vec3 source_barycentrics(const RasterTriangle& t, double px, double py, bool perspective);
 
+/// source_barycentrics of one triangle set up once for many points: its numerator N and
+/// denominator D are planes in screen space (the lecture's sums a s_k / w_k and a / w_k),
+/// kept relative to corner 0, so a point costs two plane evaluations and a division.
+struct SourcePlanes {
+    SourcePlanes() = default;
+    SourcePlanes(const RasterTriangle& t, bool perspective);
+    glm::vec3 at(double px, double py) const {
+        const double dx = px - rx, dy = py - ry;
+        const glm::dvec3 n = n0 + nx * dx + ny * dy;
+        return glm::vec3(n / (d0 + ddx * dx + ddy * dy));
+    }
+    double rx = 0.0, ry = 0.0;  // corner 0 in pixels
+    glm::dvec3 n0{0.0}, nx{0.0}, ny{0.0};
+    double d0 = 1.0, ddx = 0.0, ddy = 0.0;
+};
+
 /// Runs body(first, last) over [0, n) in parallel with `threads` threads (0: all cores).
 void parallel_chunks(size_t n, size_t grain, int threads, const std::function<void(size_t, size_t)>& body);
 

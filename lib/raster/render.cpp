@@ -1,6 +1,7 @@
 #include "raster/render.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -75,7 +76,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
     // Camera frame for the background rays: pixel centre -> world direction.
     const glm::dvec3 eye(camera.position);
     const glm::dmat4 view = view_matrix(eye, glm::dvec3(camera.target));
-    const glm::dmat3 eye_to_world = glm::transpose(glm::dmat3(view));
+    const glm::mat3 eye_to_world = glm::mat3(glm::transpose(glm::dmat3(view)));
     const double tan_half = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
     const double aspect = static_cast<double>(W) / H;
     const glm::vec3 to_light = normalize_or(-o.light_dir, glm::vec3(0, 1, 0));
@@ -99,6 +100,13 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
             glm::vec2 dx, dy;
         };
         std::vector<QuadDerivatives> quads(static_cast<size_t>(kTile / 2) * (kTile / 2));
+        // The interpolation planes of the triangles met last (a pixel's neighbours mostly
+        // show the same few), by triangle index.
+        struct CachedPlanes {
+            uint32_t id = kNoTriangle;
+            SourcePlanes planes;
+        };
+        std::array<CachedPlanes, 8> plane_cache;
         for (size_t tile = first; tile < last; ++tile) {
             const int x0 = static_cast<int>(tile % tiles_x) * kTile,
                       y0 = static_cast<int>(tile / tiles_x) * kTile;
@@ -113,11 +121,14 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     if (id == kNoTriangle) continue;
                     const RasterTriangle& t = tris[id];
                     const uint32_t* v = &mesh.indices[3 * static_cast<size_t>(t.source)];
+                    CachedPlanes& cached = plane_cache[id & (plane_cache.size() - 1)];
+                    if (cached.id != id) cached = {id, SourcePlanes(t, o.perspective_correct)};
+                    const SourcePlanes& planes = cached.planes;
                     auto uv_at = [&](double px, double py) {
-                        const glm::vec3 b = source_barycentrics(t, px, py, o.perspective_correct);
+                        const glm::vec3 b = planes.at(px, py);
                         return b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
                     };
-                    const glm::vec3 b = source_barycentrics(t, x + 0.5, y + 0.5, o.perspective_correct);
+                    const glm::vec3 b = planes.at(x + 0.5, y + 0.5);
                     Fragment f;
                     f.p =
                         b.x * mesh.positions[v[0]] + b.y * mesh.positions[v[1]] + b.z * mesh.positions[v[2]];
@@ -169,9 +180,10 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                         px[0] = px[1] = px[2] = px[3] = 0.0f;
                         continue;
                     }
-                    const glm::dvec3 ray_eye(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect,
-                                             (1.0 - (y + 0.5) / H * 2.0) * tan_half, -1.0);
-                    const glm::vec3 ray = glm::vec3(glm::normalize(eye_to_world * ray_eye));
+                    const glm::vec3 ray_eye(
+                        static_cast<float>(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect),
+                        static_cast<float>((1.0 - (y + 0.5) / H * 2.0) * tan_half), -1.0f);
+                    const glm::vec3 ray = glm::normalize(eye_to_world * ray_eye);
                     if (!covered) {  // the environment as the background
                         const glm::vec3 c = scene.environment->lookup(ray);
                         px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;

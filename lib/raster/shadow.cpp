@@ -67,7 +67,7 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
 float ShadowMap::lit(glm::vec3 p, glm::vec3 n) const {
     const glm::vec4 q = m_to_texel * glm::vec4(p, 1.0f);
     const float sx = q.x, sy = q.y;
-    const float cos_t = std::clamp(glm::dot(glm::normalize(n), m_to_light), 0.0f, 1.0f);
+    const float cos_t = std::clamp(glm::dot(n, m_to_light), 0.0f, 1.0f);  // n is a unit vector
     const float tan_t = cos_t > 0.0995f ? std::sqrt(1.0f - cos_t * cos_t) / cos_t : 10.0f;
     const float z = q.z - m_bias_unit * (m_constant + m_slope * tan_t);
     // Far outside the map (or not a number): nothing there casts a shadow.
