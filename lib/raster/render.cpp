@@ -17,7 +17,7 @@ constexpr int kTile = 64;
 
 struct Fragment {
     glm::vec3 p, n;
-    glm::vec4 tangent;
+    glm::vec4 tangent{0.0f};
     glm::vec2 uv, duv_dx, duv_dy;
     glm::vec3 solid{1.0f};
     bool ground = false;
@@ -82,6 +82,8 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
     const glm::vec3 to_light = normalize_or(-o.light_dir, glm::vec3(0, 1, 0));
     const bool solid = scene.solid.program && scene.solid.output;
     const bool has_environment = scene.environment && scene.environment->kind != EnvironmentMap::Kind::None;
+    // The tangent frame is only built for a normal or bump map (on the mesh, not the ground).
+    const bool needs_tangent = scene.normal_map || (scene.height_map && o.bump != 0.0f);
 
     // Every pixel is written below, by the thread that shades its tile.
     if (out.width() != W || out.height() != H || out.channels() != 4) out = Image::uninitialized(W, H, 4);
@@ -133,8 +135,9 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     f.p =
                         b.x * mesh.positions[v[0]] + b.y * mesh.positions[v[1]] + b.z * mesh.positions[v[2]];
                     f.n = b.x * mesh.normals[v[0]] + b.y * mesh.normals[v[1]] + b.z * mesh.normals[v[2]];
-                    f.tangent =
-                        b.x * mesh.tangents[v[0]] + b.y * mesh.tangents[v[1]] + b.z * mesh.tangents[v[2]];
+                    if (needs_tangent)
+                        f.tangent =
+                            b.x * mesh.tangents[v[0]] + b.y * mesh.tangents[v[1]] + b.z * mesh.tangents[v[2]];
                     f.uv = b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
                     QuadDerivatives& quad =
                         quads[static_cast<size_t>((y - y0) >> 1) * (kTile / 2) + ((x - x0) >> 1)];
@@ -194,7 +197,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
                     const bool back = glm::dot(n, view_dir) < 0.0f;
                     if (back) n = -n;
-                    if (!f.ground && (scene.normal_map || (scene.height_map && o.bump != 0.0f))) {
+                    if (!f.ground && needs_tangent) {
                         // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
                         glm::vec3 t = glm::vec3(f.tangent);
                         t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
