@@ -117,8 +117,9 @@ std::string frame_path(const std::string& output, int k) {
 double texture_bytes(double w, double h, double channels) { return w * h * (4.0 * channels + 64.0 / 3.0); }
 
 // The memory a preview plans to use, from the sizes known before any texture is read: the
-// mesh as drawn (after --displace's subdivision: 60 bytes a vertex with the welding map,
-// 124 a triangle with its raster setup), each texture (headers read here), the frame's
+// mesh as drawn (after --displace's subdivision: 60 bytes a vertex with the welding map;
+// a triangle's indices, its raster setup twice (the per-chunk lists and the frame's list),
+// its bounding box, a bin entry and its closed-part side), each texture (headers read here), the frame's
 // buffers (24 bytes a pixel), the contact sheet and the shadow map. nullopt after printing
 // an error for a texture whose header cannot be read.
 std::optional<double> preview_bytes(const PreviewSettings& a, const RenderOptions& ro, const Mesh& mesh,
@@ -135,7 +136,9 @@ std::optional<double> preview_bytes(const PreviewSettings& a, const RenderOption
             triangles *= 4;
         }
     }
-    double bytes = vertices * 60.0 + triangles * 124.0;
+    constexpr double kTriangleBytes = 3 * sizeof(uint32_t) + 2 * sizeof(RasterTriangle) +
+                                      sizeof(RasterBuffer::Range) + sizeof(uint32_t) + 1;
+    double bytes = vertices * 60.0 + triangles * kTriangleBytes;
     for (const auto& [flag, path] : images) {
         std::string error;
         const auto info = read_image_info(path, error);

@@ -30,7 +30,7 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-/// The most triangles a mesh may have: 8 M, whose raster setup (112 bytes a triangle) and
+/// The most triangles a mesh may have: 8 M, whose raster setup (about 260 bytes a triangle) and
 /// vertex data stay within a few GiB.
 inline constexpr size_t kMaxMeshTriangles = size_t{1} << 23;
 /// The largest OBJ file read (bytes).
