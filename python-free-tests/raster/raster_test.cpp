@@ -313,12 +313,12 @@ TEST(RasterEnvironment, CubeFaceForKnownDirections) {
     EXPECT_NEAR(sphere_map_uv({0, 1, 0}).y, 0.5f - 1 / (2 * std::sqrt(2.0f)), 1e-6f);
 }
 
-TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
-    // A box [-0.5, 0.5] x [1, 2] x [-0.5, 0.5] over the floor y = 0 (x, z in [-3, 3]) under
-    // a light travelling straight down: the floor is dark exactly under the box.
+// A box [-0.5, 0.5] x [1, 2] x [-0.5, 0.5] (closed) over the floor y = 0, x and z in
+// [-3, 3] (open).
+Mesh box_over_floor() {
     Mesh scene = make_plane(4);
     for (auto& p : scene.positions) p *= 3.0f;
-    Mesh box = make_cube(1);
+    const Mesh box = make_cube(1);
     const auto base = static_cast<uint32_t>(scene.positions.size());
     for (size_t i = 0; i < box.vertex_count(); ++i) {
         scene.positions.push_back(box.positions[i] * 0.5f + glm::vec3(0, 1.5f, 0));
@@ -327,6 +327,13 @@ TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
         scene.tangents.push_back(box.tangents[i]);
     }
     for (uint32_t i : box.indices) scene.indices.push_back(base + i);
+    return scene;
+}
+
+TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
+    // A box [-0.5, 0.5] x [1, 2] x [-0.5, 0.5] over the floor y = 0 (x, z in [-3, 3]) under
+    // a light travelling straight down: the floor is dark exactly under the box.
+    const Mesh scene = box_over_floor();
     ShadowOptions so;
     so.resolution = 512;
     so.pcf = 1;
@@ -351,22 +358,6 @@ TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
     const float half = soft.lit({0.5f, 0, 0.0f}, {0, 1, 0});
     EXPECT_GT(half, 0.0f);
     EXPECT_LT(half, 1.0f);
-}
-
-// The box-over-floor scene of the shadow test: a closed cube over an open plane.
-Mesh box_over_floor() {
-    Mesh scene = make_plane(4);
-    for (auto& p : scene.positions) p *= 3.0f;
-    const Mesh box = make_cube(1);
-    const auto base = static_cast<uint32_t>(scene.positions.size());
-    for (size_t i = 0; i < box.vertex_count(); ++i) {
-        scene.positions.push_back(box.positions[i] * 0.5f + glm::vec3(0, 1.5f, 0));
-        scene.normals.push_back(box.normals[i]);
-        scene.uvs.push_back(box.uvs[i]);
-        scene.tangents.push_back(box.tangents[i]);
-    }
-    for (uint32_t i : box.indices) scene.indices.push_back(base + i);
-    return scene;
 }
 
 TEST(RasterCulling, BackFacesOfClosedPartsAreDroppedFromOutside) {
@@ -394,6 +385,19 @@ TEST(RasterCulling, BackFacesOfClosedPartsAreDroppedFromOutside) {
     EXPECT_EQ(0, std::memcmp(ba.depth.data(), bf.depth.data(), ba.depth.size() * sizeof(float)));
 }
 
+// Renders a size x size frame of `scene` without and with its closed parts, expects the
+// same bits, and returns the second.
+Image frame_with_and_without_culling(Scene scene, const ClosedParts& closed, const Camera& cam, int size) {
+    RenderOptions o;
+    o.width = o.height = size;
+    scene.closed = nullptr;
+    const Image a = render(scene, cam, o);
+    scene.closed = &closed;
+    Image b = render(scene, cam, o);
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+    return b;
+}
+
 TEST(RasterCulling, ShadowMapsAndFramesAreTheSameWithoutBackFaces) {
     struct Case {
         const char* name;
@@ -419,14 +423,9 @@ TEST(RasterCulling, ShadowMapsAndFramesAreTheSameWithoutBackFaces) {
         Scene scene;
         scene.mesh = &c.mesh;
         scene.shadows = &plain;
-        RenderOptions o;
-        o.width = o.height = 160;
         Camera cam;
         cam.position = {1.5f, 2.5f, 5.0f};
-        const Image a = render(scene, cam, o);
-        scene.closed = &closed;
-        const Image b = render(scene, cam, o);
-        EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+        (void)frame_with_and_without_culling(scene, closed, cam, 160);
     }
 }
 
@@ -436,18 +435,13 @@ TEST(RasterCulling, NothingIsCulledWithTheEyeInsideAClosedPart) {
     const ClosedParts closed = find_closed_parts(room);
     Scene scene;
     scene.mesh = &room;
-    RenderOptions o;
-    o.width = o.height = 64;
     Camera cam;
     cam.position = {0.5f, 0.3f, 1.0f};
-    const Image a = render(scene, cam, o);
-    scene.closed = &closed;
-    const Image b = render(scene, cam, o);
+    const Image b = frame_with_and_without_culling(scene, closed, cam, 64);
     int covered = 0;
     for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) covered += b.pixel(x, y)[3] > 0;
     EXPECT_EQ(covered, 64 * 64);  // the walls all round
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
 }
 
 TEST(RasterRender, BitIdenticalForAnyThreadCount) {
