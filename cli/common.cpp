@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -214,9 +215,10 @@ bool read_graph_file(const std::string& path, std::string& text, std::string& er
         error = path + ": graph files are at most 16 MiB";
         return false;
     }
+    errno = 0;
     std::ifstream in(path, std::ios::binary);
     if (!in) {
-        error = path + ": cannot open the graph file";
+        error = path + ": cannot open the graph file" + (errno == EACCES ? ": permission denied" : "");
         return false;
     }
     std::ostringstream s;

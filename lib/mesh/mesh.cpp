@@ -1,6 +1,7 @@
 #include "mesh/mesh.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -320,8 +321,10 @@ Mesh load_obj(const std::string& path) {
     if (size > kMaxObjBytes)
         throw MeshError(path + ": the file is " + std::to_string(size >> 20) + " MiB, more than the " +
                         std::to_string(kMaxObjBytes >> 20) + " MiB an OBJ file may have");
+    errno = 0;
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw MeshError(path + ": cannot open the file");
+    if (!in)
+        throw MeshError(path + ": cannot open the file" + (errno == EACCES ? ": permission denied" : ""));
     std::ostringstream text;
     text << in.rdbuf();
 

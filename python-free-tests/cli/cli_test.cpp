@@ -2,7 +2,13 @@
 // its message and exit code, no partial file is left behind, bakes do not depend on the
 // thread count or tile size.
 
+#include <fcntl.h>
+#include <grp.h>
 #include <gtest/gtest.h>
+#include <linux/capability.h>
+#include <sys/prctl.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -378,6 +384,147 @@ TEST(CliCorpus, ValidateRejectsEveryBadInputWithItsMessage) {
     for (const auto& b : bad_inputs())
         EXPECT_TRUE(contains(r.err, b.message)) << b.file << ": stderr:\n" << r.err;
     EXPECT_EQ(r.out, "");
+}
+
+// --- Unreadable files (permission denied) --------------------------------------------------
+// Root reads any file whatever its mode bits (CAP_DAC_OVERRIDE), and CI runs as root. So the
+// child that runs texgraph first gives up the capabilities that bypass file permissions
+// (from its bounding, permitted, effective and inheritable sets, so the binary it execs
+// never has them either); where that is refused it drops to uid and gid 65534 instead. A
+// process that is not root runs texgraph as it is.
+
+constexpr int kCannotDropPrivileges = 125;
+
+/// Gives up CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH and CAP_FOWNER for good. Only system calls:
+/// it runs in a child between fork and exec.
+bool drop_permission_bypass() {
+    const int caps[] = {CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, CAP_FOWNER};
+    for (int c : caps)
+        if (::prctl(PR_CAPBSET_DROP, c, 0, 0, 0) != 0) return false;
+    __user_cap_header_struct header{_LINUX_CAPABILITY_VERSION_3, 0};
+    __user_cap_data_struct data[_LINUX_CAPABILITY_U32S_3]{};
+    if (::syscall(SYS_capget, &header, data) != 0) return false;
+    for (int c : caps) {
+        const unsigned bit = 1u << (c % 32);
+        data[c / 32].effective &= ~bit;
+        data[c / 32].permitted &= ~bit;
+        data[c / 32].inheritable &= ~bit;
+    }
+    return ::syscall(SYS_capset, &header, data) == 0;
+}
+
+/// Runs `texgraph ARGS` as a process that file permissions apply to, stdout and stderr
+/// captured apart (into files in `dir`).
+CliResult texgraph_unprivileged(const std::vector<std::string>& args, const fs::path& dir) {
+    std::vector<std::string> words = {TEXGRAPH_BINARY};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    const fs::path out_path = dir / "stdout.txt", err_path = dir / "stderr.txt";
+    const int out_fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int err_fd = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    CliResult r;
+    if (out_fd < 0 || err_fd < 0) {
+        ADD_FAILURE() << "cannot create " << out_path << " or " << err_path;
+        return r;
+    }
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::dup2(out_fd, 1);
+        ::dup2(err_fd, 2);
+        if (::geteuid() == 0 && !drop_permission_bypass() &&
+            (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0))
+            ::_exit(kCannotDropPrivileges);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    ::close(out_fd);
+    ::close(err_fd);
+    int status = 0;
+    if (pid < 0 || ::waitpid(pid, &status, 0) != pid) {
+        ADD_FAILURE() << "cannot run " << words[0];
+        return r;
+    }
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out_path);
+    r.err = read_file(err_path);
+    fs::remove(out_path);
+    fs::remove(err_path);
+    EXPECT_NE(r.status, kCannotDropPrivileges) << "running as root, and could neither give up "
+                                                  "CAP_DAC_OVERRIDE nor switch to uid 65534";
+    return r;
+}
+
+TEST(CliCorpus, UnreadableGraphImageAndObjFilesAreLocatedErrorsAndWriteNothing) {
+    const fs::path dir = test::temp_dir();
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    // Writable for uid 65534 too, should the child have to switch to it.
+    fs::permissions(dir, fs::perms::all);
+    fs::permissions(out, fs::perms::all);
+    const fs::path graph = dir / "graph.json", image_graph = dir / "image.json", photo = dir / "photo.png",
+                   mesh = dir / "mesh.obj";
+    fs::copy_file(kSourceDir / "samples" / "marble.json", graph);
+    write_file(image_graph, R"({
+  "texgraph": 1,
+  "nodes": {
+    "photo": {"type": "image", "path": "photo.png"}
+  },
+  "outputs": {"albedo": "photo"}
+})");
+    fs::copy_file(kSourceDir / "python-free-tests" / "data" / "images" / "rgb8.png", photo);
+    write_file(mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+
+    struct Case {
+        std::vector<std::string> args;
+        std::string output;   // what the command writes when it can read its input
+        std::string message;  // a substring of stderr when it cannot
+    };
+    const std::string marble = (kSourceDir / "samples" / "marble.json").string();
+    const std::vector<Case> cases = {
+        {{"bake", graph.string(), "--size", "16", "-o", (out / "a.png").string()},
+         "a.png",
+         graph.string() + ": cannot open the graph file: permission denied"},
+        {{"validate", graph.string()},
+         "",
+         graph.string() + ": cannot open the graph file: permission denied"},
+        {{"bake", image_graph.string(), "--size", "16", "-o", (out / "b.png").string()},
+         "b.png",
+         image_graph.string() +
+             ":4:40: error: node 'photo' (image): field 'path' cannot load photo.png: not a readable image "
+             "file (Could not open file"},
+        {{"mip", photo.string(), "-o", (out / "c.exr").string()},
+         "c.exr",
+         photo.string() + ": cannot read image: Could not open file"},
+        {{"preview", "--mesh", mesh.string(), "--graph", marble, "--texture-size", "16", "--size", "16x16",
+          "-o", (out / "d.png").string()},
+         "d.png",
+         "--mesh: " + mesh.string() + ": cannot open the file: permission denied"},
+    };
+
+    for (const fs::path& p : {graph, photo, mesh}) fs::permissions(p, fs::perms::none);
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args[0] + " " + c.args[1]);
+        const auto r = texgraph_unprivileged(c.args, dir);
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_TRUE(contains(r.err, c.message)) << "stderr:\n" << r.err;
+        EXPECT_EQ(r.out, "");
+        EXPECT_EQ(list_dir(out), std::vector<std::string>{}) << "a failed command left files behind";
+    }
+
+    // The same commands, the same process rights, the files readable again: they succeed, so
+    // the errors above came from the mode bits alone.
+    for (const fs::path& p : {graph, photo, mesh})
+        fs::permissions(p, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args[0] + " " + c.args[1] + " (readable)");
+        const auto r = texgraph_unprivileged(c.args, dir);
+        EXPECT_EQ(r.status, kExitOk) << r.err;
+        if (!c.output.empty()) {
+            EXPECT_TRUE(fs::is_regular_file(out / c.output)) << c.output;
+        }
+    }
 }
 
 TEST(Cli, ValidateOfSeveralFilesReportsEachAndFailsIfAnyFails) {
