@@ -12,6 +12,7 @@ threads=${2:-4}
 root=$(cd "$(dirname "$0")/.." && pwd)
 tg=$build/texgraph
 out=$(mktemp -d /tmp/texgraph-tsan.XXXXXX)
+trap 'rm -rf "$out"' EXIT
 export TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1 suppressions=$root/python-free-tests/tsan.supp ${TSAN_OPTIONS:-}"
 run() {
   echo "tsan: texgraph $*"
@@ -29,5 +30,4 @@ run preview --mesh torus --graph "$root/samples/tiles.json" --texture-size 64 --
 run preview --mesh sphere --graph "$root/samples/marble.json" --solid --threads "$threads" --size 64x64 -o "$out/solid.exr"
 run preview --mesh cube --texture "$out/wood.exr" --normal-map "$out/tiles.exr" --height-map "$out/marble.exr" \
   --displace 0.05 --shadows --shadow-res 128 --anisotropy 4 --threads "$threads" --size 64x64 -o "$out/cube.png"
-rm -rf "$out"
 echo "tsan: no report"

@@ -24,14 +24,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of this process's own, made once.
+/// A folder of this process's own, made once and removed when the process exits.
+struct WorkDir {
+    fs::path path = fs::temp_directory_path() / ("texgraph-fuzz-obj-" + std::to_string(getpid()));
+    WorkDir() { fs::create_directories(path); }
+    ~WorkDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+
 const fs::path& work_dir() {
-    static const fs::path dir = [] {
-        fs::path d = fs::temp_directory_path() / ("texgraph-fuzz-obj-" + std::to_string(getpid()));
-        fs::create_directories(d);
-        return d;
-    }();
-    return dir;
+    static const WorkDir dir;
+    return dir.path;
 }
 
 }  // namespace

@@ -3,15 +3,32 @@
 # from the same seeds as the replay tests (CMakeLists.txt here). New inputs go to a scratch
 # corpus, never into the repository. Exits non-zero on the first crash, leak, sanitizer
 # report, timeout or out-of-memory; the failing input is kept in the artifacts folder and
-# belongs in corpus/NAME/ once fixed (as a regression input).
+# belongs in corpus/NAME/ once fixed (as a regression input). The scratch corpora and the
+# targets' temporary files (TMPDIR) live in one folder that is removed on any exit, and so is
+# the artifacts folder the script made itself unless a target failed.
 # Usage: python-free-tests/fuzz/run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET] [ARTIFACTS_DIR]
 set -euo pipefail
 build=${1:?usage: run_fuzzers.sh BUILD_DIR [SECONDS] [ARTIFACTS_DIR]}
 seconds=${2:-60}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-artifacts=${3:-$(mktemp -d /tmp/texgraph-fuzz-artifacts.XXXXXX)}
+own_artifacts=0
+if [ -n "${3:-}" ]; then
+  artifacts=$3
+else
+  artifacts=$(mktemp -d /tmp/texgraph-fuzz-artifacts.XXXXXX)
+  own_artifacts=1
+fi
 mkdir -p "$artifacts"
+tmp=$(mktemp -d /tmp/texgraph-fuzz-tmp.XXXXXX)
+found=0
+cleanup() {
+  rm -rf "$tmp"
+  if [ "$own_artifacts" = 1 ] && [ "$found" = 0 ]; then rm -rf "$artifacts"; fi
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
 data=$root/python-free-tests/data
 
 declare -A seeds=(
@@ -25,14 +42,17 @@ declare -A seeds=(
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=suppressions=$root/python-free-tests/lsan.supp
+export TMPDIR=$tmp
 
 for name in graph atlas_sidecar volume_vdb image_file scene obj_file; do
-  scratch=$(mktemp -d /tmp/texgraph-fuzz-corpus.XXXXXX)
+  scratch=$tmp/corpus-$name
+  mkdir "$scratch"
   echo "fuzz: $name for ${seconds}s"
   # shellcheck disable=SC2086  # the seed folders are separate arguments
   "$build/python-free-tests/fuzz/fuzz_$name" "$scratch" ${seeds[$name]} \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="$artifacts/$name-" -print_final_stats=1 2>"$artifacts/$name.log" || {
+    found=1
     tail -n 60 "$artifacts/$name.log"
     echo "fuzz: $name FAILED; the input is in $artifacts/" >&2
     exit 1
