@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -50,9 +51,9 @@ TEST(Soak, RepeatedBakesAreBitIdenticalAndMemoryStaysFlat) {
     const int threads[] = {1, 2, 3, 4};
     const int tiles[] = {16, 64, 7, 100};
     const size_t blocks[] = {kMaxBlock, 64, 200, 16};
-    size_t rss_after_warmup = 0;
+    std::vector<size_t> rss;  // resident memory before every round, and after the last
     for (int round = 0; round < kRounds; ++round) {
-        if (round == 2) rss_after_warmup = resident_bytes();
+        rss.push_back(resident_bytes());
         BakeOptions o = base;
         o.threads = threads[round % 4];
         o.tile_size = tiles[(round / 2) % 4];
@@ -77,15 +78,28 @@ TEST(Soak, RepeatedBakesAreBitIdenticalAndMemoryStaysFlat) {
             ASSERT_EQ(std::memcmp(a.block(), b.block(), a.size() * sizeof(float)), 0) << "round " << round;
         }
     }
+    rss.push_back(resident_bytes());
     // The rounds after the warm-up allocate and free the same buffers again: growth beyond a
     // few MiB (allocator slack, thread-local scratch of new worker threads) would be a leak.
+    // Warm-up: the first 4 rounds (every thread count once), in which ThreadSanitizer's
+    // runtime grows by about 12 MiB (its allocator, shadow and per-thread state; see
+    // docs/reliability.md#sanitizers-and-load). Allocators give free memory back to the system
+    // now and then (ThreadSanitizer's swings resident memory by 1 to 2 MiB from round to round
+    // that way), so the growth is the lowest value of the last 9 readings over the lowest of
+    // rounds 4 to 11: a leak of one image per bake (12 samples a round) is about 24 MiB here.
     // Under AddressSanitizer freed memory sits in its quarantine, so resident memory grows by
     // design there; LeakSanitizer checks for leaks in that build instead.
+    std::string series;
+    for (size_t r : rss) series += " " + std::to_string(r >> 10);
+    const size_t before = *std::min_element(rss.begin() + 4, rss.begin() + 12);
+    const size_t after = *std::min_element(rss.end() - 9, rss.end());
 #if defined(__SANITIZE_ADDRESS__)
-    (void)rss_after_warmup;
+    (void)before;
+    (void)after;
 #else
-    const size_t growth = resident_bytes() > rss_after_warmup ? resident_bytes() - rss_after_warmup : 0;
-    EXPECT_LT(growth, size_t{8} << 20) << "resident memory grew by " << (growth >> 10) << " KiB";
+    const size_t growth = after > before ? after - before : 0;
+    EXPECT_LT(growth, size_t{8} << 20) << "resident memory grew by " << (growth >> 10)
+                                       << " KiB after the warm-up; KiB before each round:" << series;
 #endif
 }
 
