@@ -49,9 +49,11 @@ add_executable(texgraph_tests
 target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_raster GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(texgraph_tests PRIVATE
-  TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TEXGRAPH_BINARY="$<TARGET_FILE:texgraph>")
+# The checkout's absolute paths go to test_util.cpp only (test::source_dir(),
+# test::texgraph_binary()): every other test file then compiles the same in any folder, so
+# ccache shares it between clones.
+set_source_files_properties(test_util.cpp PROPERTIES COMPILE_DEFINITIONS
+  "TEXGRAPH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";TEXGRAPH_BINARY=\"$<TARGET_FILE:texgraph>\"")
 add_dependencies(texgraph_tests texgraph)
 # One CTest test per suite (see cmake/list_gtest_suites.cmake), listed after each build.
 set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/texgraph_tests_suites.cmake)

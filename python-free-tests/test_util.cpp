@@ -14,6 +14,16 @@
 
 namespace texgraph::test {
 
+const std::string& source_dir() {
+    static const std::string dir = TEXGRAPH_SOURCE_DIR;
+    return dir;
+}
+
+const std::string& texgraph_binary() {
+    static const std::string path = TEXGRAPH_BINARY;
+    return path;
+}
+
 std::unique_ptr<Program> compile_ok(const std::string& text) {
     Diagnostics diags("test.json");
     auto p = compile_text(text, "test.json", builtin_nodes(), diags);

@@ -13,6 +13,12 @@
 
 namespace texgraph::test {
 
+/// The source tree (samples, test data) and the texgraph binary under test. CMake gives
+/// their paths to test_util.cpp alone, so the other test files compile to the same bits in
+/// any checkout and ccache shares them between clones in different folders.
+const std::string& source_dir();
+const std::string& texgraph_binary();
+
 /// Compiles graph text against the built-in nodes; fails the current test (with the
 /// diagnostics) if it does not compile.
 std::unique_ptr<Program> compile_ok(const std::string& text);

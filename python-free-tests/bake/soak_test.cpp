@@ -34,7 +34,7 @@ std::string read_text(const fs::path& p) {
 }
 
 TEST(Soak, RepeatedBakesAreBitIdenticalAndMemoryStaysFlat) {
-    const fs::path samples = fs::path(TEXGRAPH_SOURCE_DIR) / "samples";
+    const fs::path samples = fs::path(test::source_dir()) / "samples";
     std::vector<std::unique_ptr<Program>> programs;
     for (const auto& e : fs::directory_iterator(samples))
         if (e.path().extension() == ".json") programs.push_back(test::compile_ok(read_text(e.path())));

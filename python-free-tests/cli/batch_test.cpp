@@ -24,7 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kSourceDir = test::source_dir();
 const fs::path kSamples = kSourceDir / "samples";
 constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
 
@@ -60,7 +60,7 @@ CliResult texgraph(const std::string& args) {
         ("texgraph-batch-stdout-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
     CliResult r;
     r.status = test::run_command(
-        "(" + quote(TEXGRAPH_BINARY) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
+        "(" + quote(test::texgraph_binary()) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
     r.out = read_file(out_file);
     fs::remove(out_file);
     return r;
@@ -313,8 +313,8 @@ TEST(Batch, ShardProcessesWriteTheFilesOfOneProcessAndOfPlainBakes) {
     constexpr int kShards = 4;
     std::string loop;
     for (int i = 0; i < kShards; ++i)
-        loop += quote(TEXGRAPH_BINARY) + " batch " + quote((sharded / "m.json").string()) + " --shard " +
-                std::to_string(i) + "/" + std::to_string(kShards) + " --quiet --report " +
+        loop += quote(test::texgraph_binary()) + " batch " + quote((sharded / "m.json").string()) +
+                " --shard " + std::to_string(i) + "/" + std::to_string(kShards) + " --quiet --report " +
                 quote((sharded / ("report." + std::to_string(i) + ".json")).string()) + " & ";
     ASSERT_EQ(test::run_command("(" + loop + "wait)"), 0);
     const auto shards = files_under(sharded / "out");
@@ -348,8 +348,9 @@ TEST(Batch, ShardProcessesWriteTheFilesOfOneProcessAndOfPlainBakes) {
     for (const auto& line : commands) {
         const std::string cmd = line.substr(line.find(": texgraph ") + 11);
         std::string out;
-        ASSERT_EQ(test::run_command(quote(TEXGRAPH_BINARY) + " " + cmd + " -q", &out), 0) << cmd << "\n"
-                                                                                          << out;
+        ASSERT_EQ(test::run_command(quote(test::texgraph_binary()) + " " + cmd + " -q", &out), 0)
+            << cmd << "\n"
+            << out;
     }
     const auto baked = files_under(plain / "out");
     EXPECT_EQ(baked.size(), reference.size());
@@ -361,12 +362,13 @@ TEST(Batch, ShardProcessesWriteTheFilesOfOneProcessAndOfPlainBakes) {
 
     // The tiles assemble into the image a one-piece bake makes, pixel for pixel.
     std::string out;
-    ASSERT_EQ(test::run_command(quote(TEXGRAPH_BINARY) + " assemble " + quote((one / "out/marble").string()) +
-                                    "/tile*.exr -q -o " + quote((one / "whole.exr").string()),
+    ASSERT_EQ(test::run_command(quote(test::texgraph_binary()) + " assemble " +
+                                    quote((one / "out/marble").string()) + "/tile*.exr -q -o " +
+                                    quote((one / "whole.exr").string()),
                                 &out),
               0)
         << out;
-    ASSERT_EQ(test::run_command(quote(TEXGRAPH_BINARY) + " bake " + quote(kMarble) +
+    ASSERT_EQ(test::run_command(quote(test::texgraph_binary()) + " bake " + quote(kMarble) +
                                     " --size 64 --output albedo --bit-depth half -q -o " +
                                     quote((one / "ref.exr").string()),
                                 &out),

@@ -33,7 +33,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kSourceDir = test::source_dir();
 const fs::path kBadDir = kSourceDir / "python-free-tests" / "data" / "bad";
 
 /// Exit codes of the command line (cli/common.hpp).
@@ -74,7 +74,7 @@ CliResult texgraph(const std::string& args) {
     CliResult r;
     // run_command adds 2>&1 after the parentheses: stderr is captured, stdout goes to the file.
     r.status = test::run_command(
-        "(" + quote(TEXGRAPH_BINARY) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
+        "(" + quote(test::texgraph_binary()) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
     r.out = read_file(out_file);
     fs::remove(out_file);
     return r;
@@ -416,7 +416,7 @@ bool drop_permission_bypass() {
 /// Runs `texgraph ARGS` as a process that file permissions apply to, stdout and stderr
 /// captured apart (into files in `dir`).
 CliResult texgraph_unprivileged(const std::vector<std::string>& args, const fs::path& dir) {
-    std::vector<std::string> words = {TEXGRAPH_BINARY};
+    std::vector<std::string> words = {test::texgraph_binary()};
     words.insert(words.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& w : words) argv.push_back(w.data());

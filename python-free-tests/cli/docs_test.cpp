@@ -14,7 +14,7 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kRoot = TEXGRAPH_SOURCE_DIR;
+const fs::path kRoot = test::source_dir();
 
 std::string read(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -25,7 +25,8 @@ std::string read(const fs::path& p) {
 
 TEST(Docs, NodeReferenceIsGeneratedFromTheRegistry) {
     std::string out;
-    ASSERT_EQ(test::run_command(std::string(TEXGRAPH_BINARY) + " nodes --markdown 2>/dev/null", &out), 0);
+    ASSERT_EQ(test::run_command(std::string(test::texgraph_binary()) + " nodes --markdown 2>/dev/null", &out),
+              0);
     EXPECT_TRUE(out == read(kRoot / "docs" / "nodes.md"))
         << "docs/nodes.md is stale: regenerate it with build/texgraph nodes --markdown > docs/nodes.md";
 }
@@ -59,7 +60,7 @@ TEST(Docs, EveryRelativeLinkPointsAtAFile) {
 TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
     const std::string doc = read(kRoot / "docs" / "cli.md");
     std::string top;
-    ASSERT_EQ(test::run_command(std::string(TEXGRAPH_BINARY) + " --help 2>&1", &top), 0);
+    ASSERT_EQ(test::run_command(std::string(test::texgraph_binary()) + " --help 2>&1", &top), 0);
     const size_t subs = top.find("Subcommands:");
     ASSERT_NE(subs, std::string::npos) << top;
     std::istringstream lines(top.substr(subs));
@@ -78,7 +79,8 @@ TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
         const std::string section =
             doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
         std::string help;
-        ASSERT_EQ(test::run_command(std::string(TEXGRAPH_BINARY) + " " + name + " --help 2>&1", &help), 0);
+        ASSERT_EQ(
+            test::run_command(std::string(test::texgraph_binary()) + " " + name + " --help 2>&1", &help), 0);
         size_t flags = 0;
         for (size_t p = help.find("--"); p != std::string::npos; p = help.find("--", p + 2)) {
             if (p > 0 && help[p - 1] != ' ' && help[p - 1] != ',') continue;  // inside a word

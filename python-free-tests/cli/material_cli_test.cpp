@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kSourceDir = test::source_dir();
 const fs::path kSample = kSourceDir / "samples" / "painted_metal.json";
 
 std::string quote(const std::string& s) {
@@ -37,7 +37,7 @@ std::string quote(const std::string& s) {
 
 /// Runs `texgraph ARGS` (already quoted); stdout and stderr together in *output.
 int texgraph(const std::string& args, std::string* output) {
-    return test::run_command(quote(TEXGRAPH_BINARY) + " " + args, output);
+    return test::run_command(quote(test::texgraph_binary()) + " " + args, output);
 }
 
 /// A file's pixels as stored (8-bit files as 0..255, others as floats), alpha as data.

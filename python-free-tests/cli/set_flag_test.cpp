@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kSourceDir = test::source_dir();
 
 std::string quote(const std::string& s) {
     std::string q = "'";
@@ -32,7 +32,7 @@ struct Run {
 
 Run texgraph(const std::string& args) {
     Run r;
-    r.status = test::run_command(quote(TEXGRAPH_BINARY) + " " + args, &r.output);
+    r.status = test::run_command(quote(test::texgraph_binary()) + " " + args, &r.output);
     return r;
 }
 

@@ -11,6 +11,7 @@
 
 #include "bake/bake.hpp"
 #include "nodes/nodes.hpp"
+#include "test_util.hpp"
 
 namespace texgraph {
 namespace {
@@ -42,7 +43,7 @@ std::string mutate(std::string s, std::mt19937& rng) {
 
 TEST(GraphMutation, MutatedSamplesCompileOrFailCleanly) {
     std::vector<std::string> samples;
-    for (const auto& e : fs::directory_iterator(fs::path(TEXGRAPH_SOURCE_DIR) / "samples")) {
+    for (const auto& e : fs::directory_iterator(fs::path(test::source_dir()) / "samples")) {
         if (e.path().extension() != ".json") continue;
         std::ifstream in(e.path(), std::ios::binary);
         std::stringstream text;

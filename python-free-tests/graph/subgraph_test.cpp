@@ -591,7 +591,7 @@ TEST_F(SubGraph, OutputsNameTheFilesOwnNodesNotInlinedOnes) {
 }
 
 TEST(SubGraphSample, WeatheredPaintCompilesCleanly) {
-    const fs::path sample = fs::path(TEXGRAPH_SOURCE_DIR) / "samples" / "subgraphs" / "weathered_paint.json";
+    const fs::path sample = fs::path(test::source_dir()) / "samples" / "subgraphs" / "weathered_paint.json";
     Diagnostics diags(sample.string());
     std::ifstream in(sample);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

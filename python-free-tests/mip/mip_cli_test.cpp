@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSourceDir = TEXGRAPH_SOURCE_DIR;
+const fs::path kSourceDir = test::source_dir();
 
 struct CommandResult {
     int status;
@@ -30,7 +30,7 @@ struct CommandResult {
 
 CommandResult texgraph(const std::string& args) {
     CommandResult r;
-    r.status = test::run_command(std::string(TEXGRAPH_BINARY) + " " + args, &r.output);
+    r.status = test::run_command(std::string(test::texgraph_binary()) + " " + args, &r.output);
     return r;
 }
 

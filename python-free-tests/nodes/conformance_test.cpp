@@ -26,8 +26,8 @@ std::vector<std::string> node_names(F keep) {
 /// the image node, a volume for the others).
 std::string string_value_for(const NodeType& t, const FieldSpec& f) {
     EXPECT_EQ(f.name, "path") << "give the conformance tests a value for this required string field";
-    if (t.name == "image") return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/images/rgb8.png";
-    return TEXGRAPH_SOURCE_DIR "/python-free-tests/data/volume/noise16.vdb";
+    if (t.name == "image") return test::source_dir() + "/python-free-tests/data/images/rgb8.png";
+    return test::source_dir() + "/python-free-tests/data/volume/noise16.vdb";
 }
 
 /// The node in a graph with its required inputs fed and its required text fields set by

@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kImages = fs::path(TEXGRAPH_SOURCE_DIR) / "python-free-tests" / "data" / "images";
+const fs::path kImages = fs::path(test::source_dir()) / "python-free-tests" / "data" / "images";
 
 std::string image_graph(const std::string& fields, bool tileable = false) {
     return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") +

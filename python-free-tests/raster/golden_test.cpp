@@ -25,7 +25,7 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kGolden = fs::path(TEXGRAPH_SOURCE_DIR) / "python-free-tests" / "data" / "raster" / "golden";
+const fs::path kGolden = fs::path(test::source_dir()) / "python-free-tests" / "data" / "raster" / "golden";
 constexpr int kSize = 64;
 
 Image pattern(int size, int kind) {
@@ -59,7 +59,7 @@ Image render_case(const std::string& name) {
         e.kind = EnvironmentMap::Kind::Cube;
         std::string error;
         for (int f = 0; f < 6; ++f) {
-            const auto img = read_image(std::string(TEXGRAPH_SOURCE_DIR) + "/samples/env/sky_" +
+            const auto img = read_image(std::string(test::source_dir()) + "/samples/env/sky_" +
                                             cube_face_name(static_cast<CubeFace>(f)) + ".png",
                                         error, true);
             EXPECT_TRUE(img) << error;
@@ -68,7 +68,7 @@ Image render_case(const std::string& name) {
         return e;
     }();
     static std::unique_ptr<Program> marble = [] {
-        std::ifstream in(std::string(TEXGRAPH_SOURCE_DIR) + "/samples/marble.json");
+        std::ifstream in(std::string(test::source_dir()) + "/samples/marble.json");
         std::stringstream text;
         text << in.rdbuf();
         return test::compile_ok(text.str());

@@ -14,10 +14,10 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(TEXGRAPH_SOURCE_DIR) / "python-free-tests" / "data" / "raster";
+const fs::path kData = fs::path(test::source_dir()) / "python-free-tests" / "data" / "raster";
 
 int texgraph(const std::string& args, std::string* out) {
-    return test::run_command(std::string(TEXGRAPH_BINARY) + " " + args, out);
+    return test::run_command(std::string(test::texgraph_binary()) + " " + args, out);
 }
 
 TEST(PreviewCli, UnlitReplaceExrIsExactlyTheTexture) {

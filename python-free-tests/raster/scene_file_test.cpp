@@ -17,10 +17,10 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kBadScenes = fs::path(TEXGRAPH_SOURCE_DIR) / "python-free-tests" / "data" / "bad_scene";
+const fs::path kBadScenes = fs::path(test::source_dir()) / "python-free-tests" / "data" / "bad_scene";
 
 int texgraph(const std::string& args, std::string* out) {
-    return test::run_command(std::string(TEXGRAPH_BINARY) + " " + args, out);
+    return test::run_command(std::string(test::texgraph_binary()) + " " + args, out);
 }
 
 std::string errors_of(const std::string& text, const std::string& path = "dir/scene.json") {
@@ -212,7 +212,7 @@ TEST(PreviewScene, SceneFileAndTheSameFlagsGiveTheIdenticalImage) {
         << out;
     EXPECT_TRUE(same_pixels(dir + "/override.exr", dir + "/override_flags.exr"));
     // The sample scene renders.
-    ASSERT_EQ(texgraph("preview -q --scene " + std::string(TEXGRAPH_SOURCE_DIR) +
+    ASSERT_EQ(texgraph("preview -q --scene " + std::string(test::source_dir()) +
                            "/samples/scenes/marble_sphere.json --size 32x32 --texture-size 64 -o " + dir +
                            "/sample.png",
                        &out),

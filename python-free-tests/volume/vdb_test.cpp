@@ -283,7 +283,7 @@ TEST(VdbRead, ACorruptLengthIsAnErrorNotAHugeAllocation) {
     // 4 GiB, which OpenVDB allocates and fills before reading it (the peak resident memory
     // would jump by 4 GiB). The reader's AllocationGuard refuses the allocation.
     const std::string path =
-        TEXGRAPH_SOURCE_DIR "/python-free-tests/fuzz/corpus/volume_vdb/huge_string_length.vdb";
+        test::source_dir() + "/python-free-tests/fuzz/corpus/volume_vdb/huge_string_length.vdb";
     auto peak_kib = [] {
         rusage u{};
         getrusage(RUSAGE_SELF, &u);
@@ -301,10 +301,10 @@ TEST(VdbCli, BakeWritesNamedGridsWithTheGraphAndSettingsInTheMetadata) {
     // One process, two files: the single-output sample (one grid, 'density') and a graph of
     // two outputs (one grid each, named after them).
     const fs::path dir = test::temp_dir();
-    const fs::path sample = fs::path(TEXGRAPH_SOURCE_DIR) / "samples" / "cloud_volume.json";
+    const fs::path sample = fs::path(test::source_dir()) / "samples" / "cloud_volume.json";
     const fs::path two = dir / "two.json";
     std::ofstream(two) << kGraph;
-    const std::string bin = TEXGRAPH_BINARY;
+    const std::string bin = test::texgraph_binary();
     std::string output;
     ASSERT_EQ(test::run_command(bin + " bake " + sample.string() + " --size 24x20x16 -q -o " +
                                     (dir / "c.vdb").string() + " && " + bin + " bake " + two.string() +
