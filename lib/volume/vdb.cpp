@@ -3,6 +3,7 @@
 
 #include "volume/vdb.hpp"
 
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
@@ -35,7 +36,17 @@ using openvdb::CoordBBox;
 /// OpenVDB's type registry is filled once per process, explicitly (see STYLE.md).
 void initialise_openvdb() {
     static std::once_flag once;
-    std::call_once(once, [] { openvdb::initialize(); });
+    std::call_once(once, [] {
+        openvdb::initialize();
+        // A file's delayed-load metadata ("__delayedload": blosc-compressed sizes for
+        // io::File's lazy reads) is decompressed by blosc from sizes the file gives, and a
+        // corrupt one makes blosc read past its buffer (fuzz_volume_vdb:
+        // corpus/volume_vdb/delayed_load_blosc.vdb). texgraph reads whole grids through
+        // io::Stream and never loads lazily, so the type is unregistered: OpenVDB then reads
+        // such metadata as unknown bytes (bounded by the AllocationGuard) and drops it.
+        // Files OpenVDB writes are unchanged.
+        openvdb::io::DelayedLoadMetadata::unregisterType();
+    });
 #ifdef TEXGRAPH_STD_THREADS
     // OpenVDB's own algorithms (pruning, I/O) run on oneTBB, whose synchronisation
     // ThreadSanitizer cannot see: keep oneTBB to the calling thread in these builds, so
