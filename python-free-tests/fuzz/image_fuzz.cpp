@@ -4,8 +4,6 @@
 // and, when it loads, baked at 8x8 with bicubic filtering and mirror wrapping.
 // Any crash, sanitizer report, leak, uncaught exception or allocation beyond the limit is a bug.
 
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -14,25 +12,13 @@
 
 #include "bake/bake.hpp"
 #include "nodes/nodes.hpp"
+#include "work_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of this process's own, made once and removed when the process exits.
-struct WorkDir {
-    fs::path path = fs::temp_directory_path() / ("texgraph-fuzz-image-" + std::to_string(getpid()));
-    WorkDir() { fs::create_directories(path); }
-    ~WorkDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
-
-const fs::path& work_dir() {
-    static const WorkDir dir;
-    return dir.path;
-}
+const fs::path& work_dir() { return texgraph::fuzz::work_dir("image"); }
 
 }  // namespace
 

@@ -8,8 +8,6 @@
 // Any crash, sanitizer report, leak, uncaught exception other than MeshError, or allocation
 // beyond libFuzzer's limit is a bug.
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -19,25 +17,13 @@
 #include <string>
 
 #include "mesh/mesh.hpp"
+#include "work_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of this process's own, made once and removed when the process exits.
-struct WorkDir {
-    fs::path path = fs::temp_directory_path() / ("texgraph-fuzz-obj-" + std::to_string(getpid()));
-    WorkDir() { fs::create_directories(path); }
-    ~WorkDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
-
-const fs::path& work_dir() {
-    static const WorkDir dir;
-    return dir.path;
-}
+const fs::path& work_dir() { return texgraph::fuzz::work_dir("obj"); }
 
 }  // namespace
 

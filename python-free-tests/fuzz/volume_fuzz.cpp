@@ -6,8 +6,6 @@
 // - volume_vdb: the input is a whole .vdb file, read back with read_volume_file.
 // Any crash, sanitizer report, leak, uncaught exception or allocation beyond the limit is a bug.
 
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -18,25 +16,13 @@
 #include "image/image_io.hpp"
 #include "volume/atlas.hpp"
 #include "volume/volume_file.hpp"
+#include "work_dir.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of this process's own, made once and removed when the process exits.
-struct WorkDir {
-    fs::path path = fs::temp_directory_path() / ("texgraph-fuzz-" + std::to_string(getpid()));
-    WorkDir() { fs::create_directories(path); }
-    ~WorkDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
-
-const fs::path& work_dir() {
-    static const WorkDir dir;
-    return dir.path;
-}
+const fs::path& work_dir() { return texgraph::fuzz::work_dir("volume"); }
 
 void write_file(const fs::path& path, const uint8_t* data, size_t size) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
