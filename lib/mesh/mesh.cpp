@@ -109,8 +109,12 @@ glm::vec3 any_orthogonal(glm::vec3 n) {
 }
 
 // tinyobjloader reads a number it cannot parse ("nan", "1e999", "abc") as 0 without a
-// word; check every coordinate of the v, vt and vn lines first, with its line.
-void check_obj_numbers(const std::string& text, const std::string& path) {
+// word; check every coordinate of the v, vt and vn lines first, with its line. Lines of
+// tinyobjloader's extensions that texgraph does not use are made comments (the line
+// numbers stay): skin weights (`vw`, whose joint ids it converts from float to int without
+// a range check, undefined behaviour that fuzz_obj_file found:
+// corpus/obj_file/skin_weight_overflow.obj) and tags (`t`).
+void prepare_obj_text(std::string& text, const std::string& path) {
     size_t line_no = 0, pos = 0;
     while (pos < text.size()) {
         size_t end = text.find('\n', pos);
@@ -119,7 +123,16 @@ void check_obj_numbers(const std::string& text, const std::string& path) {
         std::string_view line(text.data() + pos, end - pos);
         pos = end + 1;
         size_t i = line.find_first_not_of(" \t");
-        if (i == std::string_view::npos || line[i] != 'v') continue;
+        if (i == std::string_view::npos) continue;
+        auto keyword = [&](std::string_view k) {
+            return line.substr(i, k.size()) == k &&
+                   (i + k.size() == line.size() || line[i + k.size()] == ' ' || line[i + k.size()] == '\t');
+        };
+        if (keyword("vw") || keyword("t")) {
+            text[static_cast<size_t>(line.data() - text.data()) + i] = '#';
+            continue;
+        }
+        if (line[i] != 'v') continue;
         size_t j = i + 1;
         if (j < line.size() && (line[j] == 't' || line[j] == 'n')) ++j;
         if (j < line.size() && line[j] != ' ' && line[j] != '\t') continue;  // vp, or another keyword
@@ -343,17 +356,18 @@ Mesh load_obj(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw MeshError(path + ": cannot open the file" + (errno == EACCES ? ": permission denied" : ""));
-    std::ostringstream text;
-    text << in.rdbuf();
+    std::ostringstream read;
+    read << in.rdbuf();
+    std::string text = std::move(read).str();
 
-    check_obj_numbers(text.str(), path);
+    prepare_obj_text(text, path);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.vertex_color = false;
     tinyobj::ObjReader reader;
     // Materials are not read: an empty material text keeps tinyobjloader from opening
     // files named by the OBJ.
-    if (!reader.ParseFromString(text.str(), std::string(), config)) {
+    if (!reader.ParseFromString(text, std::string(), config)) {
         std::string err = reader.Error();
         while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
         throw MeshError(path + ": not a readable OBJ file" + (err.empty() ? std::string() : ": " + err));
