@@ -103,6 +103,16 @@ std::vector<uint32_t> weld_positions(const std::vector<glm::vec3>& positions, Fi
     return weld;
 }
 
+// v / |v|, or `fallback` when v is zero or not finite. Outside [1e-18, 1e18] v is first
+// scaled by its largest component, so that tiny vectors, whose squares are subnormal, and
+// huge ones, whose squares overflow, still come out of unit length.
+glm::vec3 unit_or(glm::vec3 v, glm::vec3 fallback) {
+    const float m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    if (!(m > 0.0f) || !std::isfinite(m)) return fallback;
+    if (m < 1e-18f || m > 1e18f) v /= m;
+    return v / glm::length(v);
+}
+
 glm::vec3 any_orthogonal(glm::vec3 n) {
     const glm::vec3 a = std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
     return glm::normalize(glm::cross(a, n));
@@ -278,8 +288,7 @@ void compute_normals(Mesh& mesh) {
             glm::vec3 s(0.0f);
             for (uint32_t j : members)
                 if (!had || glm::dot(old[i], old[j]) > 0.5f) s += face_sum[j];
-            const float len = glm::length(s);
-            if (len > 0.0f && std::isfinite(len)) mesh.normals[i] = s / len;
+            mesh.normals[i] = unit_or(s, mesh.normals[i]);
         }
     }
 }
@@ -309,8 +318,7 @@ void compute_tangents(Mesh& mesh) {
     for (size_t k = 0; k < nv; ++k) {
         const glm::vec3 n = mesh.normals[k];
         glm::vec3 t = tan[k] - n * glm::dot(n, tan[k]);
-        const float len = glm::length(t);
-        t = (len > 1e-20f && std::isfinite(len)) ? t / len : any_orthogonal(n);
+        t = unit_or(t, any_orthogonal(n));
         // Image-up v is -dP/dv: the green axis of the normal map.
         const float sign = glm::dot(glm::cross(n, t), -bit[k]) < 0.0f ? -1.0f : 1.0f;
         mesh.tangents[k] = glm::vec4(t, sign);
@@ -429,9 +437,8 @@ Mesh load_obj(const std::string& path) {
                         const auto n = static_cast<size_t>(id.normal_index);
                         glm::vec3 nn(attrib.normals[3 * n], attrib.normals[3 * n + 1],
                                      attrib.normals[3 * n + 2]);
-                        const float len = glm::length(nn);
-                        mesh.normals.push_back(len > 0.0f && std::isfinite(len) ? nn / len : glm::vec3(0.0f));
-                        if (!(len > 0.0f)) missing_normals = true;
+                        mesh.normals.push_back(unit_or(nn, glm::vec3(0.0f)));
+                        if (mesh.normals.back() == glm::vec3(0.0f)) missing_normals = true;
                     } else {
                         mesh.normals.emplace_back(0.0f);
                         missing_normals = true;
@@ -492,9 +499,8 @@ Mesh subdivide_midpoint(const Mesh& mesh) {
         const uint64_t key = (uint64_t{std::min(a, b)} << 32) | std::max(a, b);
         auto [it, inserted] = mid.try_emplace(key, static_cast<uint32_t>(out.positions.size()));
         if (inserted) {
-            const glm::vec3 n = out.normals[a] + out.normals[b];
-            const float len = glm::length(n);
-            add_vertex(out, 0.5f * (out.positions[a] + out.positions[b]), len > 0 ? n / len : out.normals[a],
+            add_vertex(out, 0.5f * (out.positions[a] + out.positions[b]),
+                       unit_or(out.normals[a] + out.normals[b], out.normals[a]),
                        0.5f * (out.uvs[a] + out.uvs[b]));
         }
         return it->second;

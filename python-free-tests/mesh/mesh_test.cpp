@@ -107,6 +107,28 @@ TEST(MeshObj, ReportsBadInput) {
     }
 }
 
+// Vectors whose squared length is subnormal (below about 1e-19) or overflows (above about
+// 1e19) still normalise to unit length and keep their direction. A fuzzed OBJ file with a
+// normal near 1e-20 once gave a normal of length 1.04.
+TEST(MeshObj, TinyAndHugeVectorsStillGiveUnitNormalsAndTangents) {
+    const Mesh given = load_obj(write_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 3e-20 0 4e-20\nf 1//1 2//1 3//1\n"));
+    for (const glm::vec3& n : given.normals) EXPECT_LT(glm::length(n - glm::vec3(0.6f, 0.0f, 0.8f)), 1e-6f);
+    for (const char* scale : {"1e-20", "1e17"}) {
+        SCOPED_TRACE(scale);
+        const std::string s = scale;
+        const Mesh m = load_obj(write_obj("v 0 0 0\nv " + s + " 0 0\nv 0 " + s +
+                                          " 0\nvt 0 0\nvt 1 0\nvt 0 1\n" + "f 1/1 2/2 3/3\n"));
+        expect_well_formed(m);
+        for (size_t i = 0; i < m.vertex_count(); ++i) {
+            EXPECT_LT(glm::length(m.normals[i] - glm::vec3(0, 0, 1)), 1e-6f);
+            EXPECT_LT(glm::length(glm::vec3(m.tangents[i]) - glm::vec3(1, 0, 0)), 1e-6f);
+        }
+        const Mesh sub = subdivide_midpoint(m);
+        for (size_t i = 0; i < sub.vertex_count(); ++i)
+            EXPECT_LT(glm::length(sub.normals[i] - glm::vec3(0, 0, 1)), 1e-6f);
+    }
+}
+
 TEST(Mesh, MidpointSubdivisionQuadruplesAndStaysWatertight) {
     const Mesh cube = make_cube(1);
     const Mesh s = subdivide_midpoint(cube);
