@@ -6,6 +6,11 @@
 # belongs in corpus/NAME/ once fixed (as a regression input). The scratch corpora and the
 # targets' temporary files (TMPDIR) live in one folder that is removed on any exit, and so is
 # the artifacts folder the script made itself unless a target failed.
+# libFuzzer's random seed is FUZZ_SEED if set, else derived from the checkout's commit, so a
+# rerun on the same commit starts with the same mutations, while every new commit explores
+# new ones. The runs agree for the first several thousand inputs and then drift apart (the
+# targets' threads and timing change what coverage feedback sees), so this makes a rerun
+# likelier to repeat a result, not certain to. FUZZ_SEED=0 asks libFuzzer for a random seed.
 # Usage: python-free-tests/fuzz/run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET] [ARTIFACTS_DIR]
 set -euo pipefail
 build=${1:?usage: run_fuzzers.sh BUILD_DIR [SECONDS] [ARTIFACTS_DIR]}
@@ -30,6 +35,13 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 data=$root/python-free-tests/data
+if [ -z "${FUZZ_SEED:-}" ]; then
+  commit=$(git -C "$root" rev-parse HEAD 2>/dev/null || echo 0)
+  # The commit's first 8 hex digits, as a number in [1, 2^31).
+  FUZZ_SEED=$(((16#${commit:0:8} % 2147483647) + 1))
+  [ "$commit" = 0 ] && FUZZ_SEED=0
+fi
+echo "fuzz: seed $FUZZ_SEED (FUZZ_SEED=$FUZZ_SEED repeats this run)"
 
 declare -A seeds=(
   [graph]="$here/corpus/graph $root/samples $data/good $data/bad"
@@ -50,7 +62,7 @@ for name in graph atlas_sidecar volume_vdb image_file scene obj_file; do
   echo "fuzz: $name for ${seconds}s"
   # shellcheck disable=SC2086  # the seed folders are separate arguments
   "$build/python-free-tests/fuzz/fuzz_$name" "$scratch" ${seeds[$name]} \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -seed="$FUZZ_SEED" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -artifact_prefix="$artifacts/$name-" -print_final_stats=1 2>"$artifacts/$name.log" || {
     found=1
     tail -n 60 "$artifacts/$name.log"
