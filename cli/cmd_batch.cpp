@@ -59,7 +59,10 @@ int run_batch(const BatchArgs& b) {
     GraphCache graphs;
     const auto jobs = read_manifest(
         b.manifest, [&](const std::string& graph) { return graphs.output_names(graph); },
-        [&](const std::string& graph) { return graphs.parameters(graph); });
+        [&](const std::string& graph) { return graphs.parameters(graph); },
+        [&](const std::string& graph, const std::string& profile, const std::string& name) {
+            return graphs.profile_files(graph, profile, name);
+        });
     if (!jobs) return kExitBadInput;
     if (!b.report.empty()) {
         if (same_path(b.report, b.manifest)) {

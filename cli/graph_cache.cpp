@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "bake/material.hpp"
 #include "common.hpp"
 #include "nodes/nodes.hpp"
 
@@ -68,14 +69,10 @@ std::optional<std::vector<ParamDecl>> GraphCache::parameters(const std::string& 
     return read_parameter_declarations(p->value, [](SourceLoc, const std::string&) {});
 }
 
-std::shared_ptr<const Program> GraphCache::get(const std::string& path,
-                                               const std::vector<ParameterOverride>& overrides,
-                                               bool print_warnings) {
+GraphCache::Compiled* GraphCache::find_program(const std::string& path,
+                                               const std::vector<ParameterOverride>& overrides) {
     File& f = find_file(path);
-    if (!f.graph) {
-        std::cerr << f.errors;
-        return nullptr;
-    }
+    if (!f.graph) return nullptr;
     // The key: the file, then each override; '\n' and '\0' cannot end a name or value early
     // because the lengths are part of it.
     std::string key = f.key;
@@ -99,11 +96,35 @@ std::shared_ptr<const Program> GraphCache::get(const std::string& path,
         m_programs.push_front(std::move(c));
         it = m_programs.begin();
     }
-    Compiled& c = touch(m_programs, it, kMaxPrograms);
-    for (const auto& e : c.errors) std::cerr << e << "\n";
+    return &touch(m_programs, it, kMaxPrograms);
+}
+
+std::shared_ptr<const Program> GraphCache::get(const std::string& path,
+                                               const std::vector<ParameterOverride>& overrides,
+                                               bool print_warnings) {
+    const Compiled* c = find_program(path, overrides);
+    if (!c) {
+        std::cerr << find_file(path).errors;
+        return nullptr;
+    }
+    for (const auto& e : c->errors) std::cerr << e << "\n";
     if (print_warnings)
-        for (const auto& w : c.warnings) std::cerr << w << "\n";
-    return c.program;
+        for (const auto& w : c->warnings) std::cerr << w << "\n";
+    return c->program;
+}
+
+std::optional<std::vector<std::string>> GraphCache::profile_files(const std::string& path,
+                                                                  const std::string& profile,
+                                                                  const std::string& name) {
+    const auto p = parse_profile(profile);
+    if (!p) return std::nullopt;
+    const Compiled* c = find_program(path, {});
+    if (!c || !c->program) return std::nullopt;
+    const ProfilePlan plan = plan_profile(*p, *c->program, name);
+    if (!plan.errors.empty()) return std::nullopt;
+    std::vector<std::string> names;
+    for (const auto& img : plan.images) names.push_back(img.name);
+    return names;
 }
 
 std::shared_ptr<const Program> load_graph_shared(GraphCache* cache, const std::string& path,

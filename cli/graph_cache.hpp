@@ -40,6 +40,14 @@ public:
     /// them); nullopt (printing nothing) when the file cannot be read or parsed.
     std::optional<std::vector<ParamDecl>> parameters(const std::string& path);
 
+    /// The names of the files (without extension) that export profile `profile` writes for
+    /// the graph and material name `name`, as `texgraph bake --profile` plans them; nullopt
+    /// (printing nothing) when the profile is unknown, the graph cannot be compiled or the
+    /// plan has errors: the bake then reports them. The graph is compiled with its parameters'
+    /// defaults: parameters change values, never which outputs a graph has.
+    std::optional<std::vector<std::string>> profile_files(const std::string& path, const std::string& profile,
+                                                          const std::string& name);
+
     size_t files_parsed() const { return m_files_parsed; }
     size_t programs_compiled() const { return m_programs_compiled; }
     size_t programs_reused() const { return m_programs_reused; }
@@ -56,6 +64,9 @@ private:
         std::vector<std::string> errors, warnings;
     };
     File& find_file(const std::string& path);
+    /// The cache entry of the graph compiled with `overrides` (compiling it if needed), or
+    /// null when the file cannot be read or parsed. Prints nothing.
+    Compiled* find_program(const std::string& path, const std::vector<ParameterOverride>& overrides);
 
     std::list<File> m_files;         // most recently used first
     std::list<Compiled> m_programs;  // most recently used first

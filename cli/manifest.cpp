@@ -92,11 +92,13 @@ struct Fields {
 
 class ManifestReader {
 public:
-    ManifestReader(std::string path, OutputNames names, GraphParameters parameters)
+    ManifestReader(std::string path, OutputNames names, GraphParameters parameters,
+                   ProfileFiles profile_files)
         : m_path(std::move(path)),
           m_diags(m_path),
           m_output_names(std::move(names)),
-          m_parameters(std::move(parameters)) {}
+          m_parameters(std::move(parameters)),
+          m_profile_files(std::move(profile_files)) {}
 
     std::optional<std::vector<BatchJob>> read();
 
@@ -116,6 +118,7 @@ private:
     Diagnostics m_diags;
     OutputNames m_output_names;
     GraphParameters m_parameters;
+    ProfileFiles m_profile_files;
     std::map<std::string, std::optional<std::vector<ParamDecl>>> m_decls;    // by graph
     std::map<std::string, std::optional<std::vector<std::string>>> m_names;  // by graph
     std::vector<BatchJob> m_jobs;
@@ -696,6 +699,11 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
         if (it == m_names.end()) it = m_names.emplace(a.graph, m_output_names(a.graph)).first;
         if (it->second) output_names = *it->second;
     }
+    // Under a profile, the files it writes: in the folder "output" names (as PNG), or in place
+    // of {output}.
+    std::optional<std::vector<std::string>> profile_files;
+    if (!a.profile.empty() && m_profile_files && !volume)
+        profile_files = m_profile_files(a.graph, a.profile, name);
     std::vector<size_t> pick(grid.size(), 0);
     for (const auto& seed : seeds) {
         std::fill(pick.begin(), pick.end(), 0);
@@ -736,7 +744,12 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                 j.args.output_path = resolve(path);
                 // The files it writes, for the same-path check.
                 const std::string abs = fs::absolute(j.args.output_path).lexically_normal().string();
-                if (!a.profile.empty() && !has_output_placeholder) {
+                if (profile_files && !profile_files->empty()) {
+                    for (const auto& o : *profile_files)
+                        j.output_keys.push_back(has_output_placeholder
+                                                    ? replace_all(abs, "{output}", o)
+                                                    : (fs::path(abs) / (o + ".png")).string());
+                } else if (!a.profile.empty() && !has_output_placeholder) {
                     j.output_keys.push_back((fs::path(abs) / "{output}").string());
                 } else if (has_output_placeholder && !output_names.empty()) {
                     for (const auto& o : output_names)
@@ -773,8 +786,9 @@ std::string shell_word(const std::string& s) {
 }  // namespace
 
 std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, const OutputNames& output_names,
-                                                   const GraphParameters& parameters) {
-    return ManifestReader(path, output_names, parameters).read();
+                                                   const GraphParameters& parameters,
+                                                   const ProfileFiles& profile_files) {
+    return ManifestReader(path, output_names, parameters, profile_files).read();
 }
 
 std::string bake_command_line(const BatchJob& job) {

@@ -45,7 +45,7 @@ struct BatchJob {
     /// manifest's folder, joined to it), every flag, and sets for the parameters and seed.
     BakeArgs args;
     /// Where the output files of this job go for the same-path check: the -o pattern made
-    /// absolute, with {output} when the names come from the graph.
+    /// absolute, with {output} when the names cannot be told.
     std::vector<std::string> output_keys;
 };
 
@@ -59,9 +59,16 @@ using OutputNames = std::function<std::optional<std::vector<std::string>>(const 
 /// be read (its bakes then fail on their own); with it, "set" and "grid" names and values
 /// are checked against the declarations before anything is baked.
 using GraphParameters = std::function<std::optional<std::vector<ParamDecl>>(const std::string& graph)>;
+/// `profile_files(graph, profile, name)` gives the names {output} becomes under an export
+/// profile (the profile's file names for the graph's outputs and that material name, without
+/// extension), or nullopt when they cannot be told; without it, or then, a profile job's
+/// {output} (or its folder) stands for any file name in the same-path check.
+using ProfileFiles = std::function<std::optional<std::vector<std::string>>(
+    const std::string& graph, const std::string& profile, const std::string& name)>;
 std::optional<std::vector<BatchJob>> read_manifest(const std::string& path,
                                                    const OutputNames& output_names = {},
-                                                   const GraphParameters& parameters = {});
+                                                   const GraphParameters& parameters = {},
+                                                   const ProfileFiles& profile_files = {});
 
 /// The `texgraph bake` command line that bakes `job` on its own (the same files, bit for bit).
 std::string bake_command_line(const BatchJob& job);

@@ -94,6 +94,7 @@ std::map<std::string, std::string> files_under(const fs::path& dir,
 const std::string kStone = (kSamples / "parameters.json").string();
 const std::string kMarble = (kSamples / "marble.json").string();
 const std::string kCloud = (kSamples / "cloud_volume.json").string();
+const std::string kStoneMaterial = (kSamples / "stone_material.json").string();
 
 // --- Expansion ----------------------------------------------------------------------------
 
@@ -258,6 +259,49 @@ TEST(Batch, BadManifestsAreLocatedAndWriteNothing) {
                                         test::at(c.text, c.needle, c.occurrence) + ": error: " + c.message))
             << r.err;
         EXPECT_EQ(files_under(dir, {"m.json"}).size(), 0u) << "nothing is written";
+    }
+}
+
+// Under an export profile the paths compared are the files the profile writes: materials of
+// different names share a folder, the same name twice or a plain output of one of those
+// names is refused before anything is baked.
+TEST(Batch, ProfileJobsAreComparedByTheFilesTheProfileWrites) {
+    const std::string m = "\"graph\": \"" + kStoneMaterial + "\", \"size\": 32";
+    const fs::path dir = test::temp_dir();
+    write_file(dir / "m.json",
+               "{\"texgraph_batch\": 1, \"defaults\": {\"profile\": \"unreal\", \"output\": "
+               "\"out/\"}, \"jobs\": [{" +
+                   m + ", \"name\": \"rock\"}, {" + m + ", \"name\": \"moss\"}, {" + m +
+                   ", \"name\": \"sand\", \"profile\": \"godot\", \"output\": \"out/{output}.tga\"}]}");
+    const auto ok = texgraph("batch --quiet " + quote((dir / "m.json").string()));
+    ASSERT_EQ(ok.status, kExitOk) << ok.err;
+    for (const char* f : {"T_rock_BC.png", "T_rock_N.png", "T_moss_BC.png", "T_moss_ORM.png",
+                          "sand_albedo.tga", "sand_orm.tga"})
+        EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+
+    struct Case {
+        std::string name, jobs, message;
+    };
+    const std::string unreal = m + ", \"profile\": \"unreal\"";
+    const std::vector<Case> cases = {
+        {"same name", "{" + unreal + ", \"name\": \"rock\"}, {" + unreal + ", \"name\": \"rock\"}",
+         "jobs[1]: expanded job 1 writes " + (dir / "bad/T_rock_BC.png").string() +
+             ", as expanded job 0 (jobs[0]) does"},
+        {"a plain output of a profile's file name",
+         "{" + unreal + ", \"name\": \"rock\"}, {\"graph\": \"" + kStone +
+             "\", \"outputs\": [\"albedo\"], \"output\": \"bad/T_rock_N.png\"}",
+         "jobs[1]: expanded job 1 writes " + (dir / "bad/T_rock_N.png").string() +
+             ", as expanded job 0 (jobs[0]) does"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::string text =
+            "{\"texgraph_batch\": 1, \"defaults\": {\"output\": \"bad/\"}, \"jobs\": [" + c.jobs + "]}";
+        write_file(dir / "bad.json", text);
+        const auto r = texgraph("batch " + quote((dir / "bad.json").string()));
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_TRUE(contains(r.err, c.message)) << r.err;
+        EXPECT_FALSE(fs::exists(dir / "bad")) << "nothing is written";
     }
 }
 
