@@ -127,11 +127,12 @@ glm::vec3 any_orthogonal(glm::vec3 n) {
 void prepare_obj_text(std::string& text, const std::string& path) {
     size_t line_no = 0, pos = 0;
     while (pos < text.size()) {
-        size_t end = text.find('\n', pos);
+        // Lines end as tinyobjloader ends them: at "\n", "\r\n" or a lone "\r".
+        size_t end = text.find_first_of("\r\n", pos);
         if (end == std::string::npos) end = text.size();
         ++line_no;
         std::string_view line(text.data() + pos, end - pos);
-        pos = end + 1;
+        pos = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
         size_t i = line.find_first_not_of(" \t");
         if (i == std::string_view::npos) continue;
         auto keyword = [&](std::string_view k) {

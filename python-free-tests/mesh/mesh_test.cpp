@@ -80,6 +80,21 @@ TEST(MeshObj, FlipsVAndGeneratesNormals) {
     expect_well_formed(m);
 }
 
+// Skin weights (vw) and tags (t) are ignored, also after a lone "\r": tinyobjloader's
+// reading of a vw line with a joint id beyond int is undefined behaviour (UBSan reports it).
+TEST(MeshObj, IgnoresSkinWeightsAndTagsOnEveryKindOfLine) {
+    for (const char* eol : {"\n", "\r\n", "\r"}) {
+        SCOPED_TRACE(testing::PrintToString(std::string(eol)));
+        std::string text;
+        for (const char* line :
+             {"v 0 0 0", "v 1 0 0", "vw 0 1e17 0.5", "v 0 1 0", "t crease 1/0 0 1", "f 1 2 3"})
+            text += std::string(line) + eol;
+        const Mesh m = load_obj(write_obj(text));
+        EXPECT_EQ(m.triangle_count(), 1u);
+        EXPECT_EQ(m.vertex_count(), 3u);
+    }
+}
+
 TEST(MeshObj, ReportsBadInput) {
     auto message = [](const std::string& text) {
         try {
@@ -96,6 +111,10 @@ TEST(MeshObj, ReportsBadInput) {
               std::string::npos);
     EXPECT_NE(message("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
                   .find("m.obj:2: coordinate 'nan' is not a finite number"),
+              std::string::npos);
+    // Lines end at "\n", "\r\n" or a lone "\r", as tinyobjloader reads them.
+    EXPECT_NE(message("v 0 0 0\r\nv 0 0 0\rv nan 0 0\nv 0 1 0\nf 1 2 4\n")
+                  .find("m.obj:3: coordinate 'nan' is not a finite number"),
               std::string::npos);
     EXPECT_NE(message("# nothing\n").find("no faces"), std::string::npos);
     EXPECT_NE(message("v 0 0 0\n").find("no faces"), std::string::npos);
