@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -429,9 +430,22 @@ bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std:
 
 namespace {
 
+/// False, with the error, when the file exists but this process may not read it: OpenImageIO
+/// reports that as "Could not open file", without the reason.
+bool readable(const std::string& path, std::string& error) {
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+        std::fclose(f);
+        return true;
+    }
+    if (errno != EACCES && errno != EPERM) return true;  // OpenImageIO's own message then
+    error = path + ": cannot open the file: permission denied";
+    return false;
+}
+
 /// Opens `path` for reading, or sets error.
 std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path, std::string& error) {
     init_io_threads();
+    if (!readable(path, error)) return nullptr;
     auto in = OIIO::ImageInput::open(path);
     if (!in) error = path + ": cannot read image: " + OIIO::geterror();
     return in;
@@ -543,6 +557,7 @@ std::optional<Image> read_bounded(const std::string& path, size_t max_bytes, Ima
         return std::nullopt;
     }
     init_io_threads();
+    if (!readable(path, error)) return std::nullopt;
     try {
         // Readers size buffers from the header: bound them before the header is trusted. At
         // least 128 MiB: OpenImageIO's read_image converts through a 64 MiB buffer whatever

@@ -492,11 +492,11 @@ TEST(CliCorpus, UnreadableGraphImageAndObjFilesAreLocatedErrorsAndWriteNothing) 
         {{"bake", image_graph.string(), "--size", "16", "-o", (out / "b.png").string()},
          "b.png",
          image_graph.string() +
-             ":4:40: error: node 'photo' (image): field 'path' cannot load photo.png: not a readable image "
-             "file (Could not open file"},
+             ":4:40: error: node 'photo' (image): field 'path' cannot load photo.png: cannot open the file: "
+             "permission denied"},
         {{"mip", photo.string(), "-o", (out / "c.exr").string()},
          "c.exr",
-         photo.string() + ": cannot read image: Could not open file"},
+         photo.string() + ": cannot open the file: permission denied"},
         {{"preview", "--mesh", mesh.string(), "--graph", marble, "--texture-size", "16", "--size", "16x16",
           "-o", (out / "d.png").string()},
          "d.png",
