@@ -179,6 +179,15 @@ void parallel_chunks(size_t n, size_t grain, int threads, const std::function<vo
     }
 }
 
+void transform_vertices(const std::vector<glm::vec3>& positions, const glm::dmat4& to_clip,
+                        std::vector<glm::vec4>& clip, int threads) {
+    clip.resize(positions.size());
+    parallel_chunks(clip.size(), 16384, threads, [&](size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i)
+            clip[i] = glm::vec4(to_clip * glm::dvec4(glm::dvec3(positions[i]), 1.0));
+    });
+}
+
 void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
                     int height, std::vector<RasterTriangle>& out, int cull) {
     std::array<ClipVertex, 3> tri = {ClipVertex{glm::dvec4(p0), {1, 0, 0}},

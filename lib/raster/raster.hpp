@@ -55,6 +55,11 @@ struct RasterTriangle {
 void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p2, uint32_t source, int width,
                     int height, std::vector<RasterTriangle>& out, int cull = 0);
 
+/// The vertex stage: clip[i] = to_clip * (positions[i], 1), in double precision, in parallel
+/// (`clip` is resized and its memory reused).
+void transform_vertices(const std::vector<glm::vec3>& positions, const glm::dmat4& to_clip,
+                        std::vector<glm::vec4>& clip, int threads = 0);
+
 /// Every triangle of an indexed mesh whose vertices are already in clip space, in source
 /// order (parallel over chunks; the order and the bits do not depend on the thread count).
 /// `cull` (optional) holds clip_and_setup's `cull` for each triangle.

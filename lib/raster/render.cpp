@@ -43,26 +43,24 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                                     "] per side");
     const Mesh& mesh = *scene.mesh;
     const int W = o.width, H = o.height;
-    const glm::dmat4 world_to_clip = camera_matrix(camera, static_cast<double>(W) / H);
+    // The view's half extents at distance 1: tan(fov / 2) vertically, times the aspect ratio
+    // horizontally.
+    const double aspect = static_cast<double>(W) / H;
+    const double tan_half = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
+    const glm::dmat4 world_to_clip = camera_matrix(camera, aspect);
 
     RenderScratch own;
     RenderScratch& scr = scratch ? *scratch : own;
 
     // Vertex stage.
     std::vector<glm::vec4>& clip = scr.clip;
-    clip.resize(mesh.positions.size());
-    parallel_chunks(clip.size(), 16384, o.threads, [&](size_t first, size_t last) {
-        for (size_t i = first; i < last; ++i)
-            clip[i] = glm::vec4(world_to_clip * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
-    });
+    transform_vertices(mesh.positions, world_to_clip, clip, o.threads);
     // Back faces of closed parts are culled when the eye is outside the sphere that holds
     // them by more than the near plane's reach from the eye (so the plane cuts none).
     const int8_t* cull = nullptr;
     if (scene.closed && scene.closed->radius >= 0.0f && scene.closed->side.size() == mesh.triangle_count()) {
-        const double t = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
-        const double aspect_ratio = static_cast<double>(W) / H;
         const double near_reach =
-            camera.near_plane * std::sqrt(1.0 + t * t * (1.0 + aspect_ratio * aspect_ratio));
+            camera.near_plane * std::sqrt(1.0 + tan_half * tan_half * (1.0 + aspect * aspect));
         const double eye_distance =
             glm::length(glm::dvec3(camera.position) - glm::dvec3(scene.closed->centre));
         if (eye_distance > (static_cast<double>(scene.closed->radius) + near_reach) * (1.0 + 1e-6))
@@ -77,8 +75,6 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
     const glm::dvec3 eye(camera.position);
     const glm::dmat4 view = view_matrix(eye, glm::dvec3(camera.target));
     const glm::mat3 eye_to_world = glm::mat3(glm::transpose(glm::dmat3(view)));
-    const double tan_half = std::tan(camera.fov_deg * 3.14159265358979323846 / 360.0);
-    const double aspect = static_cast<double>(W) / H;
     const glm::vec3 to_light = normalize_or(-o.light_dir, glm::vec3(0, 1, 0));
     const bool solid = scene.solid.program && scene.solid.output;
     const bool has_environment = scene.environment && scene.environment->kind != EnvironmentMap::Kind::None;

@@ -48,11 +48,7 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
     RenderScratch own;
     RenderScratch& scr = scratch ? *scratch : own;
     std::vector<glm::vec4>& clip = scr.clip;
-    clip.resize(mesh.positions.size());
-    parallel_chunks(clip.size(), 16384, m_threads, [&](size_t first, size_t last) {
-        for (size_t i = first; i < last; ++i)
-            clip[i] = glm::vec4(m_light * glm::dvec4(glm::dvec3(mesh.positions[i]), 1.0));
-    });
+    transform_vertices(mesh.positions, m_light, clip, m_threads);
     // The light is outside the map's sphere, which holds the mesh: a closed part's back
     // faces are behind its front faces from there, so the depth is the same without them.
     const int8_t* cull =
