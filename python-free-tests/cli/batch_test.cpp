@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "image/image_io.hpp"
 #include "test_util.hpp"
 
@@ -23,29 +24,14 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
+using test::contains;
+using test::quote;
+using test::read_file;
+using test::write_file;
 
 const fs::path kSourceDir = test::source_dir();
 const fs::path kSamples = kSourceDir / "samples";
 constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-std::string read_file(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-    fs::create_directories(path.parent_path());
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-}
 
 struct CliResult {
     int status = -1;
@@ -64,10 +50,6 @@ CliResult texgraph(const std::string& args) {
     r.out = read_file(out_file);
     fs::remove(out_file);
     return r;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return haystack.find(needle) != std::string::npos;
 }
 
 std::vector<std::string> lines_of(const std::string& text) {

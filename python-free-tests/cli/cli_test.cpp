@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "graph/program.hpp"
 #include "image/image_io.hpp"
 #include "nodes/nodes.hpp"
@@ -32,6 +33,10 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
+using test::contains;
+using test::quote;
+using test::read_file;
+using test::write_file;
 
 const fs::path kSourceDir = test::source_dir();
 const fs::path kBadDir = kSourceDir / "python-free-tests" / "data" / "bad";
@@ -39,25 +44,6 @@ const fs::path kBadDir = kSourceDir / "python-free-tests" / "data" / "bad";
 /// Exit codes of the command line (cli/common.hpp).
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-std::string read_file(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    ASSERT_TRUE(out.good()) << path;
-}
 
 struct CliResult {
     int status = -1;
@@ -86,10 +72,6 @@ std::vector<std::string> list_dir(const fs::path& dir) {
     for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return haystack.find(needle) != std::string::npos;
 }
 
 /// Two outputs: a colour (srgb) and a float (linear). Uses coordinate-moving nodes

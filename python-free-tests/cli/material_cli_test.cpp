@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "bake/bake.hpp"
+#include "cli_util.hpp"
 #include "image/image_io.hpp"
 #include "test_util.hpp"
 
@@ -25,15 +26,10 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
+using test::quote;
 
 const fs::path kSourceDir = test::source_dir();
 const fs::path kSample = kSourceDir / "samples" / "painted_metal.json";
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
 
 /// Runs `texgraph ARGS` (already quoted); stdout and stderr together in *output.
 int texgraph(const std::string& args, std::string* output) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "image/image_io.hpp"
 #include "test_util.hpp"
 
@@ -16,14 +17,10 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
+using test::contains;
+using test::quote;
 
 const fs::path kSourceDir = test::source_dir();
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
 
 struct Run {
     int status = -1;
@@ -34,10 +31,6 @@ Run texgraph(const std::string& args) {
     Run r;
     r.status = test::run_command(quote(test::texgraph_binary()) + " " + args, &r.output);
     return r;
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return haystack.find(needle) != std::string::npos;
 }
 
 void write(const fs::path& path, const std::string& text) {

@@ -7,12 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "graph/program.hpp"
 #include "nodes/nodes.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
 namespace {
+
+using test::contains;
 
 using test::compile_diags;
 
@@ -69,10 +72,6 @@ struct Expected {
         d.node_type != e.node_type || d.field != e.field || d.message != e.message)
         return fail();
     return ::testing::AssertionSuccess();
-}
-
-bool contains(const std::string& haystack, const std::string& needle) {
-    return haystack.find(needle) != std::string::npos;
 }
 
 // --- A valid graph ------------------------------------------------------------------------
