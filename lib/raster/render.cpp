@@ -20,7 +20,7 @@ struct Fragment {
     glm::vec4 tangent{0.0f};
     glm::vec2 uv, duv_dx, duv_dy;
     glm::vec3 solid{1.0f};
-    bool ground = false;
+    uint32_t source = 0;  // the mesh triangle
 };
 
 glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
@@ -67,6 +67,20 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
             cull = scene.closed->side.data();
     }
     setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.parts, o.threads, cull);
+    // The shadow lookup compares against the plane the depth pass drew: each triangle's
+    // geometric normal (its first vertex's normal where it has no area).
+    std::vector<glm::vec3>& face_normals = scr.face_normals;
+    if (scene.shadows) {
+        face_normals.resize(mesh.triangle_count());
+        parallel_chunks(face_normals.size(), 16384, o.threads, [&](size_t first, size_t last) {
+            for (size_t t = first; t < last; ++t) {
+                const uint32_t* v = &mesh.indices[3 * t];
+                face_normals[t] = normalize_or(glm::cross(mesh.positions[v[1]] - mesh.positions[v[0]],
+                                                          mesh.positions[v[2]] - mesh.positions[v[0]]),
+                                               mesh.normals[v[0]]);
+            }
+        });
+    }
     const std::vector<RasterTriangle>& tris = scr.triangles;
     rasterize(tris, W, H, scr.raster, o.threads);
     const RasterBuffer& buf = scr.raster;
@@ -144,7 +158,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     }
                     f.duv_dx = quad.dx;
                     f.duv_dy = quad.dy;
-                    f.ground = t.source >= scene.ground_first_triangle;
+                    f.source = t.source;
                     frags.push_back(f);
                     pixel_of.push_back((y - y0) * kTile + (x - x0));
                 }
@@ -191,9 +205,10 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     const Fragment& f = frags[next++];
                     const glm::vec3 view_dir = -ray;
                     glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
+                    const bool ground = f.source >= scene.ground_first_triangle;
                     const bool back = glm::dot(n, view_dir) < 0.0f;
                     if (back) n = -n;
-                    if (!f.ground && needs_tangent) {
+                    if (!ground && needs_tangent) {
                         // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
                         glm::vec3 t = glm::vec3(f.tangent);
                         t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
@@ -220,7 +235,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                         n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
                     }
                     glm::vec3 base(1.0f);
-                    if (f.ground)
+                    if (ground)
                         base = glm::vec3(kGroundAlbedo);
                     else if (solid)
                         base = f.solid;
@@ -232,7 +247,9 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                         const Material& m = o.material;
                         const float ndl = std::max(0.0f, glm::dot(n, to_light));
                         // Where n.l is 0 the light's terms are 0 whatever the shadow: no lookup.
-                        const float lit = scene.shadows && ndl > 0.0f ? scene.shadows->lit(f.p, n) : 1.0f;
+                        const float lit = scene.shadows && ndl > 0.0f
+                                              ? scene.shadows->lit(f.p, face_normals[f.source])
+                                              : 1.0f;
                         const glm::vec3 h = normalize_or(to_light + view_dir, n);
                         const float spec =
                             ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;

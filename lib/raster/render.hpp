@@ -92,6 +92,7 @@ struct RenderScratch {
     std::vector<RasterTriangle> triangles;
     std::vector<std::vector<RasterTriangle>> parts;
     RasterBuffer raster;
+    std::vector<glm::vec3> face_normals;  // per mesh triangle, for the shadow lookup
 };
 
 /// Renders the frame. Throws std::invalid_argument for a size outside [1, kMaxRasterSide].

@@ -42,6 +42,7 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
     to_texel[3][0] = 0.5 * m_res;
     to_texel[3][1] = 0.5 * m_res;
     m_to_texel = glm::mat4(to_texel * m_light);
+    m_plane = glm::mat3(glm::transpose(glm::inverse(glm::dmat3(to_texel * m_light))));
     // A texel's world size, 2r / res, in light NDC z units (2 / 4r per world unit).
     m_bias_unit = static_cast<float>((2.0 * r / m_res) * (2.0 / (4.0 * r)));
 
@@ -63,24 +64,46 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
 float ShadowMap::lit(glm::vec3 p, glm::vec3 n) const {
     const glm::vec4 q = m_to_texel * glm::vec4(p, 1.0f);
     const float sx = q.x, sy = q.y;
-    const float cos_t = std::clamp(glm::dot(n, m_to_light), 0.0f, 1.0f);  // n is a unit vector
+    // n is a unit vector; either side: the plane is the same.
+    const float cos_t = std::min(std::abs(glm::dot(n, m_to_light)), 1.0f);
     const float tan_t = cos_t > 0.0995f ? std::sqrt(1.0f - cos_t * cos_t) / cos_t : 10.0f;
     const float z = q.z - m_bias_unit * (m_constant + m_slope * tan_t);
     // Far outside the map (or not a number): nothing there casts a shadow.
     if (!(sx > -1e9f && sx < 1e9f && sy > -1e9f && sy < 1e9f)) return 1.0f;
+    // The receiver's plane: m.x dsx + m.y dsy + m.z dz = 0, so z changes by (gx, gy) per
+    // texel; its length is tan(theta) bias units, capped at 10 as tan_t is.
+    const glm::vec3 m = m_plane * n;
+    float gx = 0.0f, gy = 0.0f;
+    if (m.z != 0.0f) {
+        gx = -m.x / m.z;
+        gy = -m.y / m.z;
+        const float g = std::sqrt(gx * gx + gy * gy), cap = 10.0f * m_bias_unit;
+        if (!(g <= cap)) {
+            const float k = std::isfinite(g) ? cap / g : 0.0f;
+            gx *= k;
+            gy *= k;
+        }
+    }
     const int ci = static_cast<int>(std::floor(sx)), cj = static_cast<int>(std::floor(sy));
     const int h = m_pcf / 2;
+    // z at the centre of texel (ci - h, j).
+    auto row_start = [&](int j) {
+        return z + gx * (static_cast<float>(ci - h) + 0.5f - sx) + gy * (static_cast<float>(j) + 0.5f - sy);
+    };
     int lit_count = 0;
     if (ci - h >= 0 && cj - h >= 0 && ci + h < m_res && cj + h < m_res) {
         for (int j = cj - h; j <= cj + h; ++j) {
             const float* row = &m_depth[static_cast<size_t>(j) * m_res];
-            for (int i = ci - h; i <= ci + h; ++i) lit_count += z <= row[i];
+            float zt = row_start(j);
+            for (int i = ci - h; i <= ci + h; ++i, zt += gx) lit_count += zt <= row[i];
         }
     } else {
-        for (int j = cj - h; j <= cj + h; ++j)
-            for (int i = ci - h; i <= ci + h; ++i)
+        for (int j = cj - h; j <= cj + h; ++j) {
+            float zt = row_start(j);
+            for (int i = ci - h; i <= ci + h; ++i, zt += gx)
                 // Outside the map nothing casts a shadow.
-                lit_count += i < 0 || j < 0 || i >= m_res || j >= m_res || z <= depth(i, j);
+                lit_count += i < 0 || j < 0 || i >= m_res || j >= m_res || zt <= depth(i, j);
+        }
     }
     return static_cast<float>(lit_count) / static_cast<float>(m_pcf * m_pcf);
 }

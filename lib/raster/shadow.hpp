@@ -9,7 +9,11 @@
 //   bias = texel * (constant_bias + slope_bias * tan(theta)),  tan(theta) <= 10,
 // where texel is a shadow-map texel's world size and theta the angle between the normal
 // and the direction to the light. Percentage-closer filtering averages the comparison over
-// a pcf x pcf block of texels (pcf odd; 1 = hard shadows).
+// a pcf x pcf block of texels (pcf odd; 1 = hard shadows). Each texel of the block is
+// compared at its own centre: z_l there is the receiver's plane (the fragment's triangle)
+// extended to it (receiver-plane depth), so the texels around the fragment on a sloped
+// surface do not shadow it (acne that grows with the kernel). The plane's slope is capped
+// where tan(theta) is, at 10.
 
 #include <vector>
 
@@ -42,7 +46,9 @@ public:
     /// with `scratch` kept from the last call, a frame of the same mesh allocates nothing.
     /// The result is the one a new ShadowMap would hold.
     void update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scratch = nullptr);
-    /// The fraction of light reaching world point p with unit normal n: 1 lit, 0 shadowed.
+    /// The fraction of light reaching world point p of a surface with unit normal n: 1 lit,
+    /// 0 shadowed. n is the surface's geometric normal (its triangle's, either side), whose
+    /// plane the depth pass drew, not a shading normal.
     float lit(glm::vec3 p, glm::vec3 n) const;
     int resolution() const { return m_res; }
     /// Depth (light NDC z, +inf where the map saw nothing) of texel (i, j).
@@ -51,6 +57,9 @@ public:
 private:
     glm::dmat4 m_light;    // world to light clip
     glm::mat4 m_to_texel;  // world to (texel x, texel y, light NDC z): the lookup's transform
+    // Normals to planes in (texel x, texel y, light NDC z): the inverse transpose of
+    // m_to_texel's linear part.
+    glm::mat3 m_plane;
     glm::vec3 m_to_light;
     int m_res;
     int m_pcf;

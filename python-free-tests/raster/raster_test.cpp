@@ -360,6 +360,45 @@ TEST(RasterShadow, BoxOverPlaneCastsItsFootprintStraightDown) {
     EXPECT_LT(half, 1.0f);
 }
 
+// No acne: on a convex mesh nothing shadows the side that faces the light, so every point
+// of every triangle facing it is fully lit, at every slope up to the bias's cap (cos 0.1)
+// and with the percentage-closer kernel's outer texels too.
+TEST(RasterShadow, NoAcneOnTheLitSideOfAConvexMesh) {
+    const Mesh sphere = make_sphere(96, 48);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (const glm::vec3 light :
+         {glm::vec3(1.0f, -0.3f, 0.2f), glm::vec3(0.0f, -1.0f, 0.0f), glm::vec3(-0.4f, 0.5f, -0.77f)}) {
+        for (int pcf : {1, 3, 5}) {
+            SCOPED_TRACE(testing::Message()
+                         << "light " << light.x << "," << light.y << "," << light.z << " pcf " << pcf);
+            ShadowOptions so;
+            so.resolution = 1024;
+            so.pcf = pcf;
+            const ShadowMap sm(sphere, light, so);
+            const glm::vec3 to_light = -glm::normalize(light);
+            int checked = 0, shadowed = 0;
+            for (size_t t = 0; t < sphere.triangle_count(); ++t) {
+                const glm::vec3 a = sphere.positions[sphere.indices[3 * t]],
+                                b = sphere.positions[sphere.indices[3 * t + 1]],
+                                c = sphere.positions[sphere.indices[3 * t + 2]];
+                const glm::vec3 cr = glm::cross(b - a, c - a);
+                if (glm::length(cr) < 1e-9f) continue;  // the poles' degenerate triangles
+                const glm::vec3 n = glm::normalize(cr);
+                if (glm::dot(n, to_light) < 0.1f) continue;
+                for (int k = 0; k < 4; ++k) {
+                    float s = u(rng), r = u(rng);
+                    if (s + r > 1.0f) s = 1.0f - s, r = 1.0f - r;
+                    ++checked;
+                    shadowed += sm.lit(a + s * (b - a) + r * (c - a), n) < 1.0f;
+                }
+            }
+            EXPECT_GT(checked, 10000);
+            EXPECT_EQ(shadowed, 0) << "of " << checked;
+        }
+    }
+}
+
 TEST(RasterCulling, BackFacesOfClosedPartsAreDroppedFromOutside) {
     const Mesh sphere = make_sphere(64, 32);
     const ClosedParts closed = find_closed_parts(sphere);
