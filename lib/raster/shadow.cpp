@@ -25,7 +25,6 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
     mesh.bounds(centre, radius);
     const double r = std::max(1e-6, static_cast<double>(radius) * 1.01);
     const glm::dvec3 dir = glm::normalize(glm::dvec3(light_dir));
-    m_to_light = glm::vec3(-dir);
     const glm::dvec3 c(centre);
     const glm::dmat4 view = view_matrix(c - dir * (2.0 * r), c);
     // Orthographic: x, y in [-r, r], eye depth 0 .. 4r onto NDC -1 .. 1.
@@ -65,25 +64,28 @@ float ShadowMap::lit(glm::vec3 p, glm::vec3 n) const {
     const glm::vec4 q = m_to_texel * glm::vec4(p, 1.0f);
     const float sx = q.x, sy = q.y;
     // n is a unit vector; either side: the plane is the same.
-    const float cos_t = std::min(std::abs(glm::dot(n, m_to_light)), 1.0f);
-    const float tan_t = cos_t > 0.0995f ? std::sqrt(1.0f - cos_t * cos_t) / cos_t : 10.0f;
-    const float z = q.z - m_bias_unit * (m_constant + m_slope * tan_t);
     // Far outside the map (or not a number): nothing there casts a shadow.
     if (!(sx > -1e9f && sx < 1e9f && sy > -1e9f && sy < 1e9f)) return 1.0f;
     // The receiver's plane: m.x dsx + m.y dsy + m.z dz = 0, so z changes by (gx, gy) per
-    // texel; its length is tan(theta) bias units, capped at 10 as tan_t is.
+    // texel. The light's projection is orthographic, so that slope is tan(theta) bias units
+    // long (theta between n, either side, and the light): tan_t comes from it, capped at 10
+    // (where cos(theta) < 0.0995), and the slope with it.
     const glm::vec3 m = m_plane * n;
-    float gx = 0.0f, gy = 0.0f;
+    float gx = 0.0f, gy = 0.0f, tan_t = 10.0f;
     if (m.z != 0.0f) {
-        gx = -m.x / m.z;
-        gy = -m.y / m.z;
-        const float g = std::sqrt(gx * gx + gy * gy), cap = 10.0f * m_bias_unit;
-        if (!(g <= cap)) {
-            const float k = std::isfinite(g) ? cap / g : 0.0f;
+        const float inv = 1.0f / m.z;
+        gx = -m.x * inv;
+        gy = -m.y * inv;
+        const float g2 = gx * gx + gy * gy, cap = 10.0f * m_bias_unit;
+        if (g2 <= cap * cap) {
+            tan_t = std::sqrt(g2) / m_bias_unit;
+        } else {
+            const float k = std::isfinite(g2) ? cap / std::sqrt(g2) : 0.0f;
             gx *= k;
             gy *= k;
         }
     }
+    const float z = q.z - m_bias_unit * (m_constant + m_slope * tan_t);
     const int ci = static_cast<int>(std::floor(sx)), cj = static_cast<int>(std::floor(sy));
     const int h = m_pcf / 2;
     // z at the centre of texel (ci - h, j).

@@ -60,7 +60,6 @@ private:
     // Normals to planes in (texel x, texel y, light NDC z): the inverse transpose of
     // m_to_texel's linear part.
     glm::mat3 m_plane;
-    glm::vec3 m_to_light;
     int m_res;
     int m_pcf;
     int m_threads;
