@@ -430,9 +430,24 @@ bool read_pixels(const std::string& path, OIIO::ImageInput& in, float* dst, std:
 
 namespace {
 
-/// False, with the error, when the file exists but this process may not read it: OpenImageIO
-/// reports that as "Could not open file", without the reason.
+/// False, with the error, unless `path` is a regular file this process may read: OpenImageIO
+/// reports a missing or unreadable file as "Could not open file", without the reason, and
+/// opening a FIFO would wait for a writer.
 bool readable(const std::string& path, std::string& error) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) {
+        error = path + ": no such file";
+        return false;
+    }
+    if (fs::is_directory(st)) {
+        error = path + ": is a folder, not an image file";
+        return false;
+    }
+    if (!fs::is_regular_file(st)) {
+        error = path + ": not a regular file";
+        return false;
+    }
     if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
         std::fclose(f);
         return true;
@@ -542,20 +557,6 @@ namespace {
 
 std::optional<Image> read_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
                                   std::string& error) {
-    std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (!fs::exists(st)) {
-        error = path + ": no such file";
-        return std::nullopt;
-    }
-    if (fs::is_directory(st)) {
-        error = path + ": is a folder, not an image file";
-        return std::nullopt;
-    }
-    if (!fs::is_regular_file(st)) {
-        error = path + ": not a regular file";
-        return std::nullopt;
-    }
     init_io_threads();
     if (!readable(path, error)) return std::nullopt;
     try {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <linux/capability.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -51,8 +52,8 @@ struct CliResult {
     std::string err;  // stderr
 };
 
-/// Runs `texgraph ARGS` (ARGS already quoted), capturing stdout and stderr apart.
-CliResult texgraph(const std::string& args) {
+/// Runs `PREFIX texgraph ARGS` (ARGS already quoted), capturing stdout and stderr apart.
+CliResult texgraph_with_prefix(const std::string& prefix, const std::string& args) {
     static std::atomic<int> counter{0};
     const fs::path out_file =
         fs::temp_directory_path() /
@@ -60,10 +61,19 @@ CliResult texgraph(const std::string& args) {
     CliResult r;
     // run_command adds 2>&1 after the parentheses: stderr is captured, stdout goes to the file.
     r.status = test::run_command(
-        "(" + quote(test::texgraph_binary()) + " " + args + " > " + quote(out_file.string()) + ")", &r.err);
+        "(" + prefix + quote(test::texgraph_binary()) + " " + args + " > " + quote(out_file.string()) + ")",
+        &r.err);
     r.out = read_file(out_file);
     fs::remove(out_file);
     return r;
+}
+
+/// Runs `texgraph ARGS` (ARGS already quoted), capturing stdout and stderr apart.
+CliResult texgraph(const std::string& args) { return texgraph_with_prefix("", args); }
+
+/// texgraph(ARGS) killed after `seconds` (exit status 124 then).
+CliResult texgraph_timed(int seconds, const std::string& args) {
+    return texgraph_with_prefix("timeout " + std::to_string(seconds) + " ", args);
 }
 
 /// Every entry of a directory, hidden ones included, sorted.
@@ -436,6 +446,26 @@ CliResult texgraph_unprivileged(const std::vector<std::string>& args, const fs::
     EXPECT_NE(r.status, kCannotDropPrivileges) << "running as root, and could neither give up "
                                                   "CAP_DAC_OVERRIDE nor switch to uid 65534";
     return r;
+}
+
+// A FIFO or a folder given as `mip`'s input is refused before it is opened: opening a FIFO
+// would wait for a writer (the command is bounded by `timeout` so that a regression fails
+// instead of hanging).
+TEST(CliCorpus, MipInputThatIsNotARegularFileIsAnErrorNotAHang) {
+    const fs::path dir = test::temp_dir();
+    const fs::path fifo = dir / "pipe.png", folder = dir / "folder.png", out = dir / "out";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    fs::create_directories(folder);
+    fs::create_directories(out);
+    for (const auto& [input, message] :
+         {std::pair{fifo, ": not a regular file"}, std::pair{folder, ": is a folder, not an image file"}}) {
+        SCOPED_TRACE(input.string());
+        const auto r =
+            texgraph_timed(20, "mip " + quote(input.string()) + " -o " + quote((out / "m.exr").string()));
+        EXPECT_EQ(r.status, kExitBadInput) << r.err;
+        EXPECT_TRUE(contains(r.err, input.string() + message)) << r.err;
+        EXPECT_EQ(list_dir(out), std::vector<std::string>{});
+    }
 }
 
 TEST(CliCorpus, UnreadableGraphImageAndObjFilesAreLocatedErrorsAndWriteNothing) {

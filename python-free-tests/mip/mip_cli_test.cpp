@@ -79,7 +79,7 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
     const Case cases[] = {
         {"mip " + dir + "/in.png -o " + dir + "/o.exr --filter gauss",
          "--filter: expected box, triangle, kaiser or lanczos3, got 'gauss'"},
-        {"mip " + dir + "/missing.png -o " + dir + "/o.exr", dir + "/missing.png: cannot read image"},
+        {"mip " + dir + "/missing.png -o " + dir + "/o.exr", dir + "/missing.png: no such file"},
         {"mip " + dir + "/in.png -o " + dir + "/in.png", "refusing to overwrite the input image"},
         {"mip " + dir + "/cut.png -o " + dir + "/o.exr", dir + "/cut.png: cannot read image"},
         {"mip " + dir + "/in.png -o " + dir + "/o.exr --dds-format rgba8", "is not a .dds file"},
