@@ -489,8 +489,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
         if (format == VolumeFormat::Vdb) {
             VdbWriter& w = *writers[jn];
             if (!files.write_with(
-                    j.path,
-                    [&](const std::string& tmp, std::string& err) { return w.write(tmp, j.path, err); },
+                    j.path, [&](OutputFile& file, std::string& err) { return w.write(file, j.path, err); },
                     error)) {
                 print_error(error);
                 return kExitFailure;

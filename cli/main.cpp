@@ -1,13 +1,45 @@
 // texgraph: procedural textures from node graphs.
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstring>
 #include <exception>
 #include <iostream>
 
 #include "commands.hpp"
 #include "common.hpp"
 
+namespace {
+
+/// SIGINT, SIGTERM (a job system's cancel or preemption) and SIGHUP: remove every temporary
+/// file of this process (existing outputs were never touched), say so, exit 128 + signal.
+void on_signal(int sig) {
+    texgraph::remove_temporaries_now();
+    const char* name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
+    const char* head = "texgraph: stopped by ";
+    const char* tail = "; no file was written or changed by the unfinished step\n";
+    [[maybe_unused]] ssize_t n = ::write(STDERR_FILENO, head, std::strlen(head));
+    n = ::write(STDERR_FILENO, name, std::strlen(name));
+    n = ::write(STDERR_FILENO, tail, std::strlen(tail));
+    _exit(128 + sig);
+}
+
+void install_signal_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG, reported as an error
+    // naming the file, instead of the signal killing the process with its temporary files.
+    signal(SIGXFSZ, SIG_IGN);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     using namespace texgraph::cli;
+    install_signal_handlers();
     CLI::App app{"texgraph: procedural texture synthesis from node graphs", "texgraph"};
     app.set_version_flag("--version", std::string("texgraph 0.1.0"));
     app.require_subcommand(1);

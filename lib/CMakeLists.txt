@@ -26,6 +26,7 @@ target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIV
 add_library(texgraph_image STATIC
   image/color_space.cpp
   image/image_io.cpp
+  image/output_file.cpp
   image/allocation_guard.cpp
 )
 target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)

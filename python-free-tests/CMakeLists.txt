@@ -20,6 +20,7 @@ add_executable(texgraph_tests
   bake/material_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
+  image/output_file_test.cpp
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
   volume/vdb_test.cpp
@@ -43,6 +44,7 @@ add_executable(texgraph_tests
   cli/material_cli_test.cpp
   cli/set_flag_test.cpp
   cli/batch_test.cpp
+  cli/write_fault_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.

@@ -1,5 +1,6 @@
 #include "image/image_io.hpp"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -105,20 +106,6 @@ OIIO::TypeDesc type_for(BitDepth d) {
             return OIIO::TypeDesc::FLOAT;
     }
     return OIIO::TypeDesc::FLOAT;
-}
-
-/// A name in the destination's folder for the file under construction: hidden, unique
-/// per process and call, and matched by the repository's ignore rule `*.tmp-*`.
-fs::path temporary_name(const fs::path& dest) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = dest.has_parent_path() ? dest.parent_path() : fs::path(".");
-    std::string name = ".";
-    name += dest.filename().string();
-    name += ".tmp-";
-    name += std::to_string(::getpid());
-    name += '-';
-    name += std::to_string(counter++);
-    return dir / name;
 }
 
 }  // namespace
@@ -232,9 +219,74 @@ OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const 
     return spec;
 }
 
-/// Writes the levels (one, or a mip chain) in the format of `path` to the file `target`.
-bool write_file(const std::vector<ImageView>& levels, const std::string& path, const fs::path& target,
-                const WriteOptions& options, std::string& error) {
+/// OpenImageIO's writers write through this into an OutputFile, so that every byte's write is
+/// checked: some of them (PNG in OpenImageIO 2.4) do not check their own writes, and report
+/// success for a truncated file.
+class OutputFileProxy final : public OIIO::Filesystem::IOProxy {
+public:
+    explicit OutputFileProxy(OutputFile& file) : IOProxy(file.path(), Write), m_file(file) {}
+    const char* proxytype() const override { return "texgraph"; }
+    void close() override { m_mode = Closed; }  // the transaction finishes the file
+    bool seek(int64_t offset) override {
+        if (offset < 0) return false;
+        m_pos = offset;
+        return true;
+    }
+    size_t write(const void* buf, size_t size) override {
+        if (!m_file.write_at(buf, size, static_cast<uint64_t>(m_pos))) return 0;
+        m_pos += static_cast<int64_t>(size);
+        return size;
+    }
+    size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+        return offset >= 0 && m_file.write_at(buf, size, static_cast<uint64_t>(offset)) ? size : 0;
+    }
+    size_t read(void* buf, size_t size) override {
+        const size_t n = pread(buf, size, m_pos);
+        m_pos += static_cast<int64_t>(n);
+        return n;
+    }
+    size_t pread(void* buf, size_t size, int64_t offset) override {
+        const long long n = offset < 0 ? -1 : m_file.read_at(buf, size, static_cast<uint64_t>(offset));
+        return n < 0 ? 0 : static_cast<size_t>(n);
+    }
+    size_t size() const override { return static_cast<size_t>(m_file.size()); }
+
+private:
+    OutputFile& m_file;
+};
+
+/// Reads every level of a file that OpenImageIO wrote by its path (writers without IOProxy
+/// support) to the end: a truncated or short file fails here.
+bool read_back(const std::string& file, size_t levels, std::string& error) {
+    auto in = OIIO::ImageInput::open(file);
+    if (!in) {
+        error = OIIO::geterror();
+        return false;
+    }
+    std::vector<float> pixels;
+    for (size_t k = 0; k < levels; ++k) {
+        const bool found =
+            k == 0 || in->seek_subimage(0, static_cast<int>(k)) || in->seek_subimage(static_cast<int>(k), 0);
+        if (!found) {
+            error = "level " + std::to_string(k) + " is missing";
+            return false;
+        }
+        const OIIO::ImageSpec& spec = in->spec();
+        pixels.resize(spec.image_pixels() * static_cast<size_t>(spec.nchannels));
+        if (!in->read_image(0, in->current_miplevel(), 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
+                            pixels.data())) {
+            error = in->geterror();
+            return false;
+        }
+    }
+    return true;
+}
+
+/// Writes the levels (one, or a mip chain) in the format of `path` into `file`. False with
+/// error (naming `path`) on failure; `by_path` is set when the writer wrote the file by its
+/// name instead of through `file` (then read back to check it).
+bool write_file(const std::vector<ImageView>& levels, const std::string& path, OutputFile& file,
+                const WriteOptions& options, bool& by_path, std::string& error) {
     const auto format = checked_format(path, options, error);
     if (!format) return false;
     init_io_threads();
@@ -258,6 +310,10 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         error = path + ": " + format->name + " cannot store a mip pyramid in one file";
         return false;
     }
+    // OpenImageIO 2.4's TIFF writer reopens its file by name to append a subimage, so TIFF is
+    // written by path and read back in full.
+    OutputFileProxy proxy(file);
+    by_path = format->name == "TIFF" || !out->supports("ioproxy") || !out->set_ioproxy(&proxy);
     bool ok = true;
     Encoded e;
     for (size_t k = 0; ok && k < levels.size(); ++k) {
@@ -265,7 +321,7 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         level_spec.width = level_spec.full_width = levels[k].width;
         level_spec.height = level_spec.full_height = levels[k].height;
         encode(levels[k], options, e);
-        ok = out->open(target.string(), level_spec,
+        ok = out->open(file.path(), level_spec,
                        k == 0         ? OIIO::ImageOutput::Create
                        : as_subimages ? OIIO::ImageOutput::AppendSubimage
                                       : OIIO::ImageOutput::AppendMIPLevel);
@@ -275,12 +331,18 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, c
         else if (ok)
             ok = out->write_image(e.type, e.pixels);
     }
-    ok = ok && out->close();
-    if (!ok) {
-        error = path + ": write failed: " + out->geterror();
-        out.reset();
-        std::error_code ec;
-        fs::remove(target, ec);
+    ok = out->close() && ok;
+    std::string reason = out->geterror();
+    out.reset();
+    // A failed system call says why best ("no space left on device"), whatever the writer made of it.
+    if (!file.ok()) reason = file.error();
+    if (ok && file.ok() && by_path && !read_back(file.path(), levels.size(), reason)) ok = false;
+    if (!ok && file.ok() && by_path)
+        if (const std::string why = likely_write_failure(file.path()); !why.empty())
+            reason = why + " (" + reason + ")";
+    if (!ok || !file.ok()) {
+        error =
+            path + ": write failed: " + (reason.empty() ? std::string("the writer gave no reason") : reason);
         return false;
     }
     return true;
@@ -294,16 +356,39 @@ bool mipmapped_format(const std::string& path) {
 }
 
 WriteTransaction::~WriteTransaction() {
-    std::error_code ec;
-    for (const auto& [tmp, dest] : m_files) fs::remove(tmp, ec);
+    for (const auto& f : m_files) {
+        ::unlink(f.temporary.c_str());
+        unregister_temporary(f.registration);
+    }
 }
+
+bool WriteTransaction::keep(OutputFile& file, const std::string& destination, std::string& error,
+                            bool check_size) {
+    if (!file.finish(check_size)) {
+        error = destination + ": write failed: " + file.error();
+        return false;
+    }
+    m_files.push_back({file.path(), destination, file.release()});
+    return true;
+}
+
+namespace {
+
+/// A new temporary file for `path`, or false with the error naming `path`.
+bool create(OutputFile& file, const std::string& path, std::string& error) {
+    if (file.create_for(path)) return true;
+    error = path + ": cannot create the file: " + file.error();
+    return false;
+}
+
+}  // namespace
 
 bool WriteTransaction::write(const ImageView& img, const std::string& path, const WriteOptions& options,
                              std::string& error) {
-    const fs::path tmp = temporary_name(fs::path(path));
-    if (!write_file({img}, path, tmp, options, error)) return false;
-    m_files.emplace_back(tmp.string(), path);
-    return true;
+    OutputFile file;
+    bool by_path = false;
+    return create(file, path, error) && write_file({img}, path, file, options, by_path, error) &&
+           keep(file, path, error, !by_path);
 }
 
 bool WriteTransaction::write_mipmapped(const std::vector<ImageView>& levels, const std::string& path,
@@ -316,69 +401,67 @@ bool WriteTransaction::write_mipmapped(const std::vector<ImageView>& levels, con
         error = path + ": only EXR and TIFF files hold a mip pyramid in one file";
         return false;
     }
-    const fs::path tmp = temporary_name(fs::path(path));
-    if (!write_file(levels, path, tmp, options, error)) return false;
-    m_files.emplace_back(tmp.string(), path);
-    return true;
+    OutputFile file;
+    bool by_path = false;
+    return create(file, path, error) && write_file(levels, path, file, options, by_path, error) &&
+           keep(file, path, error, !by_path);
 }
 
 bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path,
                                    std::string& error) {
-    const fs::path tmp = temporary_name(fs::path(path));
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    bool ok = f != nullptr;
-    if (ok) ok = std::fwrite(data, 1, size, f) == size;
-    if (f) ok = std::fclose(f) == 0 && ok;
-    if (!ok) {
-        error = path + ": write failed";
-        std::error_code ec;
-        fs::remove(tmp, ec);
+    OutputFile file;
+    if (!create(file, path, error)) return false;
+    if (!file.write(data, size)) {
+        error = path + ": write failed: " + file.error();
         return false;
     }
-    m_files.emplace_back(tmp.string(), path);
-    return true;
+    return keep(file, path, error);
 }
 
 bool WriteTransaction::write_text(const std::string& text, const std::string& path, std::string& error) {
-    return write_with(
-        path,
-        [&](const std::string& tmp, std::string& err) {
-            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-            out << text;
-            out.close();
-            if (!out) {
-                err = path + ": write failed";
-                return false;
-            }
-            return true;
-        },
-        error);
+    return write_bytes(text.data(), text.size(), path, error);
 }
 
 bool WriteTransaction::write_with(const std::string& path,
-                                  const std::function<bool(const std::string&, std::string&)>& writer,
+                                  const std::function<bool(OutputFile&, std::string&)>& writer,
                                   std::string& error) {
-    const fs::path tmp = temporary_name(fs::path(path));
-    if (!writer(tmp.string(), error)) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
+    OutputFile file;
+    if (!create(file, path, error)) return false;
+    if (!writer(file, error)) return false;
+    if (!file.ok()) {
+        error = path + ": write failed: " + file.error();
         return false;
     }
-    m_files.emplace_back(tmp.string(), path);
-    return true;
+    return keep(file, path, error);
 }
 
 bool WriteTransaction::commit(std::string& error) {
-    for (size_t i = 0; i < m_files.size(); ++i) {
+    // A destination that is a folder cannot be replaced: found before anything moves.
+    for (const auto& f : m_files) {
         std::error_code ec;
-        fs::rename(m_files[i].first, m_files[i].second, ec);
-        if (ec) {
-            error = m_files[i].second + ": cannot move the finished file into place: " + ec.message();
-            m_files.erase(m_files.begin(), m_files.begin() + static_cast<long>(i));  // those are in place
+        if (fs::is_directory(fs::symlink_status(f.destination, ec))) {
+            error = f.destination + ": cannot write the file: it is a folder";
             return false;
         }
     }
+    std::vector<std::string> folders;
+    for (size_t i = 0; i < m_files.size(); ++i) {
+        if (::rename(m_files[i].temporary.c_str(), m_files[i].destination.c_str()) != 0) {
+            error = m_files[i].destination +
+                    ": cannot move the finished file into place: " + errno_message(errno);
+            for (size_t k = 0; k < i; ++k) unregister_temporary(m_files[k].registration);
+            m_files.erase(m_files.begin(), m_files.begin() + static_cast<long>(i));  // those are in place
+            return false;
+        }
+        unregister_temporary(m_files[i].registration);
+        const fs::path dest(m_files[i].destination);
+        const std::string folder = dest.has_parent_path() ? dest.parent_path().string() : ".";
+        if (std::find(folders.begin(), folders.end(), folder) == folders.end()) folders.push_back(folder);
+    }
     m_files.clear();
+    // The renames themselves are durable only once their folders are synced.
+    for (const auto& folder : folders)
+        if (!sync_folder(folder, error)) return false;
     return true;
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Image files through OpenImageIO: the only files of texgraph that include it.
 //
-// Writes are atomic: the file is written under a temporary name in the same folder and
-// renamed over the destination when complete, so a failed write leaves no partial file and
-// an existing file stays intact.
+// Writes are atomic and checked: the file is written under a temporary name in the same
+// folder (output_file.hpp: every write, the fsync and the size on disk checked) and renamed
+// over the destination when complete, so a failed write (a full disk, a file-size limit, a
+// read-only folder) is an error naming the file and the reason, leaves no partial file and
+// keeps an existing file intact.
 
 #include <functional>
 #include <map>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "image/image.hpp"
+#include "image/output_file.hpp"
 
 namespace texgraph {
 
@@ -61,8 +64,11 @@ bool mipmapped_format(const std::string& path);
 bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
 
 /// Several files written all or nothing: each write goes to a temporary file beside its
-/// destination, and commit() renames them all into place; a transaction destroyed without
-/// commit() (a failed write, an exception) removes its temporary files.
+/// destination (an OutputFile: written, synced to disk and its size checked before the write
+/// call returns), and commit() renames them all into place, then syncs their folders; a
+/// transaction destroyed without commit() (a failed write, an exception) removes its
+/// temporary files. Errors start with the destination's path: "out/a.png: write failed: no
+/// space left on device".
 class WriteTransaction {
 public:
     WriteTransaction() = default;
@@ -85,17 +91,25 @@ public:
     bool write_bytes(const void* data, size_t size, const std::string& path, std::string& error);
     /// Writes text (a sidecar file, say) to a temporary file for `path`.
     bool write_text(const std::string& text, const std::string& path, std::string& error);
-    /// For files that other libraries write (OpenVDB): calls writer(temporary path, error),
-    /// which writes the whole file there and returns false (error set) on failure.
+    /// For files that other code encodes (OpenVDB through OutputFileBuf): calls
+    /// writer(file, error), which writes the whole file through `file` and returns false
+    /// (error set) on failure; a write that failed inside `file` fails here too.
     bool write_with(const std::string& path,
-                    const std::function<bool(const std::string& temporary, std::string& error)>& writer,
+                    const std::function<bool(OutputFile& file, std::string& error)>& writer,
                     std::string& error);
-    /// Renames every temporary file to its destination. False (and error set) on failure;
-    /// files renamed before the failure stay.
+    /// Renames every temporary file to its destination, then syncs the folders. False (and
+    /// error set) on failure: a destination that is a folder is found before any rename;
+    /// files renamed before a later failure stay.
     bool commit(std::string& error);
 
 private:
-    std::vector<std::pair<std::string, std::string>> m_files;  // temporary, destination
+    struct Pending {
+        std::string temporary, destination;
+        int registration;  // in output_file.hpp's registry until renamed or removed
+    };
+    /// Finishes `file` (sync, size check) and keeps it for commit(); false with the error.
+    bool keep(OutputFile& file, const std::string& destination, std::string& error, bool check_size = true);
+    std::vector<Pending> m_files;
 };
 
 /// Reads a whole image as linear float (sRGB-tagged 8/16-bit files are decoded when

@@ -23,6 +23,7 @@
 #include <stdexcept>
 
 #include "image/allocation_guard.hpp"
+#include "image/image_io.hpp"
 #include "parallel/parallel.hpp"
 
 namespace texgraph {
@@ -250,29 +251,33 @@ namespace {
 /// versions from 222 on), so two writes of the same grids would differ. This replaces it with
 /// one derived from the rest of the file (two 64-bit FNV-1a hashes, mixed, written as an
 /// RFC 9562 version-8 UUID): the same grids give the same bytes, different files still get
-/// different UUIDs. A file that does not look as expected is left as OpenVDB wrote it.
-void content_uuid(const std::string& path) {
-    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+/// different UUIDs. A file that does not look as expected is left as OpenVDB wrote it. The
+/// file is read back from disk for the hash, so every byte written is read once more.
+bool content_uuid(OutputFile& f) {
     char head[57];
-    if (!f.read(head, sizeof head)) return;
+    if (f.read_at(head, sizeof head, 0) != static_cast<long long>(sizeof head)) return f.ok();
     const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
     uint32_t version = 0;
     std::memcpy(&version, head + 8, 4);
-    if (std::memcmp(head, magic, 8) != 0 || version < 222 || version > 1000) return;
+    if (std::memcmp(head, magic, 8) != 0 || version < 222 || version > 1000) return true;
     const char* uuid = head + 21;
     for (int i = 0; i < 36; ++i) {
         const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
         if (dash != (uuid[i] == '-') || (!dash && !std::isxdigit(static_cast<unsigned char>(uuid[i]))))
-            return;
+            return true;
     }
     uint64_t h1 = 0xcbf29ce484222325ull, h2 = 0x84222325cbf29ce4ull;
-    char buf[1 << 16];
-    while (f.read(buf, sizeof buf) || f.gcount() > 0) {
-        for (std::streamsize i = 0; i < f.gcount(); ++i) {
-            const auto b = static_cast<unsigned char>(buf[i]);
+    std::vector<char> buf(1 << 16);
+    for (uint64_t at = sizeof head;;) {
+        const long long n = f.read_at(buf.data(), buf.size(), at);
+        if (n < 0) return false;
+        if (n == 0) break;
+        for (long long i = 0; i < n; ++i) {
+            const auto b = static_cast<unsigned char>(buf[static_cast<size_t>(i)]);
             h1 = (h1 ^ b) * 0x100000001b3ull;
             h2 = (h2 ^ b) * 0x100000001b3ull;
         }
+        at += static_cast<uint64_t>(n);
     }
     auto mix = [](uint64_t z) {  // SplitMix64's finaliser
         z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -294,14 +299,23 @@ void content_uuid(const std::string& path) {
         text += kHex[bytes[i] >> 4];
         text += kHex[bytes[i] & 15];
     }
-    f.clear();
-    f.seekp(21);
-    f.write(text.data(), 36);
+    return f.write_at(text.data(), 36, 21);
 }
+
+/// io::File writes through a std::ofstream whose state it never checks, so a full disk gave a
+/// truncated file and no error. Its archive writer is protected; this writes the same bytes
+/// (seekable, with grid offsets, as io::File::write) into a stream the caller checks.
+class CheckedArchive : public openvdb::io::File {
+public:
+    using openvdb::io::File::File;
+    void write_to(std::ostream& os, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta) const {
+        openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
+    }
+};
 
 }  // namespace
 
-bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
+bool VdbWriter::write(OutputFile& file, const std::string& display_path, std::string& error) {
     const auto& o = m_impl->options;
     try {
         openvdb::GridPtrVec grids;
@@ -321,21 +335,39 @@ bool VdbWriter::write(const std::string& path, const std::string& display_path, 
         }
         openvdb::MetaMap meta;
         for (const auto& [k, v] : o.metadata) meta.insertMeta(k, openvdb::StringMetadata(v));
-        openvdb::io::File file(path);
+        CheckedArchive archive(file.path());
         uint32_t flags = openvdb::io::COMPRESS_NONE;
         if (o.compression == VdbCompression::Zip)
             flags = openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK;
         else if (o.compression == VdbCompression::Blosc)
             flags = openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK;
-        file.setCompression(flags);
-        file.write(grids, meta);
-        file.close();
-        content_uuid(path);
+        archive.setCompression(flags);
+        {
+            OutputFileBuf buffer(file);
+            std::ostream os(&buffer);
+            archive.write_to(os, grids, meta);
+            os.flush();
+        }
+        if (file.ok()) content_uuid(file);
     } catch (const std::exception& e) {
-        error = display_path + ": cannot write the VDB file: " + e.what();
+        error = display_path + ": cannot write the VDB file: " + (file.ok() ? e.what() : file.error());
+        return false;
+    }
+    if (!file.ok()) {
+        error = display_path + ": write failed: " + file.error();
         return false;
     }
     return true;
+}
+
+bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
+    WriteTransaction files;
+    std::string why;
+    const auto into = [&](OutputFile& file, std::string& err) { return write(file, display_path, err); };
+    if (files.write_with(path, into, why) && files.commit(why)) return true;
+    // Errors of the transaction name `path`; the caller shows `display_path`.
+    error = why.rfind(display_path, 0) == 0 ? why : display_path + ": cannot write the VDB file: " + why;
+    return false;
 }
 
 std::vector<VdbGridStats> VdbWriter::stats() const {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "image/output_file.hpp"
 #include "image/volume.hpp"
 #include "volume/volume_file.hpp"
 
@@ -61,8 +62,11 @@ public:
     /// slices [z0, z0 + n). Slabs must not overlap; any order. Throws std::invalid_argument
     /// for a slab that does not fit.
     void add_slab(size_t grid, const Volume& slab, int z0);
-    /// Prunes the grids and writes them all to `path` (callers pick a temporary name; see
-    /// WriteTransaction::write_with). False, with error naming `display_path`, on failure.
+    /// Prunes the grids and writes them all into `file` (a transaction's temporary file: see
+    /// WriteTransaction::write_with), every write checked. False, with error naming
+    /// `display_path` and the reason ("no space left on device"), on failure.
+    bool write(OutputFile& file, const std::string& display_path, std::string& error);
+    /// The same to `path`, atomically (a transaction of one file).
     bool write(const std::string& path, const std::string& display_path, std::string& error);
     /// Per grid, after the slabs are in (pruned when write() has run).
     std::vector<VdbGridStats> stats() const;
