@@ -38,6 +38,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A grid's memory for the summary: "12 KiB" below 1 MiB (whole KiB, rounded up: a grid is
+/// never "0"), "3.4 MiB" below 10 MiB, then whole MiB.
+std::string memory_text(size_t bytes) {
+    if (bytes < (size_t{1} << 20)) return std::to_string((bytes + 1023) / 1024) + " KiB";
+    char text[32];
+    const double mib = static_cast<double>(bytes) / static_cast<double>(size_t{1} << 20);
+    std::snprintf(text, sizeof text, mib < 10 ? "%.1f MiB" : "%.0f MiB", mib);
+    return text;
+}
+
 constexpr int kMaxSide = 65536;
 /// Memory for one slab of all outputs, when --slab-depth is not given.
 constexpr size_t kSlabBytes = size_t{64} << 20;
@@ -499,7 +509,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             for (const auto& s : w.stats())
                 grids += (grids.empty() ? "" : ", ") +
                          ("'" + s.name + "' " + std::to_string(s.active_voxels) + " active voxels, " +
-                          std::to_string(s.memory_bytes >> 20) + " MiB in memory");
+                          memory_text(s.memory_bytes) + " in memory");
             summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
                               (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
             Json* f = record(j.path, "VDB", j, W, H, v.half ? "half" : "float", false);

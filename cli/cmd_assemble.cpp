@@ -194,7 +194,7 @@ int run_assemble(const AssembleArgs& a) {
     return commit_and_report(files,
                              {a.output + " (" + std::to_string(W) + "x" + std::to_string(H) + " from " +
                               std::to_string(tiles.size()) + " tiles" + (tiled ? ", tiled" : "") + ")"},
-                             seconds, a.quiet);
+                             seconds, a.quiet, "assembled");
 }
 
 }  // namespace

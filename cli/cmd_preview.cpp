@@ -497,7 +497,7 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
                           ") and the contact sheet " + a.output);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return commit_and_report(files, summary, seconds, quiet);
+    return commit_and_report(files, summary, seconds, quiet, "rendered");
 }
 
 }  // namespace

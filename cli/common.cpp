@@ -148,7 +148,7 @@ bool create_parent_folder(const std::string& path) {
 }
 
 int commit_and_report(WriteTransaction& files, const std::vector<std::string>& summary, double seconds,
-                      bool quiet) {
+                      bool quiet, const char* verb) {
     std::string error;
     if (!files.commit(error)) {
         print_error(error);
@@ -156,7 +156,7 @@ int commit_and_report(WriteTransaction& files, const std::vector<std::string>& s
     }
     if (!quiet) {
         for (const auto& line : summary) std::cout << line << "\n";
-        std::cout << "baked in " << seconds << " s\n";
+        std::cout << verb << " in " << seconds << " s\n";
     }
     return kExitOk;
 }

@@ -61,9 +61,10 @@ bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& o
 bool create_parent_folder(const std::string& path);
 
 /// The end of a bake: renames every written file into place, then (unless `quiet`) prints
-/// the summary lines and the time. Returns the exit code.
+/// the summary lines and the time ("VERB in 0.4 s": "baked", "rendered", "assembled").
+/// Returns the exit code.
 int commit_and_report(WriteTransaction& files, const std::vector<std::string>& summary, double seconds,
-                      bool quiet);
+                      bool quiet, const char* verb = "baked");
 
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
