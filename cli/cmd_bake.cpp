@@ -390,7 +390,9 @@ int run_bake_job(const BakeArgs& a, Json& report) {
             print_error(a.report + ": --report names a file the bake writes");
             return kExitBadInput;
         }
-        j.write.metadata["texgraph:graph"] = fs::path(a.graph).filename().string();
+        // As given, as 3D bakes and the report record it: the path the graph is found at again
+        // from the folder the bake ran in.
+        j.write.metadata["texgraph:graph"] = a.graph;
         j.write.metadata["texgraph:output"] = img.name;
         if (!a.region.empty()) {
             // Where this region belongs, for texgraph assemble.

@@ -1,6 +1,7 @@
-// What the writing commands say about what they wrote: the summary's last line names what
-// the command did (baked, rendered, assembled), and VDB summaries give small grids' memory
-// in KiB.
+// What the writing commands say and record about what they wrote: the summary's last line
+// names what the command did (baked, rendered, assembled), VDB summaries give small grids'
+// memory in KiB, and every file records the graph as the bake was given it
+// (`texgraph:graph`), 2D images, atlases and VDBs alike.
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "cli_util.hpp"
+#include "image/image_io.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -80,6 +82,31 @@ TEST(CliSummary, VdbGridsBelowOneMebibyteAreCountedInKibibytes) {
         << r.output;
     EXPECT_GT(std::stoi(m[1]), 0);
     EXPECT_LT(std::stoi(m[1]), 1024);
+}
+
+TEST(CliSummary, EveryFileRecordsTheGraphPathAsGiven) {
+    // Relative to the folder the bake runs in, with a folder in it: the bare file name would
+    // not find the graph again.
+    const fs::path dir = test::temp_dir();
+    fs::create_directories(dir / "graphs");
+    fs::copy_file(kSamples / "marble.json", dir / "graphs" / "marble.json");
+    fs::copy_file(kSamples / "cloud_volume.json", dir / "graphs" / "cloud_volume.json");
+    Result r = texgraph("bake graphs/marble.json --size 16 -q -o out/{output}.png", dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = texgraph("bake graphs/marble.json --size 16 -q --output height --mips -o out/m.exr", dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = texgraph("bake graphs/cloud_volume.json --size 8x8x4 -q -o out/atlas.png", dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const char* file : {"out/albedo.png", "out/height.png", "out/m.exr", "out/atlas.png"}) {
+        SCOPED_TRACE(file);
+        std::string error;
+        const auto info = read_image_info((dir / file).string(), error);
+        ASSERT_TRUE(info) << error;
+        const auto it = info->texgraph.find("texgraph:graph");
+        ASSERT_NE(it, info->texgraph.end());
+        EXPECT_EQ(it->second,
+                  std::string("graphs/") + (contains(file, "atlas") ? "cloud_volume" : "marble") + ".json");
+    }
 }
 
 }  // namespace
