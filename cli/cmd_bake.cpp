@@ -134,6 +134,35 @@ Json channel_json(const Program& program, const MaterialImage& img) {
     return channels;
 }
 
+}  // namespace
+
+std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files) {
+    return mips && !level_files && profile_imports_mip_chain(p) ? ".dds" : ".png";
+}
+
+namespace {
+
+/// With --profile and --mips: false, after saying what to write instead, where the pyramid
+/// would go into one file per level, which no engine imports.
+bool check_profile_mips(ExportProfile p, const std::string& pattern) {
+    if (mip_container(pattern, false) != MipContainer::LevelFiles) return true;
+    const std::string engine = profile_engine_name(p);
+    const std::string what =
+        "--profile " + std::string(profile_name(p)) + " --mips: " + fs::path(pattern).extension().string() +
+        " files hold one mip level each (NAME.mip0, NAME.mip1, ...), which " + engine + " does not import";
+    if (p == ExportProfile::Gltf)
+        print_error(what +
+                    ": glTF images are PNG or JPEG without levels and viewers make their own; drop --mips");
+    else if (!profile_imports_mip_chain(p))
+        print_error(what + ": " + engine + " makes the levels from the image itself; drop --mips");
+    else
+        print_error(
+            what +
+            ": write DDS files with the whole chain (-o DIR/, or -o DIR/{output}.dds), or drop --mips (" +
+            engine + " then makes the levels on import)");
+    return false;
+}
+
 int run_bake(const BakeArgs& a) {
     if (is_volume_size(a.size) && (!a.profile.empty() || !a.name.empty())) {
         print_error(std::string(!a.profile.empty() ? "--profile" : "--name") +
@@ -275,8 +304,11 @@ int run_bake_job(const BakeArgs& a, Json& report) {
                 a.output_path + "'");
             return kExitBadInput;
         }
-        pattern = (fs::path(pattern) / "{output}.png").string();
+        pattern =
+            (fs::path(pattern) / ("{output}" + profile_folder_extension(*profile, a.mips, a.level_files)))
+                .string();
     }
+    if (profile && a.mips && !a.level_files && !check_profile_mips(*profile, pattern)) return kExitBadInput;
     report["name"] = name;
     if (profile) report["profile"] = profile_name(*profile);
 

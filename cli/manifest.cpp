@@ -699,11 +699,14 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
         if (it == m_names.end()) it = m_names.emplace(a.graph, m_output_names(a.graph)).first;
         if (it->second) output_names = *it->second;
     }
-    // Under a profile, the files it writes: in the folder "output" names (as PNG), or in place
-    // of {output}.
+    // Under a profile, the files it writes: in the folder "output" names (as PNG, or DDS with mips),
+    // or in place of {output}.
     std::optional<std::vector<std::string>> profile_files;
     if (!a.profile.empty() && m_profile_files && !volume)
         profile_files = m_profile_files(a.graph, a.profile, name);
+    const auto parsed_profile = parse_profile(a.profile);
+    const std::string profile_extension =
+        parsed_profile ? profile_folder_extension(*parsed_profile, a.mips, a.level_files) : ".png";
     std::vector<size_t> pick(grid.size(), 0);
     for (const auto& seed : seeds) {
         std::fill(pick.begin(), pick.end(), 0);
@@ -748,7 +751,7 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                     for (const auto& o : *profile_files)
                         j.output_keys.push_back(has_output_placeholder
                                                     ? replace_all(abs, "{output}", o)
-                                                    : (fs::path(abs) / (o + ".png")).string());
+                                                    : (fs::path(abs) / (o + profile_extension)).string());
                 } else if (!a.profile.empty() && !has_output_placeholder) {
                     j.output_keys.push_back((fs::path(abs) / "{output}").string());
                 } else if (has_output_placeholder && !output_names.empty()) {

@@ -126,6 +126,28 @@ NormalConvention profile_normal_convention(ExportProfile p) {
     return p == ExportProfile::Unreal ? NormalConvention::DirectX : NormalConvention::OpenGl;
 }
 
+const char* profile_engine_name(ExportProfile p) {
+    switch (p) {
+        case ExportProfile::Unreal:
+            return "Unreal";
+        case ExportProfile::Unity:
+            return "Unity";
+        case ExportProfile::UnityHdrp:
+            return "Unity HDRP";
+        case ExportProfile::Godot:
+            return "Godot";
+        case ExportProfile::Gltf:
+            return "glTF";
+        case ExportProfile::Blender:
+            return "Blender";
+    }
+    return "?";
+}
+
+bool profile_imports_mip_chain(ExportProfile p) {
+    return p != ExportProfile::Gltf && p != ExportProfile::Blender;
+}
+
 namespace {
 
 /// One channel of a profile's packed map: an output (inverted or not), and the value it

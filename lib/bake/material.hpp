@@ -75,6 +75,12 @@ const std::vector<ExportProfile>& all_profiles();
 /// The normal-map convention the engine reads: DirectX (-Y) for Unreal, OpenGL (+Y) for
 /// the others.
 NormalConvention profile_normal_convention(ExportProfile p);
+/// The engine's name for messages: "Unreal", "Unity", "Unity HDRP", "Godot", "glTF", "Blender".
+const char* profile_engine_name(ExportProfile p);
+/// Whether the engine imports a texture's mip chain from its file: a DDS with the chain for
+/// Unreal, Unity and Godot. glTF's images are PNG or JPEG (one level), and Blender makes its
+/// own levels from the image; neither imports a chain. No engine imports one file per level.
+bool profile_imports_mip_chain(ExportProfile p);
 
 /// The files a profile writes for a program's outputs. `errors` are problems that stop the
 /// bake (a colour output where the profile packs one channel); `notes` say what was

@@ -403,5 +403,107 @@ TEST(MaterialCli, RejectsBadProfileUsage) {
     EXPECT_NE(log.find("--profile applies to 2D bakes"), std::string::npos) << log;
 }
 
+/// The DDS header's mip count and DXGI format (0 for a legacy header), from the file's bytes.
+struct DdsHeader {
+    uint32_t width = 0, height = 0, mips = 0, dxgi = 0, fourcc = 0;
+};
+DdsHeader read_dds_header(const fs::path& path) {
+    const std::string b = test::read_file(path);
+    DdsHeader h;
+    EXPECT_GE(b.size(), 128u) << path;
+    if (b.size() < 128 || b.compare(0, 4, "DDS ") != 0) return h;
+    auto u32 = [&](size_t at) {
+        return static_cast<uint32_t>(static_cast<uint8_t>(b[at])) | static_cast<uint8_t>(b[at + 1]) << 8 |
+               static_cast<uint8_t>(b[at + 2]) << 16 |
+               static_cast<uint32_t>(static_cast<uint8_t>(b[at + 3])) << 24;
+    };
+    h.height = u32(12);
+    h.width = u32(16);
+    h.mips = u32(28);
+    h.fourcc = u32(84);
+    if (h.fourcc == 0x30315844u && b.size() >= 148) h.dxgi = u32(128);  // "DX10"
+    return h;
+}
+
+TEST(MaterialCli, ProfileMipsIntoAFolderWriteDdsWithTheWholeChain) {
+    const fs::path dir = test::temp_dir();
+    std::string log;
+    for (const char* profile : {"unreal", "unity", "unity_hdrp", "godot"}) {
+        SCOPED_TRACE(profile);
+        const fs::path out = dir / profile;
+        ASSERT_EQ(texgraph("bake " + quote(kSample.string()) + " --size 32 -q --profile " + profile +
+                               " --mips -o " + quote(out.string() + "/"),
+                           &log),
+                  0)
+            << log;
+        const auto names = files_in(out);
+        ASSERT_FALSE(names.empty());
+        for (const auto& n : names) {
+            EXPECT_EQ(fs::path(n).extension(), ".dds") << n;    // no PNG, no level files
+            EXPECT_EQ(read_dds_header(out / n).mips, 6u) << n;  // 32, 16, 8, 4, 2, 1
+        }
+    }
+    EXPECT_EQ(files_in(dir / "unreal"),
+              (std::set<std::string>{"T_painted_metal_BC.dds", "T_painted_metal_N.dds",
+                                     "T_painted_metal_ORM.dds", "T_painted_metal_H.dds"}));
+    // Albedo sRGB, the height one 16-bit channel (as mipmaps.md's DDS formats say).
+    EXPECT_EQ(read_dds_header(dir / "unreal" / "T_painted_metal_BC.dds").dxgi, 29u);  // R8G8B8A8_UNORM_SRGB
+    const std::string height = test::read_file(dir / "unreal" / "T_painted_metal_H.dds");
+    EXPECT_EQ(height.size(), 128u + 2u * (32 * 32 + 16 * 16 + 8 * 8 + 4 * 4 + 2 * 2 + 1));
+}
+
+TEST(MaterialCli, ProfileMipsAsOneFilePerLevelAreRefusedWithWhatToWriteInstead) {
+    const fs::path dir = test::temp_dir();
+    std::string log;
+    struct Case {
+        std::string flags, message;
+    };
+    const std::vector<Case> cases = {
+        {"--profile unreal --mips -o " + quote((dir / "a" / "{output}.png").string()),
+         "texgraph: error: --profile unreal --mips: .png files hold one mip level each (NAME.mip0, "
+         "NAME.mip1, ...), which "
+         "Unreal "
+         "does not import: write DDS files with the whole chain (-o DIR/, or -o DIR/{output}.dds), or drop "
+         "--mips"},
+        {"--profile godot --mips -o " + quote((dir / "b" / "{output}.tga").string()),
+         "which Godot does not import"},
+        {"--profile gltf --mips -o " + quote((dir / "c").string() + "/"),
+         "texgraph: error: --profile gltf --mips: .png files hold one mip level each (NAME.mip0, NAME.mip1, "
+         "...), which glTF "
+         "does not "
+         "import: glTF images are PNG or JPEG without levels and viewers make their own; drop --mips"},
+        {"--profile blender --mips -o " + quote((dir / "d").string() + "/"),
+         "which Blender does not import: Blender makes the levels from the image itself; drop --mips"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.flags);
+        EXPECT_EQ(texgraph("bake " + quote(kSample.string()) + " --size 16 " + c.flags, &log), 2) << log;
+        EXPECT_EQ(log.rfind("texgraph: error: --profile ", 0), 0u) << log;
+        EXPECT_NE(log.find(c.message), std::string::npos) << log;
+    }
+    for (const char* sub : {"a", "b", "c", "d"}) EXPECT_FALSE(fs::exists(dir / sub)) << sub;
+    // Asked for by name, mipmapped containers and level files are written under any profile.
+    ASSERT_EQ(texgraph("bake " + quote(kSample.string()) + " --size 16 -q --profile gltf --mips -o " +
+                           quote((dir / "e" / "{output}.dds").string()),
+                       &log),
+              0)
+        << log;
+    EXPECT_EQ(read_dds_header(dir / "e" / "painted_metal_baseColor.dds").mips, 5u);
+    ASSERT_EQ(texgraph("bake " + quote(kSample.string()) +
+                           " --size 4 -q --profile unreal --mips --level-files -o " +
+                           quote((dir / "f").string() + "/"),
+                       &log),
+              0)
+        << log;
+    EXPECT_TRUE(fs::exists(dir / "f" / "T_painted_metal_BC.mip2.png"));
+    // Without --mips a folder still gets PNG.
+    ASSERT_EQ(texgraph("bake " + quote(kSample.string()) + " --size 4 -q --profile unreal -o " +
+                           quote((dir / "g").string() + "/"),
+                       &log),
+              0)
+        << log;
+    EXPECT_TRUE(fs::exists(dir / "g" / "T_painted_metal_BC.png"));
+}
+
 }  // namespace
 }  // namespace texgraph
