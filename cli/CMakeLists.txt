@@ -8,6 +8,7 @@ add_executable(texgraph
   report.cpp
   bake_volume.cpp
   cmd_validate.cpp
+  cmd_info.cpp
   cmd_nodes.cpp
   cmd_mip.cpp
   cmd_assemble.cpp

@@ -55,4 +55,11 @@ int run_reported_job(const BakeArgs& args, Json& job);
 /// (and without --level-files) where the engine imports a DDS's mip chain, else ".png".
 std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files);
 
+/// "r=ao g=roughness b=metallic a=1-roughness" ("gray=height" for one channel): what each
+/// channel of an image holds, as files' `texgraph:channels` and the summary lines say.
+std::string channel_text(const Program& program, const MaterialImage& img);
+/// The same as a report's "channel_map": [{"channel": "r", "output": "ao", "invert": false},
+/// {"channel": "a", "constant": 1}, ...] ("component" for a channel of a colour output).
+Json channel_json(const Program& program, const MaterialImage& img);
+
 }  // namespace texgraph::cli

@@ -94,7 +94,8 @@ std::optional<std::vector<MaterialImage>> select_images(const Program& program, 
     return images;
 }
 
-/// "r=ao g=roughness b=metallic a=1-roughness": what each channel of an image holds.
+}  // namespace
+
 std::string channel_text(const Program& program, const MaterialImage& img) {
     std::string s;
     for (size_t c = 0; c < img.channels.size(); ++c) {
@@ -114,7 +115,6 @@ std::string channel_text(const Program& program, const MaterialImage& img) {
     return s;
 }
 
-/// The report's entry for what an image's channels hold.
 Json channel_json(const Program& program, const MaterialImage& img) {
     Json channels = Json::array();
     for (size_t c = 0; c < img.channels.size(); ++c) {
@@ -133,8 +133,6 @@ Json channel_json(const Program& program, const MaterialImage& img) {
     }
     return channels;
 }
-
-}  // namespace
 
 std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files) {
     return mips && !level_files && profile_imports_mip_chain(p) ? ".dds" : ".png";

@@ -11,6 +11,7 @@ using Run = std::function<int()>;
 Run add_bake_command(CLI::App& app);
 Run add_batch_command(CLI::App& app);
 Run add_validate_command(CLI::App& app);
+Run add_info_command(CLI::App& app);
 Run add_nodes_command(CLI::App& app);
 Run add_mip_command(CLI::App& app);
 Run add_assemble_command(CLI::App& app);

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     const Run bake = add_bake_command(app);
     const Run batch = add_batch_command(app);
     const Run validate = add_validate_command(app);
+    const Run info = add_info_command(app);
     const Run nodes = add_nodes_command(app);
     const Run mip = add_mip_command(app);
     const Run assemble = add_assemble_command(app);
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("bake")) return bake();
         if (app.got_subcommand("batch")) return batch();
         if (app.got_subcommand("validate")) return validate();
+        if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("nodes")) return nodes();
         if (app.got_subcommand("mip")) return mip();
         if (app.got_subcommand("assemble")) return assemble();

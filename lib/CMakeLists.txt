@@ -8,6 +8,7 @@ add_library(texgraph_graph STATIC
   graph/material.cpp
   graph/parameters.cpp
   graph/subgraph.cpp
+  graph/interface.cpp
   nodes/nodes.cpp
   nodes/noise.cpp
   nodes/fractal.cpp

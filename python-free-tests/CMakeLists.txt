@@ -43,6 +43,7 @@ add_executable(texgraph_tests
   cli/material_cli_test.cpp
   cli/set_flag_test.cpp
   cli/batch_test.cpp
+  cli/info_test.cpp
   cli/summary_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
