@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +102,58 @@ TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
         EXPECT_GT(flags, 0u);
     }
     EXPECT_GE(commands, 4u);
+}
+
+// Each section's usage block (the code blocks between "## texgraph NAME" and the flag table)
+// names every option that `texgraph NAME --help` lists, so a flag is never in the table only.
+TEST(Docs, CliUsageLinesNameEveryOption) {
+    const std::string doc = read(kRoot / "docs" / "cli.md");
+    for (const char* name : {"bake", "batch", "mip", "assemble", "validate", "info", "nodes", "preview"}) {
+        SCOPED_TRACE(name);
+        const size_t begin = doc.find(std::string("\n## texgraph ") + name + "\n");
+        ASSERT_NE(begin, std::string::npos);
+        const size_t end = std::min(doc.find("\n|", begin), doc.find("\n## ", begin + 1));
+        std::string usage;
+        for (size_t p = doc.find("```\n", begin); p != std::string::npos && p < end;) {
+            const size_t e = doc.find("\n```", p + 4);
+            if (e == std::string::npos) break;
+            usage += doc.substr(p + 4, e - p - 4) + "\n";
+            p = doc.find("```\n", e + 4);
+        }
+        EXPECT_NE(usage.find(std::string("texgraph ") + name), std::string::npos) << "no usage block";
+        std::string help;
+        ASSERT_EQ(
+            test::run_command(std::string(test::texgraph_binary()) + " " + name + " --help 2>&1", &help), 0);
+        // Options are the lines of --help that start with a flag, indented by two spaces:
+        // "  -o,--output-path TEXT ..." (a description that does not fit goes on the next line).
+        const size_t options_at = help.find("Options:");
+        ASSERT_NE(options_at, std::string::npos) << help;
+        std::istringstream lines(help.substr(options_at));
+        std::string line;
+        size_t options = 0;
+        while (std::getline(lines, line)) {
+            const size_t first = line.find_first_not_of(' ');
+            if (first != 2 || line[first] != '-') continue;
+            // "-o,--output-path": the option is named in the usage by any of its names.
+            const std::string names = line.substr(first, line.find(' ', first) - first);
+            if (names == "-h,--help") continue;
+            ++options;
+            bool found = false;
+            for (size_t p = 0; p < names.size() && !found;) {
+                const size_t comma = std::min(names.find(',', p), names.size());
+                const std::string flag = names.substr(p, comma - p);
+                p = comma + 1;
+                for (size_t q = usage.find(flag); q != std::string::npos && !found;
+                     q = usage.find(flag, q + 1)) {
+                    const char before = q > 0 ? usage[q - 1] : ' ';
+                    const char after = q + flag.size() < usage.size() ? usage[q + flag.size()] : ' ';
+                    found = before != '-' && !std::isalnum(static_cast<unsigned char>(after)) && after != '-';
+                }
+            }
+            EXPECT_TRUE(found) << "docs/cli.md's usage lines for " << name << " lack " << names;
+        }
+        EXPECT_GT(options, 0u) << help;
+    }
 }
 
 TEST(Docs, EverySampleHasAGalleryPicture) {
