@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/material.hpp"
 #include "bake_volume.hpp"
 #include "report.hpp"
 
@@ -49,5 +50,16 @@ int run_bake_job(const BakeArgs& args, Json& report);
 /// "files" (empty unless it succeeded). An exception from the bake is a failed job with its
 /// message, exit code 1. Returns the exit code.
 int run_reported_job(const BakeArgs& args, Json& job);
+
+/// The extension of the files a profile writes into a folder (-o out/): ".dds" with --mips
+/// (and without --level-files) where the engine imports a DDS's mip chain, else ".png".
+std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files);
+
+/// "r=ao g=roughness b=metallic a=1-roughness" ("gray=height" for one channel): what each
+/// channel of an image holds, as files' `texgraph:channels` and the summary lines say.
+std::string channel_text(const Program& program, const MaterialImage& img);
+/// The same as a report's "channel_map": [{"channel": "r", "output": "ao", "invert": false},
+/// {"channel": "a", "constant": 1}, ...] ("component" for a channel of a colour output).
+Json channel_json(const Program& program, const MaterialImage& img);
 
 }  // namespace texgraph::cli

@@ -45,6 +45,8 @@ add_executable(texgraph_tests
   cli/set_flag_test.cpp
   cli/batch_test.cpp
   cli/write_fault_test.cpp
+  cli/info_test.cpp
+  cli/summary_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
