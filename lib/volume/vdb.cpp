@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 using openvdb::Coord;
 using openvdb::CoordBBox;
 
-/// OpenVDB's type registry is filled once per process, explicitly (see STYLE.md).
+/// OpenVDB's type registry is filled once per process, explicitly, not by static initialisers.
 void initialise_openvdb() {
     static std::once_flag once;
     std::call_once(once, [] {

@@ -2,9 +2,9 @@
 // OpenVDB files. vdb.cpp is the only translation unit of texgraph that includes OpenVDB
 // (its headers are slow to compile); everything else goes through this header.
 //
-// Grids written here follow DESIGN.md's voxel convention: index (i, j, k) maps to the
-// centre of voxel (i, j, k) of the bake, lo + (i + 0.5) * (hi - lo) / n per axis. Every
-// grid is a fog volume with background 0; voxels within `tolerance` of 0 are inactive.
+// Grids written here follow the voxel convention of docs/architecture.md (lib/bake/): index (i, j, k) maps to
+// the centre of voxel (i, j, k) of the bake, lo + (i + 0.5) * (hi - lo) / n per axis. Every grid is a fog
+// volume with background 0; voxels within `tolerance` of 0 are inactive.
 
 #include <array>
 #include <cstdint>
