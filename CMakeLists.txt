@@ -25,13 +25,16 @@ endif()
 include(cmake/dependencies.cmake)
 
 # Warnings and sanitizers apply to texgraph's own targets only.
+# Every generator expression below is BUILD_INTERFACE: the installed package
+# (cmake/texgraphConfig.cmake.in) gives programs that link texgraph its include folders and
+# dependencies, never texgraph's own warning or sanitizer flags.
 add_library(texgraph_options INTERFACE)
-target_compile_options(texgraph_options INTERFACE -Wall -Wextra)
+target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-Wall -Wextra>)
 # GCC 12 at -O3 reports -Wrestrict inside libstdc++'s own string concatenation (a known false
 # positive, GCC bug 105329); texgraph code does not overlap buffers, so silence that one.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(texgraph_options INTERFACE -Wno-restrict)
+  target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-Wno-restrict>)
 endif()
 if(TEXGRAPH_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -40,41 +43,46 @@ if(TEXGRAPH_FUZZ)
   set(TEXGRAPH_SANITIZE ON)
   # Coverage instrumentation for libFuzzer in every texgraph target; the fuzz binaries link
   # the fuzzer's main themselves.
-  target_compile_options(texgraph_options INTERFACE -fsanitize=fuzzer-no-link)
+  target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-fsanitize=fuzzer-no-link>)
 endif()
 if(TEXGRAPH_WERROR)
-  target_compile_options(texgraph_options INTERFACE -Werror)
+  target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-Werror>)
 endif()
 if(TEXGRAPH_SANITIZE)
   target_compile_options(texgraph_options INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  target_link_options(texgraph_options INTERFACE -fsanitize=address,undefined)
+    $<BUILD_INTERFACE:-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer>)
+  target_link_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
   # GCC's flow analysis reports false -Wmaybe-uninitialized inside libstdc++ (std::regex,
   # std::function) once ASan instruments the code; the normal build keeps the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    target_compile_options(texgraph_options INTERFACE -Wno-maybe-uninitialized)
+    target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-Wno-maybe-uninitialized>)
   endif()
 endif()
 if(TEXGRAPH_TSAN)
   if(TEXGRAPH_SANITIZE)
     message(FATAL_ERROR "TEXGRAPH_TSAN and TEXGRAPH_SANITIZE cannot be combined")
   endif()
-  target_compile_options(texgraph_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
-  target_link_options(texgraph_options INTERFACE -fsanitize=thread)
+  target_compile_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-fsanitize=thread -fno-omit-frame-pointer>)
+  target_link_options(texgraph_options INTERFACE $<BUILD_INTERFACE:-fsanitize=thread>)
   # ThreadSanitizer cannot see the synchronisation inside Debian's uninstrumented oneTBB.
   set(TEXGRAPH_STD_THREADS ON)
 endif()
 if(TEXGRAPH_STD_THREADS)
   target_compile_definitions(texgraph_options INTERFACE TEXGRAPH_STD_THREADS)
 endif()
-# The repository root and lib/ are the include roots: "noise/perlin.hpp", "graph/graph.hpp".
-target_include_directories(texgraph_options INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)
+# The repository root and lib/ are the include roots: "noise/perlin.hpp", "graph/graph.hpp";
+# installed, include/texgraph holds both (and include/ gives <texgraph/texgraph.hpp>).
+target_include_directories(texgraph_options INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib> $<INSTALL_INTERFACE:include/texgraph>
+                           $<INSTALL_INTERFACE:include>)
 
 add_subdirectory(noise)
 add_subdirectory(lib)
 if(TEXGRAPH_BUILD_TESTS OR NOT TEXGRAPH_FUZZ)
   add_subdirectory(cli)
 endif()
+
+include(cmake/install.cmake)
 
 if(TEXGRAPH_BUILD_TESTS)
   enable_testing()

@@ -73,3 +73,10 @@ add_subdirectory(fuzz)
 if(TEXGRAPH_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# texgraph installed as a library and packed as a .deb (install_test.sh): plain builds only,
+# since a program linking a sanitizer build's libraries would need the sanitizer's runtime.
+if(NOT TEXGRAPH_SANITIZE AND NOT TEXGRAPH_TSAN)
+  add_test(NAME Install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
+                                ${PROJECT_SOURCE_DIR})
+endif()
