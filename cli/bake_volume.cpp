@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
+#include "bake/size_text.hpp"
 #include "bake_volume.hpp"
 #include "common.hpp"
 #include "graph_cache.hpp"
@@ -48,7 +49,6 @@ std::string memory_text(size_t bytes) {
     return text;
 }
 
-constexpr int kMaxSide = 65536;
 /// Memory for one slab of all outputs, when --slab-depth is not given.
 constexpr size_t kSlabBytes = size_t{64} << 20;
 
@@ -76,12 +76,6 @@ std::vector<std::string> split(const std::string& s, char sep) {
     }
     parts.push_back(s.substr(start));
     return parts;
-}
-
-bool parse_side(const std::string& t, int& v) {
-    if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos) return false;
-    v = std::stoi(t);
-    return v >= 1 && v <= kMaxSide;
 }
 
 bool parse_number(const std::string& t, double& v) {
@@ -149,9 +143,9 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     const VolumeFlags& v = a.volume;
     int n[3] = {0, 0, 0};
     {
-        const auto parts = split(a.size, 'x');
-        if (parts.size() != 3 || !parse_side(parts[0], n[0]) || !parse_side(parts[1], n[1]) ||
-            !parse_side(parts[2], n[2])) {
+        const std::vector<int> sides = parse_sides(a.size);
+        if (sides.size() == 3) std::copy(sides.begin(), sides.end(), n);
+        if (sides.size() != 3) {
             print_error("--size: expected WxHxD with sides in [1, " + std::to_string(kMaxSide) +
                         "] for a 3D bake (e.g. 128x128x128), got '" + a.size + "'");
             return kExitBadInput;

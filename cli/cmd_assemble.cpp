@@ -13,6 +13,7 @@
 #include <iostream>
 #include <memory>
 
+#include "bake/size_text.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
@@ -35,20 +36,6 @@ struct Tile {
     ImageFileInfo info;
     std::array<int, 4> region{};
 };
-
-/// "x0,y0,x1,y1" with 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h.
-bool parse_region_text(const std::string& text, int w, int h, std::array<int, 4>& out) {
-    char tail = 0;
-    if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &out[0], &out[1], &out[2], &out[3], &tail) != 4)
-        return false;
-    return out[0] >= 0 && out[1] >= 0 && out[0] < out[2] && out[1] < out[3] && out[2] <= w && out[3] <= h;
-}
-
-bool parse_size_text(const std::string& text, int& w, int& h) {
-    char tail = 0;
-    return std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) == 2 && w > 0 && h > 0 && w <= 65536 &&
-           h <= 65536;
-}
 
 std::string attribute(const ImageFileInfo& info, const std::string& name) {
     const auto it = info.texgraph.find(name);
@@ -87,7 +74,9 @@ int run_assemble(const AssembleArgs& a) {
                         "with --region)");
             return kExitBadInput;
         }
-        if (!parse_size_text(size, w, h) || !parse_region_text(region, w, h, t.region)) {
+        const std::vector<int> sides = parse_sides(size);
+        if (sides.size() == 2) w = sides[0], h = sides[1];
+        if (sides.size() != 2 || !parse_region(region, w, h, t.region)) {
             print_error(path + ": bad region metadata: texgraph:size '" + size + "', texgraph:region '" +
                         region + "'");
             return kExitBadInput;

@@ -15,6 +15,7 @@
 #include "bake.hpp"
 #include "bake/bake.hpp"
 #include "bake/material.hpp"
+#include "bake/size_text.hpp"
 #include "bake_volume.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -30,28 +31,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxSide = 65536;
-
+/// "N" or "WxH".
 bool parse_size(const std::string& s, int& w, int& h) {
-    auto parse_int = [](const std::string& t, int& v) {
-        if (t.empty() || t.size() > 6 || t.find_first_not_of("0123456789") != std::string::npos) return false;
-        v = std::stoi(t);
-        return v >= 1 && v <= kMaxSide;
-    };
-    const size_t x = s.find('x');
-    if (x == std::string::npos) {
-        if (!parse_int(s, w)) return false;
-        h = w;
-        return true;
-    }
-    return parse_int(s.substr(0, x), w) && parse_int(s.substr(x + 1), h);
-}
-
-/// "x0,y0,x1,y1": pixels [x0, x1) x [y0, y1) of a w x h image, non-empty and inside it.
-bool parse_region(const std::string& s, int w, int h, std::array<int, 4>& out) {
-    char tail = 0;
-    if (std::sscanf(s.c_str(), "%d,%d,%d,%d%c", &out[0], &out[1], &out[2], &out[3], &tail) != 4) return false;
-    return out[0] >= 0 && out[1] >= 0 && out[0] < out[2] && out[1] < out[3] && out[2] <= w && out[3] <= h;
+    const std::vector<int> sides = parse_sides(s);
+    if (sides.empty() || sides.size() > 2) return false;
+    w = sides[0];
+    h = sides.back();
+    return true;
 }
 
 /// The images a bake without a profile writes: the outputs and packed images named by
@@ -427,9 +413,7 @@ int run_bake_job(const BakeArgs& a, Json& report) {
         if (!a.region.empty()) {
             // Where this region belongs, for texgraph assemble.
             j.write.metadata["texgraph:size"] = std::to_string(full_w) + "x" + std::to_string(full_h);
-            j.write.metadata["texgraph:region"] = std::to_string(region[0]) + "," +
-                                                  std::to_string(region[1]) + "," +
-                                                  std::to_string(region[2]) + "," + std::to_string(region[3]);
+            j.write.metadata["texgraph:region"] = region_text(region);
         }
         if (!img.output) j.write.metadata["texgraph:channels"] = channel_text(*program, img);
         if (profile) j.write.metadata["texgraph:profile"] = profile_name(*profile);

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "bake/material.hpp"
+#include "bake/size_text.hpp"
 #include "common.hpp"
 #include "graph/json.hpp"
 #include "graph/parameters.hpp"
@@ -26,7 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxSide = 65536;
 constexpr int kMaxTiles = 256;  // per side
 
 /// The fields a job (and "defaults") may have.
@@ -733,8 +733,7 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                 if (seed) j.args.sets.push_back("seed=" + std::to_string(*seed));
                 if (!regions.empty()) {
                     const auto& r = regions[t];
-                    j.args.region = std::to_string(r[0]) + "," + std::to_string(r[1]) + "," +
-                                    std::to_string(r[2]) + "," + std::to_string(r[3]);
+                    j.args.region = region_text(r);
                     if (tile_columns) {
                         j.tile = static_cast<int>(t);
                         path = replace_all(path, "{tile}", std::to_string(t));

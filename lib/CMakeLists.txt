@@ -58,6 +58,7 @@ target_link_libraries(texgraph_volume PUBLIC texgraph_image
 add_library(texgraph_bake STATIC
   bake/bake.cpp
   bake/material.cpp
+  bake/size_text.cpp
 )
 target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb)
 
