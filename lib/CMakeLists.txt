@@ -5,6 +5,14 @@ add_library(texgraph_graph STATIC
   graph/node_type.cpp
   graph/eval.cpp
   graph/program.cpp
+  graph/compiler.cpp
+  graph/compile_header.cpp
+  graph/compile_parameters.cpp
+  graph/compile_fields.cpp
+  graph/compile_outputs.cpp
+  graph/analysis.cpp
+  graph/fold.cpp
+  graph/graph_input.cpp
   graph/material.cpp
   graph/parameters.cpp
   graph/subgraph.cpp

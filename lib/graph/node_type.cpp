@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "graph/parameters.hpp"
+
 namespace texgraph {
 
 const char* field_kind_name(FieldKind k) {
@@ -167,7 +169,7 @@ FieldSpec optional_string_field(std::string name, std::string default_value, std
 }
 
 FieldSpec seed_field() {
-    return integer_field("seed", 0, 0, 2147483647,
+    return integer_field("seed", 0, 0, static_cast<int>(kMaxSeed),
                          "Random seed: the same seed gives the same texture, another seed another one "
                          "(perlin's seed 0 is Perlin's own permutation).");
 }

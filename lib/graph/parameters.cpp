@@ -346,6 +346,13 @@ std::string json_text(const JsonValue& v) {
     }
 }
 
+std::optional<uint64_t> parse_seed(const JsonValue& v) {
+    if (!v.is_number() || v.number != std::floor(v.number) || v.number < 0 ||
+        v.number > static_cast<double>(kMaxSeed))
+        return std::nullopt;
+    return static_cast<uint64_t>(v.number);
+}
+
 uint32_t derive_seed(uint64_t graph_seed, std::string_view key, uint64_t own_seed) {
     uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a of the key
     for (char c : key) {

@@ -74,6 +74,8 @@ std::string json_text(const JsonValue& v);
 /// key (the node's id) and the node's own seed, in [0, kMaxSeed]. Pure and
 /// platform-independent.
 inline constexpr int64_t kMaxSeed = 2147483647;
+/// A seed as graph files write it: an integer in [0, kMaxSeed]; nullopt for anything else.
+std::optional<uint64_t> parse_seed(const JsonValue& v);
 uint32_t derive_seed(uint64_t graph_seed, std::string_view key, uint64_t own_seed);
 
 }  // namespace texgraph

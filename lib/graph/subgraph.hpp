@@ -1,6 +1,7 @@
 #pragma once
 // Reading the files of sub-graph nodes (`"type": "graph"`). The compiler inlines their
-// nodes into the including graph (program.cpp); this is the part that touches the disk.
+// nodes into the including graph (subgraph.cpp, with the Compiler stages of compiler.hpp);
+// this is the part that touches the disk.
 
 #include <cstdint>
 #include <optional>

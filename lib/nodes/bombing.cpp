@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "graph/parameters.hpp"
 #include "nodes/lattice.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/bomb.hpp"
@@ -642,7 +643,8 @@ void register_bombing_nodes(NodeRegistry& registry) {
         enum_field("domain", "plane", {"plane", "volume"},
                    "plane: bombs on a 2D grid in (x, y), the same at every z (2D bakes); volume: bombs in "
                    "a 3D grid of cells (spheres, cubes, ellipsoids), for 3D bakes."),
-        integer_field("seed", 0, 0, 2147483647, "Random seed of the bombs' placement and variation."),
+        integer_field("seed", 0, 0, static_cast<int>(kMaxSeed),
+                      "Random seed of the bombs' placement and variation."),
     };
     t.output_type = bomb_output_type;
     t.check = check_bomb;
