@@ -23,10 +23,13 @@
 #include "bake/bake.hpp"
 #include "bake_volume.hpp"
 #include "common.hpp"
+#include "file/read_file.hpp"
+#include "graph/subgraph.hpp"
 #include "graph_cache.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
+#include "noise/hash.hpp"
 #include "volume/atlas.hpp"
 #include "volume/vdb.hpp"
 
@@ -97,11 +100,7 @@ std::string lower_extension(const std::string& path) {
 
 /// FNV-1a, 64-bit: identifies the graph file's exact bytes in the output's metadata.
 std::string fnv1a64(const std::string& bytes) {
-    uint64_t h = 0xcbf29ce484222325ull;
-    for (unsigned char c : bytes) {
-        h ^= c;
-        h *= 0x100000001b3ull;
-    }
+    const uint64_t h = noise::hash_string(bytes.data(), bytes.size());
     char buf[32];
     std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
     return buf;
@@ -350,13 +349,9 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     }
 
     // Metadata: the graph file, its hash, and the bake settings.
-    std::string graph_bytes;
-    {
-        std::ifstream in(a.graph, std::ios::binary);
-        std::ostringstream s;
-        s << in.rdbuf();
-        graph_bytes = s.str();
-    }
+    // The graph file compiled: a file that no longer reads hashes as empty.
+    FileReadFailure failure;
+    const std::string graph_bytes = read_file(a.graph, kMaxGraphFileBytes, failure).value_or(std::string());
     std::map<std::string, std::string> metadata = {
         {"texgraph:version", "0.1.0"},
         {"texgraph:graph", a.graph},

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,7 +12,9 @@
 
 #include "bake/material.hpp"
 #include "common.hpp"
+#include "file/read_file.hpp"
 #include "graph/json.hpp"
+#include "graph/json_checks.hpp"
 #include "graph/parameters.hpp"
 #include "image/image_io.hpp"
 #include "mip/dds.hpp"
@@ -39,18 +40,11 @@ const std::vector<std::string> kJobFields = {
 /// Placeholders of "output" that the batch fills in ({output} is the bake's own).
 const std::vector<std::string> kPlaceholders = {"name", "job", "seed", "tile", "tile_x", "tile_y"};
 
-/// The shortest text that reads back as the same double.
-std::string number_text(double v) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, r.ptr);
-}
-
 /// A value as JSON text (for --set): numbers as written back exactly, strings quoted.
 std::string value_json(const JsonValue& v) {
     switch (v.kind) {
         case JsonValue::Kind::Number:
-            return number_text(v.number);
+            return json_number_text(v.number);
         case JsonValue::Kind::Bool:
             return v.boolean ? "true" : "false";
         case JsonValue::Kind::String:
@@ -74,10 +68,6 @@ std::string value_placeholder(const JsonValue& v) {
         return s;
     }
     return value_json(v);
-}
-
-bool is_integer(const JsonValue& v, double lo, double hi) {
-    return v.is_number() && v.integral && v.number >= lo && v.number <= hi;
 }
 
 /// A manifest job's fields: the defaults', replaced by the job's own ("set" merges).
@@ -135,28 +125,18 @@ std::optional<std::vector<BatchJob>> ManifestReader::read() {
     m_folder = fs::path(m_path).parent_path();
     std::string text;
     {
-        std::error_code ec;
-        const auto status = fs::status(m_path, ec);
-        if (ec || !fs::exists(status)) {
-            print_error(m_path + ": cannot open the manifest: no such file");
+        using Kind = FileReadFailure::Kind;
+        FileReadFailure failure;
+        std::optional<std::string> bytes = read_file(m_path, kMaxManifestBytes, failure);
+        if (!bytes) {
+            print_error(m_path + (failure.kind == Kind::Missing ? ": cannot open the manifest: no such file"
+                                  : failure.kind == Kind::NotRegular ? ": not a regular file"
+                                  : failure.kind == Kind::SizeUnknown || failure.kind == Kind::TooLarge
+                                      ? ": manifests are at most 16 MiB"
+                                      : ": cannot read the manifest"));
             return std::nullopt;
         }
-        if (!fs::is_regular_file(status)) {
-            print_error(m_path + ": not a regular file");
-            return std::nullopt;
-        }
-        if (fs::file_size(m_path, ec) > kMaxManifestBytes) {
-            print_error(m_path + ": manifests are at most 16 MiB");
-            return std::nullopt;
-        }
-        std::ifstream in(m_path, std::ios::binary);
-        std::ostringstream s;
-        s << in.rdbuf();
-        if (!in || in.bad()) {
-            print_error(m_path + ": cannot read the manifest");
-            return std::nullopt;
-        }
-        text = s.str();
+        text = std::move(*bytes);
     }
     JsonError jerr;
     const auto root = parse_json(text, jerr);
@@ -177,7 +157,7 @@ std::optional<std::vector<BatchJob>> ManifestReader::read() {
     const auto* version = root->find("texgraph_batch");
     if (!version)
         error(root->loc, "", "missing \"texgraph_batch\": 1 (the manifest format's version)");
-    else if (!is_integer(version->value, 1, 1))
+    else if (!is_json_integer(version->value, 1, 1))
         error(version->value.loc, "", "\"texgraph_batch\" must be 1, got " + version->value.describe());
     const JsonValue* defaults = nullptr;
     if (const auto* d = root->find("defaults")) {
@@ -426,13 +406,13 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
         choice_field("vdb_compression", a.volume.compression, {"none", "zip", "blosc"});
         bool_field("vdb_half", a.volume.half);
         if (const JsonValue* v = f.get("tile_size")) {
-            if (!is_integer(*v, 1, 4096))
+            if (!is_json_integer(*v, 1, 4096))
                 field_error("tile_size", "must be an integer in [1, 4096], got " + v->describe());
             else
                 a.tile_size = static_cast<int>(v->number);
         }
         if (const JsonValue* v = f.get("slab_depth")) {
-            if (!is_integer(*v, 1, 65536))
+            if (!is_json_integer(*v, 1, 65536))
                 field_error("slab_depth", "must be an integer in [1, 65536], got " + v->describe());
             else
                 a.volume.slab_depth = static_cast<int>(v->number);
@@ -472,7 +452,7 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
         bool ok = v->is_array() && v->items.size() == 4;
         std::array<int, 4> r{};
         for (size_t k = 0; ok && k < 4; ++k) {
-            ok = is_integer(v->items[k], 0, kMaxSide);
+            ok = is_json_integer(v->items[k], 0, kMaxSide);
             if (ok) r[k] = static_cast<int>(v->items[k].number);
         }
         ok = ok && r[0] < r[2] && r[1] < r[3] && r[2] <= sides[0] && r[3] <= sides[1];
@@ -486,10 +466,10 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
     }
     if (const JsonValue* v = f.get("tiles")) {
         int cols = 0, rows = 0;
-        if (is_integer(*v, 1, kMaxTiles)) {
+        if (is_json_integer(*v, 1, kMaxTiles)) {
             cols = rows = static_cast<int>(v->number);
-        } else if (v->is_array() && v->items.size() == 2 && is_integer(v->items[0], 1, kMaxTiles) &&
-                   is_integer(v->items[1], 1, kMaxTiles)) {
+        } else if (v->is_array() && v->items.size() == 2 && is_json_integer(v->items[0], 1, kMaxTiles) &&
+                   is_json_integer(v->items[1], 1, kMaxTiles)) {
             cols = static_cast<int>(v->items[0].number);
             rows = static_cast<int>(v->items[1].number);
         }
@@ -517,7 +497,7 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
     if (const JsonValue* v = f.get("seed")) {
         const double max = static_cast<double>(kMaxSeed);
         const std::string range = "[0, " + std::to_string(kMaxSeed) + "]";
-        if (is_integer(*v, 0, max)) {
+        if (is_json_integer(*v, 0, max)) {
             seeds = {static_cast<int64_t>(v->number)};
         } else if (v->is_object()) {
             const auto* from = v->find("from");
@@ -528,10 +508,10 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                           "field 'seed': unknown field '" + m.key + "' (a range has \"from\" and \"to\")");
             if (!from || !to) {
                 field_error("seed", "a range needs \"from\" and \"to\": {\"from\": 1, \"to\": 500}");
-            } else if (!is_integer(from->value, 0, max) || !is_integer(to->value, 0, max)) {
-                error((is_integer(from->value, 0, max) ? to : from)->value.loc, where,
+            } else if (!is_json_integer(from->value, 0, max) || !is_json_integer(to->value, 0, max)) {
+                error((is_json_integer(from->value, 0, max) ? to : from)->value.loc, where,
                       "field 'seed': \"from\" and \"to\" must be integers in " + range + ", got " +
-                          (is_integer(from->value, 0, max) ? to : from)->value.describe());
+                          (is_json_integer(from->value, 0, max) ? to : from)->value.describe());
             } else if (to->value.number < from->value.number) {
                 error(to->value.loc, where,
                       "field 'seed': \"to\" must be at least \"from\" (" + value_json(from->value) +

@@ -1,7 +1,13 @@
 # texgraph's library: graph, nodes, images, bakes. lib/ never prints and never exits.
+
+# Bounded file reading, below every library that reads files.
+add_library(texgraph_file STATIC file/read_file.cpp)
+target_link_libraries(texgraph_file PUBLIC texgraph_options)
+
 add_library(texgraph_graph STATIC
   graph/diagnostics.cpp
   graph/json.cpp
+  graph/json_checks.cpp
   graph/node_type.cpp
   graph/eval.cpp
   graph/program.cpp
@@ -29,7 +35,7 @@ add_library(texgraph_graph STATIC
   nodes/bombing.cpp
 )
 # The image family's nodes read files through texgraph_volume (and its texgraph_image).
-target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_volume)
+target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_file texgraph_volume)
 
 add_library(texgraph_image STATIC
   image/color_space.cpp
@@ -59,7 +65,7 @@ if(TEXGRAPH_SANITIZE)
   set_source_files_properties(volume/vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=bool;-fno-sanitize=enum")
 endif()
 target_link_libraries(texgraph_volume PUBLIC texgraph_image
-                      PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
+                      PRIVATE texgraph_file OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
 
 add_library(texgraph_bake STATIC
   bake/bake.cpp
@@ -70,7 +76,7 @@ target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgrap
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)
 add_library(texgraph_mesh STATIC mesh/mesh.cpp)
-target_link_libraries(texgraph_mesh PUBLIC texgraph_options glm::glm)
+target_link_libraries(texgraph_mesh PUBLIC texgraph_options glm::glm PRIVATE texgraph_file)
 # The sanitizer and fuzz builds compile tinyobjloader's parser from its header, instrumented
 # (its own warnings off); the others link Debian's library.
 if(TEXGRAPH_SANITIZE)
@@ -88,4 +94,5 @@ add_library(texgraph_raster STATIC
   raster/render.cpp
   raster/scene_file.cpp
 )
-target_link_libraries(texgraph_raster PUBLIC texgraph_mesh texgraph_mip texgraph_graph glm::glm TBB::tbb)
+target_link_libraries(texgraph_raster PUBLIC texgraph_mesh texgraph_mip texgraph_graph glm::glm TBB::tbb
+                      PRIVATE texgraph_file)

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "graph/compiler.hpp"
+#include "graph/json_checks.hpp"
 
 namespace texgraph {
 
@@ -223,9 +224,7 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
         case FieldKind::Enum: {
             if (!v.is_string() ||
                 std::find(spec.choices.begin(), spec.choices.end(), v.string) == spec.choices.end()) {
-                std::string list;
-                for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
-                return bad("must be one of " + list + ", got " + v.describe() +
+                return bad("must be one of " + quoted_list(spec.choices) + ", got " + v.describe() +
                            (v.is_string() ? did_you_mean(v.string, spec.choices) : ""));
             }
             n.args.m_choices[spec.name] = v.string;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "graph/json_checks.hpp"
 #include "noise/hash.hpp"
 
 namespace texgraph {
@@ -46,12 +47,6 @@ bool valid_parameter_name(const std::string& s) {
     for (char c : s)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
     return true;
-}
-
-std::string quoted_list(const std::vector<std::string>& v) {
-    std::string list;
-    for (const auto& c : v) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
-    return list;
 }
 
 /// What a value of the declaration is: "a number in [0, 1]", "one of \"a\", \"b\"".
@@ -354,11 +349,7 @@ std::optional<uint64_t> parse_seed(const JsonValue& v) {
 }
 
 uint32_t derive_seed(uint64_t graph_seed, std::string_view key, uint64_t own_seed) {
-    uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a of the key
-    for (char c : key) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 0x100000001b3ull;
-    }
+    const uint64_t h = noise::hash_string(key.data(), key.size());  // FNV-1a of the key
     const uint64_t x = noise::mix64(noise::mix64(graph_seed ^ 0x7465786772617068ull) ^ h) ^
                        noise::mix64(own_seed + 0x5eed5eed5eedull);
     return static_cast<uint32_t>(noise::mix64(x) & static_cast<uint64_t>(kMaxSeed));

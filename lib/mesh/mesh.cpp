@@ -14,6 +14,8 @@
 
 #include <tiny_obj_loader.h>
 
+#include "file/read_file.hpp"
+
 namespace texgraph {
 
 namespace {
@@ -355,19 +357,29 @@ void validate_mesh(const Mesh& mesh, const std::string& what) {
 }
 
 Mesh load_obj(const std::string& path) {
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
-    if (ec) throw MeshError(path + ": cannot read the file (" + ec.message() + ")");
-    if (size > kMaxObjBytes)
-        throw MeshError(path + ": the file is " + std::to_string(size >> 20) + " MiB, more than the " +
-                        std::to_string(kMaxObjBytes >> 20) + " MiB an OBJ file may have");
-    errno = 0;
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        throw MeshError(path + ": cannot open the file" + (errno == EACCES ? ": permission denied" : ""));
-    std::ostringstream read;
-    read << in.rdbuf();
-    std::string text = std::move(read).str();
+    using Kind = FileReadFailure::Kind;
+    FileReadFailure failure;
+    std::optional<std::string> bytes = read_file(path, kMaxObjBytes, failure);
+    if (!bytes) {
+        switch (failure.kind) {
+            case Kind::Missing:
+            case Kind::NotRegular:
+            case Kind::SizeUnknown:
+                throw MeshError(path + ": cannot read the file (" + failure.error.message() + ")");
+            case Kind::TooLarge:
+                throw MeshError(path + ": the file is " + std::to_string(failure.size >> 20) +
+                                " MiB, more than the " + std::to_string(kMaxObjBytes >> 20) +
+                                " MiB an OBJ file may have");
+            case Kind::CannotOpen:
+                throw MeshError(path + ": cannot open the file" +
+                                (failure.open_errno == EACCES ? ": permission denied" : ""));
+            case Kind::CannotRead:
+                break;
+        }
+        throw MeshError(path + ": cannot read the file (" +
+                        std::make_error_code(std::errc::io_error).message() + ")");
+    }
+    std::string text = std::move(*bytes);
 
     prepare_obj_text(text, path);
     tinyobj::ObjReaderConfig config;

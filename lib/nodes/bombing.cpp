@@ -21,6 +21,7 @@
 
 #include "graph/parameters.hpp"
 #include "nodes/lattice.hpp"
+#include "nodes/luminance.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/bomb.hpp"
 #include "noise/hash.hpp"
@@ -450,8 +451,7 @@ private:
             for (size_t k = 0; k < m; ++k) {
                 const size_t si = constant_stamp ? 0 : k;
                 const float lum = stamp.channels() == 3
-                                      ? 0.2126f * stamp.plane(0)[si] + 0.7152f * stamp.plane(1)[si] +
-                                            0.0722f * stamp.plane(2)[si]
+                                      ? luminance(stamp.plane(0)[si], stamp.plane(1)[si], stamp.plane(2)[si])
                                       : stamp.plane(0)[si];
                 s.alpha[k] *= std::clamp(lum, 0.0f, 1.0f);
             }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "nodes/luminance.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph {
@@ -65,7 +66,7 @@ public:
         const Value v = ctx.input(m_input, b);
         const float *r = v.plane(0), *g = v.plane(1), *bl = v.plane(2);
         float* o = out.mutable_plane(0);
-        for (size_t i = 0; i < b.n; ++i) o[i] = 0.2126f * r[i] + 0.7152f * g[i] + 0.0722f * bl[i];
+        for (size_t i = 0; i < b.n; ++i) o[i] = luminance(r[i], g[i], bl[i]);
     }
 
 private:
@@ -285,7 +286,7 @@ public:
             return;
         }
         const float *r = v.plane(0), *g = v.plane(1), *bl = v.plane(2);
-        for (size_t i = 0; i < b.n; ++i) o[i] = 0.2126f * r[i] + 0.7152f * g[i] + 0.0722f * bl[i];
+        for (size_t i = 0; i < b.n; ++i) o[i] = luminance(r[i], g[i], bl[i]);
     }
 
 private:

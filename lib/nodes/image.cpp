@@ -9,6 +9,7 @@
 
 #include "image/color_space.hpp"
 #include "image/image_io.hpp"
+#include "nodes/luminance.hpp"
 #include "nodes/nodes.hpp"
 #include "volume/volume_file.hpp"
 
@@ -265,7 +266,7 @@ std::shared_ptr<const void> load_image(const NodeArgs& a, NodeReporter& rep) {
         } else if (ch == "a") {
             q[0] = p[alpha];
         } else {  // luminance, Rec. 709 weights of the linear colour
-            q[0] = 0.2126f * colour(p, 0) + 0.7152f * colour(p, 1) + 0.0722f * colour(p, 2);
+            q[0] = luminance(colour(p, 0), colour(p, 1), colour(p, 2));
         }
     }
     return out;

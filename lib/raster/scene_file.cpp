@@ -1,12 +1,11 @@
 #include "raster/scene_file.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "file/read_file.hpp"
 #include "graph/json.hpp"
+#include "graph/json_checks.hpp"
 #include "raster/raster.hpp"
 
 namespace texgraph {
@@ -16,18 +15,8 @@ namespace {
 using K = SceneFieldKind;
 using P = PreviewSettings;
 
-std::string number_text(double v) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    return std::string(buf, r.ptr);
-}
-
-std::string range_text(double lo, double hi) { return "[" + number_text(lo) + ", " + number_text(hi) + "]"; }
-
-std::string choices_text(const std::vector<std::string>& choices) {
-    std::string s;
-    for (size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : "\"") + choices[i] + "\"";
-    return s;
+std::string range_text(double lo, double hi) {
+    return "[" + json_number_text(lo) + ", " + json_number_text(hi) + "]";
 }
 
 bool is_primitive(const std::string& s) {
@@ -80,7 +69,7 @@ public:
                         return;
                     }
                 error(v.loc, f.key,
-                      "must be one of " + choices_text(f.choices) + ", got " + v.describe() +
+                      "must be one of " + quoted_list(f.choices) + ", got " + v.describe() +
                           (v.is_string() ? did_you_mean(v.string, f.choices) : ""));
                 return;
             case K::Flag:
@@ -91,7 +80,7 @@ public:
                 s.*std::get<bool P::*>(f.member) = v.boolean;
                 return;
             case K::Integer:
-                if (!v.is_number() || !v.integral || v.number < f.min || v.number > f.max) {
+                if (!is_json_integer(v, f.min, f.max)) {
                     error(v.loc, f.key,
                           "must be an integer in " + range_text(f.min, f.max) + ", got " + v.describe());
                     return;
@@ -129,9 +118,9 @@ public:
                 }
                 // The flag's spelling, with each number's shortest exact form, so the value
                 // parses back to the same bits.
-                s.*std::get<std::string P::*>(f.member) = number_text(v.items[0].number) + "," +
-                                                          number_text(v.items[1].number) + "," +
-                                                          number_text(v.items[2].number);
+                s.*std::get<std::string P::*>(f.member) = json_number_text(v.items[0].number) + "," +
+                                                          json_number_text(v.items[1].number) + "," +
+                                                          json_number_text(v.items[2].number);
                 return;
             }
             case K::Size: {
@@ -156,15 +145,15 @@ public:
                 const double hi = kMaxRasterSide;
                 if (!ok || w < 1 || h < 1 || w > hi || h > hi) {
                     error(v.loc, f.key,
-                          "must be \"WxH\" or [W, H] with each side an integer in [1, " + number_text(hi) +
-                              "], got " + v.describe());
+                          "must be \"WxH\" or [W, H] with each side an integer in [1, " +
+                              json_number_text(hi) + "], got " + v.describe());
                     return;
                 }
                 if (w * h > kMaxPreviewPixels) {
                     error(v.loc, f.key, "is more than the 64 M pixels a frame may have, got " + v.describe());
                     return;
                 }
-                s.*std::get<std::string P::*>(f.member) = number_text(w) + "x" + number_text(h);
+                s.*std::get<std::string P::*>(f.member) = json_number_text(w) + "x" + json_number_text(h);
                 return;
             }
         }
@@ -330,28 +319,18 @@ std::optional<PreviewSettings> parse_scene(std::string_view text, const std::str
 }
 
 std::optional<PreviewSettings> load_scene(const std::string& path, Diagnostics& diags) {
-    std::error_code ec;
-    const auto status = std::filesystem::status(path, ec);
-    if (ec || !std::filesystem::exists(status)) {
-        diags.error({}, "cannot open the scene file: no such file");
+    using Kind = FileReadFailure::Kind;
+    FileReadFailure failure;
+    const std::optional<std::string> text = read_file(path, kMaxSceneFileBytes, failure);
+    if (!text) {
+        diags.error({}, failure.kind == Kind::Missing      ? "cannot open the scene file: no such file"
+                        : failure.kind == Kind::NotRegular ? "not a regular file"
+                        : failure.kind == Kind::SizeUnknown || failure.kind == Kind::TooLarge
+                            ? "scene files are at most 1 MiB"
+                            : "cannot read the scene file");
         return std::nullopt;
     }
-    if (!std::filesystem::is_regular_file(status)) {
-        diags.error({}, "not a regular file");
-        return std::nullopt;
-    }
-    if (std::filesystem::file_size(path, ec) > kMaxSceneFileBytes) {
-        diags.error({}, "scene files are at most 1 MiB");
-        return std::nullopt;
-    }
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (!in || in.bad()) {
-        diags.error({}, "cannot read the scene file");
-        return std::nullopt;
-    }
-    return parse_scene(text.str(), path, diags);
+    return parse_scene(*text, path, diags);
 }
 
 }  // namespace texgraph

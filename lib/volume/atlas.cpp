@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "file/read_file.hpp"
 #include "image/image_io.hpp"
 
 namespace texgraph {
@@ -76,7 +77,10 @@ std::optional<SampledVolume> read_atlas(const std::string& path, size_t max_byte
         error = path + ": no such file";
         return std::nullopt;
     }
-    if (!fs::is_regular_file(sidecar_path, ec) || fs::file_size(sidecar_path, ec) > (1u << 20)) {
+    FileReadFailure failure;
+    const std::optional<std::string> sidecar = read_file(sidecar_path, 1u << 20, failure);
+    if (!sidecar && failure.kind != FileReadFailure::Kind::CannotOpen &&
+        failure.kind != FileReadFailure::Kind::CannotRead) {
         error = path + ": a slice atlas needs its sidecar " + fs::path(sidecar_path).filename().string() +
                 " (written beside it by texgraph bake --volume-format atlas)";
         return std::nullopt;
@@ -85,8 +89,8 @@ std::optional<SampledVolume> read_atlas(const std::string& path, size_t max_byte
     std::string color_space;
     std::array<double, 6> bounds{0, 0, 0, 1, 1, 1};
     try {
-        std::ifstream in(sidecar_path, std::ios::binary);
-        const nlohmann::json j = nlohmann::json::parse(in);
+        // A sidecar that does not open or read parses as empty: not a valid sidecar.
+        const nlohmann::json j = nlohmann::json::parse(sidecar ? *sidecar : std::string());
         auto side = [&](const char* key) {
             // Range-checked as a number first: converting 1e90 to int is undefined.
             const nlohmann::json& v = j.at(key);

@@ -32,8 +32,9 @@ foreach(name IN LISTS fuzz_targets)
     # The scene parser needs only the JSON reader and diagnostics: built here from their
     # sources, so the target does not wait for the node library.
     set(sources scene_fuzz.cpp ${PROJECT_SOURCE_DIR}/lib/raster/scene_file.cpp
-                ${PROJECT_SOURCE_DIR}/lib/graph/json.cpp ${PROJECT_SOURCE_DIR}/lib/graph/diagnostics.cpp)
-    set(libs texgraph_options glm::glm)
+                ${PROJECT_SOURCE_DIR}/lib/graph/json.cpp ${PROJECT_SOURCE_DIR}/lib/graph/json_checks.cpp
+                ${PROJECT_SOURCE_DIR}/lib/graph/diagnostics.cpp)
+    set(libs texgraph_options texgraph_file glm::glm)
   elseif(name STREQUAL "obj_file")
     set(sources obj_fuzz.cpp)
     set(libs texgraph_mesh)
