@@ -1,6 +1,7 @@
 # texgraph::noise — pure kernels, no graph and no I/O.
 add_library(texgraph_noise STATIC
   hash.cpp
+  simd.cpp
   perlin.cpp
   perlin_simd.cpp
   simplex.cpp

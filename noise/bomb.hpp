@@ -3,7 +3,7 @@
 // bomb covers, in the bomb's local coordinates, and the coverage of its built-in shapes.
 //
 // Common promises of this header:
-// - The vector kernels (Highway dynamic dispatch, as noise/perlin.hpp) give exactly the
+// - The vector kernels (Highway dynamic dispatch, noise/simd.hpp) give exactly the
 //   results of the scalar references below on every instruction set: they use the same
 //   operations in the same order (multiplies and adds are never fused, sqrt is exact).
 // - Each output depends only on its own point; any finite or non-finite input is safe.

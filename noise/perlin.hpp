@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "noise/simd.hpp"
+
 namespace texgraph::noise {
 
 /// The largest lattice period the tables support: Perlin's table has 256 entries.
@@ -112,17 +114,5 @@ void perlin_block(const PerlinLattice& lattice, const float* x, const float* y, 
 /// otherwise.
 void perlin_block_planar(const PerlinLattice& lattice, const float* x, const float* y, float z_value,
                          size_t n, float* out, float scale = 1.0f);
-
-/// Block lengths passed to the block kernels are multiples of this (the widest vector).
-inline constexpr size_t kBlockGranule = 16;
-
-/// Names of the instruction sets compiled into the kernels and usable on this CPU, widest
-/// first (e.g. "AVX3", "AVX2", "SSE4", "SSSE3", "EMU128").
-std::vector<const char*> simd_targets_available();
-/// The instruction set the kernels use now.
-const char* simd_target_active();
-/// Forces the kernels onto the i-th entry of simd_targets_available() (for tests and
-/// benchmarks); -1 restores the automatic choice. Not thread-safe: call between bakes.
-void simd_force_target(int index);
 
 }  // namespace texgraph::noise

@@ -67,7 +67,7 @@ double simplex_reference(uint32_t seed, double x, double y, double z, const std:
 /// Evaluates simplex noise at n points given in structure-of-arrays form: out[i] = noise at
 /// lattice coordinates frequency * scale * p + offset under `params`. Uses the widest
 /// instruction set of this CPU (Highway dynamic dispatch, as perlin_block). n must be a
-/// multiple of kBlockGranule (noise/perlin.hpp); arrays need no alignment. Each output
+/// multiple of kBlockGranule (noise/simd.hpp); arrays need no alignment. Each output
 /// depends only on its own point (never on n or the position in the arrays); any input is
 /// safe (NaN or huge coordinates give finite values).
 void simplex_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,

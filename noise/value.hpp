@@ -28,7 +28,7 @@ double value_reference(uint32_t seed, double x, double y, double z, const std::a
 
 /// Evaluates value noise at n points in structure-of-arrays form: out[i] at lattice
 /// coordinates frequency * scale * p + offset. Highway dynamic dispatch, as perlin_block;
-/// n a multiple of kBlockGranule (noise/perlin.hpp); each output depends only on its own
+/// n a multiple of kBlockGranule (noise/simd.hpp); each output depends only on its own
 /// point; any input is safe.
 void value_block(const LatticeParams& params, const float* x, const float* y, const float* z, size_t n,
                  float* out, float scale = 1.0f);

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "noise/perlin.hpp"
+#include "noise/simd.hpp"
 #include "parallel/parallel.hpp"
 
 namespace texgraph {
@@ -86,8 +86,7 @@ struct BakeThread {
     /// The block of the first n points of x and y, all at z = z_value, padded to the SIMD
     /// granule by repeating the last point (padded results are dropped).
     Block planar_block(size_t n, float z_value) {
-        const size_t granule = noise::kBlockGranule;
-        const size_t padded = (n + granule - 1) / granule * granule;
+        const size_t padded = noise::pad_to_granule(n);
         for (size_t k = n; k < padded; ++k) {
             x[k] = x[n - 1];
             y[k] = y[n - 1];

@@ -417,8 +417,7 @@ private:
         // The stamp, only at the points this slot's bombs cover, in their local coordinates.
         Value stamp;
         if (m_needs_stamp) {
-            const size_t padded =
-                (m + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+            const size_t padded = noise::pad_to_granule(m);
             Block local =
                 ctx.derive(b, !volume, 0.0f, {kStampPeriod, kStampPeriod, kStampPeriod}, m_stamp_stretch);
             local.n = padded;

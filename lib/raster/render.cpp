@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "graph/eval.hpp"
-#include "noise/perlin.hpp"
+#include "noise/simd.hpp"
 #include "raster/raster.hpp"
 
 namespace texgraph {
@@ -167,8 +167,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
             if (solid && !frags.empty()) {
                 for (size_t s = 0; s < frags.size(); s += kMaxBlock) {
                     const size_t n = std::min(kMaxBlock, frags.size() - s);
-                    const size_t padded =
-                        (n + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+                    const size_t padded = noise::pad_to_granule(n);
                     bx.resize(padded);
                     by.resize(padded);
                     bz.resize(padded);
