@@ -204,4 +204,24 @@ private:
 
 #endif
 
+/// body(first, last) for the chunks [0, grain), [grain, 2 grain), ... that cover [0, n)
+/// (grain 0 counts as 1; the last chunk is shorter), in parallel with `threads` threads
+/// (threads <= 0: the calling arena's). The chunks depend only on n and grain.
+template <class F>
+void parallel_chunks(size_t n, size_t grain, int threads, F&& body) {
+    if (n == 0) return;
+    grain = grain > 0 ? grain : 1;
+    const size_t chunks = (n + grain - 1) / grain;
+    auto run = [&] {
+        parallel_for(size_t{0}, chunks,
+                     [&](size_t c) { body(c * grain, n < (c + 1) * grain ? n : (c + 1) * grain); });
+    };
+    if (threads > 0) {
+        Arena arena(threads);
+        arena.execute(run);
+    } else {
+        run();
+    }
+}
+
 }  // namespace texgraph::parallel

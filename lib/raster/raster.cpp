@@ -11,6 +11,8 @@
 
 namespace texgraph {
 
+using parallel::parallel_chunks;
+
 namespace {
 
 constexpr int kSubpixelBits = 8;
@@ -162,22 +164,6 @@ void scan_tile(const std::vector<RasterTriangle>& tris, const std::vector<Raster
 }
 
 }  // namespace
-
-void parallel_chunks(size_t n, size_t grain, int threads, const std::function<void(size_t, size_t)>& body) {
-    if (n == 0) return;
-    grain = std::max<size_t>(grain, 1);
-    const size_t chunks = (n + grain - 1) / grain;
-    auto run = [&] {
-        parallel::parallel_for(size_t{0}, chunks,
-                               [&](size_t c) { body(c * grain, std::min(n, (c + 1) * grain)); });
-    };
-    if (threads > 0) {
-        parallel::Arena arena(threads);
-        arena.execute(run);
-    } else {
-        run();
-    }
-}
 
 void transform_vertices(const std::vector<glm::vec3>& positions, const glm::dmat4& to_clip,
                         std::vector<glm::vec4>& clip, int threads) {

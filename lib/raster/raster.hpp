@@ -129,7 +129,4 @@ struct SourcePlanes {
     double d0 = 1.0, ddx = 0.0, ddy = 0.0;
 };
 
-/// Runs body(first, last) over [0, n) in parallel with `threads` threads (0: all cores).
-void parallel_chunks(size_t n, size_t grain, int threads, const std::function<void(size_t, size_t)>& body);
-
 }  // namespace texgraph

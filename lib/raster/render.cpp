@@ -7,9 +7,12 @@
 
 #include "graph/eval.hpp"
 #include "noise/simd.hpp"
+#include "parallel/parallel.hpp"
 #include "raster/raster.hpp"
 
 namespace texgraph {
+
+using parallel::parallel_chunks;
 
 namespace {
 
