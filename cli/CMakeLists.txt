@@ -13,6 +13,6 @@ add_executable(texgraph
   cmd_assemble.cpp
   cmd_preview.cpp
 )
-target_link_libraries(texgraph PRIVATE texgraph_bake texgraph_raster texgraph_file CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(texgraph PRIVATE texgraph_bake texgraph_nodes texgraph_raster texgraph_file CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The binary lands at build/texgraph, as README.md says.
 set_target_properties(texgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

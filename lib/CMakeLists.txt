@@ -22,6 +22,13 @@ add_library(texgraph_graph STATIC
   graph/material.cpp
   graph/parameters.cpp
   graph/subgraph.cpp
+)
+target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_file)
+
+# The node families (lib/nodes), above the graph library: the graph knows node types only
+# through the registry it is given. The image family reads files through texgraph_volume
+# (and its texgraph_image).
+add_library(texgraph_nodes STATIC
   nodes/nodes.cpp
   nodes/noise.cpp
   nodes/fractal.cpp
@@ -34,8 +41,7 @@ add_library(texgraph_graph STATIC
   nodes/pattern.cpp
   nodes/bombing.cpp
 )
-# The image family's nodes read files through texgraph_volume (and its texgraph_image).
-target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_file texgraph_volume)
+target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volume)
 
 add_library(texgraph_image STATIC
   image/color_space.cpp

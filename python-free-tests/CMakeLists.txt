@@ -46,7 +46,7 @@ add_executable(texgraph_tests
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
-target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_raster GTest::gtest GTest::gtest_main
+target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_nodes texgraph_raster GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The checkout's absolute paths go to test_util.cpp only (test::source_dir(),

@@ -23,7 +23,7 @@ foreach(name IN LISTS fuzz_targets)
   # TEXGRAPH_FUZZ_VOLUME_KIND (1: atlas sidecar, 2: VDB file); image_fuzz.cpp the image target.
   set(sources volume_fuzz.cpp)
   set(kind 0)
-  set(libs texgraph_bake)
+  set(libs texgraph_bake texgraph_nodes)
   if(name STREQUAL "graph")
     set(sources graph_fuzz.cpp)
   elseif(name STREQUAL "image_file")
