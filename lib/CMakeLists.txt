@@ -46,6 +46,7 @@ target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volu
 add_library(texgraph_image STATIC
   image/color_space.cpp
   image/image_io.cpp
+  image/pixel_format.cpp
   image/allocation_guard.cpp
 )
 target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)

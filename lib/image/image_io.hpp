@@ -13,12 +13,9 @@
 #include <vector>
 
 #include "image/image.hpp"
+#include "image/pixel_format.hpp"
 
 namespace texgraph {
-
-enum class BitDepth { U8, U16, Half, Float };
-const char* bit_depth_name(BitDepth d);  // "8", "16", "half", "float"
-std::optional<BitDepth> parse_bit_depth(const std::string& s);
 
 /// What a file format can hold, by the path's extension (lower-cased): "png", "tif", ...
 struct FormatInfo {
