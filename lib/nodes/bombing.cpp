@@ -19,7 +19,9 @@
 #include <memory>
 #include <vector>
 
+#include "graph/parameters.hpp"
 #include "nodes/lattice.hpp"
+#include "nodes/luminance.hpp"
 #include "nodes/nodes.hpp"
 #include "noise/bomb.hpp"
 #include "noise/hash.hpp"
@@ -415,8 +417,7 @@ private:
         // The stamp, only at the points this slot's bombs cover, in their local coordinates.
         Value stamp;
         if (m_needs_stamp) {
-            const size_t padded =
-                (m + noise::kBlockGranule - 1) / noise::kBlockGranule * noise::kBlockGranule;
+            const size_t padded = noise::pad_to_granule(m);
             Block local =
                 ctx.derive(b, !volume, 0.0f, {kStampPeriod, kStampPeriod, kStampPeriod}, m_stamp_stretch);
             local.n = padded;
@@ -449,8 +450,7 @@ private:
             for (size_t k = 0; k < m; ++k) {
                 const size_t si = constant_stamp ? 0 : k;
                 const float lum = stamp.channels() == 3
-                                      ? 0.2126f * stamp.plane(0)[si] + 0.7152f * stamp.plane(1)[si] +
-                                            0.0722f * stamp.plane(2)[si]
+                                      ? luminance(stamp.plane(0)[si], stamp.plane(1)[si], stamp.plane(2)[si])
                                       : stamp.plane(0)[si];
                 s.alpha[k] *= std::clamp(lum, 0.0f, 1.0f);
             }
@@ -642,7 +642,8 @@ void register_bombing_nodes(NodeRegistry& registry) {
         enum_field("domain", "plane", {"plane", "volume"},
                    "plane: bombs on a 2D grid in (x, y), the same at every z (2D bakes); volume: bombs in "
                    "a 3D grid of cells (spheres, cubes, ellipsoids), for 3D bakes."),
-        integer_field("seed", 0, 0, 2147483647, "Random seed of the bombs' placement and variation."),
+        integer_field("seed", 0, 0, static_cast<int>(kMaxSeed),
+                      "Random seed of the bombs' placement and variation."),
     };
     t.output_type = bomb_output_type;
     t.check = check_bomb;
