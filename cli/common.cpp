@@ -11,6 +11,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "file/read_file.hpp"
+#include "graph/subgraph.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph::cli {
@@ -200,35 +202,33 @@ std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<
 }
 
 bool read_graph_file(const std::string& path, std::string& text, std::string& error) {
-    constexpr std::uintmax_t kMaxGraphBytes = std::uintmax_t{16} << 20;
-    std::error_code ec;
-    const auto status = std::filesystem::status(path, ec);
-    if (ec || !std::filesystem::exists(status)) {
-        error = path + ": cannot open the graph file: no such file";
-        return false;
+    FileReadFailure failure;
+    auto bytes = read_file(path, kMaxGraphFileBytes, failure);
+    if (bytes) {
+        text = std::move(*bytes);
+        return true;
     }
-    if (!std::filesystem::is_regular_file(status)) {
-        error = path + ": not a regular file";
-        return false;
+    using Kind = FileReadFailure::Kind;
+    switch (failure.kind) {
+        case Kind::Missing:
+            error = path + ": cannot open the graph file: no such file";
+            break;
+        case Kind::NotRegular:
+            error = path + ": not a regular file";
+            break;
+        case Kind::TooLarge:
+            error = path + ": graph files are at most 16 MiB";
+            break;
+        case Kind::CannotOpen:
+            error = path + ": cannot open the graph file" +
+                    (failure.open_errno == EACCES ? ": permission denied" : "");
+            break;
+        case Kind::SizeUnknown:
+        case Kind::CannotRead:
+            error = path + ": cannot read the graph file";
+            break;
     }
-    if (std::filesystem::file_size(path, ec) > kMaxGraphBytes) {
-        error = path + ": graph files are at most 16 MiB";
-        return false;
-    }
-    errno = 0;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        error = path + ": cannot open the graph file" + (errno == EACCES ? ": permission denied" : "");
-        return false;
-    }
-    std::ostringstream s;
-    s << in.rdbuf();
-    if (in.bad()) {
-        error = path + ": cannot read the graph file";
-        return false;
-    }
-    text = s.str();
-    return true;
+    return false;
 }
 
 CompileOptions cli_compile_options(const std::vector<ParameterOverride>& overrides) {

@@ -6,11 +6,11 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(texgraph_libraries texgraph_options texgraph_noise texgraph_graph texgraph_image texgraph_mip
+set(texgraph_libraries texgraph_options texgraph_noise texgraph_file texgraph_graph texgraph_nodes texgraph_image texgraph_mip
     texgraph_volume texgraph_bake texgraph_mesh texgraph_raster)
 # texgraph::texgraph: every layer at once.
 add_library(texgraph_library INTERFACE)
-target_link_libraries(texgraph_library INTERFACE texgraph_bake texgraph_raster)
+target_link_libraries(texgraph_library INTERFACE texgraph_bake texgraph_nodes texgraph_raster)
 set_target_properties(texgraph_library PROPERTIES EXPORT_NAME texgraph)
 
 if(TARGET texgraph)

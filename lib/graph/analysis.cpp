@@ -153,7 +153,10 @@ void Compiler::infer_types(const std::vector<int>& order) {
                 n.ok = false;
             }
         }
-        if (!inputs_typed || !n.ok) continue;
+        // A node whose own fields have errors still has a type when its type fixes it, so the
+        // nodes it feeds are checked too (every problem that can be determined is reported).
+        const bool fixed = !n.type->output_type && n.type->fixed_output != InputType::Any;
+        if (!fixed && (!inputs_typed || !n.ok)) continue;
         if (n.type->output_type) {
             n.output = n.type->output_type(n.args);
         } else if (n.type->fixed_output == InputType::Any) {
@@ -171,15 +174,22 @@ void Compiler::infer_types(const std::vector<int>& order) {
 
 std::vector<bool> Compiler::used_nodes() {
     // Only nodes that some output reaches are compiled; the others are reported as unused.
+    // Also called on a graph with errors: an output or a connection naming no node (already
+    // reported) is looked up without inserting, so it cannot alias node 0.
     std::vector<bool> used(m_nodes.size(), false);
     std::vector<int> work;
-    for (const auto& o : m_output_specs) work.push_back(m_index[o.node]);
+    const auto push = [&](const std::string& id) {
+        if (const auto it = m_index.find(id); it != m_index.end()) work.push_back(it->second);
+    };
+    for (const auto& o : m_output_specs) push(o.node);
+    // Without outputs (an error already says so) every node would be "unused": say nothing more.
+    if (work.empty()) return used;
     while (!work.empty()) {
         const int i = work.back();
         work.pop_back();
         if (used[i]) continue;
         used[i] = true;
-        for (const auto& c : m_nodes[i].connections) work.push_back(m_index[c.target]);
+        for (const auto& c : m_nodes[i].connections) push(c.target);
     }
     for (size_t i = 0; i < m_nodes.size(); ++i)
         if (!used[i] && m_nodes[i].scope == 0 && !m_nodes[i].graph_input)

@@ -189,7 +189,14 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 for (int c = 0; c < 3; ++c) in.constant[c] = static_cast<float>(v.items[c].number);
             } else {
                 const char* what = spec.input_type == InputType::Float ? "a number" : "a number, [r, g, b]";
-                return bad(std::string("must be ") + what + " or the id of a node, got " + v.describe());
+                // A node written inline where its id belongs: say how connections are written.
+                const std::string how =
+                    v.is_object() ? " (inputs name nodes: declare the node under \"nodes\" with an id and "
+                                    "write that id here, e.g. \"" +
+                                        spec.name + "\": \"base\")"
+                                  : "";
+                return bad(std::string("must be ") + what + " or the id of a node, got " + v.describe() +
+                           how);
             }
             // Constants are evaluated in float: a larger magnitude would silently become infinity.
             for (int c = 0; c < 3; ++c) {
@@ -209,9 +216,9 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             const bool integer = spec.kind == FieldKind::Integer;
             const std::string what = integer ? "an integer" : "a number";
             if (v.is_string())
-                return bad("must be " + what + range_text(spec) +
-                           " (it is a parameter, not an input: it cannot be connected to a node), got " +
-                           v.describe());
+                return bad("must be " + what + range_text(spec) + ", got " + v.describe() + " (" + what +
+                           " field takes no node id; to set it from outside the file, declare a graph "
+                           "parameter and write \"$name\")");
             if (!v.is_number() || (integer && v.number != std::floor(v.number)) || !in_range(v.number))
                 return bad("must be " + what + range_text(spec) + ", got " + v.describe());
             n.args.m_numbers[spec.name] = {v.number, v.number, v.number};
@@ -265,45 +272,58 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             if (!v.is_array() || v.items.empty())
                 return bad("must be a non-empty array of [position, value or [r, g, b]], got " +
                            (v.is_array() ? "an empty array" : v.describe()));
+            // Every bad stop is reported, each at the stop (or its part) and by its number.
             std::vector<RampStop> stops;
-            for (const auto& item : v.items) {
+            bool stops_ok = true;
+            for (size_t i = 0; i < v.items.size(); ++i) {
+                const JsonValue& item = v.items[i];
+                const std::string which =
+                    "stop " + std::to_string(i + 1) + " of " + std::to_string(v.items.size());
+                const auto fail = [&](const JsonValue& at, const std::string& message) {
+                    error(at.loc, &n, spec.name, which + " " + message);
+                    stops_ok = false;
+                };
+                if (!item.is_array() || item.items.size() != 2) {
+                    fail(item, "must be [position, value or [r, g, b]], got " +
+                                   (item.is_array()
+                                        ? "an array of " + std::to_string(item.items.size()) + " elements"
+                                        : item.describe()));
+                    continue;
+                }
+                const JsonValue& p = item.items[0];
+                const JsonValue& c = item.items[1];
                 RampStop s;
-                const bool shape = item.is_array() && item.items.size() == 2 && item.items[0].is_number();
                 bool value_ok = false;
-                if (shape) {
-                    const JsonValue& c = item.items[1];
-                    if (c.is_number()) {
-                        s.color = {static_cast<float>(c.number), static_cast<float>(c.number),
-                                   static_cast<float>(c.number)};
-                        value_ok = true;
-                    } else if (c.is_array() && c.items.size() == 3 &&
-                               std::all_of(c.items.begin(), c.items.end(),
-                                           [](const JsonValue& i) { return i.is_number(); })) {
-                        for (int k = 0; k < 3; ++k) s.color[k] = static_cast<float>(c.items[k].number);
-                        value_ok = true;
-                    }
+                if (c.is_number()) {
+                    s.color = {static_cast<float>(c.number), static_cast<float>(c.number),
+                               static_cast<float>(c.number)};
+                    value_ok = true;
+                } else if (c.is_array() && c.items.size() == 3 &&
+                           std::all_of(c.items.begin(), c.items.end(),
+                                       [](const JsonValue& x) { return x.is_number(); })) {
+                    for (int k = 0; k < 3; ++k) s.color[k] = static_cast<float>(c.items[k].number);
+                    value_ok = true;
                 }
-                if (!value_ok) {
-                    error(item.loc, &n, spec.name,
-                          "each stop must be [position, value or [r, g, b]], got " + item.describe());
-                    n.ok = false;
-                    return;
-                }
-                if (!std::all_of(s.color.begin(), s.color.end(), [](float x) { return std::isfinite(x); })) {
-                    error(item.items[1].loc, &n, spec.name,
-                          "stop values must be within the float range (magnitude at most 3.4e+38)");
-                    n.ok = false;
-                    return;
-                }
-                const double pos = item.items[0].number;
-                if (pos < 0.0 || pos > 1.0) {
-                    error(item.items[0].loc, &n, spec.name,
-                          "stop positions must be in [0, 1], got " + format_field_number(pos));
-                    n.ok = false;
-                    return;
-                }
-                s.position = static_cast<float>(pos);
+                if (!p.is_number())
+                    fail(p, "has a position that is not a number: got " + p.describe());
+                else if (p.number < 0.0 || p.number > 1.0)
+                    fail(p, "has its position outside [0, 1]: got " + format_field_number(p.number));
+                if (!value_ok)
+                    fail(c, "has a value that is neither a number nor [r, g, b]: got " +
+                                (c.is_array()
+                                     ? "an array of " + std::to_string(c.items.size()) +
+                                           (c.items.size() == 3 ? " elements, not all numbers" : " elements")
+                                     : c.describe()));
+                else if (!std::all_of(s.color.begin(), s.color.end(),
+                                      [](float x) { return std::isfinite(x); }))
+                    fail(c, "has a value outside the float range (magnitude at most 3.4e+38)");
+                if (!stops_ok || !p.is_number()) continue;
+                s.position = static_cast<float>(p.number);
                 stops.push_back(s);
+            }
+            if (!stops_ok) {
+                n.ok = false;
+                return;
             }
             std::stable_sort(stops.begin(), stops.end(),
                              [](const RampStop& a, const RampStop& b) { return a.position < b.position; });

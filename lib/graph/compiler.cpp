@@ -108,9 +108,13 @@ std::unique_ptr<Program> Compiler::run() {
     infer_types(order);
     read_outputs(m_file.root);
     read_pack(m_file.root);
-    for (auto& n : m_nodes) {
+    // Which nodes the outputs use, and the warnings about the others, whatever errors there are.
+    const std::vector<bool> used = used_nodes();
+    for (size_t i = 0; i < m_nodes.size(); ++i) {
+        PendingNode& n = m_nodes[i];
         if (!n.ok || !n.type || !n.typed) continue;
-        if (m_tileable && !n.type->tileable)
+        // Only a node that an output uses can keep the texture from tiling.
+        if (m_tileable && !n.type->tileable && used[i])
             error(
                 n.loc, &n, "",
                 "does not tile, so the texture may not tile either (set \"tileable\": false to silence this)",
@@ -122,7 +126,6 @@ std::unique_ptr<Program> Compiler::run() {
     }
     // Files are read only for nodes an output uses, and only once the graph is otherwise valid.
     if (m_diags.has_errors()) return nullptr;
-    const std::vector<bool> used = used_nodes();
     for (size_t i = 0; i < m_nodes.size(); ++i) {
         PendingNode& n = m_nodes[i];
         if (!used[i] || !n.type->load) continue;

@@ -185,8 +185,9 @@ const std::vector<BadInput>& bad_inputs() {
          "(did you mean 'octaves'?)"},
         {"string_for_number.json", 2,
          "string_for_number.json:5:64: error: node 'turb' (turbulence): field 'octaves' must be an integer "
-         "in [1, "
-         "16] (it is a parameter, not an input: it cannot be connected to a node), got \"six\""},
+         "in [1, 16], got \"six\" (an integer field takes no node id; to set it from outside the file, "
+         "declare "
+         "a graph parameter and write \"$name\")"},
         {"colour_for_float_input.json", 2,
          "colour_for_float_input.json:4:39: error: node 'base' (mix): field 'factor' expects a float (a "
          "number or "
@@ -208,8 +209,8 @@ const std::vector<BadInput>& bad_inputs() {
          "in "
          "[-4096, 4096], got \"eight\""},
         {"bad_ramp_stops.json", 2,
-         "bad_ramp_stops.json:5:65: error: node 'map' (ramp): field 'stops' stop positions must be in [0, "
-         "1], got 2"},
+         "bad_ramp_stops.json:5:65: error: node 'map' (ramp): field 'stops' stop 2 of 2 has its position "
+         "outside [0, 1]: got 2"},
         {"dangling_connection.json", 2,
          "dangling_connection.json:5:45: error: node 'turb' (turbulence): field 'input' refers to unknown "
          "node "

@@ -394,8 +394,20 @@ TEST(GraphValidation, ReportsStringForNumberParameter) {
     EXPECT_TRUE(
         matches(diags.items()[0],
                 {loc_of(text, "\"base\""), "a", "perlin", "seed",
-                 "must be an integer in [0, 2147483647] (it is a parameter, not an input: it cannot be "
-                 "connected to a node), got \"base\""}));
+                 "must be an integer in [0, 2147483647], got \"base\" (an integer field takes no node id; to "
+                 "set it from outside the file, declare a graph parameter and write \"$name\")"}));
+}
+
+TEST(GraphValidation, AnInlineNodeObjectAsAnInputSaysHowToConnect) {
+    const std::string text =
+        R"({"texgraph": 1, "nodes": {"a": {"type": "abs", "input": {"type": "perlin"}}}, "outputs": {"o": "a"}})";
+    const Diagnostics diags = compile_diags(text);
+    ASSERT_EQ(diags.items().size(), 1u) << diags.format();
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "{\"type\": \"perlin\"}"), "a", "abs", "input",
+                         "must be a number, [r, g, b] or the id of a node, got an object (inputs name nodes: "
+                         "declare the node under \"nodes\" with an id and write that id here, e.g. "
+                         "\"input\": \"base\")"}));
 }
 
 TEST(GraphValidation, ReportsColourConstantForFloatInput) {
@@ -530,23 +542,78 @@ TEST(GraphValidation, ReportsBadRampStops) {
   "b": {"type": "ramp", "input": "p", "stops": {"0": 1}},
   "c": {"type": "ramp", "input": "p", "stops": [[0, 0], [1, [1, 1]]]},
   "d": {"type": "ramp", "input": "p", "stops": [[0, 0], [1.5, 1]]},
-  "e": {"type": "ramp", "input": "p", "stops": [[0, 0], 1]}
-}, "outputs": {"a": "a", "b": "b", "c": "c", "d": "d", "e": "e"}})";
+  "e": {"type": "ramp", "input": "p", "stops": [[0, 0], 1]},
+  "f": {"type": "ramp", "input": "p", "stops": [[2, 0], [0.5, [1, "x", 1]], [0, 1, 2]]}
+}, "outputs": {"a": "a", "b": "b", "c": "c", "d": "d", "e": "e", "f": "f"}})";
     const Diagnostics diags = compile_diags(text);
-    ASSERT_EQ(diags.items().size(), 5u) << diags.format();
+    ASSERT_EQ(diags.items().size(), 8u) << diags.format();
     EXPECT_TRUE(matches(diags.items()[0],
                         {loc_of(text, "[]"), "a", "ramp", "stops",
                          "must be a non-empty array of [position, value or [r, g, b]], got an empty array"}));
     EXPECT_TRUE(matches(diags.items()[1],
                         {loc_of(text, "{\"0\""), "b", "ramp", "stops",
                          "must be a non-empty array of [position, value or [r, g, b]], got an object"}));
+    // Each bad stop by its number, at the part that is wrong.
     EXPECT_TRUE(
-        matches(diags.items()[2], {loc_of(text, "[1, [1, 1]]"), "c", "ramp", "stops",
-                                   "each stop must be [position, value or [r, g, b]], got an array"}));
+        matches(diags.items()[2], {loc_of(text, "[1, 1]]]"), "c", "ramp", "stops",
+                                   "stop 2 of 2 has a value that is neither a number nor [r, g, b]: got "
+                                   "an array of 2 elements"}));
     EXPECT_TRUE(matches(diags.items()[3], {loc_of(text, "1.5"), "d", "ramp", "stops",
-                                           "stop positions must be in [0, 1], got 1.5"}));
-    EXPECT_TRUE(matches(diags.items()[4], {loc_of(text, "1]}"), "e", "ramp", "stops",
-                                           "each stop must be [position, value or [r, g, b]], got 1"}));
+                                           "stop 2 of 2 has its position outside [0, 1]: got 1.5"}));
+    EXPECT_TRUE(matches(diags.items()[4], {loc_of(text, "1]},"), "e", "ramp", "stops",
+                                           "stop 2 of 2 must be [position, value or [r, g, b]], got 1"}));
+    // Every bad stop of one ramp, not only the first.
+    EXPECT_TRUE(matches(diags.items()[5], {loc_of(text, "2, 0]"), "f", "ramp", "stops",
+                                           "stop 1 of 3 has its position outside [0, 1]: got 2"}));
+    EXPECT_TRUE(
+        matches(diags.items()[6], {loc_of(text, "[1, \"x\", 1]"), "f", "ramp", "stops",
+                                   "stop 2 of 3 has a value that is neither a number nor [r, g, b]: got "
+                                   "an array of 3 elements, not all numbers"}));
+    EXPECT_TRUE(
+        matches(diags.items()[7], {loc_of(text, "[0, 1, 2]"), "f", "ramp", "stops",
+                                   "stop 3 of 3 must be [position, value or [r, g, b]], got an array of 3 "
+                                   "elements"}));
+}
+
+// A graph with errors still gets every other problem that can be determined: a type mismatch
+// downstream of a node whose own field is bad, and the unused-node warning.
+TEST(GraphValidation, ErrorsDoNotHideTypeMismatchesOrUnusedNodes) {
+    const std::string text = R"({"texgraph": 1, "nodes": {
+  "c": {"type": "ramp", "input": "p", "stops": [[0, 0], [2, 1]]},
+  "p": {"type": "perlin"},
+  "f": {"type": "fbm", "input": "p", "octaves": 3},
+  "s": {"type": "ramp", "input": "c"},
+  "idle": {"type": "perlin"}
+}, "outputs": {"o": "s", "g": "f"}})";
+    const Diagnostics diags = compile_diags(text);
+    const auto errors = errors_of(diags);
+    const auto warnings = warnings_of(diags);
+    ASSERT_EQ(errors.size(), 2u) << diags.format();
+    EXPECT_TRUE(matches(errors[0], {loc_of(text, "2, 1]"), "c", "ramp", "stops",
+                                    "stop 2 of 2 has its position outside [0, 1]: got 2"}));
+    EXPECT_TRUE(matches(errors[1], {loc_of(text, "\"c\"}"), "s", "ramp", "input",
+                                    "expects a float, but node 'c' (ramp) gives a color; convert it with a "
+                                    "'luminance' node"}));
+    ASSERT_EQ(warnings.size(), 1u) << diags.format();
+    EXPECT_TRUE(
+        matches(warnings[0], {loc_of(text, "\"idle\""), "idle", "perlin", "", "is not used by any output"}));
+}
+
+// Only what an output uses can keep the texture from tiling.
+TEST(GraphValidation, AnUnusedNodeThatDoesNotTileGetsNoTilingWarning) {
+    const std::string text = R"({"texgraph": 1, "nodes": {
+  "pos": {"type": "position"},
+  "n": {"type": "perlin"}
+}, "outputs": {"o": "n"}})";
+    const Diagnostics diags = compile_diags(text);
+    ASSERT_EQ(diags.items().size(), 1u) << diags.format();
+    EXPECT_TRUE(matches(diags.items()[0],
+                        {loc_of(text, "\"pos\""), "pos", "position", "", "is not used by any output"}));
+    const std::string used =
+        R"({"texgraph": 1, "nodes": {"pos": {"type": "position"}}, "outputs": {"o": "pos"}})";
+    const Diagnostics d2 = compile_diags(used);
+    ASSERT_EQ(d2.items().size(), 1u) << d2.format();
+    EXPECT_TRUE(contains(d2.items()[0].message, "does not tile")) << d2.format();
 }
 
 TEST(GraphValidation, ReportsMissingRequiredInputAtTheNodeObject) {
