@@ -78,6 +78,7 @@ add_library(texgraph_raster STATIC
   raster/raster.cpp
   raster/sampler.cpp
   raster/envmap.cpp
+  raster/pbr.cpp
   raster/shadow.cpp
   raster/render.cpp
   raster/scene_file.cpp

@@ -255,6 +255,37 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                             ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;
                         c = m.ka * base + lit * (m.kd * ndl * base + glm::vec3(m.ks * spec));
                     }
+                    if (o.shading == Shading::Pbr) {
+                        PbrSurface surf;
+                        surf.base_color = base;
+                        surf.roughness = o.roughness;
+                        surf.metallic = o.metallic;
+                        float ao = 1.0f;
+                        glm::vec3 emissive(0.0f);
+                        if (ground) {
+                            surf.roughness = 1.0f;
+                            surf.metallic = 0.0f;
+                        } else {
+                            auto sample = [&](const Texture* t) {
+                                return t->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
+                            };
+                            if (scene.roughness_map) surf.roughness = sample(scene.roughness_map).r;
+                            if (scene.metallic_map)
+                                surf.metallic = std::clamp(sample(scene.metallic_map).r, 0.0f, 1.0f);
+                            if (scene.ao_map) ao = std::clamp(sample(scene.ao_map).r, 0.0f, 1.0f);
+                            if (scene.emissive_map) emissive = glm::vec3(sample(scene.emissive_map));
+                        }
+                        c = emissive;
+                        if (o.light_intensity != 0.0f) {
+                            const glm::vec3 direct = pbr_direct(surf, n, view_dir, to_light);
+                            if (direct != glm::vec3(0.0f)) {
+                                const float lit =
+                                    scene.shadows ? scene.shadows->lit(f.p, face_normals[f.source]) : 1.0f;
+                                c += (kPbrPi * o.light_intensity * lit) * direct;
+                            }
+                        }
+                        if (scene.ibl) c += pbr_ambient(surf, n, view_dir, *scene.ibl, ao);
+                    }
                     if (has_environment && o.reflect > 0.0f) {
                         const glm::vec3 r = glm::reflect(ray, n);
                         c = glm::mix(c, scene.environment->lookup(r), o.reflect);

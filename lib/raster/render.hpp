@@ -15,6 +15,12 @@
 //   (Blinn's half vector h) where C is the texture colour in `modulate` mode (white
 //   without a texture); `replace` gives the texture colour alone, as the lecture's
 //   gl_FragColor = texColor. Back faces are shaded with the normal turned to the eye.
+//   pbr gives glTF's metallic-roughness model (pbr.hpp): the directional light's
+//   pi * light_intensity * lit * f(l, v) (n.l) (so a white Lambert surface facing it reads
+//   light_intensity), plus the image-based light (Scene::ibl) times ao, plus emissive.
+//   The base colour is the texture (or solid) colour; roughness, metallic, ao and emissive
+//   come from their maps where the scene has them, else from RenderOptions. The ground is
+//   a rough (1) grey dielectric.
 // - The frame is RGBA, linear; alpha is 1 where the mesh (or an environment background)
 //   is seen, 0 elsewhere. No tone mapping.
 // - Bit-identical for any thread count.
@@ -32,13 +38,14 @@
 #include "mesh/mesh.hpp"
 #include "raster/camera.hpp"
 #include "raster/envmap.hpp"
+#include "raster/pbr.hpp"
 #include "raster/raster.hpp"
 #include "raster/sampler.hpp"
 #include "raster/shadow.hpp"
 
 namespace texgraph {
 
-enum class Shading { Unlit, Phong };
+enum class Shading { Unlit, Phong, Pbr };
 enum class TextureMode { Replace, Modulate };
 
 struct Material {
@@ -57,6 +64,9 @@ struct RenderOptions {
     glm::vec3 light_dir{-0.4f, -1.0f, -0.6f};  // the direction the light travels
     float bump = 0.0f;                         // height-map slope scale
     float reflect = 0.0f;                      // blend towards the environment, 0..1
+    // Shading::Pbr: the values used where the scene has no map for them.
+    float roughness = 0.5f, metallic = 0.0f;
+    float light_intensity = 1.0f;  // what a white Lambert surface facing the light reflects
 };
 
 /// A 3D graph output evaluated live at each fragment's position, in blocks.
@@ -73,6 +83,13 @@ struct Scene {
     const Texture* height_map = nullptr;  // bump mapping with RenderOptions::bump
     const ShadowMap* shadows = nullptr;
     const EnvironmentMap* environment = nullptr;
+    /// Shading::Pbr's maps (sampled at uv like the texture; red channel for the scalars)
+    /// and image-based light (none: no ambient light).
+    const Texture* roughness_map = nullptr;
+    const Texture* metallic_map = nullptr;
+    const Texture* ao_map = nullptr;
+    const Texture* emissive_map = nullptr;
+    const ImageBasedLight* ibl = nullptr;
     /// Triangles of the mesh from this index on are the ground (see add_ground): shaded with
     /// the grey kGroundAlbedo, without the texture, normal, bump or solid maps.
     size_t ground_first_triangle = SIZE_MAX;
