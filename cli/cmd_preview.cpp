@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
+#include "bake/material.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
@@ -30,6 +31,10 @@ constexpr int kMaxTextureSide = 16384;
 constexpr double kMaxTexels = double(size_t{1} << 26);
 constexpr double kMaxFramePixels = kMaxPreviewPixels;
 constexpr size_t kDisplaceTriangles = size_t{1} << 21;
+
+// The material roles --shading pbr reads from a graph, in the order they are baked.
+constexpr std::array<const char*, 6> kPbrRoles = {"albedo",   "normal", "roughness",
+                                                  "metallic", "ao",     "emissive"};
 
 bool parse_vec3(const std::string& flag, const std::string& text, glm::vec3& out) {
     std::array<float, 3> v{};
@@ -123,7 +128,8 @@ double texture_bytes(double w, double h, double channels) { return w * h * (4.0 
 // buffers (24 bytes a pixel), the contact sheet and the shadow map. nullopt after printing
 // an error for a texture whose header cannot be read.
 std::optional<double> preview_bytes(const PreviewSettings& a, const RenderOptions& ro, const Mesh& mesh,
-                                    const std::vector<std::pair<std::string, std::string>>& images) {
+                                    const std::vector<std::pair<std::string, std::string>>& images,
+                                    int graph_maps) {
     double triangles = static_cast<double>(mesh.triangle_count());
     double vertices = static_cast<double>(mesh.vertex_count());
     if (a.displace) {
@@ -148,7 +154,7 @@ std::optional<double> preview_bytes(const PreviewSettings& a, const RenderOption
         }
         bytes += texture_bytes(info->width, info->height, info->channels);
     }
-    if (!a.graph.empty()) bytes += texture_bytes(a.texture_size, a.texture_size, 4);
+    bytes += graph_maps * texture_bytes(a.texture_size, a.texture_size, 4);
     const double pixels = double(ro.width) * ro.height;
     bytes += pixels * 24.0;
     if (a.turntable > 0) bytes += pixels * a.turntable * 16.0;
@@ -179,10 +185,36 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
     ro.perspective_correct = !a.no_perspective_correct;
     if (a.shading == "unlit") {
         ro.shading = Shading::Unlit;
-    } else if (a.shading != "phong") {
-        print_error("--shading: expected unlit or phong, got '" + a.shading + "'");
+    } else if (a.shading == "pbr") {
+        ro.shading = Shading::Pbr;
+    } else if (a.shading != "phong" && a.shading != "auto") {
+        print_error("--shading: expected auto, unlit, phong or pbr, got '" + a.shading + "'");
         return kExitBadInput;
     }
+    if (!a.graph_output.empty() && a.graph.empty()) {
+        print_error("--output needs --graph G.json (it names one of the graph's outputs)");
+        return kExitBadInput;
+    }
+    if (!a.graph_output.empty() && ro.shading == Shading::Pbr) {
+        print_error("--output shows one output (unlit or phong); --shading pbr shows the whole material");
+        return kExitBadInput;
+    }
+    // The flags' ranges are checked by CLI11 and the scene file's by its parser; these
+    // catch a caller that fills the settings otherwise.
+    struct Bounded {
+        const char* flag;
+        double value, max;
+    };
+    for (const Bounded& b : {Bounded{"--roughness", a.roughness, 1.0}, Bounded{"--metallic", a.metallic, 1.0},
+                             Bounded{"--light-intensity", a.light_intensity, 1e6}})
+        if (!(b.value >= 0.0 && b.value <= b.max)) {
+            print_error(std::string(b.flag) + ": expected a number in [0, " + (b.max == 1.0 ? "1" : "1e6") +
+                        "], got " + std::to_string(b.value));
+            return kExitBadInput;
+        }
+    ro.roughness = static_cast<float>(a.roughness);
+    ro.metallic = static_cast<float>(a.metallic);
+    ro.light_intensity = static_cast<float>(a.light_intensity);
     if (a.texture_mode == "replace") {
         ro.texture_mode = TextureMode::Replace;
     } else if (a.texture_mode != "modulate") {
@@ -228,8 +260,9 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
         print_error("--bump and --displace are exclusive");
         return kExitBadInput;
     }
-    if ((a.bump || a.displace) && a.height_map.empty()) {
-        print_error(std::string(a.bump ? "--bump" : "--displace") + " needs --height-map IMG");
+    if ((a.bump || a.displace) && a.height_map.empty() && a.graph.empty()) {
+        print_error(std::string(a.bump ? "--bump" : "--displace") +
+                    " needs --height-map IMG (or a --graph with a height output)");
         return kExitBadInput;
     }
     if (!a.height_map.empty() && !a.bump && !a.displace) {
@@ -313,25 +346,11 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
         return kExitBadInput;
     }
 
-    const auto planned = preview_bytes(a, ro, mesh, images);
-    if (!planned) return kExitBadInput;
-    if (*planned > static_cast<double>(*limit)) {
-        print_error("the preview needs about " + std::to_string(static_cast<size_t>(*planned) >> 20) +
-                    " MiB (mesh, textures, frame), " + memory_limit_text(*limit));
-        return kExitBadInput;
-    }
-
-    // Textures.
+    // The graph, and which of its outputs the frame shows: --output's, the material's by
+    // role (pbr), or the first.
     std::unique_ptr<Program> program;
-    Texture texture, normal_map, height_map;
-    Scene scene;
-    scene.mesh = &mesh;
-    if (!a.texture.empty()) {
-        const auto img = read_texture("--texture", a.texture, true);
-        if (!img) return kExitBadInput;
-        texture = Texture(*img, *wrap, a.threads);
-        scene.texture = &texture;
-    }
+    std::vector<const ProgramOutput*> shown;  // pbr: by kPbrRoles (null where missing)
+    const ProgramOutput* graph_height = nullptr;
     if (!a.graph.empty()) {
         program = load_graph(a.graph);
         if (!program) return kExitBadInput;
@@ -341,16 +360,96 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
             print_error(a.graph + ": the graph has no outputs");
             return kExitBadInput;
         }
-        if (a.solid) {
-            scene.solid = {program.get(), &program->outputs()[0]};
+        const ProgramOutput* picked = nullptr;
+        if (!a.graph_output.empty()) {
+            picked = program->output(a.graph_output);
+            if (!picked) {
+                std::vector<std::string> names;
+                for (const auto& o : program->outputs()) names.push_back(o.name);
+                std::string list;
+                for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+                print_error("--output: the graph has no output '" + a.graph_output + "' (it has " + list +
+                            ")" + did_you_mean(a.graph_output, names));
+                return kExitBadInput;
+            }
+        }
+        const bool material =
+            find_material_output(*program, "roughness") || find_material_output(*program, "metallic");
+        if (a.shading == "auto")
+            ro.shading = picked ? Shading::Unlit : material ? Shading::Pbr : Shading::Phong;
+        if (ro.shading == Shading::Pbr) {
+            for (const char* role : kPbrRoles) shown.push_back(find_material_output(*program, role));
+            if (a.solid) std::fill(shown.begin() + 1, shown.end(), nullptr);  // only the colour is live
         } else {
-            BakeOptions bo;
-            bo.width = bo.height = a.texture_size;
-            bo.threads = a.threads;
-            bo.outputs = {program->outputs()[0].name};
+            shown.push_back(picked ? picked : &program->outputs()[0]);
+        }
+        if (a.height_map.empty() && (a.bump || a.displace)) {
+            graph_height = find_material_output(*program, "height");
+            if (!graph_height) {
+                print_error(std::string(a.bump ? "--bump" : "--displace") +
+                            " needs --height-map IMG or a height output in " + a.graph);
+                return kExitBadInput;
+            }
+        }
+    } else if (a.shading == "auto") {
+        ro.shading = Shading::Phong;
+    }
+    int graph_maps = graph_height ? 1 : 0;
+    for (const ProgramOutput* o : shown) graph_maps += o && !(a.solid && o == shown[0]);
+    const auto planned = preview_bytes(a, ro, mesh, images, graph_maps);
+    if (!planned) return kExitBadInput;
+    if (*planned > static_cast<double>(*limit)) {
+        print_error("the preview needs about " + std::to_string(static_cast<size_t>(*planned) >> 20) +
+                    " MiB (mesh, textures, frame), " + memory_limit_text(*limit));
+        return kExitBadInput;
+    }
+
+    // Textures.
+    Texture texture, normal_map, height_map, roughness_map, metallic_map, ao_map, emissive_map;
+    Scene scene;
+    scene.mesh = &mesh;
+    if (!a.texture.empty()) {
+        const auto img = read_texture("--texture", a.texture, true);
+        if (!img) return kExitBadInput;
+        texture = Texture(*img, *wrap, a.threads);
+        scene.texture = &texture;
+    }
+    if (program) {
+        if (a.solid && shown[0]) scene.solid = {program.get(), shown[0]};
+        BakeOptions bo;
+        bo.width = bo.height = a.texture_size;
+        bo.threads = a.threads;
+        for (const ProgramOutput* o : shown)
+            if (o && !(a.solid && o == shown[0])) bo.outputs.push_back(o->name);
+        if (graph_height) bo.outputs.push_back(graph_height->name);
+        if (!bo.outputs.empty()) {
             auto baked = bake_2d(*program, bo);
-            texture = Texture(baked.at(0).image, *wrap, a.threads);
-            scene.texture = &texture;
+            for (auto& b : baked) {
+                Texture* dst = nullptr;
+                const Texture** slot = nullptr;
+                if (b.output == graph_height) {
+                    height_map = Texture(b.image, *wrap, a.threads);
+                    if (a.bump) scene.height_map = &height_map;
+                }
+                if (b.output == shown[0]) dst = &texture, slot = &scene.texture;
+                for (size_t r = 1; r < shown.size(); ++r) {
+                    if (b.output != shown[r]) continue;
+                    Texture* maps[] = {&normal_map, &roughness_map, &metallic_map, &ao_map, &emissive_map};
+                    const Texture** slots[] = {&scene.normal_map, &scene.roughness_map, &scene.metallic_map,
+                                               &scene.ao_map, &scene.emissive_map};
+                    dst = maps[r - 1], slot = slots[r - 1];
+                }
+                if (!dst) continue;
+                // The renderer reads OpenGL (+Y) normal maps.
+                if (b.output->normal_map && b.output->normal_convention == NormalConvention::DirectX &&
+                    b.image.channels() >= 2)
+                    for (int y = 0; y < b.image.height(); ++y)
+                        for (int x = 0; x < b.image.width(); ++x)
+                            b.image.pixel(x, y)[1] = 1.0f - b.image.pixel(x, y)[1];
+                if (slot == &scene.normal_map && !a.normal_map.empty()) continue;  // the flag's map wins
+                *dst = Texture(b.image, *wrap, a.threads);
+                *slot = dst;
+            }
         }
     }
     if (!a.normal_map.empty()) {
@@ -427,6 +526,17 @@ int run_preview(const PreviewSettings& a, bool quiet, const std::string& max_mem
     // Closed parts' back faces are hidden from an eye (or light) outside them: not drawn.
     const ClosedParts closed = find_closed_parts(mesh);
     scene.closed = &closed;
+
+    // pbr's light from the environment, prefiltered once for every frame (a sphere map is
+    // indexed in the first frame's eye space, as the reflections read it); without one, a
+    // uniform sky of radiance ka.
+    std::unique_ptr<ImageBasedLight> ibl;
+    if (ro.shading == Shading::Pbr) {
+        ibl = env.kind != EnvironmentMap::Kind::None
+                  ? std::make_unique<ImageBasedLight>(env, a.threads)
+                  : std::make_unique<ImageBasedLight>(glm::vec3(static_cast<float>(a.ka)));
+        scene.ibl = ibl.get();
+    }
 
     std::unique_ptr<ShadowMap> shadow_map;
     if (a.shadows) {

@@ -23,6 +23,14 @@ std::optional<BitDepth> bits_depth(int bits) { return bits == 16 ? BitDepth::U16
 
 }  // namespace
 
+const ProgramOutput* find_material_output(const Program& program, std::string_view role) {
+    if (const ProgramOutput* o = program.output(role)) return o;
+    if (role != "albedo") return nullptr;
+    for (const char* alias : {"basecolor", "base_color"})
+        if (const ProgramOutput* o = program.output(alias)) return o;
+    return nullptr;
+}
+
 MaterialImage output_image(const Program& program, const ProgramOutput& output) {
     MaterialImage img;
     img.name = output.name;

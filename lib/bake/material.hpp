@@ -42,6 +42,11 @@ struct MaterialImage {
     bool flip_green = false;
 };
 
+/// The output that plays material role `role` (a material_outputs() name): the output of
+/// that name, and for "albedo" also "basecolor" or "base_color" (glTF's and Unreal's word).
+/// Null when the graph has none.
+const ProgramOutput* find_material_output(const Program& program, std::string_view role);
+
 /// The image of one whole output, with the output's colour space, its "bit_depth" (or its
 /// material name's preferred depth) and its normal-map setting.
 MaterialImage output_image(const Program& program, const ProgramOutput& output);

@@ -73,6 +73,13 @@ public:
                 s.*std::get<std::string P::*>(f.member) = keep ? v.string : resolve(m_path, v.string);
                 return;
             }
+            case K::Name:
+                if (!v.is_string() || v.string.empty() || v.string.find('\0') != std::string::npos) {
+                    error(v.loc, f.key, "must be a non-empty name, got " + v.describe());
+                    return;
+                }
+                s.*std::get<std::string P::*>(f.member) = v.string;
+                return;
             case K::Choice:
                 for (const auto& c : f.choices)
                     if (v.is_string() && v.string == c) {
@@ -186,7 +193,11 @@ const std::vector<SceneField>& scene_fields() {
         {"mesh", "--mesh", K::Mesh, &P::mesh, "sphere, cube, plane, torus or FILE.obj"},
         {"texture", "--texture", K::Path, &P::texture, "Colour texture image (sRGB files are decoded)"},
         {"graph", "--graph", K::Path, &P::graph,
-         "A graph file: its first output, baked (or live with --solid)"},
+         "A graph file: its material outputs by role with --shading pbr, else its first output (or "
+         "--output), "
+         "baked (or live with --solid)"},
+        {"graph_output", "--output", K::Name, &P::graph_output,
+         "The graph output to show (unlit by default) instead of the material"},
         {"solid", "--solid", K::Flag, &P::solid, "Evaluate the graph live at each fragment's 3D position"},
         {"texture_size", "--texture-size", K::Integer, &P::texture_size,
          "Bake size of a --graph 2D texture (default 1024)", 1, 4096},
@@ -210,10 +221,18 @@ const std::vector<SceneField>& scene_fields() {
          "--shading",
          K::Choice,
          &P::shading,
-         "unlit or phong (default phong)",
+         "auto, unlit, phong or pbr (default auto: pbr for a graph with a roughness or metallic output, "
+         "unlit with --output, else phong)",
          0,
          0,
-         {"unlit", "phong"}},
+         {"auto", "unlit", "phong", "pbr"}},
+        {"roughness", "--roughness", K::Number, &P::roughness,
+         "pbr: perceptual roughness where the graph has no roughness output (default 0.5)", 0.0, 1.0},
+        {"metallic", "--metallic", K::Number, &P::metallic,
+         "pbr: metalness where the graph has no metallic output (default 0)", 0.0, 1.0},
+        {"light_intensity", "--light-intensity", K::Number, &P::light_intensity,
+         "pbr: the directional light's strength, what a white diffuse surface facing it reflects (default 1)",
+         0.0, 1e6},
         {"texture_mode",
          "--texture-mode",
          K::Choice,

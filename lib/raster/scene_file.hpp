@@ -7,7 +7,8 @@
 //   its range or choices and its help. The CLI builds its flags from the table, the scene
 //   parser checks fields against it, and "flags override the file" copies exactly the
 //   settings whose flags were given. A field is its flag without the dashes, '-' -> '_'
-//   (`--shadow-res` is "shadow_res"); `-o, --output-path` is "output".
+//   (`--shadow-res` is "shadow_res"); `-o, --output-path` is "output", so `--output` (the
+//   graph output to show) is "graph_output".
 // - A scene file is a JSON object of those fields, all optional. Paths (mesh files,
 //   textures, graphs, maps, the environment, the output) are relative to the folder of the
 //   scene file. Vectors are arrays [x, y, z]; the size is "WxH" or [W, H].
@@ -37,7 +38,9 @@ struct PreviewSettings {
     bool solid = false, shadows = false, no_perspective_correct = false, ground = false;
     std::optional<double> bump, displace;
     double reflect = 0.0;
-    std::string shading = "phong", texture_mode = "modulate", filter = "trilinear", wrap = "repeat";
+    std::string graph_output;
+    double roughness = 0.5, metallic = 0.0, light_intensity = 1.0;
+    std::string shading = "auto", texture_mode = "modulate", filter = "trilinear", wrap = "repeat";
     std::string subdivide_scheme = "midpoint";
     std::string camera_pos, camera_target, light_dir, size;
     double fov = 40.0;
@@ -51,6 +54,7 @@ enum class SceneFieldKind {
     Mesh,            // "sphere", "cube", "plane", "torus" or an OBJ path
     Path,            // a file path
     CubePattern,     // a path with {face}
+    Name,            // a non-empty string kept as it is (a graph output's name)
     Choice,          // one of `choices`
     Flag,            // true or false
     Integer,         // an integer in [min, max]

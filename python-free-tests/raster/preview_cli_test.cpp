@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+
+#include <glm/glm.hpp>
 
 #include "image/image_io.hpp"
 #include "test_util.hpp"
@@ -180,6 +183,125 @@ TEST(PreviewCli, APreviewOverMaxMemoryIsRefusedBeforeAnyWork) {
     EXPECT_TRUE(fs::exists(dir + "/b.png"));
     EXPECT_EQ(texgraph("preview --mesh sphere --size 16x16 --max-memory 12X -o " + dir + "/x.png", &out), 2);
     EXPECT_NE(out.find("--max-memory: expected a size such as 512M"), std::string::npos) << out;
+}
+
+// A graph of constant material outputs: albedo colour, and roughness / metallic when given.
+std::string write_material(const std::string& path, const std::string& albedo, double roughness,
+                           double metallic) {
+    std::ofstream(path) << R"({"texgraph": 1, "nodes": {"c": {"type": "constant", "value": )" << albedo
+                        << R"(}, "r": {"type": "constant", "value": )" << roughness
+                        << R"(}, "m": {"type": "constant", "value": )" << metallic
+                        << R"(}}, "outputs": {"basecolor": {"node": "c", "color_space": "linear"}, )"
+                        << R"("roughness": "r", "metallic": "m"}})";
+    return path;
+}
+
+// The brightest pixel of a pbr preview of `graph` on a sphere, lit by the light alone.
+struct Highlight {
+    float peak[3] = {0, 0, 0};
+    int bright = 0;  // pixels above half the peak's red
+};
+Highlight highlight(const std::string& graph, const std::string& dir, const std::string& extra = "") {
+    std::string out;
+    EXPECT_EQ(
+        texgraph("preview --mesh sphere --graph " + graph + " --texture-size 8 --ka 0 --light-dir 0,0,-1 " +
+                     "--camera-pos 0,0,3.2 --size 64x64 -q " + extra + " -o " + dir + "/h.exr",
+                 &out),
+        0)
+        << out;
+    std::string error;
+    const auto img = read_image(dir + "/h.exr", error);
+    Highlight h;
+    if (!img) {
+        ADD_FAILURE() << error;
+        return h;
+    }
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x)
+            if (img->pixel(x, y)[0] > h.peak[0]) std::copy_n(img->pixel(x, y), 3, h.peak);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) h.bright += img->pixel(x, y)[0] > 0.5f * h.peak[0];
+    return h;
+}
+
+TEST(PreviewCli, PbrRoughnessOutputMakesASharpOrABroadHighlight) {
+    const std::string dir = test::temp_dir();
+    // A roughness output makes a graph a material: pbr is the default shading.
+    const Highlight sharp = highlight(write_material(dir + "/sharp.json", "[0.5, 0.5, 0.5]", 0.1, 1.0), dir);
+    const Highlight broad = highlight(write_material(dir + "/broad.json", "[0.5, 0.5, 0.5]", 1.0, 1.0), dir);
+    // Cook-Torrance's peak F0 / (4 alpha^2): 1250 for alpha 0.01, 0.125 for alpha 1.
+    EXPECT_GT(sharp.peak[0], 100.0f * broad.peak[0]);
+    EXPECT_LT(sharp.bright * 20, broad.bright);
+    // Phong ignores the roughness output.
+    const Highlight phong = highlight(dir + "/sharp.json", dir, "--shading phong");
+    const Highlight phong_broad = highlight(dir + "/broad.json", dir, "--shading phong");
+    EXPECT_EQ(phong.peak[0], phong_broad.peak[0]);
+}
+
+TEST(PreviewCli, PbrMetallicOutputTintsTheHighlightWithTheBaseColour) {
+    const std::string dir = test::temp_dir();
+    const Highlight metal = highlight(write_material(dir + "/metal.json", "[0.9, 0.3, 0.1]", 0.3, 1.0), dir);
+    const Highlight plastic =
+        highlight(write_material(dir + "/plastic.json", "[0.9, 0.3, 0.1]", 0.3, 0.0), dir);
+    // A metal's highlight is F0 = base colour: red over blue as 0.9 / 0.1. A dielectric's is
+    // the white F0 = 0.04 over its diffuse colour.
+    EXPECT_GT(metal.peak[0], 6.0f * metal.peak[2]);
+    EXPECT_LT(plastic.peak[0], 2.5f * plastic.peak[2]);
+    EXPECT_GT(plastic.peak[2], 0.5f * (0.04f / (4 * 0.09f * 0.09f)));
+}
+
+TEST(PreviewCli, OutputPicksTheGraphOutputForTheUnlitView) {
+    const std::string dir = test::temp_dir();
+    std::ofstream(dir + "/two.json") << R"({"texgraph": 1, "nodes": {
+        "a": {"type": "constant", "value": [0.25, 0, 0]}, "b": {"type": "constant", "value": [0, 0.5, 0]}},
+        "outputs": {"a": {"node": "a", "color_space": "linear"}, "b": {"node": "b", "color_space": "linear"}}})";
+    for (const auto& [name, expected] :
+         {std::pair<std::string, glm::vec3>{"a", {0.25f, 0, 0}}, {"b", {0, 0.5f, 0}}}) {
+        std::string out;
+        ASSERT_EQ(texgraph("preview --mesh sphere --graph " + dir + "/two.json --output " + name +
+                               " --texture-size 8 --size 24x24 -q -o " + dir + "/o.exr",
+                           &out),
+                  0)
+            << out;
+        std::string error;
+        const auto img = read_image(dir + "/o.exr", error);
+        ASSERT_TRUE(img) << error;
+        int covered = 0;
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x) {
+                const float* p = img->pixel(x, y);
+                if (p[3] == 0.0f) continue;
+                ++covered;
+                ASSERT_EQ(glm::vec3(p[0], p[1], p[2]), expected) << name << " at " << x << "," << y;
+            }
+        EXPECT_GT(covered, 100);
+    }
+}
+
+TEST(PreviewCli, BadPbrFlagsAreErrorsWithExitCode2) {
+    const std::string dir = test::temp_dir();
+    const std::string g = write_material(dir + "/m.json", "[0.5, 0.5, 0.5]", 0.5, 0.0);
+    const std::string o = " --size 16x16 -o " + dir + "/out.png";
+    const struct {
+        std::string args, message;
+    } cases[] = {
+        {"--mesh sphere --shading glossy" + o, "--shading"},
+        {"--mesh sphere --roughness 1.5" + o, "--roughness"},
+        {"--mesh sphere --metallic=-0.1" + o, "--metallic"},
+        {"--mesh sphere --light-intensity=-1" + o, "--light-intensity"},
+        {"--mesh sphere --output albedo" + o, "--output needs --graph"},
+        {"--mesh sphere --graph " + g + " --output rough" + o, "has no output 'rough'"},
+        {"--mesh sphere --graph " + g + " --output roughness --shading pbr" + o,
+         "--shading pbr shows the whole"},
+        {"--mesh sphere --graph " + g + " --bump 1" + o, "--bump needs --height-map IMG or a height output"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args);
+        std::string out;
+        EXPECT_EQ(texgraph("preview " + c.args, &out), 2) << out;
+        EXPECT_NE(out.find(c.message), std::string::npos) << out;
+        EXPECT_FALSE(fs::exists(dir + "/out.png"));
+    }
 }
 
 }  // namespace

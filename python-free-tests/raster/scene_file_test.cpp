@@ -92,7 +92,8 @@ TEST(SceneFile, ReportsWrongTypesAndValuesWithTheirField) {
         {R"({"wrap": "mirrored"})",
          "field 'wrap' must be one of \"repeat\", \"clamp\", \"mirror\", got \"mirrored\" (did you mean "
          "'mirror'?)"},
-        {R"({"shading": 2})", "field 'shading' must be one of \"unlit\", \"phong\", got 2"},
+        {R"({"shading": 2})",
+         "field 'shading' must be one of \"auto\", \"unlit\", \"phong\", \"pbr\", got 2"},
         {R"({"light_dir": [0, 0, 0]})", "field 'light_dir' must not be the zero vector"},
         {R"({"camera_target": [1, "2", 3]})", "field 'camera_target' must be an array of three numbers"},
         {R"({"camera_target": {"x": 1}})", "field 'camera_target' must be an array of three numbers"},
@@ -130,6 +131,10 @@ TEST(SceneFile, EveryFieldIsItsFlagWithoutDashes) {
         std::string flag = f.flag;
         if (flag.rfind("-o,", 0) == 0) {
             EXPECT_EQ(std::string(f.key), "output");
+            continue;
+        }
+        if (flag == "--output") {  // "output" is -o's, the output path
+            EXPECT_EQ(std::string(f.key), "graph_output");
             continue;
         }
         ASSERT_EQ(flag.rfind("--", 0), 0u);
