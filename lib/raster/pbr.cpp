@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "raster/raster.hpp"
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
+
+using parallel::parallel_chunks;
 
 namespace {
 
