@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Rebakes docs/gallery/ from samples/ (and samples/subgraphs/): each sample's first colour
-# output at 256x256, and a
-# contact sheet docs/gallery/samples.png (five across). Volume samples (samples/*_volume.json)
-# show their middle z slice instead: a 256x256x1 stack bake of the box's central sheet (z in
+# output at 256x256, and a contact sheet docs/gallery/samples.png (four to six across, the
+# last row full where it can be). Volume samples (samples/*_volume.json) show their middle z
+# slice instead: a 256x256x1 stack bake of the box's central sheet (z in
 # [0.49, 0.51]), grey copied into R, G, B. The solid textures (list below) also get
 # NAME_cuts.png: three orthogonal cuts through a 128^3 bake of the unit box (z = 0.5, y = 0.5,
 # x = 0.5), side by side, showing that the pattern runs through the volume. Needs
@@ -64,8 +64,19 @@ for name in marble wood granite clouds; do
   echo "gallery: $out/${name}_cuts.png"
 done
 
-rows=$(( (${#sheet[@]} + 4) / 5 ))
-oiiotool "${sheet[@]}" --mosaic "5x$rows" -o "$out/samples.png"
+# Columns: of 5, 4, 6 and 3 the first that fills the last row, else the one that leaves the
+# fewest cells empty (16 samples: 4x4, not 5x4 with a row of one).
+columns_for() {
+  local n=$1 best=5 empty=99 c
+  for c in 5 4 6 3; do
+    local e=$(( (c - n % c) % c ))
+    if [ "$e" -lt "$empty" ]; then best=$c; empty=$e; fi
+  done
+  echo "$best"
+}
+cols=$(columns_for ${#sheet[@]})
+rows=$(( (${#sheet[@]} + cols - 1) / cols ))
+oiiotool "${sheet[@]}" --mosaic "${cols}x$rows" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 
 # Every sample drawn on a sphere by texgraph preview (128x128, Phong): the solid textures
@@ -81,8 +92,9 @@ for graph in samples/*.json samples/subgraphs/*.json; do
     --size 128x128 -o "$out/${name}_sphere.png" -q
   spheres+=("$out/${name}_sphere.png")
 done
-rows=$(( (${#spheres[@]} + 4) / 5 ))
-oiiotool "${spheres[@]}" --mosaic "5x$rows" -o "$out/samples_on_spheres.png"
+cols=$(columns_for ${#spheres[@]})
+rows=$(( (${#spheres[@]} + cols - 1) / cols ))
+oiiotool "${spheres[@]}" --mosaic "${cols}x$rows" -o "$out/samples_on_spheres.png"
 echo "gallery: ${#spheres[@]} spheres and $out/samples_on_spheres.png"
 
 # The node reference's pictures (docs/nodes.md): each node with its defaults, 96x96, from
