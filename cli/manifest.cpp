@@ -391,19 +391,32 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
 
     // Bake flags.
     {
-        std::vector<std::string> depths = {"8", "16", "half", "float"};
+        // Every list of names comes from the type's own name function, so a manifest takes
+        // exactly what the flags take.
+        const auto names = [](auto name_of, auto... values) {
+            return std::vector<std::string>{name_of(values)...};
+        };
+        const std::vector<std::string> depths =
+            names(bit_depth_name, BitDepth::U8, BitDepth::U16, BitDepth::Half, BitDepth::Float);
         choice_field("bit_depth", a.bit_depth, depths, true);
         std::vector<std::string> profiles;
         for (ExportProfile p : all_profiles()) profiles.push_back(profile_name(p));
         choice_field("profile", a.profile, profiles);
         bool_field("mips", a.mips);
         bool_field("level_files", a.level_files);
-        choice_field("mip_filter", a.mip_filter, {"box", "triangle", "kaiser", "lanczos3"});
+        choice_field("mip_filter", a.mip_filter,
+                     names(mip_filter_name, MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser,
+                           MipFilter::Lanczos3));
         choice_field("mip_mode", a.mip_mode, {"filter", "rebake"});
-        choice_field("wrap", a.wrap, {"repeat", "clamp", "mirror"});
-        choice_field("dds_format", a.dds_format, {"rgba8", "rgba8_srgb", "rgba16f", "r16"});
+        choice_field("wrap", a.wrap,
+                     names(wrap_mode_name, WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror));
+        choice_field("dds_format", a.dds_format,
+                     names(dds_format_name, DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f,
+                           DdsFormat::R16));
         choice_field("volume_format", a.volume.format, {"vdb", "atlas", "stack", "dds"});
-        choice_field("vdb_compression", a.volume.compression, {"none", "zip", "blosc"});
+        choice_field(
+            "vdb_compression", a.volume.compression,
+            names(vdb_compression_name, VdbCompression::None, VdbCompression::Zip, VdbCompression::Blosc));
         bool_field("vdb_half", a.volume.half);
         if (const JsonValue* v = f.get("tile_size")) {
             if (!is_json_integer(*v, 1, 4096))
