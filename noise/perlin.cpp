@@ -118,21 +118,25 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
 
     // Rows and columns run over 0..period inclusive; entry `period` repeats entry 0.
     const int rx = px + 1;
-    m_xy_quad.resize(static_cast<size_t>(rx) * (py + 1));
+    auto tables = std::make_shared<Tables>();
+    auto& xy_quad = tables->xy_quad;
+    auto& z_pair = tables->z_pair;
+    auto& face = tables->face;
+    xy_quad.resize(static_cast<size_t>(rx) * (py + 1));
     for (int Yc = 0; Yc <= py; ++Yc) {
         const int Y = Yc % py, Y1 = (Y + 1) % py;
         for (int Xc = 0; Xc <= px; ++Xc) {
             const int X = Xc % px, X1 = (X + 1) % px;
-            m_xy_quad[static_cast<size_t>(Yc) * rx + Xc] =
+            xy_quad[static_cast<size_t>(Yc) * rx + Xc] =
                 t2(X, Y) | (t2(X1, Y) << 8) | (t2(X, Y1) << 16) | (t2(X1, Y1) << 24);
         }
     }
 
-    m_z_pair.resize(static_cast<size_t>(256) * (pz + 1));
+    z_pair.resize(static_cast<size_t>(256) * (pz + 1));
     for (int Zc = 0; Zc <= pz; ++Zc) {
         const int Z = Zc % pz, Z1 = (Z + 1) % pz;
         for (int t = 0; t < 256; ++t)
-            m_z_pair[static_cast<size_t>(Zc) * 256 + t] =
+            z_pair[static_cast<size_t>(Zc) * 256 + t] =
                 static_cast<uint32_t>(p[t + Z] & 15) | (static_cast<uint32_t>(p[t + Z1] & 15) << 4);
     }
 
@@ -142,16 +146,28 @@ PerlinLattice::PerlinLattice(uint32_t seed, const PerlinParams& params)
     m_face_z = m_has_face ? std::floor(oz) : 0.0f;
     const int Zf = wrap(static_cast<int>(m_face_z), pz);
     m_face_cell = Zf;
-    m_face.resize(static_cast<size_t>(rx) * (py + 1));
+    face.resize(static_cast<size_t>(rx) * (py + 1));
     for (int Yc = 0; Yc <= py; ++Yc) {
         const int Y = Yc % py, Y1 = (Y + 1) % py;
         for (int Xc = 0; Xc <= px; ++Xc) {
             const int X = Xc % px, X1 = (X + 1) % px;
             auto g = [&](int a, int b) { return static_cast<uint32_t>(p[p[p[a] + b] + Zf] & 15); };
-            m_face[static_cast<size_t>(Yc) * rx + Xc] =
+            face[static_cast<size_t>(Yc) * rx + Xc] =
                 g(X, Y) | (g(X1, Y) << 4) | (g(X, Y1) << 8) | (g(X1, Y1) << 12);
         }
     }
+    m_tables = std::move(tables);
+}
+
+PerlinLattice::PerlinLattice(const PerlinLattice& tables, const std::array<float, 3>& offset)
+    : PerlinLattice(tables) {
+    m_params.offset = offset;
+}
+
+bool PerlinLattice::can_share_tables(const std::array<float, 3>& offset) const {
+    const float oz = offset[2];
+    const bool has_face = std::isfinite(oz) && std::fabs(oz) < 1073741824.0f;
+    return has_face == m_has_face && (!has_face || std::floor(oz) == m_face_z);
 }
 
 bool PerlinLattice::planar_fast_path(float z_value) const {

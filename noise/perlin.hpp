@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "noise/simd.hpp"
@@ -69,6 +70,14 @@ public:
     /// cells) disables the 2D fast path.
     PerlinLattice(uint32_t seed, const PerlinParams& params);
 
+    /// `tables`' lattice (seed, periods, frequency) at another offset, sharing its tables:
+    /// for lattices that differ only in their shift (the octaves of a fractal). offset.z
+    /// must be in the same integer cell as tables' (the face plane is shared).
+    PerlinLattice(const PerlinLattice& tables, const std::array<float, 3>& offset);
+
+    /// Whether a lattice at `offset` can share this one's tables.
+    bool can_share_tables(const std::array<float, 3>& offset) const;
+
     /// Bytes of tables a lattice with these periods holds.
     static size_t table_bytes(const std::array<int, 3>& period);
 
@@ -81,9 +90,9 @@ public:
 
     /// Entries per table row: period_x + 1.
     int row() const { return m_params.period[0] + 1; }
-    const uint32_t* xy_quad() const { return m_xy_quad.data(); }
-    const uint32_t* z_pair() const { return m_z_pair.data(); }
-    const uint32_t* face() const { return m_face.data(); }
+    const uint32_t* xy_quad() const { return m_tables->xy_quad.data(); }
+    const uint32_t* z_pair() const { return m_tables->z_pair.data(); }
+    const uint32_t* face() const { return m_tables->face.data(); }
     float face_z() const { return m_face_z; }
     /// The face plane's cell, wrapped into [0, period_z).
     int face_cell() const { return m_face_cell; }
@@ -91,9 +100,10 @@ public:
 private:
     PerlinParams m_params;
     Permutation m_perm;
-    std::vector<uint32_t> m_xy_quad;
-    std::vector<uint32_t> m_z_pair;
-    std::vector<uint32_t> m_face;
+    struct Tables {
+        std::vector<uint32_t> xy_quad, z_pair, face;
+    };
+    std::shared_ptr<const Tables> m_tables;  // read-only once built, shared by offsets
     float m_face_z = 0.0f;
     bool m_has_face = false;
     int m_face_cell = 0;

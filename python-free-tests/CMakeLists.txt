@@ -11,6 +11,7 @@ add_executable(texgraph_tests
   graph/mutation_test.cpp
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp
+  nodes/lattice_lines_test.cpp
   nodes/solid_test.cpp
   nodes/pattern_test.cpp
   nodes/color_test.cpp

@@ -212,7 +212,9 @@ void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<
     // Which domain periods each node is evaluated at: outputs see the unit domain, and
     // coordinate-moving nodes say what their inputs see. Consumers come before producers
     // in reverse topological order, so each node's set is complete when it is visited.
-    if (!m_tileable) return;
+    // Graphs that do not tile need them too: each octave's lattice has its own shift
+    // (nodes/lattice.hpp, lattice_shift); there, past the limit, the remaining periods
+    // share the unit domain's lattice instead of failing.
     constexpr size_t kMaxPeriods = 64;
     auto add = [](std::vector<Period>& set, const Period& p) {
         if (set.size() > kMaxPeriods) return;  // already too many: reported below
@@ -224,7 +226,9 @@ void Compiler::analyse_periods(const std::vector<int>& order, const std::vector<
     for (auto it = order.rbegin(); it != order.rend(); ++it) {
         PendingNode& n = m_nodes[*it];
         if (!used[*it]) continue;
-        if (n.args.periods.size() > kMaxPeriods) {
+        if (n.args.periods.size() > kMaxPeriods && !m_tileable) {
+            n.args.periods.resize(kMaxPeriods);
+        } else if (n.args.periods.size() > kMaxPeriods) {
             error(n.loc, &n, "",
                   "is evaluated at " + std::to_string(n.args.periods.size()) +
                       " different tiling periods (at most " + std::to_string(kMaxPeriods) +

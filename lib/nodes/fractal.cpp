@@ -328,9 +328,15 @@ WarpPlan plan_warp(const NodeArgs& a) {
                 noise::PerlinParams prm;
                 for (int k = 0; k < 3; ++k) prm.frequency[k] = static_cast<float>(w.frequency[k]);
                 prm.period = warp_octave_periods(w, i, d);
+                // Each octave's lattice shifted, as the perlin node's (lattice_shift): else
+                // every octave's displacement vanishes on the tile border together.
+                const double scale = std::pow(w.lacunarity, i);
+                prm.offset =
+                    lattice_shift(component_seed(w.seed, c), {d[0] * scale, d[1] * scale, d[2] * scale});
                 idx[c] = plan.lattices.size();
                 for (size_t j = 0; j < plan.lattices.size(); ++j)
-                    if (plan.lattices[j].first == c && plan.lattices[j].second.period == prm.period)
+                    if (plan.lattices[j].first == c && plan.lattices[j].second.period == prm.period &&
+                        plan.lattices[j].second.offset == prm.offset)
                         idx[c] = j;
                 if (idx[c] == plan.lattices.size()) plan.lattices.push_back({c, prm});
             }
@@ -348,12 +354,10 @@ public:
     explicit DomainWarpNode(const NodeArgs& a)
         : m_input(a.input("input")),
           m_strength(static_cast<float>(a.number("strength"))),
-          m_stretch(static_cast<float>(warp_stretch(a))),
-          m_tileable(a.tileable) {
+          m_stretch(static_cast<float>(warp_stretch(a))) {
         const WarpParams w = warp_params(a);
         WarpPlan plan = plan_warp(a);
-        for (const auto& [c, prm] : plan.lattices)
-            m_lattices.push_back(std::make_unique<noise::PerlinLattice>(component_seed(w.seed, c), prm));
+        for (const auto& [c, prm] : plan.lattices) m_lattices.add(component_seed(w.seed, c), prm);
         m_by_period = std::move(plan.by_period);
         double scale = 1.0, amp = 1.0;
         for (int i = 0; i < w.octaves; ++i, scale *= w.lacunarity, amp *= w.gain) {
@@ -374,7 +378,7 @@ public:
             std::copy_n(src[c], b.n, dst);
             if (c >= axes) continue;
             for (size_t i = 0; i < m_scales.size(); ++i) {
-                const noise::PerlinLattice& lat = *m_lattices[e.octave_lattice[i][c]];
+                const noise::PerlinLattice& lat = m_lattices[e.octave_lattice[i][c]];
                 if (b.z_const)
                     noise::perlin_block_planar(lat, b.x, b.y, b.z_value, b.n, o, m_scales[i]);
                 else
@@ -389,17 +393,15 @@ public:
 
 private:
     const WarpPlan::PeriodEntry& entry_for(const Period& p) const {
-        if (m_tileable)
-            for (const auto& e : m_by_period)
-                if (same_period(e.domain, p)) return e;
+        for (const auto& e : m_by_period)
+            if (same_period(e.domain, p)) return e;
         return m_by_period.front();
     }
 
     InputRef m_input;
     float m_strength;
     float m_stretch;
-    bool m_tileable;
-    std::vector<std::unique_ptr<noise::PerlinLattice>> m_lattices;
+    PerlinLatticeSet m_lattices;
     std::vector<WarpPlan::PeriodEntry> m_by_period;
     std::vector<float> m_scales, m_amps;
 };
@@ -413,7 +415,8 @@ NodeType domain_warp_type() {
         "displacement D is an fBm of Perlin noise (its own seed per axis; x and y only in a 2D "
         "bake). Swirls, folds and flowing distortion of any texture. In a tileable graph the "
         "warp noise's frequency and lacunarity are rounded to integers, so a tiling input stays "
-        "tiling.";
+        "tiling. Each octave's lattice is shifted by a seeded fraction of a cell, as perlin's, so "
+        "the displacement does not vanish along the tile border.";
     t.fields = {
         required_input("input", InputType::Any, "The texture to warp."),
         number_field("strength", 0.1, -16.0, 16.0,
@@ -440,10 +443,10 @@ NodeType domain_warp_type() {
                 return r.error("octaves", "make the warp noise's frequency too high to resolve");
     };
     t.memory_bytes = [](const NodeArgs& a) {
-        size_t bytes = 0;
+        std::vector<std::pair<uint32_t, noise::PerlinParams>> lattices;
         for (const auto& [c, prm] : plan_warp(a).lattices)
-            bytes += noise::PerlinLattice::table_bytes(prm.period);
-        return bytes;
+            lattices.push_back({static_cast<uint32_t>(c), prm});
+        return PerlinLatticeSet::table_bytes(lattices);
     };
     t.bandwidth = [](const NodeArgs& a, double inputs) { return inputs * warp_stretch(a); };
     t.create = [](const NodeArgs& a) { return std::make_unique<DomainWarpNode>(a); };

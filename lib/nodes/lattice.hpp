@@ -3,9 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "graph/eval.hpp"
 #include "graph/node_type.hpp"
+#include "noise/hash.hpp"
 #include "noise/perlin.hpp"
 
 namespace texgraph {
@@ -33,6 +38,71 @@ inline int lattice_period(double cells) {
         if (c % d == 0) return static_cast<int>(d);
     return 1;
 }
+
+/// The seeded shift, in lattice cells, of a lattice noise's lattice at domain period
+/// `domain`. Octaves of a fractal node see domain periods of lacunarity^i; with lacunarity 2
+/// and no shift every octave has a lattice line at p = 0 (the tile border) and on the first
+/// octave's lines, where all of them vanish together (Perlin) or peak together (value noise):
+/// a straight line an artist sees. So every domain period gets its own fraction of a cell in
+/// [0, 1) along x and y, hashed from the seed, the axis and the period: the first octave too
+/// (a node on its own), so that the tile border is no lattice line of any octave and its
+/// rows and columns are like any other. A constant shift keeps a periodic lattice periodic,
+/// and the result is the same in every block and bake. z is not shifted, so 2D bakes stay on
+/// the integer lattice plane that the planar fast paths evaluate.
+inline std::array<float, 3> lattice_shift(uint32_t seed, const Period& domain) {
+    std::array<float, 3> shift{0.0f, 0.0f, 0.0f};
+    for (int k = 0; k < 2; ++k) {
+        // Periods are products of lacunarities: 1/4096 of a period tells octaves apart, and
+        // the rounding absorbs the last bits of how the product was formed.
+        const auto key = static_cast<uint64_t>(std::llround(std::fabs(domain[k]) * 4096.0));
+        const uint64_t h = noise::mix64((uint64_t{seed} << 32) ^ (key << 1) ^ static_cast<uint64_t>(k) ^
+                                        0x9e3779b97f4a7c15ULL);
+        shift[k] = static_cast<float>(h >> 40) * (1.0f / 16777216.0f);  // 24 bits: exact in float
+    }
+    return shift;
+}
+
+/// Perlin lattices of one node, those that differ only in their shift (lattice_shift)
+/// sharing tables: the octaves of a graph that does not tile all have 256-cell periods, and
+/// one set of tables keeps them in cache.
+class PerlinLatticeSet {
+public:
+    /// Adds the lattice of `seed` and `params`; returns its index.
+    size_t add(uint32_t seed, const noise::PerlinParams& params) {
+        for (const Built& b : m_built)
+            if (b.seed == seed && b.lattice->params().period == params.period &&
+                b.lattice->params().frequency == params.frequency &&
+                b.lattice->can_share_tables(params.offset)) {
+                m_built.push_back({seed, std::make_unique<noise::PerlinLattice>(*b.lattice, params.offset)});
+                return m_built.size() - 1;
+            }
+        m_built.push_back({seed, std::make_unique<noise::PerlinLattice>(seed, params)});
+        return m_built.size() - 1;
+    }
+    const noise::PerlinLattice& operator[](size_t i) const { return *m_built[i].lattice; }
+
+    /// The bytes of tables lattices of these (seed, params) hold, shared tables counted once.
+    static size_t table_bytes(const std::vector<std::pair<uint32_t, noise::PerlinParams>>& lattices) {
+        size_t bytes = 0;
+        for (size_t i = 0; i < lattices.size(); ++i) {
+            bool shared = false;
+            for (size_t j = 0; j < i && !shared; ++j)
+                shared = lattices[j].first == lattices[i].first &&
+                         lattices[j].second.period == lattices[i].second.period &&
+                         lattices[j].second.frequency == lattices[i].second.frequency &&
+                         std::floor(lattices[j].second.offset[2]) == std::floor(lattices[i].second.offset[2]);
+            if (!shared) bytes += noise::PerlinLattice::table_bytes(lattices[i].second.period);
+        }
+        return bytes;
+    }
+
+private:
+    struct Built {
+        uint32_t seed;
+        std::unique_ptr<noise::PerlinLattice> lattice;
+    };
+    std::vector<Built> m_built;
+};
 
 /// The frequency a node uses on `axis`: in a tileable graph rounded to whole cells, and with
 /// `even_rows` (2D simplex noise, whose rows repeat in pairs) to an even number in y.

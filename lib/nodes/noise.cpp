@@ -21,19 +21,24 @@ namespace {
 noise::PerlinParams perlin_params(const NodeArgs& a, const Period& domain) {
     noise::PerlinParams p;
     const auto f = a.vector("frequency"), o = a.vector("offset");
+    const auto shift = lattice_shift(static_cast<uint32_t>(a.integer("seed")), domain);
     for (int k = 0; k < 3; ++k) {
         const double fk = a.tileable ? tiling_frequency(f[k]) : f[k];
         // Tiling: the lattice repeats with the domain period; otherwise Perlin's own 256.
         p.period[k] = a.tileable ? lattice_period(fk * domain[k]) : noise::kMaxPeriod;
         p.frequency[k] = static_cast<float>(fk);
-        p.offset[k] = static_cast<float>(o[k]);
+        p.offset[k] = static_cast<float>(o[k]) + shift[k];
     }
     return p;
 }
 
-/// The lattices a perlin node needs: one per distinct lattice period (many domain periods
-/// share one: every octave past 256 cells, for example), and for each domain period the
-/// index of its lattice.
+bool same_lattice(const noise::PerlinParams& a, const noise::PerlinParams& b) {
+    return a.period == b.period && a.offset == b.offset && a.frequency == b.frequency;
+}
+
+/// The lattices a perlin node needs: one per distinct lattice (period and shift; domain
+/// periods the analysis announced twice share one), and for each domain period the index of
+/// its lattice.
 struct LatticePlan {
     std::vector<noise::PerlinParams> lattices;
     std::vector<std::pair<Period, size_t>> by_period;
@@ -47,7 +52,7 @@ LatticePlan plan_lattices(const NodeArgs& a) {
         const noise::PerlinParams prm = perlin_params(a, d);
         size_t index = plan.lattices.size();
         for (size_t i = 0; i < plan.lattices.size(); ++i)
-            if (plan.lattices[i].period == prm.period) index = i;
+            if (same_lattice(plan.lattices[i], prm)) index = i;
         if (index == plan.lattices.size()) plan.lattices.push_back(prm);
         plan.by_period.push_back({d, index});
     }
@@ -59,10 +64,8 @@ public:
     explicit PerlinNode(const NodeArgs& a) {
         const auto seed = static_cast<uint32_t>(a.integer("seed"));
         LatticePlan plan = plan_lattices(a);
-        for (const auto& prm : plan.lattices)
-            m_lattices.push_back(std::make_unique<noise::PerlinLattice>(seed, prm));
+        for (const auto& prm : plan.lattices) m_lattices.add(seed, prm);
         m_by_period = std::move(plan.by_period);
-        m_tileable = a.tileable;
     }
 
     void eval(EvalContext&, const Block& b, const Value& out) const override {
@@ -84,17 +87,16 @@ public:
 
 private:
     const noise::PerlinLattice& lattice_for(const Period& p) const {
-        if (m_tileable)
-            for (const auto& [period, index] : m_by_period)
-                if (same_period(period, p)) return *m_lattices[index];
-        // Not tileable, or a period the analysis did not announce (not reached by the
-        // compiler's graphs): the unit-domain lattice.
-        return *m_lattices[m_by_period.front().second];
+        // Tileable or not, each domain period (each fractal octave) has its own shift.
+        for (const auto& [period, index] : m_by_period)
+            if (same_period(period, p)) return m_lattices[index];
+        // A period the analysis did not announce (not reached by the compiler's graphs): the
+        // unit-domain lattice.
+        return m_lattices[m_by_period.front().second];
     }
 
-    std::vector<std::unique_ptr<noise::PerlinLattice>> m_lattices;
+    PerlinLatticeSet m_lattices;
     std::vector<std::pair<Period, size_t>> m_by_period;
-    bool m_tileable = true;
 };
 
 /// Whether a node is in its 2D form (`dimensions` = "2d": simplex, cellular).
@@ -127,6 +129,7 @@ struct LatticeRule {
     bool has_offset = true;
     bool even_rows = false;  // 2D simplex noise: y periods even
     bool two_d = false;      // x and y only
+    bool shifted = false;    // each octave's lattice shifted (lattice_shift)
 };
 
 /// A hash-based node's lattice fields, read once.
@@ -136,6 +139,7 @@ struct LatticeFields {
     uint32_t seed = 0;
     bool tileable = true;
     bool even_rows = false;
+    bool shifted = false;
 };
 
 LatticeFields read_lattice(const NodeArgs& a, const LatticeRule& rule) {
@@ -149,15 +153,17 @@ LatticeFields read_lattice(const NodeArgs& a, const LatticeRule& rule) {
     l.seed = static_cast<uint32_t>(a.integer("seed"));
     l.tileable = a.tileable;
     l.even_rows = rule.even_rows;
+    l.shifted = rule.shifted;
     return l;
 }
 
 /// The lattice parameters at the domain period `domain`: the periods are the cells across it.
 noise::LatticeParams lattice_at(const LatticeFields& l, const Period& domain) {
     noise::LatticeParams p;
+    const auto shift = l.shifted ? lattice_shift(l.seed, domain) : std::array<float, 3>{};
     for (int k = 0; k < 3; ++k) {
         p.frequency[k] = static_cast<float>(l.frequency[k]);
-        p.offset[k] = l.offset[k];
+        p.offset[k] = l.offset[k] + shift[k];
         p.period[k] = l.tileable ? hash_lattice_period(l.frequency[k] * domain[k], k == 1 && l.even_rows) : 0;
     }
     p.seed = l.seed;
@@ -176,7 +182,7 @@ double max_frequency(const NodeArgs& a, const LatticeRule& rule) {
 /// The rules of each hash-based node.
 LatticeRule simplex_rule(const NodeArgs& a) { return {true, two_dimensional(a), two_dimensional(a)}; }
 LatticeRule cellular_rule(const NodeArgs& a) { return {true, false, two_dimensional(a)}; }
-LatticeRule value_rule(const NodeArgs&) { return {}; }
+LatticeRule value_rule(const NodeArgs&) { return {true, false, false, true}; }
 LatticeRule white_rule(const NodeArgs&) { return {false, false, false}; }
 
 template <LatticeRule (*kRule)(const NodeArgs&)>
@@ -283,23 +289,26 @@ void register_noise_nodes(NodeRegistry& registry) {
     perlin.name = "perlin";
     perlin.group = "noise";
     perlin.description =
-        "Ken Perlin's improved noise (2002) at frequency * p + offset, in [-1, 1]. In a tileable "
-        "graph the lattice period is the frequency, rounded to an integer, so the unit square "
-        "holds whole cells and the texture tiles. A 2D bake is the z = 0 slice of the volume.";
+        "Ken Perlin's improved noise (2002) at frequency * p + offset + shift, in [-1, 1]. In a "
+        "tileable graph the lattice period is the frequency, rounded to an integer, so the unit "
+        "square holds whole cells and the texture tiles. The seed picks the permutation and a "
+        "shift of the lattice by a fraction of a cell in x and y, its own for each fractal "
+        "octave, so that no lattice line falls on the tile border and the octaves' lines never "
+        "coincide. A 2D bake is the z = 0 slice of the volume.";
     perlin.fields = {
         vector_field("frequency", {4, 4, 4}, -4096, 4096,
                      "Lattice cells per unit, a number or per axis [x, y, z]."),
         vector_field("offset", {0, 0, 0}, -1e6, 1e6,
-                     "Added to the lattice coordinates (in cells), a number or [x, y, z]."),
+                     "Added to the lattice coordinates (in cells, beside the seed's shift), a number or "
+                     "[x, y, z]."),
         seed_field(),
     };
     perlin.fixed_output = InputType::Float;
     perlin.check = [](const NodeArgs& a, NodeReporter& r) { check_tiling_frequency(a, r); };
     perlin.memory_bytes = [](const NodeArgs& a) {
-        size_t bytes = 0;
-        for (const auto& prm : plan_lattices(a).lattices)
-            bytes += noise::PerlinLattice::table_bytes(prm.period);
-        return bytes;
+        std::vector<std::pair<uint32_t, noise::PerlinParams>> lattices;
+        for (const auto& prm : plan_lattices(a).lattices) lattices.push_back({0, prm});
+        return PerlinLatticeSet::table_bytes(lattices);
     };
     perlin.bandwidth = [](const NodeArgs& a, double) {
         // Gradient noise has its energy below one cycle per lattice cell.
@@ -353,7 +362,9 @@ void register_noise_nodes(NodeRegistry& registry) {
         "Value (lattice) noise at frequency * p + offset, in [-1, 1] (mean 0): seeded random values "
         "at the integer lattice points, uniform in [-1, 1), blended with Perlin's quintic fade. "
         "Cheaper and blockier than gradient noise. In a tileable graph the lattice repeats with the "
-        "frequency rounded to an integer. A 2D bake is the z = 0 slice of the volume.";
+        "frequency rounded to an integer. As perlin's, the lattice is shifted in x and y by a "
+        "seeded fraction of a cell, its own for each fractal octave. A 2D bake is the z = 0 slice "
+        "of the volume.";
     value.fields = {
         frequency_field(4, 4096, "Lattice cells per unit, a number or per axis [x, y, z]."),
         offset_field(),

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "nodes/lattice.hpp"
 #include "noise/perlin.hpp"
 #include "test_util.hpp"
 
@@ -14,6 +15,13 @@ namespace {
 using test::eval_points;
 
 using Cloud = test::Points;
+
+/// Improved noise of seed 0 at octave scale `scale` of frequency f, as the perlin node
+/// evaluates it: the lattice of each octave shifted by lattice_shift (x and y).
+double octave_noise(double f, double scale, float x, float y, float z) {
+    const auto s = lattice_shift(0, {scale, scale, scale});
+    return noise::improved_noise(f * (scale * x) + s[0], f * (scale * y) + s[1], f * (scale * z));
+}
 
 /// n points uniform in [0, extent)^3.
 Cloud random_cloud(size_t n, float extent, uint32_t seed) {
@@ -37,8 +45,7 @@ TEST(Turbulence, EqualsPerlinsSumOfAbsoluteOctaves) {
         double expect = 0, amp = 1, scale = 1;
         for (int o = 0; o < 5; ++o) {
             const double f = 3.3f;  // the node's frequency, as float
-            expect += amp * std::fabs(noise::improved_noise(f * (scale * c.x[i]), f * (scale * c.y[i]),
-                                                            f * (scale * c.z[i])));
+            expect += amp * std::fabs(octave_noise(f, scale, c.x[i], c.y[i], c.z[i]));
             amp *= 0.5;
             scale *= 2;
         }
@@ -94,7 +101,7 @@ TEST(Ridged, FirstOctaveIsTheSquaredRidge) {
     const Cloud c = random_cloud(256, 4.0f, 5);
     const auto v = eval_points(*p, c.x, c.y, c.z);
     for (size_t i = 0; i < v.size(); ++i) {
-        const double n = noise::improved_noise(3.3f * c.x[i], 3.3f * c.y[i], 3.3f * c.z[i]);
+        const double n = octave_noise(3.3f, 1.0, c.x[i], c.y[i], c.z[i]);
         ASSERT_NEAR(v[i], (1 - std::fabs(n)) * (1 - std::fabs(n)), 2e-5);
     }
 }
@@ -138,8 +145,7 @@ TEST(Billow, EqualsTheSumOfFoldedOctaves) {
         double expect = 0, amp = 1, scale = 1;
         for (int o = 0; o < 4; ++o) {
             const double f = 3.3f;
-            const double n =
-                noise::improved_noise(f * (scale * c.x[i]), f * (scale * c.y[i]), f * (scale * c.z[i]));
+            const double n = octave_noise(f, scale, c.x[i], c.y[i], c.z[i]);
             expect += amp * (2 * std::fabs(n) - 1);
             amp *= 0.5;
             scale *= 2;
@@ -173,7 +179,7 @@ TEST(DomainWarp, ZeroStrengthIsTheInput) {
     EXPECT_EQ(eval_points(*p, c.x, c.y, c.z), c.x);
 }
 
-TEST(DomainWarp, DisplacementIsLinearInStrengthAndVanishesOnTheLattice) {
+TEST(DomainWarp, DisplacementIsLinearInStrengthAndDoesNotVanishOnTheTileBorder) {
     auto weak = test::compile_ok(warp_graph("y", R"(, "strength": 0.05, "frequency": 4, "octaves": 3)"));
     auto strong = test::compile_ok(warp_graph("y", R"(, "strength": 0.2, "frequency": 4, "octaves": 3)"));
     ASSERT_TRUE(weak && strong);
@@ -186,8 +192,10 @@ TEST(DomainWarp, DisplacementIsLinearInStrengthAndVanishesOnTheLattice) {
         sum_sq += double(d1[i]) * d1[i];
     }
     EXPECT_GT(sum_sq / d1.size(), 1e-5);  // it does move the points
-    // Perlin noise is 0 at its lattice points; every octave (lacunarity 2) has a lattice
-    // point wherever the first octave does.
+    // Perlin noise is 0 at its lattice points, and without each octave's lattice shift every
+    // octave (lacunarity 2) would have one wherever the first does: the points on the tile
+    // border's lattice lines (x and y multiples of 1/4) would stay where they are. Shifted,
+    // they move about as much as any point.
     Cloud lattice;
     for (int i = 0; i < 16; ++i)
         for (int j = 0; j < 16; ++j) {
@@ -195,7 +203,9 @@ TEST(DomainWarp, DisplacementIsLinearInStrengthAndVanishesOnTheLattice) {
             lattice.y.push_back(j * 0.25f);
             lattice.z.push_back(0.5f);
         }
-    for (float d : displacement(*strong, lattice, lattice.y)) ASSERT_NEAR(d, 0.0f, 1e-6);
+    double lattice_sq = 0;
+    for (float d : displacement(*strong, lattice, lattice.y)) lattice_sq += double(d) * d;
+    EXPECT_GT(lattice_sq / lattice.size(), 0.25 * 16 * sum_sq / d1.size());
 }
 
 TEST(DomainWarp, AxesGetIndependentDisplacements) {
