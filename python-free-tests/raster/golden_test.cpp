@@ -59,9 +59,10 @@ Image render_case(const std::string& name) {
         e.kind = EnvironmentMap::Kind::Cube;
         std::string error;
         for (int f = 0; f < 6; ++f) {
-            const auto img = read_image(std::string(test::source_dir()) + "/samples/env/sky_" +
-                                            cube_face_name(static_cast<CubeFace>(f)) + ".png",
-                                        error, true);
+            const auto img =
+                read_image(std::string(test::source_dir()) + "/python-free-tests/data/env/faces_" +
+                               cube_face_name(static_cast<CubeFace>(f)) + ".png",
+                           error, true);
             EXPECT_TRUE(img) << error;
             if (img) e.faces[static_cast<size_t>(f)] = Texture(*img, WrapMode::Clamp);
         }
