@@ -44,12 +44,19 @@ add_library(texgraph_nodes STATIC
 )
 target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volume)
 
+# image_io.cpp (OpenImageIO) and vdb.cpp (OpenVDB) are object libraries of their own: their
+# objects go into texgraph_image and texgraph_volume, and into the texgraph command's module
+# (cli/io_module.hpp), position-independent for it.
+add_library(texgraph_image_oiio OBJECT image/image_io.cpp)
+target_link_libraries(texgraph_image_oiio PRIVATE texgraph_options OpenImageIO::OpenImageIO)
+
 add_library(texgraph_image STATIC
   image/color_space.cpp
-  image/image_io.cpp
+  image/image_files.cpp
   image/output_file.cpp
   image/pixel_format.cpp
   image/allocation_guard.cpp
+  $<TARGET_OBJECTS:texgraph_image_oiio>
 )
 target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO::OpenImageIO)
 
@@ -61,10 +68,13 @@ add_library(texgraph_mip STATIC
 target_link_libraries(texgraph_mip PUBLIC texgraph_image TBB::tbb PRIVATE Imath::Imath)
 
 # Volumes: VDB files (vdb.cpp is the only file that includes OpenVDB), atlases, stacks.
+add_library(texgraph_volume_openvdb OBJECT volume/vdb.cpp)
+target_link_libraries(texgraph_volume_openvdb PRIVATE texgraph_options OpenVDB::openvdb TBB::tbb)
 add_library(texgraph_volume STATIC
-  volume/vdb.cpp
+  volume/vdb_files.cpp
   volume/atlas.cpp
   volume/volume_file.cpp
+  $<TARGET_OBJECTS:texgraph_volume_openvdb>
 )
 # OpenVDB's readers (header code, compiled here) load bools and enums straight from the file,
 # so a corrupt file is undefined behaviour inside OpenVDB that texgraph cannot prevent
@@ -72,6 +82,9 @@ add_library(texgraph_volume STATIC
 # two checks in this file only; allocation sizes are bounded (allocation_guard.hpp).
 if(TEXGRAPH_SANITIZE)
   set_source_files_properties(volume/vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=bool;-fno-sanitize=enum")
+endif()
+if(TEXGRAPH_IO_MODULE)
+  set_target_properties(texgraph_image_oiio texgraph_volume_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 target_link_libraries(texgraph_volume PUBLIC texgraph_image
                       PRIVATE texgraph_file OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)

@@ -1,5 +1,6 @@
-// The only translation unit of texgraph that includes OpenVDB (see vdb.hpp). Errors from
-// OpenVDB are caught here and turned into texgraph errors that name the file.
+// The only translation unit of texgraph that includes OpenVDB (see vdb.hpp): the functions of
+// vdb_backend.hpp's table. Errors from OpenVDB are caught here and turned into texgraph errors
+// that name the file.
 
 #include "volume/vdb.hpp"
 
@@ -25,6 +26,7 @@
 #include "image/allocation_guard.hpp"
 #include "image/image_io.hpp"
 #include "parallel/parallel.hpp"
+#include "volume/vdb_backend.hpp"
 
 namespace texgraph {
 
@@ -178,25 +180,6 @@ void densify(const GridT& grid, const CoordBBox& domain, Volume& dst) {
 
 }  // namespace
 
-const char* vdb_compression_name(VdbCompression c) {
-    switch (c) {
-        case VdbCompression::None:
-            return "none";
-        case VdbCompression::Zip:
-            return "zip";
-        case VdbCompression::Blosc:
-            return "blosc";
-    }
-    return "?";
-}
-
-std::optional<VdbCompression> parse_vdb_compression(const std::string& s) {
-    if (s == "none") return VdbCompression::None;
-    if (s == "zip") return VdbCompression::Zip;
-    if (s == "blosc") return VdbCompression::Blosc;
-    return std::nullopt;
-}
-
 struct VdbWriter::Impl {
     VdbWriteOptions options;
     std::vector<VdbGridSpec> specs;
@@ -204,15 +187,17 @@ struct VdbWriter::Impl {
     std::unique_ptr<parallel::Arena> arena;
 };
 
-VdbWriter::VdbWriter(std::vector<VdbGridSpec> grids, VdbWriteOptions options)
-    : m_impl(std::make_unique<Impl>()) {
+namespace {
+
+VdbWriter::Impl* create_writer(std::vector<VdbGridSpec> grids, VdbWriteOptions options) {
     initialise_openvdb();
-    m_impl->options = std::move(options);
-    m_impl->specs = std::move(grids);
-    m_impl->arena = std::make_unique<parallel::Arena>(m_impl->options.threads);
-    const auto transform = bake_transform(m_impl->options);
-    const auto& o = m_impl->options;
-    for (const auto& spec : m_impl->specs) {
+    auto w = std::make_unique<VdbWriter::Impl>();
+    w->options = std::move(options);
+    w->specs = std::move(grids);
+    w->arena = std::make_unique<parallel::Arena>(w->options.threads);
+    const auto transform = bake_transform(w->options);
+    const auto& o = w->options;
+    for (const auto& spec : w->specs) {
         openvdb::GridBase::Ptr g;
         if (spec.channels == 1)
             g = openvdb::FloatGrid::create(0.0f);
@@ -227,25 +212,24 @@ VdbWriter::VdbWriter(std::vector<VdbGridSpec> grids, VdbWriteOptions options)
                       openvdb::StringMetadata(std::to_string(o.width) + "x" + std::to_string(o.height) + "x" +
                                               std::to_string(o.depth)));
         for (const auto& [k, v] : o.metadata) g->insertMeta(k, openvdb::StringMetadata(v));
-        m_impl->grids.push_back(g);
+        w->grids.push_back(g);
     }
+    return w.release();
 }
 
-VdbWriter::~VdbWriter() = default;
+void destroy_writer(VdbWriter::Impl* w) { delete w; }
 
-void VdbWriter::add_slab(size_t grid, const Volume& slab, int z0) {
-    const auto& o = m_impl->options;
-    if (grid >= m_impl->grids.size() || slab.width() != o.width || slab.height() != o.height || z0 < 0 ||
-        z0 + slab.depth() > o.depth || slab.channels() != m_impl->specs[grid].channels)
+void add_slab(VdbWriter::Impl& w, size_t grid, const Volume& slab, int z0) {
+    const auto& o = w.options;
+    if (grid >= w.grids.size() || slab.width() != o.width || slab.height() != o.height || z0 < 0 ||
+        z0 + slab.depth() > o.depth || slab.channels() != w.specs[grid].channels)
         throw std::invalid_argument("VDB slab does not fit its grid");
-    openvdb::GridBase& g = *m_impl->grids[grid];
+    openvdb::GridBase& g = *w.grids[grid];
     if (auto* f = dynamic_cast<openvdb::FloatGrid*>(&g))
-        insert_slab(*f, slab, z0, o.tolerance, *m_impl->arena);
+        insert_slab(*f, slab, z0, o.tolerance, *w.arena);
     else
-        insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, *m_impl->arena);
+        insert_slab(static_cast<openvdb::Vec3SGrid&>(g), slab, z0, o.tolerance, *w.arena);
 }
-
-namespace {
 
 /// OpenVDB writes a random UUID into every file's header (36 characters at byte 21 for file
 /// versions from 222 on), so two writes of the same grids would differ. This replaces it with
@@ -313,13 +297,11 @@ public:
     }
 };
 
-}  // namespace
-
-bool VdbWriter::write(OutputFile& file, const std::string& display_path, std::string& error) {
-    const auto& o = m_impl->options;
+bool write_grids(VdbWriter::Impl& w, OutputFile& file, const std::string& display_path, std::string& error) {
+    const auto& o = w.options;
     try {
         openvdb::GridPtrVec grids;
-        for (auto& g : m_impl->grids) {
+        for (auto& g : w.grids) {
             // Drop leaves left without active voxels, then merge constant leaves into tiles
             // (exact: zero tolerance).
             if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
@@ -360,24 +342,14 @@ bool VdbWriter::write(OutputFile& file, const std::string& display_path, std::st
     return true;
 }
 
-bool VdbWriter::write(const std::string& path, const std::string& display_path, std::string& error) {
-    WriteTransaction files;
-    std::string why;
-    const auto into = [&](OutputFile& file, std::string& err) { return write(file, display_path, err); };
-    if (files.write_with(path, into, why) && files.commit(why)) return true;
-    // Errors of the transaction name `path`; the caller shows `display_path`.
-    error = why.rfind(display_path, 0) == 0 ? why : display_path + ": cannot write the VDB file: " + why;
-    return false;
-}
-
-std::vector<VdbGridStats> VdbWriter::stats() const {
+std::vector<VdbGridStats> grid_stats(const VdbWriter::Impl& w) {
     std::vector<VdbGridStats> s;
-    for (const auto& g : m_impl->grids) s.push_back({g->getName(), g->activeVoxelCount(), g->memUsage()});
+    for (const auto& g : w.grids) s.push_back({g->getName(), g->activeVoxelCount(), g->memUsage()});
     return s;
 }
 
-std::optional<SampledVolume> read_vdb(const std::string& path, const std::string& grid, size_t max_bytes,
-                                      std::string& error) {
+std::optional<SampledVolume> read_vdb_file(const std::string& path, const std::string& grid, size_t max_bytes,
+                                           std::string& error) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) {
         error = path + ": no such file";
@@ -519,5 +491,17 @@ std::optional<SampledVolume> read_vdb(const std::string& path, const std::string
         return std::nullopt;
     }
 }
+
+}  // namespace
+
+const VdbBackend& openvdb_volume_io() {
+    static const VdbBackend table{create_writer, destroy_writer, add_slab,
+                                  write_grids,   grid_stats,     read_vdb_file};
+    return table;
+}
+
+// Programs that link texgraph_volume use OpenVDB directly; the texgraph command defines its
+// own vdb_backend() (cli/io_module.cpp), so that this file is not linked into it.
+const VdbBackend& vdb_backend() { return openvdb_volume_io(); }
 
 }  // namespace texgraph

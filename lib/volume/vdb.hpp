@@ -1,6 +1,7 @@
 #pragma once
 // OpenVDB files. vdb.cpp is the only translation unit of texgraph that includes OpenVDB
-// (its headers are slow to compile); everything else goes through this header.
+// (its headers are slow to compile); everything else goes through this header, whose
+// functions reach vdb.cpp through vdb_backend() (vdb_backend.hpp, vdb_files.cpp).
 //
 // Grids written here follow the voxel convention of docs/architecture.md (lib/bake/): index (i, j, k) maps to
 // the centre of voxel (i, j, k) of the bake, lo + (i + 0.5) * (hi - lo) / n per axis. Every grid is a fog
@@ -71,9 +72,11 @@ public:
     /// Per grid, after the slabs are in (pruned when write() has run).
     std::vector<VdbGridStats> stats() const;
 
-private:
+    /// The grids being built: defined beside OpenVDB (vdb.cpp), opaque everywhere else.
     struct Impl;
-    std::unique_ptr<Impl> m_impl;
+
+private:
+    Impl* m_impl;  // owned; vdb_backend().destroy_writer frees it
 };
 
 /// Reads one grid (`grid`; when empty, 'density' if there is one, else the first by name)
