@@ -16,6 +16,7 @@ option(TEXGRAPH_BUILD_BENCH "Build the benchmarks" ON)
 option(TEXGRAPH_TSAN "Build with ThreadSanitizer (not with TEXGRAPH_SANITIZE)" OFF)
 option(TEXGRAPH_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
 option(TEXGRAPH_STD_THREADS "Run texgraph's parallel loops on std::thread, not oneTBB (implied by TEXGRAPH_TSAN)" OFF)
+option(TEXGRAPH_IO_MODULE "Build the command's image and volume I/O as a module it loads on first use (not with the sanitizers)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -69,6 +70,11 @@ if(TEXGRAPH_TSAN)
 endif()
 if(TEXGRAPH_STD_THREADS)
   target_compile_definitions(texgraph_options INTERFACE TEXGRAPH_STD_THREADS)
+endif()
+# The sanitizer builds keep OpenImageIO and OpenVDB linked into the command: one binary, so
+# that the sanitizers' runtimes see every library from the start.
+if(TEXGRAPH_SANITIZE OR TEXGRAPH_TSAN)
+  set(TEXGRAPH_IO_MODULE OFF)
 endif()
 # The repository root and lib/ are the include roots: "noise/perlin.hpp", "graph/graph.hpp";
 # installed, include/texgraph holds both (and include/ gives <texgraph/texgraph.hpp>).

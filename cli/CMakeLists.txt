@@ -13,7 +13,32 @@ add_executable(texgraph
   cmd_mip.cpp
   cmd_assemble.cpp
   cmd_preview.cpp
+  io_module.cpp
 )
 target_link_libraries(texgraph PRIVATE texgraph_bake texgraph_nodes texgraph_raster texgraph_file CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The binary lands at build/texgraph, as README.md says.
 set_target_properties(texgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Image and volume I/O (OpenImageIO, OpenVDB and the ~250 libraries they load) as a module
+# the command loads on first use (io_module.hpp): build/texgraph-io.so beside build/texgraph,
+# installed as lib/texgraph/texgraph-io.so. The command defines image_io_backend() and
+# vdb_backend() itself (io_module.cpp), so the objects of image_io.cpp and vdb.cpp in
+# texgraph_image and texgraph_volume are never pulled into it, and --as-needed drops the
+# libraries nothing references. It exports texgraph's own symbols (host_exports.list) for the
+# module to use.
+if(TEXGRAPH_IO_MODULE)
+  include(GNUInstallDirs)
+  add_library(texgraph_io_module MODULE io_module_entry.cpp $<TARGET_OBJECTS:texgraph_image_oiio>
+                                        $<TARGET_OBJECTS:texgraph_volume_openvdb>)
+  # Not texgraph_image or the other layers: their code (the temporary-file registry, the
+  # allocation guard's operator new) must be the command's one copy, resolved when loaded.
+  target_link_libraries(texgraph_io_module PRIVATE texgraph_options OpenImageIO::OpenImageIO OpenVDB::openvdb
+                        TBB::tbb)
+  set_target_properties(texgraph_io_module PROPERTIES PREFIX "" OUTPUT_NAME texgraph-io
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  file(RELATIVE_PATH installed_module /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR}/texgraph/texgraph-io.so)
+  target_compile_definitions(texgraph PRIVATE TEXGRAPH_IO_MODULE TEXGRAPH_IO_MODULE_INSTALLED="${installed_module}")
+  target_link_options(texgraph PRIVATE -Wl,--as-needed -Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/host_exports.list)
+  set_property(TARGET texgraph APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host_exports.list)
+  add_dependencies(texgraph texgraph_io_module)
+endif()

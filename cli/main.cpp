@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "io_module.hpp"
 
 namespace {
 
@@ -63,6 +64,13 @@ int main(int argc, char** argv) {
         app.exit(e);
         return kExitBadInput;
     }
+    // The commands that read or write images load that code now, to fail before any work if
+    // it is missing; the others load it only for a graph's image or volume node (io_module.hpp).
+    for (const char* name : {"bake", "batch", "mip", "assemble", "preview"})
+        if (std::string error; app.got_subcommand(name) && !load_io_module(error)) {
+            print_error(error);
+            return kExitFailure;
+        }
     try {
         if (app.got_subcommand("bake")) return bake();
         if (app.got_subcommand("batch")) return batch();

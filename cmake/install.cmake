@@ -16,6 +16,10 @@ set_target_properties(texgraph_library PROPERTIES EXPORT_NAME texgraph)
 if(TARGET texgraph)
   install(TARGETS texgraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+# The command's image and volume I/O module (cli/io_module.hpp), where the command looks for it.
+if(TARGET texgraph_io_module)
+  install(TARGETS texgraph_io_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texgraph)
+endif()
 install(TARGETS ${texgraph_libraries} texgraph_library EXPORT texgraphTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # Headers keep their layout: include/texgraph/graph/program.hpp, include/texgraph/noise/...
