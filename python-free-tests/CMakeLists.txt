@@ -48,12 +48,16 @@ add_executable(texgraph_tests
   cli/write_fault_test.cpp
   cli/info_test.cpp
   cli/summary_test.cpp
+  cli/io_module_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
 target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_nodes texgraph_raster GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(TEXGRAPH_IO_MODULE)
+  set_source_files_properties(cli/io_module_test.cpp PROPERTIES COMPILE_DEFINITIONS TEXGRAPH_IO_MODULE)
+endif()
 # The checkout's absolute paths go to test_util.cpp only (test::source_dir(),
 # test::texgraph_binary()): every other test file then compiles the same in any folder, so
 # ccache shares it between clones.

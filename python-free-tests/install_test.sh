@@ -45,4 +45,10 @@ case "$depends" in *libopenimageio*) ;; *) fail "the package's Depends lacks Ope
 dpkg-deb -x "$deb" "$work/root"
 PATH="$work/root/usr/bin:$PATH" texgraph --version > "$work/version.txt" || fail "the packaged texgraph does not run"
 grep -q "^texgraph " "$work/version.txt" || fail "the packaged texgraph printed: $(cat "$work/version.txt")"
+# The command's image I/O module (cli/io_module.hpp), where the packaged command looks for it.
+if [ -e "$build/texgraph-io.so" ]; then
+  grep -q "\./usr/lib/texgraph/texgraph-io.so$" "$work/deb.list" || fail "the package has no /usr/lib/texgraph/texgraph-io.so"
+  "$work/root/usr/bin/texgraph" bake "$src/samples/marble.json" --size 16 -q -o "$work/deb.png" > "$work/deb-bake.log" 2>&1 ||
+    { cat "$work/deb-bake.log"; fail "the packaged texgraph cannot bake"; }
+fi
 echo "install_test: ok ($(basename "$deb"); Depends: $depends)"
