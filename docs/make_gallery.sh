@@ -136,3 +136,27 @@ done
 oiiotool "$tmp/filter.big.png" "$tmp/rebake.big.png" --mosaic 2x1 -o "$out/mip_filter_vs_rebake.png"
 rm -rf "$tmp"
 echo "gallery: $out/mip_filter_vs_rebake.png"
+
+# docs/preview.md's pictures whose commands it gives (192x192 thumbnails unless it says
+# otherwise); the sample sky is rebaked first (samples/env/make_sky.sh). The two planes
+# (perspective-correct or not) and the bump sphere are drawn by hand and left as they are.
+TEXGRAPH="$tg" samples/env/make_sky.sh > /dev/null
+pv=$out/preview
+tmp=$(mktemp -d)
+"$tg" bake samples/ridged_heightmap.json --output height -o "$tmp/h.png" --quiet
+"$tg" preview --mesh sphere --graph samples/marble.json --size 192x192 -o "$pv/sphere_marble.png" -q
+"$tg" preview --mesh cube --graph samples/wood.json --solid --camera-pos 2.2,1.8,3 --size 192x192 \
+  -o "$pv/cube_solid_wood.png" -q
+"$tg" preview --mesh torus --graph samples/tiles.json --shadows --camera-pos 0,1.9,2.7 --size 192x192 \
+  -o "$pv/torus_shadows.png" -q
+"$tg" preview --mesh sphere --env-cube "samples/env/sky_{face}.png" --reflect 0.85 --size 192x192 \
+  -o "$pv/sphere_env_cube.png" -q
+"$tg" preview --mesh sphere --height-map "$tmp/h.png" --displace 0.15 --shadows --size 192x192 \
+  -o "$pv/sphere_displace.png" -q
+"$tg" preview --mesh torus --graph samples/tiles.json --height-map "$tmp/h.png" --bump 0.01 --shadows \
+  --env-cube "samples/env/sky_{face}.png" --reflect 0.3 --anisotropy 8 --camera-pos 0,2.4,3.9 \
+  --size 256x256 -o "$pv/everything.png" -q
+"$tg" preview --mesh sphere --graph samples/stone_material.json --env-cube "samples/env/sky_{face}.png" \
+  --texture-size 512 --subdivide 1 --light-dir -0.5,-0.6,-1 --size 256x256 -o "$pv/sphere_pbr_stone.png" -q
+rm -rf "$tmp"
+echo "gallery: the pictures of docs/preview.md in $pv/"
