@@ -14,6 +14,7 @@ tg=${TEXGRAPH:-build/texgraph}
 out=docs/gallery
 mkdir -p "$out"
 sheet=()
+declare -A shown  # sample name -> the output its pictures show
 # Sample graphs: samples/*.json and the sub-graph samples (samples/subgraphs/, pictures
 # named subgraphs_NAME.png).
 sample_name() {
@@ -40,6 +41,7 @@ for graph in samples/*.json samples/subgraphs/*.json; do
   done
   [ -n "$first" ] || first=$(ls "$tmp"/*.png | head -n 1)
   cp "$first" "$out/$name.png"
+  shown[$name]=$(basename "$first" .png)
   rm -rf "$tmp"
   sheet+=("$out/$name.png")
   echo "gallery: $out/$name.png"
@@ -79,17 +81,18 @@ rows=$(( (${#sheet[@]} + cols - 1) / cols ))
 oiiotool "${sheet[@]}" --mosaic "${cols}x$rows" -o "$out/samples.png"
 echo "gallery: $out/samples.png"
 
-# Every sample drawn on a sphere by texgraph preview (128x128, Phong): the solid textures
-# evaluated live at each fragment's 3D position (--solid), the others as their first output
-# baked into a texture; then a contact sheet of them, five across.
+# Every sample drawn on a sphere by texgraph preview (128x128, Phong), showing the output its
+# flat picture shows (the first colour output): the solid textures evaluated live at each
+# fragment's 3D position (--solid), the others baked into a texture; then a contact sheet of
+# them, five across.
 spheres=()
 for graph in samples/*.json samples/subgraphs/*.json; do
   name=$(sample_name "$graph")
   [[ "$name" == *_volume ]] && continue
   solid=()
   case "$name" in marble | wood | granite | clouds) solid=(--solid) ;; esac
-  "$tg" preview --mesh sphere --graph "$graph" "${solid[@]}" --shading phong --texture-size 512 \
-    --size 128x128 -o "$out/${name}_sphere.png" -q
+  "$tg" preview --mesh sphere --graph "$graph" --output "${shown[$name]}" "${solid[@]}" --shading phong \
+    --texture-size 512 --size 128x128 -o "$out/${name}_sphere.png" -q
   spheres+=("$out/${name}_sphere.png")
 done
 cols=$(columns_for ${#spheres[@]})
