@@ -17,6 +17,9 @@ namespace texgraph {
 namespace {
 
 namespace fs = std::filesystem;
+
+#ifdef TEXGRAPH_IO_MODULE
+
 using test::contains;
 using test::quote;
 
@@ -47,8 +50,6 @@ fs::path image_graph() {
                          R"(}}, "outputs": {"albedo": "photo"}})");
     return graph;
 }
-
-#ifdef TEXGRAPH_IO_MODULE
 
 TEST(IoModule, CommandsThatWriteNoImageLoadNeitherOpenImageIONorOpenVdb) {
     const std::string graph = quote((kSource / "samples/marble.json").string());
