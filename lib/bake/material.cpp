@@ -15,10 +15,6 @@ int output_index(const Program& program, const ProgramOutput& output) {
     return static_cast<int>(&output - program.outputs().data());
 }
 
-std::optional<BitDepth> output_depth(const ProgramOutput& o) {
-    return o.bit_depth.empty() ? std::nullopt : parse_bit_depth(o.bit_depth);
-}
-
 std::optional<BitDepth> bits_depth(int bits) { return bits == 16 ? BitDepth::U16 : BitDepth::U8; }
 
 }  // namespace
@@ -38,7 +34,7 @@ MaterialImage output_image(const Program& program, const ProgramOutput& output) 
     const int index = output_index(program, output);
     for (int c = 0; c < channel_count(output.type); ++c) img.channels.push_back({index, c, 0.0f, false});
     img.srgb = output.color_space == ColorSpace::Srgb;
-    img.depth = output_depth(output);
+    img.depth = output.bit_depth;
     if (const MaterialOutputInfo* m = material_output_info(output.name))
         img.preferred_depth = bits_depth(m->preferred_bits);
     img.normal_map = output.normal_map;

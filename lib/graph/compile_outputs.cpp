@@ -52,9 +52,9 @@ void Compiler::read_outputs(const JsonValue& root) {
                 } else if (f.key == "bit_depth") {
                     const JsonValue& d = f.value;
                     if (d.is_number() && (d.number == 8 || d.number == 16))
-                        spec.bit_depth = d.number == 8 ? "8" : "16";
+                        spec.bit_depth = d.number == 8 ? BitDepth::U8 : BitDepth::U16;
                     else if (d.is_string() && (d.string == "half" || d.string == "float"))
-                        spec.bit_depth = d.string;
+                        spec.bit_depth = d.string == "half" ? BitDepth::Half : BitDepth::Float;
                     else
                         error(d.loc, nullptr, "",
                               "output '" + m.key +

@@ -228,7 +228,7 @@ private:
         std::string node;
         SourceLoc loc;
         std::optional<ColorSpace> color_space;
-        std::string bit_depth;
+        std::optional<BitDepth> bit_depth;
         std::optional<NormalConvention> normal_convention;
     };
     std::vector<OutputSpec> m_output_specs;

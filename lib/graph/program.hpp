@@ -18,6 +18,7 @@
 #include "graph/json.hpp"
 #include "graph/material.hpp"
 #include "graph/node_type.hpp"
+#include "image/pixel_format.hpp"
 
 namespace texgraph {
 
@@ -78,9 +79,9 @@ struct ProgramOutput {
     InputRef source;
     ColorSpace color_space = ColorSpace::Linear;
     ValueType type = ValueType::Float;
-    /// The output's `"bit_depth"`: "8", "16", "half" or "float" as --bit-depth names them;
-    /// empty when the file gives none (the material name's or the format's default applies).
-    std::string bit_depth;
+    /// The output's `"bit_depth"` (8, 16, "half" or "float"); nullopt when the file gives
+    /// none (the material name's or the format's default applies).
+    std::optional<BitDepth> bit_depth;
     /// Whether the channels hold a normal map (0.5 * n + 0.5): a colour output named
     /// `normal`, or one with "normal_convention". Mips renormalise it; profiles flip it.
     bool normal_map = false;

@@ -70,7 +70,7 @@ TEST(MaterialOutputs, KnownNamesGetTheirColourSpaceAndNormalMapDefaults) {
     EXPECT_EQ(p->output("colour")->color_space, ColorSpace::Srgb);
     EXPECT_FALSE(p->output("colour")->normal_map);
     EXPECT_EQ(p->output("height")->color_space, ColorSpace::Linear);
-    EXPECT_EQ(p->output("height")->bit_depth, "");
+    EXPECT_EQ(p->output("height")->bit_depth, std::nullopt);
     EXPECT_EQ(material_output_info("height")->preferred_bits, 16);
     EXPECT_EQ(material_output_info("roughness")->preferred_bits, 8);
     EXPECT_EQ(material_output_info("wood"), nullptr);
@@ -79,16 +79,17 @@ TEST(MaterialOutputs, KnownNamesGetTheirColourSpaceAndNormalMapDefaults) {
 TEST(MaterialOutputs, OutputObjectTakesBitDepthAndNormalConvention) {
     const auto p = test::compile_ok(graph(R"({
         "normal": {"node": "c", "normal_convention": "directx", "bit_depth": 16},
-        "bump": {"node": "c", "normal_convention": "opengl"},
+        "bump": {"node": "c", "normal_convention": "opengl", "bit_depth": "half"},
         "height": {"node": "f", "bit_depth": "float"},
         "albedo": {"node": "c", "color_space": "linear", "bit_depth": 8}})"));
     ASSERT_TRUE(p);
     EXPECT_EQ(p->output("normal")->normal_convention, NormalConvention::DirectX);
-    EXPECT_EQ(p->output("normal")->bit_depth, "16");
+    EXPECT_EQ(p->output("normal")->bit_depth, BitDepth::U16);
     EXPECT_TRUE(p->output("bump")->normal_map);  // any colour output with a convention is a normal map
-    EXPECT_EQ(p->output("height")->bit_depth, "float");
+    EXPECT_EQ(p->output("bump")->bit_depth, BitDepth::Half);
+    EXPECT_EQ(p->output("height")->bit_depth, BitDepth::Float);
     EXPECT_EQ(p->output("albedo")->color_space, ColorSpace::Linear);  // what the file says wins
-    EXPECT_EQ(p->output("albedo")->bit_depth, "8");
+    EXPECT_EQ(p->output("albedo")->bit_depth, BitDepth::U8);
 }
 
 TEST(MaterialOutputs, ReportsABadBitDepthWithItsLocation) {
