@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/bake_fields.hpp"
 #include "bake/material.hpp"
 #include "bake_volume.hpp"
 #include "report.hpp"
@@ -12,30 +13,9 @@ namespace texgraph::cli {
 
 class GraphCache;
 
-/// Everything `texgraph bake` takes (flags as given; each bake checks them).
-struct BakeArgs {
-    std::string graph;
-    std::string size = "512";
-    std::string output_path;
-    std::string bit_depth;
-    std::vector<std::string> outputs;
-    std::vector<std::string> sets;  // --set NAME=VALUE
-    int threads = 0;
-    int tile_size = 64;
-    bool quiet = false;
-    // Mip pyramids
-    bool mips = false;
-    std::string mip_filter = "box";
-    std::string mip_mode = "filter";
-    std::string wrap;  // default: repeat for tileable graphs, clamp otherwise
-    std::string dds_format;
-    bool level_files = false;
-    std::string max_memory;  // --max-memory, "" for the default
-    std::string region;      // --region x0,y0,x1,y1, "" for the whole image
-    VolumeFlags volume;      // 3D bakes only
-    std::string profile;     // --profile unreal|unity|...
-    std::string report;      // --report PATH: checked against the outputs, written by the caller
-    std::string name;        // --name: {name}, default the graph file's stem
+/// Everything `texgraph bake` takes (lib/bake/bake_fields.hpp: one table of the settings drives
+/// the flags, the manifest fields and bake_command_line), and where its program comes from.
+struct BakeArgs : BakeSettings {
     /// Where compiled graphs come from: null reads and compiles the graph (load_graph).
     GraphCache* graphs = nullptr;
 };

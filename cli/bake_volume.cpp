@@ -126,16 +126,6 @@ struct FileJob {
 
 }  // namespace
 
-std::string VolumeFlags::first_given() const {
-    if (!bounds.empty()) return "--bounds";
-    if (!format.empty()) return "--volume-format";
-    if (!tolerance.empty()) return "--vdb-tolerance";
-    if (!compression.empty()) return "--vdb-compression";
-    if (half) return "--vdb-half";
-    if (slab_depth != 0) return "--slab-depth";
-    return "";
-}
-
 bool is_volume_size(const std::string& size) { return std::count(size.begin(), size.end(), 'x') == 2; }
 
 int run_volume_bake(const VolumeBakeArgs& a, Json& report) {

@@ -19,9 +19,6 @@ struct VolumeFlags {
     std::string compression;  // --vdb-compression none|zip|blosc
     bool half = false;        // --vdb-half
     int slab_depth = 0;       // --slab-depth N
-
-    /// The first of these flags that was given, for "only with a 3D --size" errors.
-    std::string first_given() const;
 };
 
 /// Everything `texgraph bake` parsed, for a 3D bake.

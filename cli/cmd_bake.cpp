@@ -211,8 +211,23 @@ int run_bake_job(const BakeArgs& a, Json& report) {
     }
     if (is_volume_size(a.size))
         return run_volume_bake(
-            {a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet, a.volume, a.mips,
-             a.mip_filter, a.mip_mode, a.wrap, a.dds_format, a.max_memory, *overrides, a.report, a.graphs},
+            {a.graph,
+             a.size,
+             a.output_path,
+             a.bit_depth,
+             a.outputs,
+             a.threads,
+             a.quiet,
+             {a.bounds, a.volume_format, a.vdb_tolerance, a.vdb_compression, a.vdb_half, a.slab_depth},
+             a.mips,
+             a.mip_filter,
+             a.mip_mode,
+             a.wrap,
+             a.dds_format,
+             a.max_memory,
+             *overrides,
+             a.report,
+             a.graphs},
             report);
     int w = 0, h = 0;
     if (!parse_size(a.size, w, h)) {
@@ -220,7 +235,7 @@ int run_bake_job(const BakeArgs& a, Json& report) {
                     "] (e.g. 1024, 2048x1024 or 128x128x128), got '" + a.size + "'");
         return kExitBadInput;
     }
-    if (const std::string flag = a.volume.first_given(); !flag.empty()) {
+    if (const std::string flag = first_given(a, BakeDims::Volume); !flag.empty()) {
         print_error(flag + ": only 3D bakes take it (give --size WxHxD, e.g. 128x128x128)");
         return kExitBadInput;
     }
@@ -632,71 +647,21 @@ int run_bake_job(const BakeArgs& a, Json& report) {
 Run add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     auto* cmd = app.add_subcommand("bake", "Bake a graph's outputs into image files");
-    cmd->add_option("graph", args->graph, "Graph file (JSON)")->required();
-    cmd->add_option("--size", args->size, "Image size W or WxH (default 512), or volume size WxHxD");
-    cmd->add_option("-o,--output-path", args->output_path,
-                    "Output file; {output} is replaced by each output's name. The extension picks the "
-                    "format (.png, .tif, .exr, .jpg, .tga, .hdr, .dds; .vdb for volumes)")
-        ->required();
-    cmd->add_option("--bit-depth", args->bit_depth,
-                    "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
-                    "half in EXR)");
-    cmd->add_option("--output", args->outputs, "Bake only this output (repeatable: --output a --output b)")
-        ->allow_extra_args(false);
-    cmd->add_option("--set", args->sets, kSetFlagHelp)->allow_extra_args(false);
-    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_option(
-           "--tile-size", args->tile_size,
-           "Unit of parallel work: about N^2 pixels, a strip of whole rows (results do not depend on it)")
-        ->check(CLI::Range(1, 4096));
-    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
-    cmd->add_option(
-        "--profile", args->profile,
-        "Export profile: unreal, unity, unity_hdrp, godot, gltf or blender. Writes the engine's set of "
-        "files (packing, normal convention, colour spaces, bit depths, names); -o is then a folder "
-        "(out/) or a pattern with {output}");
-    cmd->add_option("--report", args->report,
-                    "Write a JSON report of the bake (every file: path, bytes, format, size, channels, bit "
-                    "depth, colour space, contents), also when the bake fails");
-    cmd->add_option("--name", args->name,
-                    "The material's name, {name} in -o and in profile file names (default: the graph file's "
-                    "name without extension)");
-    cmd->add_option("--max-memory", args->max_memory,
-                    "Refuse bakes that need more memory than this: 512M, 4G, ... (default: half of this "
-                    "machine's memory)");
-    cmd->add_flag("--mips", args->mips,
-                  "Write each output's mip pyramid: one tiled mipmapped file for .exr/.tif, the full "
-                  "chain for .dds, one file per level (name.mip0.png, ...) otherwise");
-    cmd->add_option("--mip-filter", args->mip_filter, "box, triangle, kaiser or lanczos3 (default box)");
-    cmd->add_option("--mip-mode", args->mip_mode,
-                    "filter (filter each level from the one above) or rebake (evaluate the graph at each "
-                    "level's size with the octaves it can carry) (default filter)");
-    cmd->add_option("--wrap", args->wrap,
-                    "Mip border rule: repeat, clamp or mirror (default repeat for tileable graphs, clamp "
-                    "otherwise)");
-    cmd->add_option("--dds-format", args->dds_format,
-                    "For .dds outputs: rgba8, rgba8_srgb, rgba16f or r16 (default: from the output's "
-                    "channels, colour space and bit depth)");
-    cmd->add_flag("--level-files", args->level_files, "With --mips: one file per level, also for .exr/.tif");
-    cmd->add_option("--region", args->region,
-                    "Bake only pixels x0,y0,x1,y1 (x0 <= x < x1, y0 <= y < y1) of the --size image, for "
-                    "texgraph assemble");
-    auto& vol = args->volume;
-    cmd->add_option("--bounds", vol.bounds,
-                    "3D bakes: the box x0,y0,z0,x1,y1,z1 to bake (default 0,0,0,1,1,1)");
-    cmd->add_option(
-        "--volume-format", vol.format,
-        "3D bakes: vdb (OpenVDB grids), atlas (slices tiled in one image, with a .json sidecar) or "
-        "stack (one image per slice, NAME.z0000.EXT); default: vdb for .vdb, else atlas");
-    cmd->add_option("--vdb-tolerance", vol.tolerance,
-                    "VDB: voxels within this of 0 become inactive background (default 0)");
-    cmd->add_option("--vdb-compression", vol.compression, "VDB: none, zip or blosc (default blosc)");
-    cmd->add_flag("--vdb-half", vol.half, "VDB: store floats as 16-bit halves");
-    cmd->add_option("--slab-depth", vol.slab_depth,
-                    "3D bakes: z slices baked at a time (default: about 64 MiB of voxels; results do not "
-                    "depend on it)")
-        ->check(CLI::Range(1, 65536));
+    BakeSettings& settings = *args;
+    for (const BakeField& f : bake_fields()) {
+        CLI::Option* opt = nullptr;
+        if (const auto* b = std::get_if<bool BakeSettings::*>(&f.member)) {
+            opt = cmd->add_flag(f.flag, settings.*(*b), f.help);
+        } else if (const auto* i = std::get_if<int BakeSettings::*>(&f.member)) {
+            opt = cmd->add_option(f.flag, settings.*(*i), f.help)
+                      ->check(CLI::Range(static_cast<int>(f.min), static_cast<int>(f.max)));
+        } else if (const auto* l = std::get_if<std::vector<std::string> BakeSettings::*>(&f.member)) {
+            opt = cmd->add_option(f.flag, settings.*(*l), f.help)->allow_extra_args(false);
+        } else {
+            opt = cmd->add_option(f.flag, settings.*std::get<std::string BakeSettings::*>(f.member), f.help);
+        }
+        if (f.required) opt->required();
+    }
     return [args] { return run_bake(*args); };
 }
 

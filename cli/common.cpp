@@ -11,6 +11,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bake/bake_fields.hpp"
 #include "file/read_file.hpp"
 #include "graph/subgraph.hpp"
 #include "nodes/nodes.hpp"
@@ -184,9 +185,7 @@ void ProgressBar::update(size_t done, size_t total) {
     std::fflush(stderr);
 }
 
-const char* const kSetFlagHelp =
-    "Set a parameter of the graph: NAME=VALUE (repeatable); seed=N sets the graph seed. VALUE is JSON "
-    "(0.4, true, [1,0.5,0]) or, for enum and string parameters, plain text";
+const char* const kSetFlagHelp = kSetFlagHelpText;
 
 std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<std::string>& values) {
     std::vector<ParameterOverride> out;

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "bake/bake_fields.hpp"
 #include "bake/material.hpp"
 #include "bake/size_text.hpp"
 #include "common.hpp"
@@ -30,13 +31,19 @@ namespace fs = std::filesystem;
 
 constexpr int kMaxTiles = 256;  // per side
 
-/// The fields a job (and "defaults") may have.
-const std::vector<std::string> kJobFields = {
-    "graph",      "name",       "size",          "output",        "outputs",         "set",
-    "grid",       "seed",       "tiles",         "region",        "bit_depth",       "profile",
-    "mips",       "mip_filter", "mip_mode",      "wrap",          "dds_format",      "level_files",
-    "tile_size",  "bounds",     "volume_format", "vdb_tolerance", "vdb_compression", "vdb_half",
-    "slab_depth", "description"};
+/// The fields a job (and "defaults") may have: the bake's settings (bake_fields()) with the
+/// manifest's own ("grid", "seed" and "tiles" after "outputs", "description" last).
+std::vector<std::string> job_fields() {
+    std::vector<std::string> keys;
+    for (const auto& f : bake_fields()) {
+        if (!*f.key) continue;
+        keys.push_back(f.key);
+        if (keys.back() == "outputs") keys.insert(keys.end(), {"grid", "seed", "tiles"});
+    }
+    keys.push_back("description");
+    return keys;
+}
+const std::vector<std::string> kJobFields = job_fields();
 /// Placeholders of "output" that the batch fills in ({output} is the bake's own).
 const std::vector<std::string> kPlaceholders = {"name", "job", "seed", "tile", "tile_x", "tile_y"};
 
@@ -389,74 +396,59 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                         "must be letters, digits, '_', '-' and '.' (at most 128), got \"" + name + "\"");
     }
 
-    // Bake flags.
-    {
-        // Every list of names comes from the type's own name function, so a manifest takes
-        // exactly what the flags take.
-        const auto names = [](auto name_of, auto... values) {
-            return std::vector<std::string>{name_of(values)...};
-        };
-        const std::vector<std::string> depths =
-            names(bit_depth_name, BitDepth::U8, BitDepth::U16, BitDepth::Half, BitDepth::Float);
-        choice_field("bit_depth", a.bit_depth, depths, true);
-        std::vector<std::string> profiles;
-        for (ExportProfile p : all_profiles()) profiles.push_back(profile_name(p));
-        choice_field("profile", a.profile, profiles);
-        bool_field("mips", a.mips);
-        bool_field("level_files", a.level_files);
-        choice_field("mip_filter", a.mip_filter,
-                     names(mip_filter_name, MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser,
-                           MipFilter::Lanczos3));
-        choice_field("mip_mode", a.mip_mode, {"filter", "rebake"});
-        choice_field("wrap", a.wrap,
-                     names(wrap_mode_name, WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror));
-        choice_field("dds_format", a.dds_format,
-                     names(dds_format_name, DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f,
-                           DdsFormat::R16));
-        choice_field("volume_format", a.volume.format, {"vdb", "atlas", "stack", "dds"});
-        choice_field(
-            "vdb_compression", a.volume.compression,
-            names(vdb_compression_name, VdbCompression::None, VdbCompression::Zip, VdbCompression::Blosc));
-        bool_field("vdb_half", a.volume.half);
-        if (const JsonValue* v = f.get("tile_size")) {
-            if (!is_json_integer(*v, 1, 4096))
-                field_error("tile_size", "must be an integer in [1, 4096], got " + v->describe());
-            else
-                a.tile_size = static_cast<int>(v->number);
-        }
-        if (const JsonValue* v = f.get("slab_depth")) {
-            if (!is_json_integer(*v, 1, 65536))
-                field_error("slab_depth", "must be an integer in [1, 65536], got " + v->describe());
-            else
-                a.volume.slab_depth = static_cast<int>(v->number);
-        }
-        if (const JsonValue* v = f.get("vdb_tolerance")) {
-            if (!v->is_number() || v->number < 0)
-                field_error("vdb_tolerance", "must be a number >= 0, got " + v->describe());
-            else
-                a.volume.tolerance = value_json(*v);
-        }
-        if (const JsonValue* v = f.get("bounds")) {
-            bool ok = v->is_array() && v->items.size() == 6;
-            std::string s;
-            for (size_t k = 0; ok && k < 6; ++k) {
-                ok = v->items[k].is_number();
-                s += (k ? "," : "") + value_json(v->items[k]);
+    // The bake's settings of the kinds the table checks (the others have rules of their own, above
+    // and below), then which bakes take them.
+    for (const BakeField& bf : bake_fields()) {
+        const JsonValue* v = *bf.key ? f.get(bf.key) : nullptr;
+        if (!v) continue;
+        const std::string field = bf.key;
+        switch (bf.kind) {
+            case BakeFieldKind::Choice:
+                choice_field(field, a.*std::get<std::string BakeSettings::*>(bf.member), bf.choices,
+                             field == "bit_depth");
+                break;
+            case BakeFieldKind::Flag:
+                bool_field(field, a.*std::get<bool BakeSettings::*>(bf.member));
+                break;
+            case BakeFieldKind::Integer:
+                if (!is_json_integer(*v, bf.min, bf.max))
+                    field_error(field, "must be an integer in [" + format_field_number(bf.min) + ", " +
+                                           format_field_number(bf.max) + "], got " + v->describe());
+                else
+                    a.*std::get<int BakeSettings::*>(bf.member) = static_cast<int>(v->number);
+                break;
+            case BakeFieldKind::Number:
+                if (!v->is_number() || v->number < bf.min)
+                    field_error(field, "must be a number >= " + format_field_number(bf.min) + ", got " +
+                                           v->describe());
+                else
+                    a.*std::get<std::string BakeSettings::*>(bf.member) = value_json(*v);
+                break;
+            case BakeFieldKind::Bounds: {
+                bool ok = v->is_array() && v->items.size() == 6;
+                std::string s;
+                for (size_t k = 0; ok && k < 6; ++k) {
+                    ok = v->items[k].is_number();
+                    s += (k ? "," : "") + value_json(v->items[k]);
+                }
+                if (!ok)
+                    field_error(field, "must be an array of 6 numbers [x0, y0, z0, x1, y1, z1], got " +
+                                           v->describe());
+                else
+                    a.*std::get<std::string BakeSettings::*>(bf.member) = s;
+                break;
             }
-            if (!ok)
-                field_error("bounds",
-                            "must be an array of 6 numbers [x0, y0, z0, x1, y1, z1], got " + v->describe());
-            else
-                a.volume.bounds = s;
+            default:
+                break;
         }
-        const char* volume_only[] = {"bounds",          "volume_format", "vdb_tolerance",
-                                     "vdb_compression", "vdb_half",      "slab_depth"};
-        for (const char* k : volume_only)
-            if (!volume && f.get(k)) field_error(k, "applies to 3D bakes (a \"size\" of WxHxD)");
-        const char* flat_only[] = {"profile", "region", "tiles"};
-        for (const char* k : flat_only)
-            if (volume && f.get(k)) field_error(k, "applies to 2D bakes (a \"size\" of W or WxH)");
     }
+    for (const BakeField& bf : bake_fields())
+        if (!volume && bf.dims == BakeDims::Volume && *bf.key && f.get(bf.key))
+            field_error(bf.key, "applies to 3D bakes (a \"size\" of WxHxD)");
+    for (const BakeField& bf : bake_fields())
+        if (volume && bf.dims == BakeDims::Flat && *bf.key && f.get(bf.key))
+            field_error(bf.key, "applies to 2D bakes (a \"size\" of W or WxH)");
+    if (volume && f.get("tiles")) field_error("tiles", "applies to 2D bakes (a \"size\" of W or WxH)");
 
     // Region or tiles.
     std::vector<std::array<int, 4>> regions;  // empty: the whole image
@@ -767,17 +759,6 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
     }
 }
 
-/// A word for a shell command line, quoted when it needs to be.
-std::string shell_word(const std::string& s) {
-    if (!s.empty() &&
-        s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/=:+@%") ==
-            std::string::npos)
-        return s;
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
 }  // namespace
 
 std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, const OutputNames& output_names,
@@ -786,33 +767,6 @@ std::optional<std::vector<BatchJob>> read_manifest(const std::string& path, cons
     return ManifestReader(path, output_names, parameters, profile_files).read();
 }
 
-std::string bake_command_line(const BatchJob& job) {
-    const BakeArgs& a = job.args;
-    std::string s = "texgraph bake " + shell_word(a.graph) + " --size " + a.size;
-    auto flag = [&](const char* name, const std::string& value, const std::string& unset = "") {
-        if (value != unset) s += std::string(" ") + name + " " + shell_word(value);
-    };
-    flag("--name", a.name);
-    for (const auto& set : a.sets) flag("--set", set);
-    for (const auto& o : a.outputs) flag("--output", o);
-    flag("--region", a.region);
-    flag("--bit-depth", a.bit_depth);
-    flag("--profile", a.profile);
-    if (a.mips) s += " --mips";
-    flag("--mip-filter", a.mip_filter, "box");
-    flag("--mip-mode", a.mip_mode, "filter");
-    flag("--wrap", a.wrap);
-    flag("--dds-format", a.dds_format);
-    if (a.level_files) s += " --level-files";
-    flag("--tile-size", std::to_string(a.tile_size), "64");
-    flag("--bounds", a.volume.bounds);
-    flag("--volume-format", a.volume.format);
-    flag("--vdb-tolerance", a.volume.tolerance);
-    flag("--vdb-compression", a.volume.compression);
-    if (a.volume.half) s += " --vdb-half";
-    flag("--slab-depth", std::to_string(a.volume.slab_depth), "0");
-    s += " -o " + shell_word(a.output_path);
-    return s;
-}
+std::string bake_command_line(const BatchJob& job) { return texgraph::bake_command_line(job.args); }
 
 }  // namespace texgraph::cli
