@@ -8,6 +8,7 @@ add_executable(texgraph_tests
   noise/bomb_test.cpp
   graph/json_test.cpp
   graph/eval_test.cpp
+  graph/node_type_test.cpp
   graph/mutation_test.cpp
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp

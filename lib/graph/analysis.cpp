@@ -143,7 +143,7 @@ void Compiler::infer_types(const std::vector<int>& order) {
                 inputs_typed = false;
                 continue;
             }
-            InputRef& in = n.args.m_inputs[c.field];
+            InputRef& in = n.args.input_ref(c.field);
             in.type = src.output;
             if (c.expects == InputType::Float && src.output == ValueType::Color) {
                 const PendingNode shown = as_written(n, c);
@@ -163,7 +163,7 @@ void Compiler::infer_types(const std::vector<int>& order) {
             n.output = ValueType::Float;
             for (const auto& f : n.type->fields)
                 if (f.kind == FieldKind::Input && f.input_type == InputType::Any &&
-                    n.args.m_inputs[f.name].type == ValueType::Color)
+                    n.args.input_ref(f.name).type == ValueType::Color)
                     n.output = ValueType::Color;
         } else {
             n.output = n.type->fixed_output == InputType::Color ? ValueType::Color : ValueType::Float;
@@ -261,7 +261,7 @@ void Compiler::check_costs(const std::vector<int>& order, const std::vector<bool
                  : 1.0) *
             (n.type->input_evaluations ? n.type->input_evaluations(n.args) : 1.0);
         for (const auto& c : n.connections) evals[m_index[c.target]] += evals[i] * per_input;
-        memory += 3 * kMaxBlock * sizeof(float) * n.args.m_inputs.size();  // constant inputs
+        memory += 3 * kMaxBlock * sizeof(float) * n.args.inputs().size();  // constant inputs
         if (n.type->memory_bytes) memory += n.type->memory_bytes(n.args);
         if (memory > m_options.max_memory) {
             error(

@@ -127,38 +127,16 @@ void Compiler::read_node(const JsonValue::Member& m, int si) {
             n.ok = false;
             continue;
         }
-        set_default(n, spec);
+        n.args.set_default(spec);
     }
     // With a graph seed, a node's seed is derived from it, the node's id and its own seed.
     const FieldSpec* seed = n.type->field("seed");
-    const auto own = n.args.m_numbers.find("seed");
-    if (scope.seed && seed && seed->kind == FieldKind::Integer && own != n.args.m_numbers.end()) {
-        const double d = derive_seed(*scope.seed, n.display_id, static_cast<uint64_t>(own->second[0]));
-        own->second = {d, d, d};
+    std::array<double, 3>* own = n.args.find_numbers("seed");
+    if (scope.seed && seed && seed->kind == FieldKind::Integer && own) {
+        const double d = derive_seed(*scope.seed, n.display_id, static_cast<uint64_t>((*own)[0]));
+        *own = {d, d, d};
     }
     m_nodes.push_back(std::move(n));
-}
-
-void Compiler::set_default(PendingNode& n, const FieldSpec& spec) {
-    switch (spec.kind) {
-        case FieldKind::Input: {
-            InputRef in;
-            in.type = spec.default_channels == 3 ? ValueType::Color : ValueType::Float;
-            for (int c = 0; c < 3; ++c) in.constant[c] = static_cast<float>(spec.default_value[c]);
-            n.args.m_inputs[spec.name] = in;
-            break;
-        }
-        case FieldKind::Enum:
-        case FieldKind::String:
-            n.args.m_choices[spec.name] = spec.default_choice;
-            break;
-        case FieldKind::Stops:
-            n.args.m_stops[spec.name] = spec.default_stops;
-            break;
-        default:
-            n.args.m_numbers[spec.name] = spec.default_value;
-            break;
-    }
 }
 
 void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue& v) {
@@ -173,7 +151,7 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             if (v.is_string()) {
                 n.connections.push_back({spec.name, v.string, v.loc, spec.input_type});
                 in.node = 0;  // resolved later
-                n.args.m_inputs[spec.name] = in;
+                n.args.set_input(spec.name, in);
                 return;
             }
             if (v.is_number()) {
@@ -208,7 +186,7 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 n.ok = false;
                 return;
             }
-            n.args.m_inputs[spec.name] = in;
+            n.args.set_input(spec.name, in);
             return;
         }
         case FieldKind::Number:
@@ -221,12 +199,12 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                            "parameter and write \"$name\")");
             if (!v.is_number() || (integer && v.number != std::floor(v.number)) || !in_range(v.number))
                 return bad("must be " + what + range_text(spec) + ", got " + v.describe());
-            n.args.m_numbers[spec.name] = {v.number, v.number, v.number};
+            n.args.set_numbers(spec.name, {v.number, v.number, v.number});
             return;
         }
         case FieldKind::Bool:
             if (!v.is_bool()) return bad("must be true or false, got " + v.describe());
-            n.args.m_numbers[spec.name] = {v.boolean ? 1.0 : 0.0, 0, 0};
+            n.args.set_numbers(spec.name, {v.boolean ? 1.0 : 0.0, 0, 0});
             return;
         case FieldKind::Enum: {
             if (!v.is_string() ||
@@ -234,7 +212,7 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
                 return bad("must be one of " + quoted_list(spec.choices) + ", got " + v.describe() +
                            (v.is_string() ? did_you_mean(v.string, spec.choices) : ""));
             }
-            n.args.m_choices[spec.name] = v.string;
+            n.args.set_choice(spec.name, v.string);
             return;
         }
         case FieldKind::Vector: {
@@ -263,7 +241,7 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             for (double x : a)
                 if (!in_range(x))
                     return bad("must have components" + range_text(spec) + ", got " + format_field_number(x));
-            n.args.m_numbers[spec.name] = a;
+            n.args.set_numbers(spec.name, a);
             return;
         }
         case FieldKind::Stops: {
@@ -327,13 +305,13 @@ void Compiler::read_field(PendingNode& n, const FieldSpec& spec, const JsonValue
             }
             std::stable_sort(stops.begin(), stops.end(),
                              [](const RampStop& a, const RampStop& b) { return a.position < b.position; });
-            n.args.m_stops[spec.name] = std::move(stops);
+            n.args.set_stops(spec.name, std::move(stops));
             return;
         }
         case FieldKind::String:
             if (!v.is_string()) return bad("must be a string, got " + v.describe());
             if (v.string.empty()) return bad("must not be empty");
-            n.args.m_choices[spec.name] = v.string;
+            n.args.set_choice(spec.name, v.string);
             return;
     }
 }

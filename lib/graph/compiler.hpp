@@ -195,7 +195,6 @@ private:
     void read_nodes(int scope);
     void read_node(const JsonValue::Member& m, int scope);
     void read_field(PendingNode& n, const FieldSpec& spec, const JsonValue& v);
-    void set_default(PendingNode& n, const FieldSpec& spec);
 
     // subgraph.cpp: a sub-graph node's file read into a new scope and its nodes inlined;
     // the scope's "inputs" become nodes of graph_input_type().

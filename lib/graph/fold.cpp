@@ -32,7 +32,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
             // An input is what it is given: a constant, or a node whose type is the input's
             // (only a float connected to a colour input needs the node, to broadcast it).
             if (n.connections.empty()) {
-                folded[i] = n.args.m_inputs.begin()->second.constant;
+                folded[i] = n.args.inputs().begin()->second.constant;
                 continue;
             }
             const int src = m_index[n.connections.front().target];
@@ -47,7 +47,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
         std::vector<int> node_inputs;
         for (const auto& c : n.connections) {
             const int src = m_index[c.target];
-            InputRef& in = n.args.m_inputs[c.field];
+            InputRef& in = n.args.input_ref(c.field);
             in.type = m_nodes[src].output;
             if (folded[src]) {
                 in.node = -1;
@@ -58,7 +58,7 @@ void Compiler::build(const std::vector<int>& order, const std::vector<bool>& use
                 node_inputs.push_back(in.node);
             }
         }
-        for (auto& [name, in] : n.args.m_inputs)
+        for (auto& [name, in] : n.args.inputs())
             if (in.is_constant()) in.constant_planes = constant_block(in.constant);
 
         ProgramNode pn;

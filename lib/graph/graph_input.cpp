@@ -34,7 +34,7 @@ const NodeType& graph_input_type(ValueType t) {
         type.fixed_output = v == ValueType::Color ? InputType::Color : InputType::Float;
         type.coordinate_free = true;
         type.create = [](const NodeArgs& args) -> std::unique_ptr<NodeImpl> {
-            return std::make_unique<GraphInputImpl>(args.m_inputs.begin()->second);
+            return std::make_unique<GraphInputImpl>(args.inputs().begin()->second);
         };
         return type;
     };

@@ -66,10 +66,104 @@ const FieldSpec* NodeType::field(const std::string& n) const {
     return nullptr;
 }
 
+namespace {
+
+[[noreturn]] void undeclared(const NodeArgs& a, const char* kinds, const std::string& name) {
+    throw std::logic_error((a.node_id.empty() ? std::string() : "node '" + a.node_id + "': ") +
+                           "reads field '" + name + "', which its type does not declare as " + kinds);
+}
+
+/// A reporter that keeps nothing: the registration check runs `check` for its reads only.
+class DiscardReporter : public NodeReporter {
+public:
+    void error(const std::string&, const std::string&) override {}
+    void warning(const std::string&, const std::string&) override {}
+};
+
+/// Runs the type's functions once on its defaults, so that a read of an undeclared field
+/// throws here. `load` is not run (it reads files), nor `create` where the type has one
+/// (the node would be built without what `load` returns).
+void check_field_reads(const NodeType& type) {
+    NodeArgs a;
+    for (const auto& f : type.fields) a.set_default(f);
+    a.periods = {Period{1.0, 1.0, 1.0}};
+    DiscardReporter reporter;
+    if (type.output_type) type.output_type(a);
+    if (type.check) type.check(a, reporter);
+    if (type.input_periods) type.input_periods(a, Period{1.0, 1.0, 1.0});
+    if (type.input_evaluations) type.input_evaluations(a);
+    if (type.bandwidth) type.bandwidth(a, 1.0);
+    if (type.memory_bytes) type.memory_bytes(a);
+    if (type.input_files) type.input_files(a);
+    if (type.create && !type.load) type.create(a);
+}
+
+}  // namespace
+
+const std::array<double, 3>& NodeArgs::numbers(const std::string& name) const {
+    const auto it = m_numbers.find(name);
+    if (it == m_numbers.end()) undeclared(*this, "a number, integer, bool or vector", name);
+    return it->second;
+}
+
+const std::string& NodeArgs::choice(const std::string& name) const {
+    const auto it = m_choices.find(name);
+    if (it == m_choices.end()) undeclared(*this, "an enum or string", name);
+    return it->second;
+}
+
+const std::vector<RampStop>& NodeArgs::stops(const std::string& name) const {
+    const auto it = m_stops.find(name);
+    if (it == m_stops.end()) undeclared(*this, "stops", name);
+    return it->second;
+}
+
+const InputRef& NodeArgs::input(const std::string& name) const {
+    const auto it = m_inputs.find(name);
+    if (it == m_inputs.end()) undeclared(*this, "an input", name);
+    return it->second;
+}
+
+bool NodeArgs::has(const std::string& name) const {
+    return m_numbers.count(name) || m_choices.count(name) || m_stops.count(name) || m_inputs.count(name);
+}
+
+std::array<double, 3>* NodeArgs::find_numbers(const std::string& name) {
+    const auto it = m_numbers.find(name);
+    return it == m_numbers.end() ? nullptr : &it->second;
+}
+
+void NodeArgs::set_default(const FieldSpec& spec) {
+    switch (spec.kind) {
+        case FieldKind::Input: {
+            InputRef in;
+            in.type = spec.default_channels == 3 ? ValueType::Color : ValueType::Float;
+            for (int c = 0; c < 3; ++c) in.constant[c] = static_cast<float>(spec.default_value[c]);
+            m_inputs[spec.name] = in;
+            break;
+        }
+        case FieldKind::Enum:
+        case FieldKind::String:
+            m_choices[spec.name] = spec.default_choice;
+            break;
+        case FieldKind::Stops:
+            m_stops[spec.name] = spec.default_stops;
+            break;
+        default:
+            m_numbers[spec.name] = spec.default_value;
+            break;
+    }
+}
+
 void NodeRegistry::add(NodeType type) {
     const std::string name = type.name;
-    if (!m_types.emplace(name, std::move(type)).second)
-        throw std::logic_error("node type registered twice: " + name);
+    if (m_types.count(name)) throw std::logic_error("node type registered twice: " + name);
+    try {
+        check_field_reads(type);
+    } catch (const std::logic_error& e) {
+        throw std::logic_error("node type '" + name + "': " + e.what());
+    }
+    m_types.emplace(name, std::move(type));
 }
 
 const NodeType* NodeRegistry::find(const std::string& name) const {

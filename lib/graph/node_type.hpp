@@ -54,17 +54,27 @@ struct FieldSpec {
     double max = std::numeric_limits<double>::infinity();
 };
 
-/// Field values of one node after validation, given to the kernel factory.
+/// Field values of one node after validation, given to the kernel factory and the other
+/// functions of its NodeType. The compiler sets every declared field (its value or its
+/// default), so a read of a name the type does not declare, or declares as another kind, is a
+/// programming error: the accessors throw std::logic_error naming the field. NodeRegistry::add
+/// runs a type's functions once on its defaults, so such a slip fails when the type is
+/// registered (or, on a path the defaults do not take, the first time a node is built).
 class NodeArgs {
 public:
-    double number(const std::string& name) const { return m_numbers.at(name)[0]; }
-    int integer(const std::string& name) const { return static_cast<int>(m_numbers.at(name)[0]); }
-    bool flag(const std::string& name) const { return m_numbers.at(name)[0] != 0.0; }
-    std::array<double, 3> vector(const std::string& name) const { return m_numbers.at(name); }
-    const std::string& choice(const std::string& name) const { return m_choices.at(name); }
-    const std::vector<RampStop>& stops(const std::string& name) const { return m_stops.at(name); }
-    const InputRef& input(const std::string& name) const { return m_inputs.at(name); }
-    const std::string& string(const std::string& name) const { return m_choices.at(name); }
+    /// Number, Integer, Bool and Vector fields.
+    double number(const std::string& name) const { return numbers(name)[0]; }
+    int integer(const std::string& name) const { return static_cast<int>(numbers(name)[0]); }
+    bool flag(const std::string& name) const { return numbers(name)[0] != 0.0; }
+    std::array<double, 3> vector(const std::string& name) const { return numbers(name); }
+    /// Enum and String fields.
+    const std::string& choice(const std::string& name) const;
+    const std::string& string(const std::string& name) const { return choice(name); }
+    const std::vector<RampStop>& stops(const std::string& name) const;
+    const InputRef& input(const std::string& name) const;
+    /// Whether the node's type declares a field of this name (of any kind), for code shared
+    /// by types that differ in their fields.
+    bool has(const std::string& name) const;
 
     bool tileable = true;  // the graph's "tileable"
     std::string node_id;
@@ -81,7 +91,24 @@ public:
     /// What NodeType::load returned, for `memory_bytes` and `create`.
     std::shared_ptr<const void> resource;
 
-    // Filled by the compiler.
+    // Set by the compiler (and by NodeRegistry::add for its check).
+    /// The field's default value.
+    void set_default(const FieldSpec& spec);
+    void set_numbers(const std::string& name, const std::array<double, 3>& v) { m_numbers[name] = v; }
+    void set_choice(const std::string& name, const std::string& v) { m_choices[name] = v; }
+    void set_stops(const std::string& name, std::vector<RampStop> v) { m_stops[name] = std::move(v); }
+    void set_input(const std::string& name, const InputRef& v) { m_inputs[name] = v; }
+    /// The Number, Integer, Bool or Vector field's value, or null when it is not set.
+    std::array<double, 3>* find_numbers(const std::string& name);
+    /// The Input field's value, to resolve its connection (inserted when not set).
+    InputRef& input_ref(const std::string& name) { return m_inputs[name]; }
+    /// Every Input field's value, by name.
+    const std::map<std::string, InputRef>& inputs() const { return m_inputs; }
+    std::map<std::string, InputRef>& inputs() { return m_inputs; }
+
+private:
+    const std::array<double, 3>& numbers(const std::string& name) const;
+
     std::map<std::string, std::array<double, 3>> m_numbers;
     std::map<std::string, std::string> m_choices;  // Enum and String fields
     std::map<std::string, std::vector<RampStop>> m_stops;
@@ -159,7 +186,10 @@ struct NodeType {
 
 class NodeRegistry {
 public:
-    /// Adds a type; throws std::logic_error on a duplicate name (a programming error).
+    /// Adds a type. Throws std::logic_error on a programming error: a duplicate name, or a
+    /// function of the type (output_type, check, input_periods, input_evaluations, bandwidth,
+    /// memory_bytes, input_files and, for types without `load`, create), run once on the
+    /// fields' defaults, reading a field the type does not declare.
     void add(NodeType type);
     const NodeType* find(const std::string& name) const;
     /// Sorted by group, then name.

@@ -212,14 +212,14 @@ void Compiler::add_inputs(int si) {
             const std::string& w = d.default_value.string;
             n.connections.push_back({"default", connection_target(scope.prefix, w), d.default_value.loc,
                                      d.type == ValueType::Color ? InputType::Color : InputType::Float, w});
-            n.args.m_inputs["default"] = InputRef{};
+            n.args.set_input("default", InputRef{});
         } else {
             InputRef in;
             in.type = d.default_value.is_number() ? ValueType::Float : ValueType::Color;
             for (int c = 0; c < 3; ++c)
                 in.constant[c] = static_cast<float>(
                     d.default_value.is_number() ? d.default_value.number : d.default_value.items[c].number);
-            n.args.m_inputs[d.name] = in;
+            n.args.set_input(d.name, in);
         }
         n.id = id;
         n.display_id = d.name;

@@ -98,10 +98,7 @@ private:
 };
 
 /// Whether a node is in its 2D form (`dimensions` = "2d": simplex, cellular).
-bool two_dimensional(const NodeArgs& a) {
-    const auto it = a.m_choices.find("dimensions");
-    return it != a.m_choices.end() && it->second == "2d";
-}
+bool two_dimensional(const NodeArgs& a) { return a.has("dimensions") && a.choice("dimensions") == "2d"; }
 
 // --- Hash-based noises: simplex, value, cellular, white_noise ------------------------------
 

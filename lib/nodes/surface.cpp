@@ -88,7 +88,7 @@ void gradient(EvalContext& ctx, const InputRef& height, const Block& b, float d,
 /// normal-map convention.
 struct SlopeSettings {
     explicit SlopeSettings(const NodeArgs& a)
-        : height(a.input(a.m_inputs.count("height") ? "height" : "input")),
+        : height(a.input(a.has("height") ? "height" : "input")),
           strength(static_cast<float>(a.number("strength"))),
           distance(static_cast<float>(a.number("distance"))),
           sobel(a.choice("method") == "sobel"),
