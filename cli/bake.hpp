@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "bake/bake_fields.hpp"
+#include "bake/bake_plan.hpp"
 #include "bake/material.hpp"
 #include "bake_volume.hpp"
 #include "report.hpp"
@@ -30,10 +31,6 @@ int run_bake_job(const BakeArgs& args, Json& report);
 /// "files" (empty unless it succeeded). An exception from the bake is a failed job with its
 /// message, exit code 1. Returns the exit code.
 int run_reported_job(const BakeArgs& args, Json& job);
-
-/// The extension of the files a profile writes into a folder (-o out/): ".dds" with --mips
-/// (and without --level-files) where the engine imports a DDS's mip chain, else ".png".
-std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files);
 
 /// "r=ao g=roughness b=metallic a=1-roughness" ("gray=height" for one channel): what each
 /// channel of an image holds, as files' `texgraph:channels` and the summary lines say.

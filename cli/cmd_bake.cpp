@@ -14,6 +14,7 @@
 
 #include "bake.hpp"
 #include "bake/bake.hpp"
+#include "bake/bake_plan.hpp"
 #include "bake/material.hpp"
 #include "bake/size_text.hpp"
 #include "bake_volume.hpp"
@@ -30,15 +31,6 @@ namespace texgraph::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// "N" or "WxH".
-bool parse_size(const std::string& s, int& w, int& h) {
-    const std::vector<int> sides = parse_sides(s);
-    if (sides.empty() || sides.size() > 2) return false;
-    w = sides[0];
-    h = sides.back();
-    return true;
-}
 
 /// The images a bake without a profile writes: the outputs and packed images named by
 /// --output, or every output and packed image when -o has {output}, or else the first
@@ -120,32 +112,7 @@ Json channel_json(const Program& program, const MaterialImage& img) {
     return channels;
 }
 
-std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files) {
-    return mips && !level_files && profile_imports_mip_chain(p) ? ".dds" : ".png";
-}
-
 namespace {
-
-/// With --profile and --mips: false, after saying what to write instead, where the pyramid
-/// would go into one file per level, which no engine imports.
-bool check_profile_mips(ExportProfile p, const std::string& pattern) {
-    if (mip_container(pattern, false) != MipContainer::LevelFiles) return true;
-    const std::string engine = profile_engine_name(p);
-    const std::string what =
-        "--profile " + std::string(profile_name(p)) + " --mips: " + fs::path(pattern).extension().string() +
-        " files hold one mip level each (NAME.mip0, NAME.mip1, ...), which " + engine + " does not import";
-    if (p == ExportProfile::Gltf)
-        print_error(what +
-                    ": glTF images are PNG or JPEG without levels and viewers make their own; drop --mips");
-    else if (!profile_imports_mip_chain(p))
-        print_error(what + ": " + engine + " makes the levels from the image itself; drop --mips");
-    else
-        print_error(
-            what +
-            ": write DDS files with the whole chain (-o DIR/, or -o DIR/{output}.dds), or drop --mips (" +
-            engine + " then makes the levels on import)");
-    return false;
-}
 
 int run_bake(const BakeArgs& a) {
     if (is_volume_size(a.size) && (!a.profile.empty() || !a.name.empty())) {
@@ -229,85 +196,18 @@ int run_bake_job(const BakeArgs& a, Json& report) {
              a.report,
              a.graphs},
             report);
-    int w = 0, h = 0;
-    if (!parse_size(a.size, w, h)) {
-        print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
-                    "] (e.g. 1024, 2048x1024 or 128x128x128), got '" + a.size + "'");
+    std::string plan_error;
+    const auto plan = plan_flat_bake(a, plan_error);
+    if (!plan) {
+        print_error(plan_error);
         return kExitBadInput;
     }
-    if (const std::string flag = first_given(a, BakeDims::Volume); !flag.empty()) {
-        print_error(flag + ": only 3D bakes take it (give --size WxHxD, e.g. 128x128x128)");
-        return kExitBadInput;
-    }
-    // A region bakes part of the w x h grid: from here on w x h is the size of its images.
-    std::array<int, 4> region{0, 0, w, h};
-    if (!a.region.empty()) {
-        if (!parse_region(a.region, w, h, region)) {
-            print_error("--region: expected x0,y0,x1,y1 with 0 <= x0 < x1 <= " + std::to_string(w) +
-                        " and 0 <= y0 < y1 <= " + std::to_string(h) + " (pixels of the --size image), got '" +
-                        a.region + "'");
-            return kExitBadInput;
-        }
-        if (a.mips) {
-            print_error(
-                "--region: a region has no mip pyramid of its own; assemble the regions "
-                "(texgraph assemble), then make the pyramid (texgraph mip)");
-            return kExitBadInput;
-        }
-        if (is_dds_path(a.output_path)) {
-            print_error(
-                "--region: write regions as .exr, .tif or .png (they carry their place for texgraph "
-                "assemble), not .dds");
-            return kExitBadInput;
-        }
-    }
-    const int full_w = w, full_h = h;
-    w = region[2] - region[0];
-    h = region[3] - region[1];
-    if (fs::path(a.output_path).extension() == ".vdb") {
-        print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
-        return kExitBadInput;
-    }
-    std::optional<ExportProfile> profile;
-    if (!a.profile.empty()) {
-        profile = parse_profile(a.profile);
-        if (!profile) {
-            std::string all;
-            for (ExportProfile p : all_profiles())
-                all += (all.empty() ? "" : ", ") + std::string(profile_name(p));
-            print_error("--profile: expected one of " + all + ", got '" + a.profile + "'");
-            return kExitBadInput;
-        }
-        if (!a.outputs.empty()) {
-            print_error("--output and --profile do not combine: a profile decides the files it writes");
-            return kExitBadInput;
-        }
-    }
-    // {name}: the material's name in file names (--name, or the graph file's stem).
-    const std::string name = a.name.empty() ? fs::path(a.graph).stem().string() : a.name;
-    if (name.empty() || name.size() > 128 ||
-        name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
-            std::string::npos) {
-        print_error("--name: use letters, digits, '_', '-' and '.' (at most 128), got '" + name + "'");
-        return kExitBadInput;
-    }
-    // With a profile, -o is a folder (the profile's file names in it, as PNG) or a pattern
-    // whose {output} becomes each file's name.
-    std::string pattern = replace_all(a.output_path, "{name}", name);
-    if (profile && pattern.find("{output}") == std::string::npos) {
-        std::error_code ec;
-        if (pattern.empty() || (pattern.back() != '/' && !fs::is_directory(pattern, ec))) {
-            print_error(
-                "-o: --profile writes several files: give a folder (-o out/) or a pattern with {output} "
-                "(-o out/{output}.tga), got '" +
-                a.output_path + "'");
-            return kExitBadInput;
-        }
-        pattern =
-            (fs::path(pattern) / ("{output}" + profile_folder_extension(*profile, a.mips, a.level_files)))
-                .string();
-    }
-    if (profile && a.mips && !a.level_files && !check_profile_mips(*profile, pattern)) return kExitBadInput;
+    // A region bakes part of the full_w x full_h grid; w x h is the size of its images.
+    const int full_w = plan->full_width, full_h = plan->full_height, w = plan->width, h = plan->height;
+    const std::array<int, 4> region = plan->region.value_or(std::array<int, 4>{0, 0, full_w, full_h});
+    const std::optional<ExportProfile> profile = plan->profile;
+    const std::string& name = plan->name;
+    const std::string& pattern = plan->pattern;
     report["name"] = name;
     if (profile) report["profile"] = profile_name(*profile);
 

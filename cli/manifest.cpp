@@ -389,9 +389,7 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
     // Name: {name}, default the graph file's name without extension.
     std::string name = fs::path(graph).stem().string();
     if (string_field("name", name)) {
-        if (name.empty() || name.size() > 128 ||
-            name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
-                std::string::npos)
+        if (!is_material_name(name))
             field_error("name",
                         "must be letters, digits, '_', '-' and '.' (at most 128), got \"" + name + "\"");
     }

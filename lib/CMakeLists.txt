@@ -79,6 +79,7 @@ target_link_libraries(texgraph_volume PUBLIC texgraph_image
 add_library(texgraph_bake STATIC
   bake/bake.cpp
   bake/bake_fields.cpp
+  bake/bake_plan.cpp
   bake/material.cpp
   bake/size_text.cpp
 )

@@ -20,6 +20,7 @@ add_executable(texgraph_tests
   bake/soak_test.cpp
   bake/material_test.cpp
   bake/bake_fields_test.cpp
+  bake/bake_plan_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
   image/output_file_test.cpp
