@@ -343,17 +343,10 @@ void ManifestReader::expand(const Fields& f, size_t source, SourceLoc loc) {
                 ok = ok && e.is_number() && e.integral;
             }
         } else if (v->is_string()) {
-            std::string t = v->string;
-            size_t p = 0;
-            while (ok) {
-                const size_t x = t.find('x', p);
-                const std::string part = t.substr(p, x == std::string::npos ? std::string::npos : x - p);
-                ok = !part.empty() && part.size() <= 6 &&
-                     part.find_first_not_of("0123456789") == std::string::npos;
-                if (ok) n.push_back(std::stod(part));
-                if (x == std::string::npos) break;
-                p = x + 1;
-            }
+            // As --size reads it (size_text.hpp).
+            const std::vector<int> sides = parse_sides(v->string);
+            ok = !sides.empty();
+            n.assign(sides.begin(), sides.end());
         } else {
             ok = false;
         }
