@@ -166,12 +166,6 @@ int commit_and_report(WriteTransaction& files, const std::vector<std::string>& s
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
 
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
-        s.replace(p, from.size(), to);
-    return s;
-}
-
 void ProgressBar::update(size_t done, size_t total) {
     if (!m_enabled || total == 0) return;
     const int percent = static_cast<int>(100 * done / total);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/bake_plan.hpp"  // replace_all
 #include "graph/program.hpp"
 #include "image/image_io.hpp"
 #include "mip/dds.hpp"
@@ -68,9 +69,6 @@ int commit_and_report(WriteTransaction& files, const std::vector<std::string>& s
 
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
-
-/// s with every `from` replaced by `to`.
-std::string replace_all(std::string s, const std::string& from, const std::string& to);
 
 /// Bytes of RAM of this machine (8 GiB when it cannot be told).
 size_t physical_memory();

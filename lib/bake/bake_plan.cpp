@@ -12,12 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string replace_each(std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
-        s.replace(p, from.size(), to);
-    return s;
-}
-
 /// With a profile and mips: the error where the pyramid would go into one file per level,
 /// which no engine imports (saying what to write instead), or "".
 std::string profile_mips_error(ExportProfile p, const std::string& pattern) {
@@ -36,6 +30,12 @@ std::string profile_mips_error(ExportProfile p, const std::string& pattern) {
 }
 
 }  // namespace
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+        s.replace(p, from.size(), to);
+    return s;
+}
 
 bool is_material_name(const std::string& name) {
     return !name.empty() && name.size() <= 128 &&
@@ -98,7 +98,7 @@ std::optional<FlatBakePlan> plan_flat_bake(const BakeSettings& s, std::string& e
         return refuse("--name: use letters, digits, '_', '-' and '.' (at most 128), got '" + plan.name + "'");
     // With a profile, -o is a folder (the profile's file names in it, as PNG) or a pattern
     // whose {output} becomes each file's name.
-    plan.pattern = replace_each(s.output_path, "{name}", plan.name);
+    plan.pattern = replace_all(s.output_path, "{name}", plan.name);
     if (plan.profile && plan.pattern.find("{output}") == std::string::npos) {
         std::error_code ec;
         if (plan.pattern.empty() || (plan.pattern.back() != '/' && !fs::is_directory(plan.pattern, ec)))

@@ -34,6 +34,10 @@ struct FlatBakePlan {
 /// settings cannot make a bake.
 std::optional<FlatBakePlan> plan_flat_bake(const BakeSettings& settings, std::string& error);
 
+/// `s` with every `from` replaced by `to`, left to right: how output patterns' placeholders
+/// ({name}, {output}, a batch's {seed}, ...) are filled in.
+std::string replace_all(std::string s, const std::string& from, const std::string& to);
+
 /// Whether `name` may be a material's name ({name} in file names): 1 to 128 letters, digits,
 /// '_', '-' and '.'.
 bool is_material_name(const std::string& name);
