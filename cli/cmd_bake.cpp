@@ -14,6 +14,7 @@
 
 #include "bake.hpp"
 #include "bake/bake.hpp"
+#include "bake/bake_plan.hpp"
 #include "bake/material.hpp"
 #include "bake/size_text.hpp"
 #include "bake_volume.hpp"
@@ -30,15 +31,6 @@ namespace texgraph::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// "N" or "WxH".
-bool parse_size(const std::string& s, int& w, int& h) {
-    const std::vector<int> sides = parse_sides(s);
-    if (sides.empty() || sides.size() > 2) return false;
-    w = sides[0];
-    h = sides.back();
-    return true;
-}
 
 /// The images a bake without a profile writes: the outputs and packed images named by
 /// --output, or every output and packed image when -o has {output}, or else the first
@@ -120,32 +112,7 @@ Json channel_json(const Program& program, const MaterialImage& img) {
     return channels;
 }
 
-std::string profile_folder_extension(ExportProfile p, bool mips, bool level_files) {
-    return mips && !level_files && profile_imports_mip_chain(p) ? ".dds" : ".png";
-}
-
 namespace {
-
-/// With --profile and --mips: false, after saying what to write instead, where the pyramid
-/// would go into one file per level, which no engine imports.
-bool check_profile_mips(ExportProfile p, const std::string& pattern) {
-    if (mip_container(pattern, false) != MipContainer::LevelFiles) return true;
-    const std::string engine = profile_engine_name(p);
-    const std::string what =
-        "--profile " + std::string(profile_name(p)) + " --mips: " + fs::path(pattern).extension().string() +
-        " files hold one mip level each (NAME.mip0, NAME.mip1, ...), which " + engine + " does not import";
-    if (p == ExportProfile::Gltf)
-        print_error(what +
-                    ": glTF images are PNG or JPEG without levels and viewers make their own; drop --mips");
-    else if (!profile_imports_mip_chain(p))
-        print_error(what + ": " + engine + " makes the levels from the image itself; drop --mips");
-    else
-        print_error(
-            what +
-            ": write DDS files with the whole chain (-o DIR/, or -o DIR/{output}.dds), or drop --mips (" +
-            engine + " then makes the levels on import)");
-    return false;
-}
 
 int run_bake(const BakeArgs& a) {
     if (is_volume_size(a.size) && (!a.profile.empty() || !a.name.empty())) {
@@ -211,88 +178,36 @@ int run_bake_job(const BakeArgs& a, Json& report) {
     }
     if (is_volume_size(a.size))
         return run_volume_bake(
-            {a.graph, a.size, a.output_path, a.bit_depth, a.outputs, a.threads, a.quiet, a.volume, a.mips,
-             a.mip_filter, a.mip_mode, a.wrap, a.dds_format, a.max_memory, *overrides, a.report, a.graphs},
+            {a.graph,
+             a.size,
+             a.output_path,
+             a.bit_depth,
+             a.outputs,
+             a.threads,
+             a.quiet,
+             {a.bounds, a.volume_format, a.vdb_tolerance, a.vdb_compression, a.vdb_half, a.slab_depth},
+             a.mips,
+             a.mip_filter,
+             a.mip_mode,
+             a.wrap,
+             a.dds_format,
+             a.max_memory,
+             *overrides,
+             a.report,
+             a.graphs},
             report);
-    int w = 0, h = 0;
-    if (!parse_size(a.size, w, h)) {
-        print_error("--size: expected W, WxH or WxHxD with sides in [1, " + std::to_string(kMaxSide) +
-                    "] (e.g. 1024, 2048x1024 or 128x128x128), got '" + a.size + "'");
+    std::string plan_error;
+    const auto plan = plan_flat_bake(a, plan_error);
+    if (!plan) {
+        print_error(plan_error);
         return kExitBadInput;
     }
-    if (const std::string flag = a.volume.first_given(); !flag.empty()) {
-        print_error(flag + ": only 3D bakes take it (give --size WxHxD, e.g. 128x128x128)");
-        return kExitBadInput;
-    }
-    // A region bakes part of the w x h grid: from here on w x h is the size of its images.
-    std::array<int, 4> region{0, 0, w, h};
-    if (!a.region.empty()) {
-        if (!parse_region(a.region, w, h, region)) {
-            print_error("--region: expected x0,y0,x1,y1 with 0 <= x0 < x1 <= " + std::to_string(w) +
-                        " and 0 <= y0 < y1 <= " + std::to_string(h) + " (pixels of the --size image), got '" +
-                        a.region + "'");
-            return kExitBadInput;
-        }
-        if (a.mips) {
-            print_error(
-                "--region: a region has no mip pyramid of its own; assemble the regions "
-                "(texgraph assemble), then make the pyramid (texgraph mip)");
-            return kExitBadInput;
-        }
-        if (is_dds_path(a.output_path)) {
-            print_error(
-                "--region: write regions as .exr, .tif or .png (they carry their place for texgraph "
-                "assemble), not .dds");
-            return kExitBadInput;
-        }
-    }
-    const int full_w = w, full_h = h;
-    w = region[2] - region[0];
-    h = region[3] - region[1];
-    if (fs::path(a.output_path).extension() == ".vdb") {
-        print_error(a.output_path + ": a .vdb volume needs a 3D --size WxHxD (e.g. --size 128x128x128)");
-        return kExitBadInput;
-    }
-    std::optional<ExportProfile> profile;
-    if (!a.profile.empty()) {
-        profile = parse_profile(a.profile);
-        if (!profile) {
-            std::string all;
-            for (ExportProfile p : all_profiles())
-                all += (all.empty() ? "" : ", ") + std::string(profile_name(p));
-            print_error("--profile: expected one of " + all + ", got '" + a.profile + "'");
-            return kExitBadInput;
-        }
-        if (!a.outputs.empty()) {
-            print_error("--output and --profile do not combine: a profile decides the files it writes");
-            return kExitBadInput;
-        }
-    }
-    // {name}: the material's name in file names (--name, or the graph file's stem).
-    const std::string name = a.name.empty() ? fs::path(a.graph).stem().string() : a.name;
-    if (name.empty() || name.size() > 128 ||
-        name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
-            std::string::npos) {
-        print_error("--name: use letters, digits, '_', '-' and '.' (at most 128), got '" + name + "'");
-        return kExitBadInput;
-    }
-    // With a profile, -o is a folder (the profile's file names in it, as PNG) or a pattern
-    // whose {output} becomes each file's name.
-    std::string pattern = replace_all(a.output_path, "{name}", name);
-    if (profile && pattern.find("{output}") == std::string::npos) {
-        std::error_code ec;
-        if (pattern.empty() || (pattern.back() != '/' && !fs::is_directory(pattern, ec))) {
-            print_error(
-                "-o: --profile writes several files: give a folder (-o out/) or a pattern with {output} "
-                "(-o out/{output}.tga), got '" +
-                a.output_path + "'");
-            return kExitBadInput;
-        }
-        pattern =
-            (fs::path(pattern) / ("{output}" + profile_folder_extension(*profile, a.mips, a.level_files)))
-                .string();
-    }
-    if (profile && a.mips && !a.level_files && !check_profile_mips(*profile, pattern)) return kExitBadInput;
+    // A region bakes part of the full_w x full_h grid; w x h is the size of its images.
+    const int full_w = plan->full_width, full_h = plan->full_height, w = plan->width, h = plan->height;
+    const std::array<int, 4> region = plan->region.value_or(std::array<int, 4>{0, 0, full_w, full_h});
+    const std::optional<ExportProfile> profile = plan->profile;
+    const std::string& name = plan->name;
+    const std::string& pattern = plan->pattern;
     report["name"] = name;
     if (profile) report["profile"] = profile_name(*profile);
 
@@ -632,71 +547,21 @@ int run_bake_job(const BakeArgs& a, Json& report) {
 Run add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
     auto* cmd = app.add_subcommand("bake", "Bake a graph's outputs into image files");
-    cmd->add_option("graph", args->graph, "Graph file (JSON)")->required();
-    cmd->add_option("--size", args->size, "Image size W or WxH (default 512), or volume size WxHxD");
-    cmd->add_option("-o,--output-path", args->output_path,
-                    "Output file; {output} is replaced by each output's name. The extension picks the "
-                    "format (.png, .tif, .exr, .jpg, .tga, .hdr, .dds; .vdb for volumes)")
-        ->required();
-    cmd->add_option("--bit-depth", args->bit_depth,
-                    "8, 16, half or float (default: 8 for srgb outputs; 16 for linear outputs in PNG/TIFF, "
-                    "half in EXR)");
-    cmd->add_option("--output", args->outputs, "Bake only this output (repeatable: --output a --output b)")
-        ->allow_extra_args(false);
-    cmd->add_option("--set", args->sets, kSetFlagHelp)->allow_extra_args(false);
-    cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_option(
-           "--tile-size", args->tile_size,
-           "Unit of parallel work: about N^2 pixels, a strip of whole rows (results do not depend on it)")
-        ->check(CLI::Range(1, 4096));
-    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar and no summary");
-    cmd->add_option(
-        "--profile", args->profile,
-        "Export profile: unreal, unity, unity_hdrp, godot, gltf or blender. Writes the engine's set of "
-        "files (packing, normal convention, colour spaces, bit depths, names); -o is then a folder "
-        "(out/) or a pattern with {output}");
-    cmd->add_option("--report", args->report,
-                    "Write a JSON report of the bake (every file: path, bytes, format, size, channels, bit "
-                    "depth, colour space, contents), also when the bake fails");
-    cmd->add_option("--name", args->name,
-                    "The material's name, {name} in -o and in profile file names (default: the graph file's "
-                    "name without extension)");
-    cmd->add_option("--max-memory", args->max_memory,
-                    "Refuse bakes that need more memory than this: 512M, 4G, ... (default: half of this "
-                    "machine's memory)");
-    cmd->add_flag("--mips", args->mips,
-                  "Write each output's mip pyramid: one tiled mipmapped file for .exr/.tif, the full "
-                  "chain for .dds, one file per level (name.mip0.png, ...) otherwise");
-    cmd->add_option("--mip-filter", args->mip_filter, "box, triangle, kaiser or lanczos3 (default box)");
-    cmd->add_option("--mip-mode", args->mip_mode,
-                    "filter (filter each level from the one above) or rebake (evaluate the graph at each "
-                    "level's size with the octaves it can carry) (default filter)");
-    cmd->add_option("--wrap", args->wrap,
-                    "Mip border rule: repeat, clamp or mirror (default repeat for tileable graphs, clamp "
-                    "otherwise)");
-    cmd->add_option("--dds-format", args->dds_format,
-                    "For .dds outputs: rgba8, rgba8_srgb, rgba16f or r16 (default: from the output's "
-                    "channels, colour space and bit depth)");
-    cmd->add_flag("--level-files", args->level_files, "With --mips: one file per level, also for .exr/.tif");
-    cmd->add_option("--region", args->region,
-                    "Bake only pixels x0,y0,x1,y1 (x0 <= x < x1, y0 <= y < y1) of the --size image, for "
-                    "texgraph assemble");
-    auto& vol = args->volume;
-    cmd->add_option("--bounds", vol.bounds,
-                    "3D bakes: the box x0,y0,z0,x1,y1,z1 to bake (default 0,0,0,1,1,1)");
-    cmd->add_option(
-        "--volume-format", vol.format,
-        "3D bakes: vdb (OpenVDB grids), atlas (slices tiled in one image, with a .json sidecar) or "
-        "stack (one image per slice, NAME.z0000.EXT); default: vdb for .vdb, else atlas");
-    cmd->add_option("--vdb-tolerance", vol.tolerance,
-                    "VDB: voxels within this of 0 become inactive background (default 0)");
-    cmd->add_option("--vdb-compression", vol.compression, "VDB: none, zip or blosc (default blosc)");
-    cmd->add_flag("--vdb-half", vol.half, "VDB: store floats as 16-bit halves");
-    cmd->add_option("--slab-depth", vol.slab_depth,
-                    "3D bakes: z slices baked at a time (default: about 64 MiB of voxels; results do not "
-                    "depend on it)")
-        ->check(CLI::Range(1, 65536));
+    BakeSettings& settings = *args;
+    for (const BakeField& f : bake_fields()) {
+        CLI::Option* opt = nullptr;
+        if (const auto* b = std::get_if<bool BakeSettings::*>(&f.member)) {
+            opt = cmd->add_flag(f.flag, settings.*(*b), f.help);
+        } else if (const auto* i = std::get_if<int BakeSettings::*>(&f.member)) {
+            opt = cmd->add_option(f.flag, settings.*(*i), f.help)
+                      ->check(CLI::Range(static_cast<int>(f.min), static_cast<int>(f.max)));
+        } else if (const auto* l = std::get_if<std::vector<std::string> BakeSettings::*>(&f.member)) {
+            opt = cmd->add_option(f.flag, settings.*(*l), f.help)->allow_extra_args(false);
+        } else {
+            opt = cmd->add_option(f.flag, settings.*std::get<std::string BakeSettings::*>(f.member), f.help);
+        }
+        if (f.required) opt->required();
+    }
     return [args] { return run_bake(*args); };
 }
 

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bake/bake_fields.hpp"
 #include "file/read_file.hpp"
 #include "graph/subgraph.hpp"
 #include "nodes/nodes.hpp"
@@ -165,12 +166,6 @@ int commit_and_report(WriteTransaction& files, const std::vector<std::string>& s
 
 void print_error(const std::string& message) { std::cerr << "texgraph: error: " << message << "\n"; }
 
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
-        s.replace(p, from.size(), to);
-    return s;
-}
-
 void ProgressBar::update(size_t done, size_t total) {
     if (!m_enabled || total == 0) return;
     const int percent = static_cast<int>(100 * done / total);
@@ -184,9 +179,7 @@ void ProgressBar::update(size_t done, size_t total) {
     std::fflush(stderr);
 }
 
-const char* const kSetFlagHelp =
-    "Set a parameter of the graph: NAME=VALUE (repeatable); seed=N sets the graph seed. VALUE is JSON "
-    "(0.4, true, [1,0.5,0]) or, for enum and string parameters, plain text";
+const char* const kSetFlagHelp = kSetFlagHelpText;
 
 std::optional<std::vector<ParameterOverride>> parse_set_flags(const std::vector<std::string>& values) {
     std::vector<ParameterOverride> out;

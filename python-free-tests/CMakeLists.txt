@@ -8,6 +8,7 @@ add_executable(texgraph_tests
   noise/bomb_test.cpp
   graph/json_test.cpp
   graph/eval_test.cpp
+  graph/node_type_test.cpp
   graph/mutation_test.cpp
   nodes/conformance_test.cpp
   nodes/fractal_test.cpp
@@ -19,6 +20,8 @@ add_executable(texgraph_tests
   bake/bake_test.cpp
   bake/soak_test.cpp
   bake/material_test.cpp
+  bake/bake_fields_test.cpp
+  bake/bake_plan_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
   image/output_file_test.cpp
