@@ -177,7 +177,7 @@ double max_frequency(const NodeArgs& a, const LatticeRule& rule) {
 }
 
 /// The rules of each hash-based node.
-LatticeRule simplex_rule(const NodeArgs& a) { return {true, two_dimensional(a), two_dimensional(a)}; }
+LatticeRule simplex_rule(const NodeArgs& a) { return {true, two_dimensional(a), two_dimensional(a), true}; }
 LatticeRule cellular_rule(const NodeArgs& a) { return {true, false, two_dimensional(a)}; }
 LatticeRule value_rule(const NodeArgs&) { return {true, false, false, true}; }
 LatticeRule white_rule(const NodeArgs&) { return {false, false, false}; }
@@ -327,7 +327,9 @@ void register_noise_nodes(NodeRegistry& registry) {
         "features than perlin, a 2D bake being its z = 0 slice; in 2D (dimensions \"2d\") a lattice "
         "of triangles in the plane, z ignored, a volume bake extruding it. Both lattices are "
         "axis-aligned, so in a tileable graph they repeat with the frequency rounded to an integer "
-        "on each axis (in 2D, y to an even number: its rows repeat in pairs).";
+        "on each axis (in 2D, y to an even number: its rows repeat in pairs). As perlin's, the "
+        "lattice is shifted in x and y by a seeded fraction of a cell, its own for each fractal "
+        "octave.";
     simplex.fields = {
         frequency_field(4, 4096,
                         "Lattice cells per unit, a number or per axis [x, y, z]. A 3D cell holds two "

@@ -5,7 +5,9 @@
 // octave's lines; unshifted, every octave vanishes there together (Perlin) or peaks there
 // together (value noise), and turbulence draws a dark line along the border. Statistics are
 // per image (line means and standard deviations along each row and column of a 256^2 bake),
-// then over seeds.
+// then over seeds. Simplex (whose octaves, unshifted, left a low-contrast column 15 under
+// turbulence: 0.87x the median over 64 seeds) and cellular (not shifted: its feature points
+// draw no lines) are held to the same bounds.
 
 #include <gtest/gtest.h>
 
@@ -86,6 +88,7 @@ Image bake_first_float(const std::string& text) {
 struct Verdict {
     std::vector<double> watched_z;              // per watched line, averaged over seeds
     double contrast_lo = 1e9, contrast_hi = 0;  // over the lines
+    int lowest = 0, highest = 0;                // which lines (rows, then N + column)
 };
 
 template <class GraphOf>
@@ -108,9 +111,9 @@ Verdict judge(GraphOf graph_of, const std::vector<int>& watched) {
             for (int i = 0; i < kSize; ++i) relative[dir * kSize + i] += c[i] / med / kSeeds;
         }
     }
-    for (double r : relative) {
-        v.contrast_lo = std::min(v.contrast_lo, r);
-        v.contrast_hi = std::max(v.contrast_hi, r);
+    for (int i = 0; i < 2 * kSize; ++i) {
+        if (relative[i] < v.contrast_lo) v.contrast_lo = relative[i], v.lowest = i;
+        if (relative[i] > v.contrast_hi) v.contrast_hi = relative[i], v.highest = i;
     }
     return v;
 }
@@ -136,8 +139,10 @@ void expect_no_lines(const Verdict& v, const std::vector<int>& watched) {
     }
     EXPECT_GE(v.contrast_lo, 0.85) << "a line's standard deviation is this fraction of the median line's";
     EXPECT_LE(v.contrast_hi, 1.18) << "a line's standard deviation is this multiple of the median line's";
-    std::printf("    border z %+.2f (row) %+.2f (column); line contrast %.3f-%.3f x median\n", v.watched_z[0],
-                v.watched_z[1], v.contrast_lo, v.contrast_hi);
+    auto line = [](int i) { return std::string(i < kSize ? "row " : "column ") + std::to_string(i % kSize); };
+    std::printf("    border z %+.2f (row) %+.2f (column); line contrast %.3f (%s) to %.3f (%s) x median\n",
+                v.watched_z[0], v.watched_z[1], v.contrast_lo, line(v.lowest).c_str(), v.contrast_hi,
+                line(v.highest).c_str());
 }
 
 struct Case {
@@ -163,7 +168,9 @@ TEST_P(LatticeLines, BorderAndLatticeLinesAreLikeAnyOtherLine) {
 INSTANTIATE_TEST_SUITE_P(DefaultFields, LatticeLines,
                          ::testing::Values(Case{"perlin", "fbm"}, Case{"perlin", "turbulence"},
                                            Case{"value", "fbm"}, Case{"value", "turbulence"},
-                                           Case{"perlin", "billow"}, Case{"perlin", "ridged"}),
+                                           Case{"perlin", "billow"}, Case{"perlin", "ridged"},
+                                           Case{"simplex", "fbm"}, Case{"simplex", "turbulence"},
+                                           Case{"cellular", "fbm"}, Case{"cellular", "turbulence"}),
                          [](const auto& info) {
                              return std::string(info.param.noise) + "_" + info.param.fractal;
                          });
