@@ -335,9 +335,7 @@ WarpPlan plan_warp(const NodeArgs& a) {
                     lattice_shift(component_seed(w.seed, c), {d[0] * scale, d[1] * scale, d[2] * scale});
                 idx[c] = plan.lattices.size();
                 for (size_t j = 0; j < plan.lattices.size(); ++j)
-                    if (plan.lattices[j].first == c && plan.lattices[j].second.period == prm.period &&
-                        plan.lattices[j].second.offset == prm.offset)
-                        idx[c] = j;
+                    if (plan.lattices[j].first == c && same_lattice(plan.lattices[j].second, prm)) idx[c] = j;
                 if (idx[c] == plan.lattices.size()) plan.lattices.push_back({c, prm});
             }
             e.octave_lattice.push_back(idx);

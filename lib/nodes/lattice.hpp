@@ -62,6 +62,11 @@ inline std::array<float, 3> lattice_shift(uint32_t seed, const Period& domain) {
     return shift;
 }
 
+/// Whether two Perlin lattices' parameters are the same (periods, frequency and shift).
+inline bool same_lattice(const noise::PerlinParams& a, const noise::PerlinParams& b) {
+    return a.period == b.period && a.offset == b.offset && a.frequency == b.frequency;
+}
+
 /// Perlin lattices of one node, those that differ only in their shift (lattice_shift)
 /// sharing tables: the octaves of a graph that does not tile all have 256-cell periods, and
 /// one set of tables keeps them in cache.

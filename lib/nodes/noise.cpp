@@ -32,10 +32,6 @@ noise::PerlinParams perlin_params(const NodeArgs& a, const Period& domain) {
     return p;
 }
 
-bool same_lattice(const noise::PerlinParams& a, const noise::PerlinParams& b) {
-    return a.period == b.period && a.offset == b.offset && a.frequency == b.frequency;
-}
-
 /// The lattices a perlin node needs: one per distinct lattice (period and shift; domain
 /// periods the analysis announced twice share one), and for each domain period the index of
 /// its lattice.
