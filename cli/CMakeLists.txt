@@ -6,7 +6,6 @@ add_executable(texgraph
   manifest.cpp
   graph_cache.cpp
   report.cpp
-  bake_volume.cpp
   cmd_validate.cpp
   cmd_info.cpp
   cmd_nodes.cpp

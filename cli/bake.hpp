@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "bake/bake_fields.hpp"
+#include "bake/bake_job.hpp"
 #include "bake/bake_plan.hpp"
 #include "bake/material.hpp"
-#include "bake_volume.hpp"
 #include "report.hpp"
 
 namespace texgraph::cli {
@@ -31,12 +31,5 @@ int run_bake_job(const BakeArgs& args, Json& report);
 /// "files" (empty unless it succeeded). An exception from the bake is a failed job with its
 /// message, exit code 1. Returns the exit code.
 int run_reported_job(const BakeArgs& args, Json& job);
-
-/// "r=ao g=roughness b=metallic a=1-roughness" ("gray=height" for one channel): what each
-/// channel of an image holds, as files' `texgraph:channels` and the summary lines say.
-std::string channel_text(const Program& program, const MaterialImage& img);
-/// The same as a report's "channel_map": [{"channel": "r", "output": "ao", "invert": false},
-/// {"channel": "a", "constant": 1}, ...] ("component" for a channel of a colour output).
-Json channel_json(const Program& program, const MaterialImage& img);
 
 }  // namespace texgraph::cli

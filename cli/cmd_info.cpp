@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "graph/interface.hpp"
+#include "graph/subgraph.hpp"
 #include "nodes/nodes.hpp"
 #include "report.hpp"
 
@@ -246,13 +247,13 @@ Run add_info_command(CLI::App& app) {
         if (!overrides) return kExitBadInput;
         // As load_graph() compiles and reports, keeping the parsed file for its declarations.
         std::string text, error;
-        if (!read_graph_file(*path, text, error)) {
+        if (!read_graph_text(*path, text, error)) {
             print_error(error);
             return kExitBadInput;
         }
         Diagnostics diags(*path);
         const auto file = parse_graph(text, *path, diags);
-        const CompileOptions options = cli_compile_options(*overrides);
+        const CompileOptions options = set_flag_compile_options(*overrides);
         const auto program = file ? compile(*file, builtin_nodes(), diags, options) : nullptr;
         for (const auto& d : diags.items()) std::cerr << diags.format(d) << "\n";
         if (!program) {

@@ -1,13 +1,17 @@
 #pragma once
 // Shared by the subcommands: exit codes, loading graphs, printing diagnostics.
 
+#include <unistd.h>
+
 #include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "bake/bake_plan.hpp"  // replace_all
+#include "bake/bake_checks.hpp"  // memory_limit_text, same_path
+#include "bake/bake_job.hpp"     // JobLog
+#include "bake/bake_plan.hpp"    // replace_all
 #include "graph/program.hpp"
 #include "image/image_io.hpp"
 #include "mip/dds.hpp"
@@ -25,13 +29,6 @@ inline constexpr int kExitBadInput = 2;
 /// has errors.
 std::unique_ptr<Program> load_graph(const std::string& path, bool print_warnings = true,
                                     const std::vector<ParameterOverride>& overrides = {});
-
-/// Reads a graph file (a regular file of at most 16 MiB) into `text`. False with `error`
-/// set ("PATH: cannot open the graph file: no such file", ...) otherwise.
-bool read_graph_file(const std::string& path, std::string& text, std::string& error);
-
-/// The options load_graph() compiles with: `overrides`, named "--set" in messages.
-CompileOptions cli_compile_options(const std::vector<ParameterOverride>& overrides);
 
 /// The values of --set flags, "NAME=VALUE" each. nullopt after printing an error for one
 /// without '=' or a name.
@@ -70,18 +67,8 @@ int commit_and_report(WriteTransaction& files, const std::vector<std::string>& s
 /// Prints "texgraph: error: message" to stderr.
 void print_error(const std::string& message);
 
-/// Bytes of RAM of this machine (8 GiB when it cannot be told).
-size_t physical_memory();
-/// The most memory one run may plan to use: `--max-memory` (a number of bytes with an
-/// optional K, M, G or T suffix, powers of 1024: "512M", "4G"), or when it is empty half of
-/// the machine's memory. nullopt after printing an error for a value that is not a size.
+/// parse_memory_limit (lib/bake/bake_checks.hpp) of `--max-memory`, its error printed.
 std::optional<size_t> parse_max_memory(const std::string& value);
-/// "more than --max-memory allows (N MiB, half of this machine's memory by default)".
-std::string memory_limit_text(size_t limit);
-
-/// Whether two paths name the same file: one existing file (links followed), or the same
-/// path after making both absolute and normal.
-bool same_path(const std::string& a, const std::string& b);
 
 /// False (after printing an error) when `output` would overwrite the graph file or a file
 /// one of its nodes reads.
@@ -96,6 +83,22 @@ public:
 private:
     bool m_enabled;
     int m_last = -1;
+};
+
+/// A job's log (lib/bake/bake_job.hpp) on stderr: "texgraph: error: MESSAGE", diagnostics as
+/// they are, "texgraph: note: MESSAGE" unless quiet, and a progress bar when stderr is a
+/// terminal and not quiet.
+class PrintingLog : public JobLog {
+public:
+    explicit PrintingLog(bool quiet) : m_quiet(quiet), m_bar(!quiet && isatty(STDERR_FILENO)) {}
+    void error(const std::string& message) override;
+    void diagnostic(const std::string& line) override;
+    void note(const std::string& message) override;
+    void progress(size_t done, size_t total) override;
+
+private:
+    bool m_quiet;
+    ProgressBar m_bar;
 };
 
 }  // namespace texgraph::cli

@@ -4,6 +4,7 @@
 
 #include "bake/material.hpp"
 #include "common.hpp"
+#include "graph/subgraph.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph::cli {
@@ -29,7 +30,7 @@ GraphCache::File& GraphCache::find_file(const std::string& path) {
     f.key = key;
     std::string text, error;
     ++m_files_parsed;
-    if (!read_graph_file(path, text, error)) {
+    if (!read_graph_text(path, text, error)) {
         f.errors = "texgraph: error: " + error + "\n";
     } else {
         Diagnostics diags(path);
@@ -88,7 +89,7 @@ GraphCache::Compiled* GraphCache::find_program(const std::string& path,
         Compiled c;
         c.key = key;
         Diagnostics diags(path);
-        c.program = compile(*f.graph, builtin_nodes(), diags, cli_compile_options(overrides));
+        c.program = compile(*f.graph, builtin_nodes(), diags, set_flag_compile_options(overrides));
         for (const auto& d : diags.items())
             (d.severity == Severity::Error ? c.errors : c.warnings).push_back(diags.format(d));
         if (!c.program && c.errors.empty())

@@ -92,11 +92,16 @@ target_link_libraries(texgraph_volume PUBLIC texgraph_image
 add_library(texgraph_bake STATIC
   bake/bake.cpp
   bake/bake_fields.cpp
+  bake/bake_checks.cpp
+  bake/bake_job.cpp
+  bake/volume_job.cpp
+  bake/mip_job.cpp
   bake/bake_plan.cpp
   bake/material.cpp
   bake/size_text.cpp
 )
-target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb)
+target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb
+                      nlohmann_json::nlohmann_json PRIVATE texgraph_nodes texgraph_file)
 
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)

@@ -21,7 +21,9 @@
 // declarations in the included headers may change between minor versions.
 
 #include "bake/bake.hpp"
+#include "bake/bake_job.hpp"
 #include "bake/material.hpp"
+#include "bake/mip_job.hpp"
 #include "graph/interface.hpp"
 #include "graph/program.hpp"
 #include "image/image_io.hpp"

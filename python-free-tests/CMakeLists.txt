@@ -22,6 +22,7 @@ add_executable(texgraph_tests
   bake/material_test.cpp
   bake/bake_fields_test.cpp
   bake/bake_plan_test.cpp
+  bake/bake_job_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
   image/output_file_test.cpp

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 
@@ -493,6 +494,36 @@ std::vector<std::pair<std::string, std::string>> Compiler::read_subgraph_outputs
         }
     }
     return out;
+}
+
+bool read_graph_text(const std::string& path, std::string& text, std::string& error) {
+    FileReadFailure failure;
+    auto bytes = read_file(path, kMaxGraphFileBytes, failure);
+    if (bytes) {
+        text = std::move(*bytes);
+        return true;
+    }
+    using Kind = FileReadFailure::Kind;
+    switch (failure.kind) {
+        case Kind::Missing:
+            error = path + ": cannot open the graph file: no such file";
+            break;
+        case Kind::NotRegular:
+            error = path + ": not a regular file";
+            break;
+        case Kind::TooLarge:
+            error = path + ": graph files are at most 16 MiB";
+            break;
+        case Kind::CannotOpen:
+            error = path + ": cannot open the graph file" +
+                    (failure.open_errno == EACCES ? ": permission denied" : "");
+            break;
+        case Kind::SizeUnknown:
+        case Kind::CannotRead:
+            error = path + ": cannot read the graph file";
+            break;
+    }
+    return false;
 }
 
 }  // namespace texgraph

@@ -19,4 +19,9 @@ inline constexpr std::uintmax_t kMaxGraphFileBytes = std::uintmax_t{16} << 20;
 /// it", or a JSON syntax error as "PATH:LINE:COLUMN: message".
 std::optional<JsonValue> read_graph_file(const std::string& path, std::string& error);
 
+/// Reads the graph file a command is given into `text`. False with `error` set to the message
+/// the commands print ("PATH: cannot open the graph file: no such file", "PATH: not a regular
+/// file", "PATH: graph files are at most 16 MiB", ...).
+bool read_graph_text(const std::string& path, std::string& text, std::string& error);
+
 }  // namespace texgraph

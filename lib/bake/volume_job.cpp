@@ -1,4 +1,4 @@
-// texgraph bake GRAPH.json --size 128x128x128 -o cloud.vdb: 3D bakes.
+// 3D bake jobs (texgraph bake GRAPH.json --size 128x128x128 -o cloud.vdb): bake_job.hpp.
 //
 // The volume is baked in slabs of z slices (VolumeBakeOptions::z_begin/z_end, which give
 // the same voxels as a one-piece bake), and each slab goes straight into its destination:
@@ -21,12 +21,12 @@
 #include <sstream>
 
 #include "bake/bake.hpp"
+#include "bake/bake_checks.hpp"
+#include "bake/bake_plan.hpp"
 #include "bake/size_text.hpp"
-#include "bake_volume.hpp"
-#include "common.hpp"
+#include "bake/volume_job.hpp"
 #include "file/read_file.hpp"
 #include "graph/subgraph.hpp"
-#include "graph_cache.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
@@ -34,9 +34,7 @@
 #include "volume/atlas.hpp"
 #include "volume/vdb.hpp"
 
-#include <unistd.h>
-
-namespace texgraph::cli {
+namespace texgraph {
 
 namespace {
 
@@ -126,28 +124,26 @@ struct FileJob {
 
 }  // namespace
 
-bool is_volume_size(const std::string& size) { return std::count(size.begin(), size.end(), 'x') == 2; }
-
-int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
-    const VolumeFlags& v = a.volume;
+JobResult bake_volume_job(const BakeSettings& a, const std::vector<ParameterOverride>& overrides,
+                          const ProgramSource& source, JobLog& log, ReportJson& report) {
+    std::string error;
     int n[3] = {0, 0, 0};
     {
         const std::vector<int> sides = parse_sides(a.size);
         if (sides.size() == 3) std::copy(sides.begin(), sides.end(), n);
         if (sides.size() != 3) {
-            print_error("--size: expected WxHxD with sides in [1, " + std::to_string(kMaxSide) +
-                        "] for a 3D bake (e.g. 128x128x128), got '" + a.size + "'");
-            return kExitBadInput;
+            return refused(log, "--size: expected WxHxD with sides in [1, " + std::to_string(kMaxSide) +
+                                    "] for a 3D bake (e.g. 128x128x128), got '" + a.size + "'");
         }
     }
     const int W = n[0], H = n[1], D = n[2];
     std::array<double, 6> bounds{0, 0, 0, 1, 1, 1};
-    if (!v.bounds.empty() && !parse_bounds(v.bounds, bounds)) {
-        print_error(
+    if (!a.bounds.empty() && !parse_bounds(a.bounds, bounds)) {
+        return refused(
+            log,
             "--bounds: expected x0,y0,z0,x1,y1,z1 (six finite numbers with x0 < x1, y0 < y1 and z0 < z1), "
             "got '" +
-            v.bounds + "'");
-        return kExitBadInput;
+                a.bounds + "'");
     }
 
     // The format: --volume-format, else the extension (.vdb: VDB; an image: atlas).
@@ -155,112 +151,110 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     VolumeFormat format = ext == ".vdb"   ? VolumeFormat::Vdb
                           : ext == ".dds" ? VolumeFormat::Dds
                                           : VolumeFormat::Atlas;
-    if (v.format == "dds") {
+    if (a.volume_format == "dds") {
         format = VolumeFormat::Dds;
-    } else if (v.format == "vdb") {
+    } else if (a.volume_format == "vdb") {
         format = VolumeFormat::Vdb;
-    } else if (v.format == "atlas") {
+    } else if (a.volume_format == "atlas") {
         format = VolumeFormat::Atlas;
-    } else if (v.format == "stack") {
+    } else if (a.volume_format == "stack") {
         format = VolumeFormat::Stack;
-    } else if (!v.format.empty()) {
-        print_error("--volume-format: expected vdb, atlas, stack or dds, got '" + v.format + "'");
-        return kExitBadInput;
+    } else if (!a.volume_format.empty()) {
+        return refused(log,
+                       "--volume-format: expected vdb, atlas, stack or dds, got '" + a.volume_format + "'");
     }
     if (format == VolumeFormat::Vdb && ext != ".vdb") {
-        print_error(a.output_path + ": --volume-format vdb writes .vdb files (use -o NAME.vdb)");
-        return kExitBadInput;
+        return refused(log, a.output_path + ": --volume-format vdb writes .vdb files (use -o NAME.vdb)");
     }
     if ((format == VolumeFormat::Dds) != (ext == ".dds")) {
-        print_error(a.output_path + (format == VolumeFormat::Dds
-                                         ? ": --volume-format dds writes .dds files (use -o NAME.dds)"
-                                         : ": .dds volume textures need --volume-format dds (or none)"));
-        return kExitBadInput;
+        return refused(log,
+                       a.output_path + (format == VolumeFormat::Dds
+                                            ? ": --volume-format dds writes .dds files (use -o NAME.dds)"
+                                            : ": .dds volume textures need --volume-format dds (or none)"));
     }
     // Mip chains: only DDS volume textures hold them.
     std::optional<MipFilter> mip_filter;
     std::optional<WrapMode> wrap;
     std::optional<DdsFormat> dds_format;
-    if (!parse_mip_filter_flag("--mip-filter", a.mip_filter, mip_filter) || !parse_wrap_flag(a.wrap, wrap) ||
-        !parse_dds_format_flag(a.dds_format, dds_format))
-        return kExitBadInput;
+    if (!parse_mip_filter_setting("--mip-filter", a.mip_filter, mip_filter, error) ||
+        !parse_wrap_setting(a.wrap, wrap, error) ||
+        !parse_dds_format_setting(a.dds_format, dds_format, error))
+        return refused(log, error);
     if (!mip_filter) mip_filter = MipFilter::Box;
     if (a.mips && format != VolumeFormat::Dds) {
-        print_error("--mips: a 3D bake holds mip levels only as a DDS volume texture (-o NAME.dds)");
-        return kExitBadInput;
+        return refused(log, "--mips: a 3D bake holds mip levels only as a DDS volume texture (-o NAME.dds)");
     }
     if (a.mip_mode != "filter") {
-        print_error("--mip-mode " + a.mip_mode + ": 3D bakes filter their mip levels (--mip-mode filter)");
-        return kExitBadInput;
+        return refused(log,
+                       "--mip-mode " + a.mip_mode + ": 3D bakes filter their mip levels (--mip-mode filter)");
     }
     if (!a.mips && (a.mip_filter != "box" || !a.wrap.empty())) {
-        print_error("--mip-filter and --wrap apply to mip pyramids: add --mips");
-        return kExitBadInput;
+        return refused(log, "--mip-filter and --wrap apply to mip pyramids: add --mips");
     }
     if (format != VolumeFormat::Dds && dds_format) {
-        print_error("--dds-format: the output " + a.output_path + " is not a .dds file");
-        return kExitBadInput;
+        return refused(log, "--dds-format: the output " + a.output_path + " is not a .dds file");
     }
     if (format != VolumeFormat::Vdb && format != VolumeFormat::Dds) {
         if (ext == ".vdb") {
-            print_error(a.output_path + ": --volume-format " + std::string(format_name(format)) +
-                        " writes images (.exr, .png, .tif, ...), not .vdb");
-            return kExitBadInput;
+            return refused(log, a.output_path + ": --volume-format " + std::string(format_name(format)) +
+                                    " writes images (.exr, .png, .tif, ...), not .vdb");
         }
         if (!format_for_path(a.output_path)) {
-            print_error(a.output_path +
-                        ": unsupported volume format (use .vdb, or an image format for --volume-format atlas "
-                        "or stack: .png, .tif, .exr, .jpg, .tga, .hdr)");
-            return kExitBadInput;
+            return refused(
+                log,
+                a.output_path +
+                    ": unsupported volume format (use .vdb, or an image format for --volume-format atlas "
+                    "or stack: .png, .tif, .exr, .jpg, .tga, .hdr)");
         }
         for (const auto& [flag, given] :
-             {std::pair<const char*, bool>{"--vdb-tolerance", !v.tolerance.empty()},
-              {"--vdb-compression", !v.compression.empty()},
-              {"--vdb-half", v.half}})
+             {std::pair<const char*, bool>{"--vdb-tolerance", !a.vdb_tolerance.empty()},
+              {"--vdb-compression", !a.vdb_compression.empty()},
+              {"--vdb-half", a.vdb_half}})
             if (given) {
-                print_error(std::string(flag) + ": applies to .vdb output only, not to --volume-format " +
-                            format_name(format));
-                return kExitBadInput;
+                return refused(log, std::string(flag) +
+                                        ": applies to .vdb output only, not to --volume-format " +
+                                        format_name(format));
             }
     } else if (!a.bit_depth.empty()) {
-        print_error(
-            "--bit-depth: applies to atlas and stack output; VDB grids hold floats (halves on disk with "
-            "--vdb-half)");
-        return kExitBadInput;
+        return refused(
+            log,
+            "--bit-depth: applies to atlas and stack output; VDB grids hold floats (halves on disk "
+            "with --vdb-half)");
     }
     double tolerance = 0.0;
-    if (!v.tolerance.empty() && (!parse_number(v.tolerance, tolerance) || tolerance < 0.0)) {
-        print_error("--vdb-tolerance: expected a number >= 0, got '" + v.tolerance + "'");
-        return kExitBadInput;
+    if (!a.vdb_tolerance.empty() && (!parse_number(a.vdb_tolerance, tolerance) || tolerance < 0.0)) {
+        return refused(log, "--vdb-tolerance: expected a number >= 0, got '" + a.vdb_tolerance + "'");
     }
     VdbCompression compression = VdbCompression::Blosc;
-    if (!v.compression.empty()) {
-        const auto c = parse_vdb_compression(v.compression);
+    if (!a.vdb_compression.empty()) {
+        const auto c = parse_vdb_compression(a.vdb_compression);
         if (!c) {
-            print_error("--vdb-compression: expected none, zip or blosc, got '" + v.compression + "'");
-            return kExitBadInput;
+            return refused(log,
+                           "--vdb-compression: expected none, zip or blosc, got '" + a.vdb_compression + "'");
         }
         compression = *c;
     }
-    if (v.slab_depth < 0) {
-        print_error("--slab-depth: expected a number of slices >= 1, got " + std::to_string(v.slab_depth));
-        return kExitBadInput;
+    if (a.slab_depth < 0) {
+        return refused(log,
+                       "--slab-depth: expected a number of slices >= 1, got " + std::to_string(a.slab_depth));
     }
     std::optional<BitDepth> depth;
-    if (!parse_bit_depth_flag(a.bit_depth, depth)) return kExitBadInput;
+    if (!parse_bit_depth_setting(a.bit_depth, depth, error)) return refused(log, error);
 
-    const auto program = load_graph_shared(a.graphs, a.graph, a.overrides);
-    if (!program) return kExitBadInput;
-    if (!a.report.empty() && !check_not_an_input(a.report, a.graph, *program)) return kExitBadInput;
+    const auto program = source(a.graph, overrides, log);
+    if (!program) return refused(JobStatus::BadInput);
+    if (!a.report.empty())
+        if (std::string e = overwrite_error(a.report, a.graph, *program); !e.empty()) return refused(log, e);
 
     // Which outputs, into which files: a VDB file takes every output as a grid unless -o
     // has {output}; atlases and stacks take one output each, as 2D bakes do.
     const bool placeholder = a.output_path.find("{output}") != std::string::npos;
     const bool one_file = format == VolumeFormat::Vdb && !placeholder;
     const auto chosen =
-        select_outputs(*program, a.outputs, a.output_path, one_file, a.quiet, "out/{output}.exr");
-    if (!chosen) return kExitBadInput;
-    const std::vector<const ProgramOutput*>& selected = *chosen;
+        select_outputs(*program, a.outputs, a.output_path, one_file, "out/{output}.exr", error);
+    if (!chosen) return refused(log, error);
+    if (!chosen->note.empty()) log.note(chosen->note);
+    const std::vector<const ProgramOutput*>& selected = chosen->outputs;
 
     std::vector<FileJob> jobs;
     if (one_file) {
@@ -276,14 +270,12 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
         if (format == VolumeFormat::Stack) written = {stack_slice_path(j.path, 0, D)};
         for (const auto& p : written) {
             const fs::path abs = fs::absolute(p).lexically_normal();
-            if (!check_not_an_input(p, a.graph, *program)) return kExitBadInput;
+            if (std::string e = overwrite_error(p, a.graph, *program); !e.empty()) return refused(log, e);
             if (!a.report.empty() && same_path(p, a.report)) {
-                print_error(a.report + ": --report names a file the bake writes");
-                return kExitBadInput;
+                return refused(log, a.report + ": --report names a file the bake writes");
             }
             if (!paths.insert(abs.string()).second) {
-                print_error(p + ": two outputs would write the same file");
-                return kExitBadInput;
+                return refused(log, p + ": two outputs would write the same file");
             }
         }
         if (format == VolumeFormat::Vdb) continue;
@@ -294,9 +286,8 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             const int nc = channel_count(j.outputs[0]->type);
             if (dds_format.value_or(default_dds_format(nc, srgb, j.write.depth)) == DdsFormat::R16 &&
                 nc != 1) {
-                print_error(j.path + ": --dds-format r16 holds one channel, and output '" +
-                            j.outputs[0]->name + "' is a colour");
-                return kExitBadInput;
+                return refused(log, j.path + ": --dds-format r16 holds one channel, and output '" +
+                                        j.outputs[0]->name + "' is a colour");
             }
             continue;
         }
@@ -305,9 +296,8 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
         j.write.depth = depth.value_or(f->default_depth(srgb));
         j.write.srgb = srgb;
         if (!f->supports(j.write.depth)) {
-            print_error(j.path + ": " + f->name + " cannot store --bit-depth " +
-                        bit_depth_name(j.write.depth));
-            return kExitBadInput;
+            return refused(
+                log, j.path + ": " + f->name + " cannot store --bit-depth " + bit_depth_name(j.write.depth));
         }
     }
 
@@ -316,7 +306,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     size_t channels = 0;
     for (const auto* o : selected) channels += static_cast<size_t>(channel_count(o->type));
     const size_t slice_bytes = static_cast<size_t>(W) * H * channels * sizeof(float);
-    int slab = v.slab_depth;
+    int slab = a.slab_depth;
     if (slab == 0)
         slab = std::max<int>(8, static_cast<int>(kSlabBytes / std::max<size_t>(slice_bytes, 1)) / 8 * 8);
     slab = std::min(slab, D);
@@ -326,20 +316,20 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
         bytes += static_cast<size_t>(layout.width()) * layout.height() * channels * sizeof(float) * 2;
     if (format == VolumeFormat::Dds)  // the whole volume, its pyramid (8/7) and the file's bytes
         bytes += static_cast<size_t>(W) * H * D * channels * sizeof(float) * 3;
-    const auto max_memory = parse_max_memory(a.max_memory);
-    if (!max_memory) return kExitBadInput;
+    const auto max_memory = parse_memory_limit(a.max_memory, error);
+    if (!max_memory) return refused(log, error);
     const size_t limit = *max_memory;
     if (bytes > limit ||
         (format == VolumeFormat::Atlas && (layout.width() > kMaxSide || layout.height() > kMaxSide))) {
-        print_error(
-            "a " + a.size + " " + format_name(format) + " bake needs about " + std::to_string(bytes >> 20) +
-            " MiB" +
-            (bytes > limit ? ", " + memory_limit_text(limit)
-                           : ", and its atlas would be wider than " + std::to_string(kMaxSide) + " pixels") +
-            (format == VolumeFormat::Atlas ? "; try --volume-format stack or vdb"
-             : format == VolumeFormat::Dds ? "; DDS volume textures hold the whole volume, try a smaller size"
-                                           : "; try a smaller --slab-depth"));
-        return kExitBadInput;
+        return refused(log, "a " + a.size + " " + format_name(format) + " bake needs about " +
+                                std::to_string(bytes >> 20) + " MiB" +
+                                (bytes > limit ? ", " + memory_limit_text(limit)
+                                               : ", and its atlas would be wider than " +
+                                                     std::to_string(kMaxSide) + " pixels") +
+                                (format == VolumeFormat::Atlas ? "; try --volume-format stack or vdb"
+                                 : format == VolumeFormat::Dds
+                                     ? "; DDS volume textures hold the whole volume, try a smaller size"
+                                     : "; try a smaller --slab-depth"));
     }
 
     // Metadata: the graph file, its hash, and the bake settings.
@@ -357,7 +347,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
         std::ostringstream t;
         t << tolerance;
         metadata["texgraph:vdb_tolerance"] = t.str();
-        metadata["texgraph:vdb_half"] = v.half ? "true" : "false";
+        metadata["texgraph:vdb_half"] = a.vdb_half ? "true" : "false";
         metadata["texgraph:vdb_compression"] = vdb_compression_name(compression);
     }
 
@@ -379,7 +369,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             w.depth = D;
             w.bounds = bounds;
             w.tolerance = static_cast<float>(tolerance);
-            w.half = v.half;
+            w.half = a.vdb_half;
             w.compression = compression;
             w.threads = a.threads;
             w.metadata = metadata;
@@ -395,7 +385,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             if (format == VolumeFormat::Dds)
                 volumes.emplace_back(W, H, D, channel_count(j.outputs[0]->type), a.mips ? 0 : 1);
         }
-        if (!create_parent_folder(j.path)) return kExitFailure;
+        if (!create_parent_folder(j.path, error)) return refused(log, error, JobStatus::Failure);
     }
 
     VolumeBakeOptions opts;
@@ -405,14 +395,12 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     opts.bounds = bounds;
     opts.threads = a.threads;
     for (const auto* o : selected) opts.outputs.push_back(o->name);
-    ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     int z0 = 0;
     opts.progress = [&](size_t done, size_t) {
-        bar.update(static_cast<size_t>(z0) + done, static_cast<size_t>(D));
+        log.progress(static_cast<size_t>(z0) + done, static_cast<size_t>(D));
     };
 
     WriteTransaction files;
-    std::string error;
     std::vector<BakedVolume> baked;
     const auto t0 = std::chrono::steady_clock::now();
     for (z0 = 0; z0 < D; z0 += slab) {
@@ -438,8 +426,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
                     for (int s = 0; s < vol.depth(); ++s) {
                         std::copy_n(vol.voxel(0, 0, s), slice.size(), slice.data());
                         if (!files.write(slice, stack_slice_path(j.path, z0 + s, D), j.write, error)) {
-                            print_error(error);
-                            return kExitFailure;
+                            return refused(log, error, JobStatus::Failure);
                         }
                     }
                 }
@@ -448,22 +435,23 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     }
     baked.clear();
 
-    std::vector<std::string> summary;
+    JobResult result;
+    std::vector<std::string>& summary = result.summary;
     const std::string dims = std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(D);
     // The report's record of each file (as a 2D bake's, with the volume's depth).
-    Json report_files = Json::array();
+    ReportJson report_files = ReportJson::array();
     auto record = [&](const std::string& path, const std::string& fmt, const FileJob& j, int width,
                       int height, const std::string& bit_depth, bool srgb) {
-        Json f = {{"path", path},
-                  {"name", j.outputs.size() == 1 ? j.outputs[0]->name : fs::path(path).stem().string()},
-                  {"format", fmt},
-                  {"width", width},
-                  {"height", height},
-                  {"depth", D},
-                  {"channels", 0},
-                  {"bit_depth", bit_depth},
-                  {"color_space", srgb ? "srgb" : "linear"},
-                  {"outputs", Json::array()}};
+        ReportJson f = {{"path", path},
+                        {"name", j.outputs.size() == 1 ? j.outputs[0]->name : fs::path(path).stem().string()},
+                        {"format", fmt},
+                        {"width", width},
+                        {"height", height},
+                        {"depth", D},
+                        {"channels", 0},
+                        {"bit_depth", bit_depth},
+                        {"color_space", srgb ? "srgb" : "linear"},
+                        {"outputs", ReportJson::array()}};
         int channels = 0;
         for (const auto* o : j.outputs) {
             channels += channel_count(o->type);
@@ -480,8 +468,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             if (!files.write_with(
                     j.path, [&](OutputFile& file, std::string& err) { return w.write(file, j.path, err); },
                     error)) {
-                print_error(error);
-                return kExitFailure;
+                return refused(log, error, JobStatus::Failure);
             }
             std::string grids;
             for (const auto& s : w.stats())
@@ -489,9 +476,10 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
                          ("'" + s.name + "' " + std::to_string(s.active_voxels) + " active voxels, " +
                           memory_text(s.memory_bytes) + " in memory");
             summary.push_back("wrote " + j.path + " (" + dims + ", " + grids + "; " +
-                              (v.half ? "half" : "float") + ", " + vdb_compression_name(compression) + ")");
-            Json* f = record(j.path, "VDB", j, W, H, v.half ? "half" : "float", false);
-            Json list = Json::array();
+                              (a.vdb_half ? "half" : "float") + ", " + vdb_compression_name(compression) +
+                              ")");
+            ReportJson* f = record(j.path, "VDB", j, W, H, a.vdb_half ? "half" : "float", false);
+            ReportJson list = ReportJson::array();
             for (const auto& st : w.stats())
                 list.push_back({{"grid", st.name}, {"active_voxels", st.active_voxels}});
             (*f)["grids"] = list;
@@ -512,19 +500,18 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             mw.dds = dds_format;
             std::vector<std::string> written;
             if (!write_mip_pyramid(files, p, j.path, mw, written, error)) {
-                print_error(error);
-                return kExitFailure;
+                return refused(log, error, JobStatus::Failure);
             }
             const DdsFormat f =
                 dds_format.value_or(default_dds_format(p.channels(), j.write.srgb, j.write.depth));
             summary.push_back("wrote " + j.path + " (" + dims + " DDS volume texture, " + dds_format_name(f) +
                               ", " + std::to_string(p.levels()) +
                               (p.levels() == 1 ? " level)" : " mip levels)"));
-            Json* rec = record(j.path, "DDS", j, W, H,
-                               f == DdsFormat::Rgba16f ? "half"
-                               : f == DdsFormat::R16   ? "16"
-                                                       : "8",
-                               f == DdsFormat::Rgba8Srgb);
+            ReportJson* rec = record(j.path, "DDS", j, W, H,
+                                     f == DdsFormat::Rgba16f ? "half"
+                                     : f == DdsFormat::R16   ? "16"
+                                                             : "8",
+                                     f == DdsFormat::Rgba8Srgb);
             (*rec)["dds_format"] = dds_format_name(f);
             if (p.levels() > 1) (*rec)["mip_levels"] = p.levels();
             continue;
@@ -543,15 +530,14 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             side.bounds = bounds;
             if (!files.write(atlases[jn], j.path, j.write, error) ||
                 !files.write_text(atlas_sidecar_text(side), atlas_sidecar_path(j.path), error)) {
-                print_error(error);
-                return kExitFailure;
+                return refused(log, error, JobStatus::Failure);
             }
             summary.push_back("wrote " + j.path + " (" + dims + " as " + std::to_string(layout.columns) +
                               "x" + std::to_string(layout.rows) + " tiles of " + std::to_string(W) + "x" +
                               std::to_string(H) + ", " + encoding + ") and " + atlas_sidecar_path(j.path));
             const auto ff = format_for_path(j.path);
-            Json* rec = record(j.path, ff ? ff->name : "", j, layout.width(), layout.height(),
-                               bit_depth_name(j.write.depth), j.write.srgb && integer);
+            ReportJson* rec = record(j.path, ff ? ff->name : "", j, layout.width(), layout.height(),
+                                     bit_depth_name(j.write.depth), j.write.srgb && integer);
             (*rec)["atlas"] = {
                 {"columns", layout.columns}, {"rows", layout.rows}, {"tile_width", W}, {"tile_height", H}};
             report_files.push_back(
@@ -562,8 +548,8 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
                               std::to_string(H) + ", " + encoding + ")");
             const auto ff = format_for_path(j.path);
             for (int z = 0; z < D; ++z) {
-                Json* rec = record(stack_slice_path(j.path, z, D), ff ? ff->name : "", j, W, H,
-                                   bit_depth_name(j.write.depth), j.write.srgb && integer);
+                ReportJson* rec = record(stack_slice_path(j.path, z, D), ff ? ff->name : "", j, W, H,
+                                         bit_depth_name(j.write.depth), j.write.srgb && integer);
                 rec->erase("depth");
                 (*rec)["slice"] = z;
             }
@@ -573,9 +559,11 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     report["width"] = W;
     report["height"] = H;
     report["depth"] = D;
-    const int code = commit_and_report(files, summary, seconds, a.quiet);
-    if (code == kExitOk) report["files"] = std::move(report_files);
-    return code;
+    if (!files.commit(error)) return refused(log, error, JobStatus::Failure);
+    result.seconds = seconds;
+    result.status = JobStatus::Ok;
+    report["files"] = std::move(report_files);
+    return result;
 }
 
-}  // namespace texgraph::cli
+}  // namespace texgraph

@@ -1,0 +1,95 @@
+#include "bake/mip_job.hpp"
+
+#include <chrono>
+
+#include "bake/bake_checks.hpp"
+#include "bake/volume_job.hpp"
+#include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
+#include "mip/mip_pyramid.hpp"
+
+namespace texgraph {
+
+JobResult mip_job(const MipSettings& a, JobLog& log) {
+    std::optional<MipFilter> filter;
+    std::optional<WrapMode> wrap;
+    std::optional<BitDepth> depth;
+    std::optional<DdsFormat> dds;
+    std::string error;
+    if (!parse_mip_filter_setting("--filter", a.filter, filter, error) ||
+        !parse_wrap_setting(a.wrap, wrap, error) || !parse_bit_depth_setting(a.bit_depth, depth, error) ||
+        !parse_dds_format_setting(a.dds_format, dds, error))
+        return refused(log, error);
+    const auto limit = parse_memory_limit(a.max_memory, error);
+    if (!limit) return refused(log, error);
+    if (!filter) filter = MipFilter::Box;
+    if (!wrap) wrap = WrapMode::Repeat;
+    if (a.colorspace != "auto" && a.colorspace != "srgb" && a.colorspace != "linear")
+        return refused(log, "--colorspace: expected auto, srgb or linear, got '" + a.colorspace + "'");
+    const bool to_dds = is_dds_path(a.output);
+    const auto format = format_for_path(a.output);
+    if (!to_dds && !format)
+        return refused(
+            log, a.output + ": unsupported output format (use .exr, .tif, .dds, .png, .jpg, .tga or .hdr)");
+    if (dds && !to_dds) return refused(log, "--dds-format: the output " + a.output + " is not a .dds file");
+    if (same_path(a.input, a.output))
+        return refused(log, a.output + ": refusing to overwrite the input image");
+
+    const auto info = read_image_info(a.input, error);
+    if (!info) return refused(log, error);
+    const size_t pyramid_bytes =
+        MipPyramid::total_floats(info->width, info->height, 1, info->channels) * sizeof(float);
+    // The pyramid, and an encoded copy of its largest level while it is written.
+    const size_t bytes = pyramid_bytes + Image::bytes_for(info->width, info->height, info->channels);
+    if (bytes > *limit)
+        return refused(log, a.input + ": a " + std::to_string(info->width) + "x" +
+                                std::to_string(info->height) + " image's pyramid needs about " +
+                                std::to_string(bytes >> 20) + " MiB, " + memory_limit_text(*limit));
+    const bool srgb = a.colorspace == "auto" ? info->srgb : a.colorspace == "srgb";
+    const auto t0 = std::chrono::steady_clock::now();
+    // The image is read straight into the pyramid's base level.
+    MipPyramid pyramid(info->width, info->height, 1, info->channels);
+    if (!read_image_into(a.input, pyramid.data(0), pyramid.level(0).size, error, srgb))
+        return refused(log, error);
+
+    MipOptions mo;
+    mo.filter = *filter;
+    mo.wrap = *wrap;
+    mo.alpha_channel = info->alpha_channel;
+    mo.normal_map = a.normal_map;
+    mo.threads = a.threads;
+    fill_mip_levels(pyramid, mo);
+
+    MipWriteOptions wo;
+    wo.wrap = *wrap;
+    wo.dds = dds;
+    wo.level_files = a.level_files;
+    wo.file.srgb = srgb;
+    wo.file.tile = a.tile_size;
+    wo.file.compression = a.compression;
+    wo.file.metadata["texgraph:mip_filter"] = mip_filter_name(*filter);
+    if (to_dds) {
+        wo.file.depth = depth.value_or(info->depth);
+    } else {
+        wo.file.depth =
+            depth.value_or(format->supports(info->depth) ? info->depth : format->default_depth(srgb));
+        if (!format->supports(wo.file.depth))
+            return refused(log, a.output + ": " + format->name + " cannot store --bit-depth " +
+                                    bit_depth_name(wo.file.depth));
+    }
+    WriteTransaction files;
+    std::vector<std::string> written;
+    if (!write_mip_pyramid(files, pyramid, a.output, wo, written, error) || !files.commit(error))
+        return refused(log, error, JobStatus::Failure);
+    JobResult result;
+    result.status = JobStatus::Ok;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result.summary.push_back("wrote " +
+                             (written.size() == 1 ? written[0] : written[0] + " ... " + written.back()) +
+                             " (" + std::to_string(info->width) + "x" + std::to_string(info->height) + ", " +
+                             std::to_string(pyramid.levels()) + " levels, " + mip_filter_name(*filter) +
+                             ", " + wrap_mode_name(*wrap) + ")");
+    return result;
+}
+
+}  // namespace texgraph
