@@ -27,7 +27,9 @@ int run_bake(const BakeArgs& a) {
         Json unused;
         return run_bake_job(a, unused);
     }
-    Json job = {{"graph", a.graph}};
+    // The job as the table of bake settings writes it back (bake_fields.hpp): the command that
+    // bakes it again.
+    Json job = {{"graph", a.graph}, {"command", bake_command_line(a)}};
     const int code = run_reported_job(a, job);
     std::string error;
     if (!write_report(a.report, Json::array({std::move(job)}), Json::object(), error)) {

@@ -247,6 +247,10 @@ TEST(MaterialCli, EveryProfileBakesTheSampleMaterialWithAMatchingReport) {
         EXPECT_EQ(job["profile"], profile);
         EXPECT_EQ(job["name"], "painted_metal");
         EXPECT_EQ(job["width"], 32);
+        // The command that bakes the job again, from the table of bake settings: how the bake
+        // ran (-q, --report) is left out.
+        EXPECT_EQ(job["command"], "texgraph bake " + kSample.string() + " --size 32 --profile " + profile +
+                                      " -o " + out.string() + "/");
         std::set<std::string> listed;
         for (const auto& f : job["files"]) {
             const fs::path path = f["path"].get<std::string>();
