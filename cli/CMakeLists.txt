@@ -3,6 +3,8 @@ add_executable(texgraph
   common.cpp
   cmd_bake.cpp
   cmd_batch.cpp
+  batch_resume.cpp
+  cmd_report.cpp
   manifest.cpp
   graph_cache.cpp
   report.cpp
@@ -15,6 +17,8 @@ add_executable(texgraph
   cmd_preview.cpp
   io_module.cpp
 )
+# The one place the version is written: CMakeLists.txt's project().
+target_compile_definitions(texgraph PRIVATE TEXGRAPH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(texgraph PRIVATE texgraph_bake texgraph_nodes texgraph_raster texgraph_file CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The binary lands at build/texgraph, as README.md says.
 set_target_properties(texgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

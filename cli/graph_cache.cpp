@@ -18,6 +18,16 @@ T& touch(std::list<T>& list, typename std::list<T>::iterator it, size_t limit) {
     return list.front();
 }
 
+/// A program's cache key: the file, then each override; '\n' and '\0' cannot end a name or
+/// value early because the lengths are part of it.
+std::string program_key(const std::string& file_key, const std::vector<ParameterOverride>& overrides) {
+    std::string key = file_key;
+    for (const auto& o : overrides)
+        key += "\n" + std::to_string(o.name.size()) + ":" + o.name + std::to_string(o.value.size()) + ":" +
+               o.value;
+    return key;
+}
+
 }  // namespace
 
 GraphCache::File& GraphCache::find_file(const std::string& path) {
@@ -73,12 +83,7 @@ GraphCache::Compiled* GraphCache::find_program(const std::string& path,
                                                const std::vector<ParameterOverride>& overrides) {
     File& f = find_file(path);
     if (!f.graph) return nullptr;
-    // The key: the file, then each override; '\n' and '\0' cannot end a name or value early
-    // because the lengths are part of it.
-    std::string key = f.key;
-    for (const auto& o : overrides)
-        key += "\n" + std::to_string(o.name.size()) + ":" + o.name + std::to_string(o.value.size()) + ":" +
-               o.value;
+    const std::string key = program_key(f.key, overrides);
     auto it = m_programs.begin();
     while (it != m_programs.end() && it->key != key) ++it;
     if (it != m_programs.end()) {
@@ -97,6 +102,14 @@ GraphCache::Compiled* GraphCache::find_program(const std::string& path,
         it = m_programs.begin();
     }
     return &touch(m_programs, it, kMaxPrograms);
+}
+
+const Program* GraphCache::compiled(const std::string& path,
+                                    const std::vector<ParameterOverride>& overrides) const {
+    const std::string key = program_key(path, overrides);
+    for (const auto& c : m_programs)
+        if (c.key == key) return c.program.get();
+    return nullptr;
 }
 
 std::shared_ptr<const Program> GraphCache::get(const std::string& path,

@@ -48,6 +48,11 @@ public:
     std::optional<std::vector<std::string>> profile_files(const std::string& path, const std::string& profile,
                                                           const std::string& name);
 
+    /// The program compiled earlier for `path` with `overrides`, if it is still kept; null
+    /// otherwise. Compiles nothing, prints nothing and counts as neither compiled nor reused
+    /// (a batch reads the files a bake read from it, for the job's content hash).
+    const Program* compiled(const std::string& path, const std::vector<ParameterOverride>& overrides) const;
+
     size_t files_parsed() const { return m_files_parsed; }
     size_t programs_compiled() const { return m_programs_compiled; }
     size_t programs_reused() const { return m_programs_reused; }

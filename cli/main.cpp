@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     using namespace texgraph::cli;
     install_signal_handlers();
     CLI::App app{"texgraph: procedural texture synthesis from node graphs", "texgraph"};
-    app.set_version_flag("--version", std::string("texgraph 0.1.0"));
+    app.set_version_flag("--version", std::string("texgraph ") + TEXGRAPH_VERSION);
     app.require_subcommand(1);
     const Run bake = add_bake_command(app);
     const Run batch = add_batch_command(app);
@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     const Run mip = add_mip_command(app);
     const Run assemble = add_assemble_command(app);
     const Run preview = add_preview_command(app);
+    const Run report = add_report_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -80,6 +81,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("mip")) return mip();
         if (app.got_subcommand("assemble")) return assemble();
         if (app.got_subcommand("preview")) return preview();
+        if (app.got_subcommand("report")) return report();
     } catch (const std::bad_alloc&) {
         print_error("out of memory");
         return kExitFailure;

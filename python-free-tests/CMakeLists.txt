@@ -49,6 +49,7 @@ add_executable(texgraph_tests
   cli/material_cli_test.cpp
   cli/set_flag_test.cpp
   cli/batch_test.cpp
+  cli/batch_resume_test.cpp
   cli/write_fault_test.cpp
   cli/info_test.cpp
   cli/summary_test.cpp

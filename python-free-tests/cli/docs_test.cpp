@@ -82,6 +82,24 @@ TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
         std::string help;
         ASSERT_EQ(
             test::run_command(std::string(test::texgraph_binary()) + " " + name + " --help 2>&1", &help), 0);
+        // A command of subcommands (texgraph report merge): their flags, in the same section.
+        if (const size_t nested = help.find("Subcommands:"); nested != std::string::npos) {
+            std::istringstream subs_lines(help.substr(nested));
+            std::string sub_line;
+            std::getline(subs_lines, sub_line);
+            while (std::getline(subs_lines, sub_line)) {
+                std::istringstream sub_words(sub_line);
+                std::string sub;
+                if (!(sub_words >> sub)) continue;
+                EXPECT_NE(section.find("texgraph " + name + " " + sub), std::string::npos) << sub;
+                std::string sub_help;
+                ASSERT_EQ(test::run_command(std::string(test::texgraph_binary()) + " " + name + " " + sub +
+                                                " --help 2>&1",
+                                            &sub_help),
+                          0);
+                help += sub_help;
+            }
+        }
         size_t flags = 0;
         for (size_t p = help.find("--"); p != std::string::npos; p = help.find("--", p + 2)) {
             if (p > 0 && help[p - 1] != ' ' && help[p - 1] != ',') continue;  // inside a word
