@@ -93,9 +93,9 @@ TEST(Docs, CliReferenceDocumentsEveryCommandAndFlag) {
                 if (!(sub_words >> sub)) continue;
                 EXPECT_NE(section.find("texgraph " + name + " " + sub), std::string::npos) << sub;
                 std::string sub_help;
-                ASSERT_EQ(test::run_command(std::string(test::texgraph_binary()) + " " + name + " " + sub +
-                                                " --help 2>&1",
-                                            &sub_help),
+                ASSERT_EQ(test::run_command(
+                              std::string(test::texgraph_binary()) + " " + name + " " + sub + " --help 2>&1",
+                              &sub_help),
                           0);
                 help += sub_help;
             }
