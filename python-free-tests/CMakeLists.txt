@@ -89,4 +89,9 @@ endif()
 if(NOT TEXGRAPH_SANITIZE AND NOT TEXGRAPH_TSAN)
   add_test(NAME Install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR}
                                 ${PROJECT_SOURCE_DIR})
+  # samples/batch/slurm.sbatch on a one-node Slurm cluster started for the test (slurm_test.sh):
+  # skipped (77) where it cannot run Slurm; `timeout` stops it, cleaning up, within minutes.
+  add_test(NAME SlurmCluster COMMAND timeout 400 bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh
+                                     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(SlurmCluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420 RUN_SERIAL TRUE)
 endif()

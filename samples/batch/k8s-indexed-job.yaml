@@ -24,7 +24,7 @@ spec:
           args:
             - >-
               texgraph batch samples/batch/variants.json
-              --shard "${JOB_COMPLETION_INDEX}/8" --threads 4 --quiet
+              --shard "${JOB_COMPLETION_INDEX}/8" --threads 4 --quiet --skip-existing
               --report "samples/batch/out/report.${JOB_COMPLETION_INDEX}.json"
           resources:
             requests: {cpu: "4", memory: 4Gi}

@@ -8,4 +8,5 @@ n=${2:-4}
 TEXGRAPH=${TEXGRAPH:-texgraph}
 threads=$(( $(nproc) / n )); [ "$threads" -ge 1 ] || threads=1
 seq 0 $((n - 1)) | parallel --halt never -j "$n" \
-  "$TEXGRAPH" batch "$manifest" --shard {}/"$n" --threads "$threads" --quiet --report "report.{}.json"
+  "$TEXGRAPH" batch "$manifest" --shard {}/"$n" --threads "$threads" --quiet --skip-existing \
+  --report "report.{}.json"
