@@ -1,6 +1,10 @@
 // texgraph assemble TILE... -o OUTPUT: joins the regions that `texgraph bake --region` wrote
 // into the one image they are parts of.
 //
+// The whole image is never in memory: it is written band by band (64 rows, or a row of
+// tiles of a tiled EXR/TIFF), each band read from the rows of the tiles it crosses, so a
+// texture larger than this machine's memory assembles in about four bands' worth of it.
+//
 // Each tile carries where it belongs (`texgraph:region` = "x0,y0,x1,y1" in the pixels of the
 // whole image, `texgraph:size` = "WxH"). The tiles must agree on the whole size, channels,
 // bit depth, colour space and output, and cover the image exactly once; pixel values are
@@ -21,6 +25,11 @@
 namespace texgraph::cli {
 
 namespace {
+
+/// Rows per band (rounded to whole rows of tiles for a tiled output).
+constexpr int kBandRows = 64;
+/// Memory beyond the bands: the program, the readers' and writer's state.
+constexpr size_t kFixedBytes = size_t{24} << 20;
 
 struct AssembleArgs {
     std::vector<std::string> tiles;
@@ -118,10 +127,21 @@ int run_assemble(const AssembleArgs& a) {
                     bit_depth_name(first.info.depth));
         return kExitBadInput;
     }
-    const size_t bytes = Image::bytes_for(W, H, nc) * 2;  // the image and its encoded copy
+    // The image is streamed: a band of rows at a time is read from the tiles it crosses and
+    // written (a row of tiles of a tiled file), so memory holds about one band, never the image.
+    const bool tiled = mipmapped_format(a.output);
+    const int band = tiled ? a.tile_size * std::max(1, kBandRows / a.tile_size) : kBandRows;
+    int widest = 0;
+    for (const Tile& t : tiles) widest = std::max(widest, t.info.width);
+    const size_t band_bytes = Image::bytes_for(W, std::min(band, H), nc);
+    // The band, its encoded copy, the writer's copy in the file's type and its compressed
+    // tiles, and one tile's rows as read.
+    const size_t bytes = band_bytes * 4 + Image::bytes_for(widest, std::min(band, H), nc) + kFixedBytes;
     if (bytes > *limit) {
-        print_error("assembling a " + std::to_string(W) + "x" + std::to_string(H) + " image needs about " +
-                    std::to_string(bytes >> 20) + " MiB, " + memory_limit_text(*limit));
+        print_error("assembling a " + std::to_string(W) + "x" + std::to_string(H) + " image in bands of " +
+                    std::to_string(band) + " rows needs about " + std::to_string(bytes >> 20) + " MiB, " +
+                    memory_limit_text(*limit) +
+                    (tiled && a.tile_size > 16 ? "; try a smaller --tile-size" : ""));
         return kExitBadInput;
     }
     // Every pixel exactly once: overlaps are found pairwise, then the areas must add up.
@@ -145,22 +165,26 @@ int run_assemble(const AssembleArgs& a) {
     }
 
     const auto t0 = std::chrono::steady_clock::now();
-    Image whole = Image::uninitialized(W, H, nc);
-    for (const Tile& t : tiles) {
-        std::string error;
-        const auto img = read_image(t.path, error);  // the stored values, not decoded
-        if (!img) {
-            print_error(error);
-            return kExitFailure;
+    std::vector<float> piece;
+    // Rows [y0, y1) of the whole image: each tile that crosses them gives its part.
+    const RowSource rows = [&](int y0, int y1, float* dst, std::string& error) {
+        for (const Tile& t : tiles) {
+            const int r0 = std::max(y0, t.region[1]), r1 = std::min(y1, t.region[3]);
+            if (r0 >= r1) continue;
+            const size_t row = static_cast<size_t>(t.info.width) * static_cast<size_t>(nc);
+            piece.resize(row * static_cast<size_t>(r1 - r0));
+            // The stored values, not decoded.
+            if (!read_image_rows(t.path, r0 - t.region[1], r1 - t.region[1], piece.data(), piece.size(),
+                                 error))
+                return false;
+            for (int y = r0; y < r1; ++y)
+                std::copy_n(piece.data() + static_cast<size_t>(y - r0) * row, row,
+                            dst + (static_cast<size_t>(y - y0) * static_cast<size_t>(W) +
+                                   static_cast<size_t>(t.region[0])) *
+                                      static_cast<size_t>(nc));
         }
-        if (img->width() != t.info.width || img->height() != t.info.height || img->channels() != nc) {
-            print_error(t.path + ": changed while being read");
-            return kExitFailure;
-        }
-        for (int y = 0; y < img->height(); ++y)
-            std::copy_n(img->pixel(0, y), static_cast<size_t>(img->width()) * static_cast<size_t>(nc),
-                        whole.pixel(t.region[0], t.region[1] + y));
-    }
+        return true;
+    };
 
     WriteOptions w;
     w.depth = first.info.depth;
@@ -170,12 +194,11 @@ int run_assemble(const AssembleArgs& a) {
         if (k != "texgraph:region" && k != "texgraph:size") w.metadata[k] = v;
     w.tile = a.tile_size;
     w.compression = a.compression;
+    w.tiled = tiled;
     if (!create_parent_folder(a.output)) return kExitFailure;
     WriteTransaction files;
     std::string error;
-    const bool tiled = mipmapped_format(a.output);
-    w.tiled = tiled;
-    if (!files.write(whole, a.output, w, error)) {
+    if (!files.write_rows(a.output, W, H, nc, band, w, rows, error)) {
         print_error(error);
         return kExitFailure;
     }
@@ -201,7 +224,8 @@ Run add_assemble_command(CLI::App& app) {
         ->check(CLI::Range(8, 4096));
     cmd->add_option("--compression", a->compression, "EXR/TIFF compression (default zip)");
     cmd->add_option("--max-memory", a->max_memory,
-                    "Refuse images that need more memory than this (default: half of this machine's memory)");
+                    "Refuse to assemble when the bands it streams need more memory than this: 256M, 2G, ... "
+                    "(default: half of this machine's memory)");
     cmd->add_flag("-q,--quiet", a->quiet, "No summary");
     return [a] { return run_assemble(*a); };
 }

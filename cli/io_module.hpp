@@ -28,7 +28,7 @@ struct IoModuleTables {
     const VdbBackend* vdb;
 };
 /// Changes whenever IoModuleTables, ImageIoBackend or VdbBackend change.
-inline constexpr int kIoModuleAbi = 1;
+inline constexpr int kIoModuleAbi = 2;
 
 namespace cli {
 

@@ -50,6 +50,7 @@ add_executable(texgraph_tests
   cli/set_flag_test.cpp
   cli/batch_test.cpp
   cli/batch_resume_test.cpp
+  cli/assemble_stream_test.cpp
   cli/write_fault_test.cpp
   cli/info_test.cpp
   cli/summary_test.cpp

@@ -120,6 +120,21 @@ bool WriteTransaction::write_mipmapped(const std::vector<ImageView>& levels, con
            keep(file, path, error, !by_path);
 }
 
+bool WriteTransaction::write_rows(const std::string& path, int width, int height, int channels, int band,
+                                  const WriteOptions& options, const RowSource& rows, std::string& error) {
+    if (width <= 0 || height <= 0 || channels <= 0 || band <= 0 ||
+        (options.tiled && mipmapped_format(path) && band % options.tile != 0)) {
+        error = path + ": bad band or image size for a write by rows";
+        return false;
+    }
+    OutputFile file;
+    bool by_path = false;
+    return create(file, path, error) &&
+           image_io_backend().write_rows(path, file, width, height, channels, band, options, rows, by_path,
+                                         error) &&
+           keep(file, path, error, !by_path);
+}
+
 bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path,
                                    std::string& error) {
     OutputFile file;
@@ -199,6 +214,10 @@ std::optional<ImageFileInfo> read_image_info(const std::string& path, std::strin
 std::optional<Image> read_image_bounded(const std::string& path, size_t max_bytes, ImageFileInfo& info,
                                         std::string& error) {
     return image_io_backend().read_image_bounded(path, max_bytes, info, error);
+}
+
+bool read_image_rows(const std::string& path, int y0, int y1, float* dst, size_t floats, std::string& error) {
+    return image_io_backend().read_image_rows(path, y0, y1, dst, floats, error);
 }
 
 std::optional<Image> read_image_level(const std::string& path, int level, std::string& error) {

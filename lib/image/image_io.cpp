@@ -193,15 +193,37 @@ private:
     OutputFile& m_file;
 };
 
+/// Rows [y0, y1) (in the spec's coordinates) of the current subimage and level of `in` as
+/// float into dst. A tiled file is read by whole rows of tiles (OpenImageIO 2.4's TIFF reader
+/// divides by zero reading scanlines of a tiled level), of which the rows asked are kept.
+bool read_rows(OIIO::ImageInput& in, int y0, int y1, float* dst, std::vector<float>& scratch) {
+    const OIIO::ImageSpec& spec = in.spec();
+    const int nc = spec.nchannels, sub = in.current_subimage(), level = in.current_miplevel();
+    if (spec.tile_width <= 0 || spec.tile_height <= 0)
+        return in.read_scanlines(sub, level, y0, y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, dst);
+    const int th = spec.tile_height;
+    const int a = spec.y + (y0 - spec.y) / th * th;
+    const int b = std::min(spec.y + spec.height, spec.y + (y1 - spec.y + th - 1) / th * th);
+    const size_t row = static_cast<size_t>(spec.width) * static_cast<size_t>(nc);
+    scratch.resize(row * static_cast<size_t>(b - a));
+    if (!in.read_tiles(sub, level, spec.x, spec.x + spec.width, a, b, 0, 1, 0, nc, OIIO::TypeDesc::FLOAT,
+                       scratch.data()))
+        return false;
+    std::copy_n(scratch.data() + static_cast<size_t>(y0 - a) * row, row * static_cast<size_t>(y1 - y0), dst);
+    return true;
+}
+
 /// Reads every level of a file that OpenImageIO wrote by its path (writers without IOProxy
-/// support) to the end: a truncated or short file fails here.
+/// support) to the end: a truncated or short file fails here. Band by band, so that checking
+/// a file written by rows (WriteTransaction::write_rows) needs no more memory than writing it.
 bool read_back(const std::string& file, size_t levels, std::string& error) {
     auto in = OIIO::ImageInput::open(file);
     if (!in) {
         error = OIIO::geterror();
         return false;
     }
-    std::vector<float> pixels;
+    constexpr int kBand = 64;
+    std::vector<float> pixels, scratch;
     for (size_t k = 0; k < levels; ++k) {
         const bool found =
             k == 0 || in->seek_subimage(0, static_cast<int>(k)) || in->seek_subimage(static_cast<int>(k), 0);
@@ -210,12 +232,31 @@ bool read_back(const std::string& file, size_t levels, std::string& error) {
             return false;
         }
         const OIIO::ImageSpec& spec = in->spec();
-        pixels.resize(spec.image_pixels() * static_cast<size_t>(spec.nchannels));
-        if (!in->read_image(0, in->current_miplevel(), 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
-                            pixels.data())) {
-            error = in->geterror();
-            return false;
-        }
+        pixels.resize(static_cast<size_t>(spec.width) * kBand * static_cast<size_t>(spec.nchannels));
+        for (int y = spec.y; y < spec.y + spec.height; y += kBand)
+            if (!read_rows(*in, y, std::min(y + kBand, spec.y + spec.height), pixels.data(), scratch)) {
+                error = in->geterror();
+                return false;
+            }
+    }
+    return true;
+}
+
+/// The end of a write into `file` by `out` (already closed, `ok` its outcome): the reason of a
+/// failure as well as it can be told, a file written by path read back. False with error.
+bool finish_write(OIIO::ImageOutput& out, const std::string& path, OutputFile& file, bool by_path,
+                  size_t levels, bool ok, std::string& error) {
+    std::string reason = out.geterror();
+    // A failed system call says why best ("no space left on device"), whatever the writer made of it.
+    if (!file.ok()) reason = file.error();
+    if (ok && file.ok() && by_path && !read_back(file.path(), levels, reason)) ok = false;
+    if (!ok && file.ok() && by_path)
+        if (const std::string why = likely_write_failure(file.path()); !why.empty())
+            reason = why + " (" + reason + ")";
+    if (!ok || !file.ok()) {
+        error =
+            path + ": write failed: " + (reason.empty() ? std::string("the writer gave no reason") : reason);
+        return false;
     }
     return true;
 }
@@ -270,20 +311,49 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, O
             ok = out->write_image(e.type, e.pixels);
     }
     ok = out->close() && ok;
-    std::string reason = out->geterror();
-    out.reset();
-    // A failed system call says why best ("no space left on device"), whatever the writer made of it.
-    if (!file.ok()) reason = file.error();
-    if (ok && file.ok() && by_path && !read_back(file.path(), levels.size(), reason)) ok = false;
-    if (!ok && file.ok() && by_path)
-        if (const std::string why = likely_write_failure(file.path()); !why.empty())
-            reason = why + " (" + reason + ")";
-    if (!ok || !file.ok()) {
-        error =
-            path + ": write failed: " + (reason.empty() ? std::string("the writer gave no reason") : reason);
+    return finish_write(*out, path, file, by_path, levels.size(), ok, error);
+}
+
+/// WriteTransaction::write_rows: one level, band by band, each band encoded as write_file
+/// encodes a whole level.
+bool write_rows_file(const std::string& path, OutputFile& file, int width, int height, int channels, int band,
+                     const WriteOptions& options, const RowSource& rows, bool& by_path, std::string& error) {
+    const auto format = checked_format(path, options, error);
+    if (!format) return false;
+    init_io_threads();
+    const bool tiled = options.tiled && mipmapped_format(path);
+    OIIO::ImageSpec spec = file_spec(ImageView{nullptr, width, height, channels}, *format, options);
+    if (tiled) spec.tile_width = spec.tile_height = options.tile;
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) {
+        error = path + ": cannot create a writer: " + OIIO::geterror();
         return false;
     }
-    return true;
+    OutputFileProxy proxy(file);
+    by_path = format->name == "TIFF" || !out->supports("ioproxy") || !out->set_ioproxy(&proxy);
+    bool ok = out->open(file.path(), spec, OIIO::ImageOutput::Create);
+    std::vector<float> pixels;
+    Encoded e;
+    std::string source_error;
+    for (int y0 = 0; ok && y0 < height; y0 += band) {
+        const int y1 = std::min(height, y0 + band);
+        pixels.resize(static_cast<size_t>(width) * static_cast<size_t>(y1 - y0) *
+                      static_cast<size_t>(channels));
+        if (!rows(y0, y1, pixels.data(), source_error)) {
+            ok = false;
+            break;
+        }
+        encode(ImageView{pixels.data(), width, y1 - y0, channels}, options, e);
+        // A row of tiles in one call, so that OpenEXR compresses them in parallel.
+        ok = tiled ? out->write_tiles(0, width, y0, y1, 0, 1, e.type, e.pixels)
+                   : out->write_scanlines(y0, y1, 0, e.type, e.pixels);
+    }
+    ok = out->close() && ok;
+    if (!source_error.empty()) {
+        error = source_error;  // the source's own message: the file is not the one to blame
+        return false;
+    }
+    return finish_write(*out, path, file, by_path, 1, ok, error);
 }
 
 }  // namespace
@@ -522,9 +592,28 @@ std::optional<Image> oiio_read_image_level(const std::string& path, int level, s
 }  // namespace
 
 // The table the texgraph command's module hands out (cli/io_module_entry.cpp).
+bool oiio_read_image_rows(const std::string& path, int y0, int y1, float* dst, size_t floats,
+                          std::string& error) {
+    const auto in = open_input(path, error);
+    if (!in || !is_2d(path, in->spec(), error)) return false;
+    const OIIO::ImageSpec& spec = in->spec();
+    if (y0 < 0 || y1 > spec.height || y0 >= y1 ||
+        static_cast<size_t>(spec.width) * static_cast<size_t>(y1 - y0) *
+                static_cast<size_t>(spec.nchannels) !=
+            floats) {
+        error = path + ": the image changed size while it was being read";
+        return false;
+    }
+    std::vector<float> scratch;
+    if (read_rows(*in, spec.y + y0, spec.y + y1, dst, scratch)) return true;
+    error = path + ": cannot read image: " + in->geterror();
+    return false;
+}
+
 const ImageIoBackend& oiio_image_io() {
     static const ImageIoBackend table{write_file,           oiio_read_image,         oiio_read_image_into,
-                                      oiio_read_image_info, oiio_read_image_bounded, oiio_read_image_level};
+                                      oiio_read_image_info, oiio_read_image_bounded, oiio_read_image_level,
+                                      write_rows_file,      oiio_read_image_rows};
     return table;
 }
 

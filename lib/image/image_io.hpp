@@ -60,6 +60,11 @@ bool mipmapped_format(const std::string& path);
 /// Writes img to path. Returns false and sets error (naming the path) on failure.
 bool write_image(const Image& img, const std::string& path, const WriteOptions& options, std::string& error);
 
+/// Fills rows [y0, y1) of an image that is written band by band (WriteTransaction::write_rows)
+/// into `rows`, (y1 - y0) * width * channels floats, row by row; false (error set) stops the
+/// write.
+using RowSource = std::function<bool(int y0, int y1, float* rows, std::string& error)>;
+
 /// Several files written all or nothing: each write goes to a temporary file beside its
 /// destination (an OutputFile: written, synced to disk and its size checked before the write
 /// call returns), and commit() renames them all into place, then syncs their folders; a
@@ -84,6 +89,14 @@ public:
     /// (`textureformat`, `wrapmodes`). Only formats where mipmapped_format() is true.
     bool write_mipmapped(const std::vector<ImageView>& levels, const std::string& path,
                          const WriteOptions& options, std::string& error);
+    /// Writes a `width` x `height` image of `channels` (one level) to a temporary file for
+    /// `path` band by band, asking `rows` for `band` rows at a time from the top (the last
+    /// band may be shorter): memory holds one band, never the image. EXR and TIFF are tiled
+    /// when options.tiled (then `band` must be a multiple of options.tile); every format
+    /// takes scanlines. The bytes are those write() gives the whole image, except that an
+    /// EXR or TIFF is tiled as asked. A TIFF is read back band by band to check it.
+    bool write_rows(const std::string& path, int width, int height, int channels, int band,
+                    const WriteOptions& options, const RowSource& rows, std::string& error);
     /// Writes raw bytes (a file format texgraph encodes itself) to a temporary file.
     bool write_bytes(const void* data, size_t size, const std::string& path, std::string& error);
     /// Writes text (a sidecar file, say) to a temporary file for `path`.
@@ -117,6 +130,12 @@ std::optional<Image> read_image(const std::string& path, std::string& error, boo
 /// the size): for large inputs that go straight into a mip pyramid's base level.
 bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
                      bool decode_srgb = false);
+
+/// Rows [y0, y1) of the first subimage of `path` (0 <= y0 < y1 <= its height), as stored
+/// (no colour conversion), into `floats` = (y1 - y0) * width * channels floats at dst. Only
+/// those rows are decoded (for a scanline EXR, the chunks holding them; for a tiled file, the
+/// row of tiles): texgraph assemble reads its tiles this way, band by band.
+bool read_image_rows(const std::string& path, int y0, int y1, float* dst, size_t floats, std::string& error);
 
 /// What read_image_info() reports about a file.
 struct ImageFileInfo {

@@ -33,6 +33,12 @@ struct ImageIoBackend {
     std::optional<Image> (*read_image_bounded)(const std::string& path, size_t max_bytes, ImageFileInfo& info,
                                                std::string& error);
     std::optional<Image> (*read_image_level)(const std::string& path, int level, std::string& error);
+    /// WriteTransaction::write_rows' encoding into `file` (`by_path` as for write_levels).
+    bool (*write_rows)(const std::string& path, OutputFile& file, int width, int height, int channels,
+                       int band, const WriteOptions& options, const RowSource& rows, bool& by_path,
+                       std::string& error);
+    bool (*read_image_rows)(const std::string& path, int y0, int y1, float* dst, size_t floats,
+                            std::string& error);
 };
 
 /// OpenImageIO's functions (image_io.cpp).
