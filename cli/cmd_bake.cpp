@@ -16,6 +16,7 @@
 #include "bake/bake.hpp"
 #include "bake/bake_plan.hpp"
 #include "bake/material.hpp"
+#include "bake/material_docs.hpp"
 #include "bake/size_text.hpp"
 #include "bake_volume.hpp"
 #include "commands.hpp"
@@ -340,6 +341,19 @@ int run_bake_job(const BakeArgs& a, Json& report) {
         jobs.push_back(std::move(j));
     }
     if (!a.report.empty() && !check_not_an_input(a.report, a.graph, *program)) return kExitBadInput;
+    // The material documents beside a profile's textures (.gltf, .mtlx, ...), written with them.
+    std::vector<std::string> image_paths;
+    for (const Job& j : jobs) image_paths.push_back(j.path);
+    std::vector<std::string> document_notes;
+    const auto documents = plan_documents(a, profile, pattern, name, image_paths, document_notes, plan_error);
+    if (!documents) {
+        print_error(plan_error);
+        return kExitBadInput;
+    }
+    for (const auto& n : document_notes) {
+        if (!a.quiet) std::cerr << "texgraph: note: " << n << "\n";
+        report["notes"].push_back(n);
+    }
     const auto limit = parse_max_memory(a.max_memory);
     if (!limit) return kExitBadInput;
     if (bytes > *limit) {
@@ -403,6 +417,7 @@ int run_bake_job(const BakeArgs& a, Json& report) {
     // when all were written, so a failure leaves no new file and every old one intact.
     WriteTransaction files;
     std::vector<std::string> summary;
+    std::vector<std::string> texture_paths;  // each image's file (level 0's with level files)
     Json report_files = Json::array();
     for (const Job& j : jobs) {
         if (!create_parent_folder(j.path)) return kExitFailure;
@@ -492,6 +507,7 @@ int run_bake_job(const BakeArgs& a, Json& report) {
                 print_error(error);
                 return kExitFailure;
             }
+            texture_paths.push_back(written[0]);
             if (written.size() == 1) {
                 record(written[0], w, h, pyramid->levels(), -1);
             } else {
@@ -535,12 +551,24 @@ int run_bake_job(const BakeArgs& a, Json& report) {
         }
         record(j.path, w, h, 1, -1);
         summary.push_back("wrote " + j.path + " (" + what + ")");
+        texture_paths.push_back(j.path);
+    }
+    std::vector<const MaterialImage*> written_images;
+    for (const Job& j : jobs) written_images.push_back(j.image);
+    if (std::string error; !write_documents(files, *documents, *program, name, written_images, texture_paths,
+                                            *parse_preview_mesh(a.preview_mesh), summary, error)) {
+        print_error(error);
+        return kExitFailure;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report["width"] = w;
     report["height"] = h;
     const int code = commit_and_report(files, summary, seconds, a.quiet);
-    if (code == kExitOk) report["files"] = report_files;
+    if (code == kExitOk) {
+        report["files"] = report_files;
+        for (const DocumentFile& d : *documents)
+            report["documents"].push_back({{"path", d.path}, {"format", document_kind_name(d.kind)}});
+    }
     return code;
 }
 

@@ -94,9 +94,12 @@ add_library(texgraph_bake STATIC
   bake/bake_fields.cpp
   bake/bake_plan.cpp
   bake/material.cpp
+  bake/material_docs.cpp
   bake/size_text.cpp
 )
-target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb)
+# material_docs.cpp puts lib/mesh's preview sphere and plane into glTF files.
+target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb
+                      PRIVATE texgraph_mesh nlohmann_json::nlohmann_json)
 
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)

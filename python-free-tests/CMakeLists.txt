@@ -20,6 +20,7 @@ add_executable(texgraph_tests
   bake/bake_test.cpp
   bake/soak_test.cpp
   bake/material_test.cpp
+  bake/material_docs_test.cpp
   bake/bake_fields_test.cpp
   bake/bake_plan_test.cpp
   image/image_io_test.cpp
@@ -76,6 +77,16 @@ add_custom_command(TARGET texgraph_tests POST_BUILD
   BYPRODUCTS ${suites_file}
   COMMENT "Listing test suites for CTest")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites_file})
+
+# Material documents opened by real clients (clients/gltf_clients.sh): the Khronos
+# glTF-Validator and Blender's glTF importer. Skipped (exit 77) only where the client is not
+# installed; each run is bounded by a timeout in the script.
+foreach(client validator blender)
+  add_test(NAME GltfClients.${client}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clients/gltf_clients.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${client})
+  set_tests_properties(GltfClients.${client} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()
 
 add_subdirectory(fuzz)
 

@@ -61,9 +61,29 @@ std::vector<BakeField> make_fields() {
          names(bit_depth_name, BitDepth::U8, BitDepth::U16, BitDepth::Half, BitDepth::Float)},
         {"profile", "--profile", K::Choice, &S::profile,
          "Export profile: unreal, unity, unity_hdrp, godot, gltf or blender. Writes the engine's set of "
-         "files (packing, normal convention, colour spaces, bit depths, names); -o is then a folder "
-         "(out/) or a pattern with {output}",
+         "files (packing, normal convention, colour spaces, bit depths, names), and for gltf and godot "
+         "the material (NAME.gltf, NAME.tres); -o is then a folder (out/) or a pattern with {output}",
          BakeDims::Flat, 0, 0, profile_names()},
+        {"glb", "--glb", K::Flag, &S::glb,
+         "With --profile gltf: also write the material as a binary glTF (NAME.glb) beside NAME.gltf",
+         BakeDims::Flat},
+        {"preview_mesh",
+         "--preview-mesh",
+         K::Choice,
+         &S::preview_mesh,
+         "With --profile gltf: the mesh the glTF material is on, sphere (a UV sphere) or plane (default "
+         "sphere)",
+         BakeDims::Flat,
+         0,
+         0,
+         {"sphere", "plane"}},
+        {"materialx", "--materialx", K::Flag, &S::materialx,
+         "With --profile: also write NAME.mtlx, a MaterialX 1.38 document (standard_surface and gltf_pbr) "
+         "on the written textures",
+         BakeDims::Flat},
+        {"usd", "--usd", K::Flag, &S::usd,
+         "With --profile: also write NAME.usda, a USD material (UsdPreviewSurface) on the written textures",
+         BakeDims::Flat},
         {"mips", "--mips", K::Flag, &S::mips,
          "Write each output's mip pyramid: one tiled mipmapped file for .exr/.tif, the full "
          "chain for .dds, one file per level (name.mip0.png, ...) otherwise"},

@@ -33,6 +33,11 @@ struct BakeSettings {
     std::string region;                // x0,y0,x1,y1; "": the whole image
     std::string bit_depth;
     std::string profile;
+    // Material documents beside a profile's textures (bake/material_docs.hpp)
+    bool glb = false;
+    std::string preview_mesh;  // "": sphere
+    bool materialx = false;
+    bool usd = false;
     // Mip pyramids
     bool mips = false;
     std::string mip_filter = "box";

@@ -226,6 +226,9 @@ TEST(MaterialCli, EveryProfileBakesTheSampleMaterialWithAMatchingReport) {
             << log;
         std::set<std::string> names;
         for (const auto& [name, e] : files) names.insert(name);
+        // The material documents of glTF and Godot beside the textures (material_docs_cli_test.cpp).
+        if (profile == "gltf") names.insert("painted_metal.gltf");
+        if (profile == "godot") names.insert("painted_metal.tres");
         EXPECT_EQ(files_in(out), names);
         for (const auto& [name, e] : files) {
             SCOPED_TRACE(name);
@@ -264,6 +267,8 @@ TEST(MaterialCli, EveryProfileBakesTheSampleMaterialWithAMatchingReport) {
             EXPECT_EQ(f["color_space"], e.srgb ? "srgb" : "linear");
             EXPECT_EQ(f["channel_map"].size(), static_cast<size_t>(e.channels));
         }
+        for (const auto& d : job.value("documents", nlohmann::json::array()))
+            listed.insert(fs::path(d["path"].get<std::string>()).filename().string());
         EXPECT_EQ(listed, names);
     }
 
@@ -439,6 +444,7 @@ TEST(MaterialCli, ProfileMipsIntoAFolderWriteDdsWithTheWholeChain) {
         const auto names = files_in(out);
         ASSERT_FALSE(names.empty());
         for (const auto& n : names) {
+            if (n == "painted_metal.tres") continue;            // Godot's material, on the DDS files
             EXPECT_EQ(fs::path(n).extension(), ".dds") << n;    // no PNG, no level files
             EXPECT_EQ(read_dds_header(out / n).mips, 6u) << n;  // 32, 16, 8, 4, 2, 1
         }
