@@ -92,6 +92,9 @@ int run_mip(const MipArgs& a) {
     mo.filter = *filter;
     mo.wrap = *wrap;
     mo.alpha_channel = info->alpha_channel;
+    // Each file's convention (docs/mipmaps.md#alpha): an EXR's colour is filtered as stored,
+    // associated; a PNG's or Targa's is premultiplied for filtering and divided again after.
+    mo.alpha_associated = info->associated_alpha;
     mo.normal_map = a.normal_map;
     mo.threads = a.threads;
     fill_mip_levels(pyramid, mo);
@@ -115,6 +118,11 @@ int run_mip(const MipArgs& a) {
             return kExitBadInput;
         }
     }
+    // An EXR is written with associated alpha, every other format with straight colour.
+    const bool out_associated = !to_dds && format->name == "OpenEXR";
+    if (info->alpha_channel >= 0 && out_associated != info->associated_alpha)
+        set_alpha_association(pyramid, info->alpha_channel, out_associated);
+    wo.file.unassociated_alpha = info->alpha_channel >= 0 && !out_associated;
     WriteTransaction files;
     std::vector<std::string> written;
     if (!write_mip_pyramid(files, pyramid, a.output, wo, written, error) || !files.commit(error)) {

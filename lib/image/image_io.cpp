@@ -354,11 +354,15 @@ bool readable(const std::string& path, std::string& error) {
     return false;
 }
 
-/// Opens `path` for reading, or sets error.
-std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path, std::string& error) {
+/// Opens `path` for reading, or sets error. `stored_alpha`: colour as the file stores it (PNG
+/// and Targa readers then do not multiply it by alpha).
+std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path, std::string& error,
+                                             bool stored_alpha = false) {
     init_io_threads();
     if (!readable(path, error)) return nullptr;
-    auto in = OIIO::ImageInput::open(path);
+    OIIO::ImageSpec config;
+    if (stored_alpha) config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
     if (!in) error = path + ": cannot read image: " + OIIO::geterror();
     return in;
 }
@@ -396,7 +400,7 @@ bool read_into(const std::string& path, OIIO::ImageInput& in, float* dst, size_t
 
 bool oiio_read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
                           bool decode_srgb) {
-    const auto in = open_input(path, error);
+    const auto in = open_input(path, error, true);
     return in && is_2d(path, in->spec(), error) && read_into(path, *in, dst, floats, error, decode_srgb);
 }
 
@@ -426,10 +430,13 @@ ImageFileInfo info_from_spec(const OIIO::ImageSpec& spec) {
 }
 
 std::optional<ImageFileInfo> oiio_read_image_info(const std::string& path, std::string& error) {
-    const auto in = open_input(path, error);
+    const auto in = open_input(path, error, true);
     if (!in) return std::nullopt;
     const OIIO::ImageSpec& spec = in->spec();
     ImageFileInfo info = info_from_spec(spec);
+    // Asked to keep alpha as stored, a reader of straight colour says so.
+    info.associated_alpha =
+        spec.alpha_channel >= 0 && spec.get_int_attribute("oiio:UnassociatedAlpha", 0) == 0;
     info.wrapmodes = spec.get_string_attribute("wrapmodes");
     info.textureformat = spec.get_string_attribute("textureformat");
     info.compression = spec.get_string_attribute("compression");

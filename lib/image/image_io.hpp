@@ -114,7 +114,9 @@ private:
 std::optional<Image> read_image(const std::string& path, std::string& error, bool decode_srgb = false);
 
 /// The same into caller memory of width * height * channels floats (read_image_info says
-/// the size): for large inputs that go straight into a mip pyramid's base level.
+/// the size): for large inputs that go straight into a mip pyramid's base level. Alpha is
+/// read as stored: PNG and Targa colour is not multiplied by alpha on the way in, OpenEXR's
+/// is associated already (ImageFileInfo::associated_alpha says which).
 bool read_image_into(const std::string& path, float* dst, size_t floats, std::string& error,
                      bool decode_srgb = false);
 
@@ -122,6 +124,9 @@ bool read_image_into(const std::string& path, float* dst, size_t floats, std::st
 struct ImageFileInfo {
     int width = 0, height = 0, channels = 0;
     int alpha_channel = -1;
+    /// The file stores colour multiplied by alpha (OpenEXR; TIFF when it says so), as
+    /// OpenImageIO's `oiio:UnassociatedAlpha` tells; false for PNG and Targa, and without alpha.
+    bool associated_alpha = false;
     bool srgb = false;  // integer data tagged (or presumed) sRGB
     BitDepth depth = BitDepth::U8;
     int mip_levels = 1;

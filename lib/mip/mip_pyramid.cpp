@@ -420,9 +420,11 @@ void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
     const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
     parallel::Arena arena(threads);
     arena.execute([&] {
-        // Filter premultiplied colour; level 0 is restored afterwards, exactly.
+        // Filter premultiplied colour; level 0 is restored afterwards, exactly. Associated
+        // colour is premultiplied already, and stays so.
+        const bool convert = alpha >= 0 && !options.alpha_associated;
         std::vector<float> base;
-        if (alpha >= 0) {
+        if (convert) {
             base.assign(pyramid.data(0), pyramid.data(0) + pyramid.level(0).size);
             premultiply(pyramid.data(0), pyramid.level(0).size / nc, nc, alpha);
         }
@@ -441,12 +443,24 @@ void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
                 if (alpha >= 0) premultiply(pyramid.data(k), d.size / nc, nc, alpha);
             }
         }
-        if (alpha >= 0) {
+        if (convert) {
             for (int k = 1; k < pyramid.levels(); ++k)
                 unpremultiply(pyramid.data(k), pyramid.level(k).size / nc, nc, alpha);
             std::copy(base.begin(), base.end(), pyramid.data(0));
         }
     });
+}
+
+void set_alpha_association(MipPyramid& pyramid, int alpha_channel, bool associate) {
+    const int nc = pyramid.channels();
+    if (alpha_channel < 0 || alpha_channel >= nc) return;
+    for (int k = 0; k < pyramid.levels(); ++k) {
+        const size_t texels = pyramid.level(k).size / static_cast<size_t>(nc);
+        if (associate)
+            premultiply(pyramid.data(k), texels, nc, alpha_channel);
+        else
+            unpremultiply(pyramid.data(k), texels, nc, alpha_channel);
+    }
 }
 
 MipPyramid build_mip_pyramid(const Image& base, const MipOptions& options) {

@@ -57,6 +57,9 @@ struct MipOptions {
     /// it before filtering and divided by it after, so transparent texels do not bleed
     /// their colour into visible ones.
     int alpha_channel = -1;
+    /// The colour channels are already multiplied by alpha (associated alpha, as OpenEXR
+    /// stores it): they are filtered as they are, not premultiplied again.
+    bool alpha_associated = false;
     /// Channels 0-2 hold a unit normal encoded as 0.5 * n + 0.5: each level is
     /// renormalised after filtering.
     bool normal_map = false;
@@ -103,5 +106,10 @@ MipPyramid build_mip_pyramid(const Volume& base, const MipOptions& options);
 
 /// Fills levels 1.. of `pyramid` from its level 0 (already written by the caller).
 void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options);
+
+/// Converts every level's colour channels (all but `alpha_channel`) between straight and
+/// associated alpha: multiplied by alpha (`associate`), or divided by it (0 where alpha is 0).
+/// Nothing happens for alpha_channel < 0.
+void set_alpha_association(MipPyramid& pyramid, int alpha_channel, bool associate);
 
 }  // namespace texgraph

@@ -265,3 +265,116 @@ TEST(MipCli, MatchesMaketxOnTheSameInputAndFilter) {
 
 }  // namespace
 }  // namespace texgraph
+
+namespace texgraph {
+namespace {
+
+/// A w x h RGBA image of random straight colour and alpha in [0, 1] (some texels fully
+/// transparent), stored associated as OpenEXR's convention is: colour multiplied by alpha.
+Image random_associated_rgba(int w, int h, uint32_t seed) {
+    Image img(w, h, 4);
+    uint32_t s = seed;
+    auto next = [&s] {
+        s = s * 1664525u + 1013904223u;
+        return static_cast<float>(s >> 8) / 16777216.0f;
+    };
+    for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
+        float* p = img.data() + i * 4;
+        const float a = next() < 0.1f ? 0.0f : next();
+        for (int c = 0; c < 3; ++c) p[c] = next() * a;
+        p[3] = a;
+    }
+    return img;
+}
+
+TEST(MipCli, MatchesMaketxOnAnRgbaExrWithVaryingAlpha) {
+    if (test::run_command("command -v maketx") != 0)
+        GTEST_SKIP() << "maketx (openimageio-tools) is not installed";
+    // OpenEXR's colour is associated; maketx filters it as it is, and so must texgraph (not
+    // premultiply it again). The figures are docs/mipmaps.md's (#alpha).
+    const std::string dir = test::temp_dir();
+    for (const char* size : {"256x256", "128x64"}) {
+        const int w = std::stoi(size), h = std::stoi(std::string(size).substr(4));
+        const std::string input = dir + "/rgba" + size + ".exr";
+        WriteOptions wo;
+        wo.depth = BitDepth::Float;
+        std::string error;
+        ASSERT_TRUE(write_image(random_associated_rgba(w, h, 7), input, wo, error)) << error;
+        for (const char* filter : {"box", "triangle", "lanczos3"}) {
+            const std::string tag = std::string(size) + "_" + filter;
+            const std::string mine = dir + "/tg_" + tag + ".exr", theirs = dir + "/mk_" + tag + ".exr";
+            const CommandResult r =
+                texgraph("mip " + input + " -o " + mine + " -q --wrap clamp --filter " + filter);
+            ASSERT_EQ(r.status, 0) << r.output;
+            std::string out;
+            ASSERT_EQ(test::run_command("maketx " + input + " -o " + theirs + " --filter " + filter, &out), 0)
+                << out;
+            const auto a = read_image_info(mine, error), b = read_image_info(theirs, error);
+            ASSERT_TRUE(a && b) << error;
+            EXPECT_TRUE(a->associated_alpha);
+            ASSERT_EQ(a->mip_levels, b->mip_levels) << tag;
+            double worst = 1e9;
+            for (int k = 0; k < a->mip_levels; ++k) {
+                const auto la = read_image_level(mine, k, error), lb = read_image_level(theirs, k, error);
+                ASSERT_TRUE(la && lb) << error;
+                ASSERT_EQ(la->channels(), 4);
+                const double p = psnr(*lb, *la);
+                worst = std::min(worst, p);
+                EXPECT_GE(p, 60.0) << tag << " level " << k;
+            }
+            std::printf(
+                "maketx vs texgraph, RGBA EXR with varying alpha, %s %s: lowest PSNR over levels: %.1f dB\n",
+                size, filter, worst);
+        }
+    }
+}
+
+TEST(MipCli, FollowsEachFilesAlphaConvention) {
+    const std::string dir = test::temp_dir();
+    std::string error;
+    // A PNG stores straight colour: a transparent red texel beside a half-covered green one
+    // of 0.4. Filtered premultiplied, red does not bleed and the green keeps its 0.4.
+    Image png(2, 1, 4);
+    const float texels[] = {1, 0, 0, 0, 0, 0.4f, 0, 0.5f};
+    std::copy(std::begin(texels), std::end(texels), png.data());
+    WriteOptions straight;
+    straight.depth = BitDepth::U16;
+    straight.unassociated_alpha = true;
+    ASSERT_TRUE(write_image(png, dir + "/in.png", straight, error)) << error;
+    auto info = read_image_info(dir + "/in.png", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_FALSE(info->associated_alpha);
+    CommandResult r = texgraph("mip " + dir + "/in.png -o " + dir + "/out.png -q --colorspace linear");
+    ASSERT_EQ(r.status, 0) << r.output;
+    ImageFileInfo got;
+    auto level = read_image_bounded(dir + "/out.mip1.png", 1 << 20, got, error);  // as stored
+    ASSERT_TRUE(level) << error;
+    EXPECT_NEAR(level->data()[0], 0.0f, 1e-4f);
+    EXPECT_NEAR(level->data()[1], 0.4f, 1e-4f);
+    EXPECT_NEAR(level->data()[3], 0.25f, 1e-4f);
+    // The same into an EXR: written associated (0.4 * 0.5 at level 0's green texel).
+    r = texgraph("mip " + dir + "/in.png -o " + dir + "/out.exr -q --colorspace linear --bit-depth float");
+    ASSERT_EQ(r.status, 0) << r.output;
+    info = read_image_info(dir + "/out.exr", error);
+    ASSERT_TRUE(info) << error;
+    EXPECT_TRUE(info->associated_alpha);
+    level = read_image_level(dir + "/out.exr", 0, error);
+    ASSERT_TRUE(level) << error;
+    EXPECT_NEAR(level->data()[5], 0.2f, 1e-4f);
+    EXPECT_NEAR(level->data()[7], 0.5f, 1e-4f);
+    level = read_image_level(dir + "/out.exr", 1, error);
+    ASSERT_TRUE(level) << error;
+    EXPECT_NEAR(level->data()[1], 0.1f, 1e-4f);  // (0 + 0.2) / 2, as stored
+    // And an associated EXR into a PNG: straight colour, c / a.
+    r = texgraph("mip " + dir + "/out.exr -o " + dir + "/back.png -q --bit-depth 16");
+    ASSERT_EQ(r.status, 0) << r.output;
+    level = read_image_bounded(dir + "/back.mip0.png", 1 << 20, got, error);
+    ASSERT_TRUE(level) << error;
+    EXPECT_NEAR(level->data()[5], 0.4f, 1e-4f);
+    level = read_image_bounded(dir + "/back.mip1.png", 1 << 20, got, error);
+    ASSERT_TRUE(level) << error;
+    EXPECT_NEAR(level->data()[1], 0.4f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace texgraph
