@@ -48,6 +48,7 @@ add_executable(texgraph_tests
   cli/cli_test.cpp
   cli/docs_test.cpp
   cli/material_cli_test.cpp
+  cli/material_docs_cli_test.cpp
   cli/set_flag_test.cpp
   cli/batch_test.cpp
   cli/write_fault_test.cpp
