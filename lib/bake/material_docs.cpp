@@ -590,7 +590,8 @@ std::string usd_document(const MaterialDescription& material) {
         if (!made.insert(node).second) return node;
         readers << "    def Shader \"" << node << "\"\n    {\n"
                 << "        uniform token info:id = \"UsdUVTexture\"\n"
-                << "        asset inputs:file = @" << (t.uri.rfind("../", 0) == 0 ? "" : "./") << t.uri << "@\n"
+                << "        asset inputs:file = @" << (t.uri.rfind("../", 0) == 0 ? "" : "./") << t.uri
+                << "@\n"
                 << "        token inputs:sourceColorSpace = \"" << (t.srgb ? "sRGB" : "raw") << "\"\n"
                 << "        float2 inputs:st.connect = <" << root << "/TexCoord.outputs:result>\n"
                 << "        token inputs:wrapS = \"repeat\"\n"
