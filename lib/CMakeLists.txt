@@ -98,10 +98,12 @@ add_library(texgraph_bake STATIC
   bake/mip_job.cpp
   bake/bake_plan.cpp
   bake/material.cpp
+  bake/material_docs.cpp
   bake/size_text.cpp
 )
+# material_docs.cpp puts lib/mesh's preview sphere and plane into glTF files.
 target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb
-                      nlohmann_json::nlohmann_json PRIVATE texgraph_nodes texgraph_file)
+                      nlohmann_json::nlohmann_json PRIVATE texgraph_nodes texgraph_file texgraph_mesh)
 
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)

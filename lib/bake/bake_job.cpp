@@ -10,6 +10,7 @@
 #include "bake/bake.hpp"
 #include "bake/bake_checks.hpp"
 #include "bake/bake_plan.hpp"
+#include "bake/material_docs.hpp"
 #include "bake/size_text.hpp"
 #include "bake/volume_job.hpp"
 #include "file/read_file.hpp"
@@ -202,6 +203,16 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
     }
     if (!a.report.empty())
         if (std::string e = overwrite_error(a.report, a.graph, *program); !e.empty()) return refused(log, e);
+    // The material documents beside a profile's textures (.gltf, .mtlx, ...), written with them.
+    std::vector<std::string> image_paths;
+    for (const ImageFile& j : files_to_write) image_paths.push_back(j.path);
+    std::vector<std::string> document_notes;
+    const auto documents = plan_documents(a, profile, pattern, name, image_paths, document_notes, error);
+    if (!documents) return refused(log, error);
+    for (const auto& n : document_notes) {
+        log.note(n);
+        report["notes"].push_back(n);
+    }
     const auto limit = parse_memory_limit(a.max_memory, error);
     if (!limit) return refused(log, error);
     if (bytes > *limit)
@@ -259,6 +270,7 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
 
     WriteTransaction files;
     JobResult result;
+    std::vector<std::string> texture_paths;  // each image's file (level 0's with level files)
     ReportJson report_files = ReportJson::array();
     for (const ImageFile& j : files_to_write) {
         if (!create_parent_folder(j.path, error)) return refused(log, error, JobStatus::Failure);
@@ -345,6 +357,7 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             std::vector<std::string> written;
             if (!write_mip_pyramid(files, *pyramid, j.path, mw, written, error))
                 return refused(log, error, JobStatus::Failure);
+            texture_paths.push_back(written[0]);
             if (written.size() == 1) {
                 record(written[0], w, h, pyramid->levels(), -1);
             } else {
@@ -385,13 +398,21 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
         if (!ok) return refused(log, error, JobStatus::Failure);
         record(j.path, w, h, 1, -1);
         result.summary.push_back("wrote " + j.path + " (" + what + ")");
+        texture_paths.push_back(j.path);
     }
+    std::vector<const MaterialImage*> written_images;
+    for (const ImageFile& j : files_to_write) written_images.push_back(j.image);
+    if (!write_documents(files, *documents, *program, name, written_images, texture_paths,
+                         *parse_preview_mesh(a.preview_mesh), result.summary, error))
+        return refused(log, error, JobStatus::Failure);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     report["width"] = w;
     report["height"] = h;
     if (!files.commit(error)) return refused(log, error, JobStatus::Failure);
     result.status = JobStatus::Ok;
     report["files"] = report_files;
+    for (const DocumentFile& d : *documents)
+        report["documents"].push_back({{"path", d.path}, {"format", document_kind_name(d.kind)}});
     return result;
 }
 
