@@ -9,7 +9,7 @@ packages=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
   libopenvdb-dev libboost-iostreams-dev libtbb-dev libglm-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev libnoise-dev dpkg-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev libnoise-dev dpkg-dev libsquish-dev
 )
 
 missing=()

@@ -292,10 +292,10 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
             j.write.srgb = srgb;
             j.write.depth = depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16);
             const int nc = channel_count(j.outputs[0]->type);
-            if (dds_format.value_or(default_dds_format(nc, srgb, j.write.depth)) == DdsFormat::R16 &&
-                nc != 1) {
-                print_error(j.path + ": --dds-format r16 holds one channel, and output '" +
-                            j.outputs[0]->name + "' is a colour");
+            const DdsFormat f = dds_format.value_or(default_dds_format(nc, srgb, j.write.depth));
+            if (dds_single_channel(f) && nc != 1) {
+                print_error(j.path + ": --dds-format " + dds_format_name(f) +
+                            " holds one channel, and output '" + j.outputs[0]->name + "' is a colour");
                 return kExitBadInput;
             }
             continue;
@@ -524,7 +524,7 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
                                f == DdsFormat::Rgba16f ? "half"
                                : f == DdsFormat::R16   ? "16"
                                                        : "8",
-                               f == DdsFormat::Rgba8Srgb);
+                               dds_srgb(f));
             (*rec)["dds_format"] = dds_format_name(f);
             if (p.levels() > 1) (*rec)["mip_levels"] = p.levels();
             continue;

@@ -287,9 +287,9 @@ int run_bake_job(const BakeArgs& a, Json& report) {
             j.write.depth = depth.value_or(
                 img.depth.value_or(img.preferred_depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16)));
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, srgb, j.write.depth));
-            if (f == DdsFormat::R16 && nc != 1) {
-                print_error(j.path + ": --dds-format r16 holds one channel, and '" + img.name + "' has " +
-                            std::to_string(nc));
+            if (dds_single_channel(f) && nc != 1) {
+                print_error(j.path + ": --dds-format " + dds_format_name(f) + " holds one channel, and '" +
+                            img.name + "' has " + std::to_string(nc));
                 return kExitBadInput;
             }
             j.format = "DDS";
@@ -432,7 +432,7 @@ int run_bake_job(const BakeArgs& a, Json& report) {
         if (j.dds) {
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
             what += std::string("DDS ") + dds_format_name(f);
-            srgb_file = f == DdsFormat::Rgba8Srgb;
+            srgb_file = dds_srgb(f);
             depth_name = f == DdsFormat::Rgba16f ? "half" : f == DdsFormat::R16 ? "16" : "8";
         } else {
             what += depth_name + (integer ? "-bit " : " ") + (srgb_file ? "sRGB" : "linear");

@@ -138,7 +138,8 @@ bool parse_wrap_flag(const std::string& value, std::optional<WrapMode>& out) {
 }
 
 bool parse_dds_format_flag(const std::string& value, std::optional<DdsFormat>& out) {
-    return parse_choice("--dds-format", value, parse_dds_format, "rgba8, rgba8_srgb, rgba16f or r16", out);
+    return parse_choice("--dds-format", value, parse_dds_format,
+                        "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4 or bc5", out);
 }
 
 bool create_parent_folder(const std::string& path) {

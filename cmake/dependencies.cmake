@@ -8,6 +8,15 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(hwy CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(Imath CONFIG REQUIRED)          # half floats for DDS
+# libsquish (libsquish-dev: BC1-BC5 block compression for DDS): a static library and a
+# pkg-config file whose prefix is empty, so the library and header are found directly.
+if(NOT TARGET squish::squish)
+  find_library(TEXGRAPH_SQUISH_LIBRARY squish REQUIRED)
+  find_path(TEXGRAPH_SQUISH_INCLUDE_DIR squish.h REQUIRED)
+  add_library(squish::squish UNKNOWN IMPORTED)
+  set_target_properties(squish::squish PROPERTIES IMPORTED_LOCATION "${TEXGRAPH_SQUISH_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${TEXGRAPH_SQUISH_INCLUDE_DIR}")
+endif()
 # OpenVDB ships only a find module, outside CMake's default search path; it needs Boost's
 # iostreams (libboost-iostreams-dev) and must come after TBB.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)

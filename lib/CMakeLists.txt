@@ -65,7 +65,7 @@ add_library(texgraph_mip STATIC
   mip/dds.cpp
   mip/mip_io.cpp
 )
-target_link_libraries(texgraph_mip PUBLIC texgraph_image TBB::tbb PRIVATE Imath::Imath)
+target_link_libraries(texgraph_mip PUBLIC texgraph_image TBB::tbb PRIVATE Imath::Imath squish::squish)
 
 # Volumes: VDB files (vdb.cpp is the only file that includes OpenVDB), atlases, stacks.
 add_library(texgraph_volume_openvdb OBJECT volume/vdb.cpp)

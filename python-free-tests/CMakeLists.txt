@@ -28,6 +28,7 @@ add_executable(texgraph_tests
   image/output_file_test.cpp
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
+  mip/dds_bc_test.cpp
   volume/vdb_test.cpp
   volume/atlas_test.cpp
   parallel/parallel_test.cpp

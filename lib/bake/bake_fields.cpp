@@ -23,6 +23,12 @@ std::vector<std::string> names(F name_of, V... values) {
     return {name_of(values)...};
 }
 
+std::vector<std::string> dds_format_names() {
+    std::vector<std::string> v;
+    for (DdsFormat f : all_dds_formats()) v.push_back(dds_format_name(f));
+    return v;
+}
+
 std::vector<std::string> profile_names() {
     std::vector<std::string> v;
     for (ExportProfile p : all_profiles()) v.push_back(profile_name(p));
@@ -105,10 +111,10 @@ std::vector<BakeField> make_fields() {
          "otherwise)",
          BakeDims::Any, 0, 0, names(wrap_mode_name, WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror)},
         {"dds_format", "--dds-format", K::Choice, &S::dds_format,
-         "For .dds outputs: rgba8, rgba8_srgb, rgba16f or r16 (default: from the output's "
-         "channels, colour space and bit depth)",
-         BakeDims::Any, 0, 0,
-         names(dds_format_name, DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f, DdsFormat::R16)},
+         "For .dds outputs: rgba8, rgba8_srgb, rgba16f, r16, or block-compressed bc1, bc1_srgb, bc3, "
+         "bc3_srgb, bc4 (one channel) or bc5 (two: a normal map's x and y) (default: from the output's "
+         "channels, colour space and bit depth, uncompressed)",
+         BakeDims::Any, 0, 0, dds_format_names()},
         {"level_files", "--level-files", K::Flag, &S::level_files,
          "With --mips: one file per level, also for .exr/.tif"},
         {"tile_size", "--tile-size", K::Integer, &S::tile_size,

@@ -2,11 +2,13 @@
 
 #include <Imath/half.h>
 
+#include <squish.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "image/color_space.hpp"
+#include "parallel/parallel.hpp"
 
 namespace texgraph {
 
@@ -20,12 +22,42 @@ const char* dds_format_name(DdsFormat f) {
             return "rgba16f";
         case DdsFormat::R16:
             return "r16";
+        case DdsFormat::Bc1:
+            return "bc1";
+        case DdsFormat::Bc1Srgb:
+            return "bc1_srgb";
+        case DdsFormat::Bc3:
+            return "bc3";
+        case DdsFormat::Bc3Srgb:
+            return "bc3_srgb";
+        case DdsFormat::Bc4:
+            return "bc4";
+        case DdsFormat::Bc5:
+            return "bc5";
     }
     return "?";
 }
 
+const std::vector<DdsFormat>& all_dds_formats() {
+    static const std::vector<DdsFormat> kAll = {
+        DdsFormat::Rgba8,   DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f, DdsFormat::R16, DdsFormat::Bc1,
+        DdsFormat::Bc1Srgb, DdsFormat::Bc3,       DdsFormat::Bc3Srgb, DdsFormat::Bc4, DdsFormat::Bc5};
+    return kAll;
+}
+
+bool dds_block_compressed(DdsFormat f) {
+    return f != DdsFormat::Rgba8 && f != DdsFormat::Rgba8Srgb && f != DdsFormat::Rgba16f &&
+           f != DdsFormat::R16;
+}
+
+bool dds_srgb(DdsFormat f) {
+    return f == DdsFormat::Rgba8Srgb || f == DdsFormat::Bc1Srgb || f == DdsFormat::Bc3Srgb;
+}
+
+bool dds_single_channel(DdsFormat f) { return f == DdsFormat::R16 || f == DdsFormat::Bc4; }
+
 std::optional<DdsFormat> parse_dds_format(const std::string& s) {
-    for (DdsFormat f : {DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f, DdsFormat::R16})
+    for (DdsFormat f : all_dds_formats())
         if (s == dds_format_name(f)) return f;
     return std::nullopt;
 }
@@ -40,6 +72,18 @@ uint32_t dds_dxgi_format(DdsFormat f) {
             return 10;  // DXGI_FORMAT_R16G16B16A16_FLOAT
         case DdsFormat::R16:
             return 56;  // DXGI_FORMAT_R16_UNORM
+        case DdsFormat::Bc1:
+            return 71;
+        case DdsFormat::Bc1Srgb:
+            return 72;
+        case DdsFormat::Bc3:
+            return 77;
+        case DdsFormat::Bc3Srgb:
+            return 78;
+        case DdsFormat::Bc4:
+            return 80;
+        case DdsFormat::Bc5:
+            return 83;
     }
     return 0;
 }
@@ -48,7 +92,7 @@ namespace {
 
 // Header flags, from Microsoft's DDS reference.
 constexpr uint32_t kCaps = 0x1, kHeight = 0x2, kWidth = 0x4, kPitch = 0x8, kPixelFormat = 0x1000,
-                   kMipMapCount = 0x20000, kDepth = 0x800000;
+                   kMipMapCount = 0x20000, kLinearSize = 0x80000, kDepth = 0x800000;
 constexpr uint32_t kCapsComplex = 0x8, kCapsTexture = 0x1000, kCapsMipmap = 0x400000;
 constexpr uint32_t kCaps2Volume = 0x200000;
 constexpr uint32_t kPixelAlpha = 0x1, kPixelFourCC = 0x4, kPixelRgb = 0x40, kPixelLuminance = 0x20000;
@@ -79,8 +123,27 @@ int texel_bytes(DdsFormat f) {
             return 8;
         case DdsFormat::R16:
             return 2;
+        default:
+            return 0;  // block-compressed
     }
-    return 4;
+}
+
+/// libsquish's flags for a block-compressed format.
+int squish_flags(DdsFormat f) {
+    switch (f) {
+        case DdsFormat::Bc1:
+        case DdsFormat::Bc1Srgb:
+            return squish::kDxt1 | squish::kColourClusterFit;
+        case DdsFormat::Bc3:
+        case DdsFormat::Bc3Srgb:
+            return squish::kDxt5 | squish::kColourClusterFit;
+        case DdsFormat::Bc4:
+            return squish::kBc4;
+        case DdsFormat::Bc5:
+            return squish::kBc5;
+        default:
+            return 0;
+    }
 }
 
 /// The texel's RGBA, with grey and opaque alpha filled in for fewer channels.
@@ -115,24 +178,34 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     const bool volume = pyramid.is_3d();
     const bool mips = pyramid.levels() > 1;
     const int bpp = texel_bytes(format);
+    const bool blocks = dds_block_compressed(format);
+    const int flags = squish_flags(format);
+    // The bytes of one slice of level k.
+    auto slice_bytes = [&](int k) {
+        const MipLevel& l = pyramid.level(k);
+        return blocks ? static_cast<size_t>(squish::GetStorageRequirements(l.width, l.height, flags))
+                      : static_cast<size_t>(l.width) * l.height * bpp;
+    };
     size_t payload = 0;
-    for (int k = 0; k < pyramid.levels(); ++k) payload += pyramid.level(k).size / pyramid.channels() * bpp;
-    std::vector<uint8_t> bytes(4 + 124 + (format == DdsFormat::Rgba8Srgb ? 20 : 0) + payload);
+    for (int k = 0; k < pyramid.levels(); ++k) payload += slice_bytes(k) * pyramid.level(k).depth;
+    const bool dx10 = dds_srgb(format);
+    std::vector<uint8_t> bytes(4 + 124 + (dx10 ? 20 : 0) + payload);
     Writer b{bytes.data()};
 
     b.tag("DDS ");
     b.u32(124);
-    b.u32(kCaps | kHeight | kWidth | kPitch | kPixelFormat | (mips ? kMipMapCount : 0) |
-          (volume ? kDepth : 0));
+    b.u32(kCaps | kHeight | kWidth | (blocks ? kLinearSize : kPitch) | kPixelFormat |
+          (mips ? kMipMapCount : 0) | (volume ? kDepth : 0));
     b.u32(static_cast<uint32_t>(base.height));
     b.u32(static_cast<uint32_t>(base.width));
-    b.u32(static_cast<uint32_t>(base.width * bpp));  // pitch of a row of level 0
+    // The pitch of a row of level 0, or a compressed level 0's size.
+    b.u32(
+        static_cast<uint32_t>(blocks ? slice_bytes(0) * base.depth : static_cast<size_t>(base.width) * bpp));
     b.u32(volume ? static_cast<uint32_t>(base.depth) : 0);
     b.u32(static_cast<uint32_t>(pyramid.levels()));
     for (int k = 0; k < 11; ++k) b.u32(0);
     // Pixel format. The legacy description is used where one exists, since older readers
     // (OpenImageIO 2.4 among them) know only those; sRGB needs the DX10 extension header.
-    const bool dx10 = format == DdsFormat::Rgba8Srgb;
     b.u32(32);
     switch (format) {
         case DdsFormat::Rgba8:  // DDPF_RGB | DDPF_ALPHAPIXELS, bytes R, G, B, A
@@ -156,7 +229,20 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
             b.u32(0xffff);
             for (int k = 0; k < 3; ++k) b.u32(0);
             break;
+        case DdsFormat::Bc1:
+        case DdsFormat::Bc3:
+        case DdsFormat::Bc4:
+        case DdsFormat::Bc5:
+            b.u32(kPixelFourCC);
+            b.tag(format == DdsFormat::Bc1   ? "DXT1"
+                  : format == DdsFormat::Bc3 ? "DXT5"
+                  : format == DdsFormat::Bc4 ? "ATI1"
+                                             : "ATI2");
+            for (int k = 0; k < 5; ++k) b.u32(0);
+            break;
         case DdsFormat::Rgba8Srgb:
+        case DdsFormat::Bc1Srgb:
+        case DdsFormat::Bc3Srgb:
             b.u32(kPixelFourCC);
             b.tag("DX10");
             for (int k = 0; k < 5; ++k) b.u32(0);
@@ -175,6 +261,45 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     }
 
     const int nc = pyramid.channels();
+    if (blocks) {
+        // Each slice to RGBA8 (sRGB-encoded colour for the _srgb formats), then its 4-row
+        // strips compressed in parallel, each into its own place in the file.
+        std::vector<uint8_t> rgba8;
+        for (int k = 0; k < pyramid.levels(); ++k) {
+            const MipLevel& l = pyramid.level(k);
+            const size_t slice_texels = static_cast<size_t>(l.width) * l.height;
+            const size_t row_blocks = static_cast<size_t>(l.width + 3) / 4;
+            const size_t block_bytes = flags & (squish::kDxt1 | squish::kBc4) ? 8 : 16;
+            for (int z = 0; z < l.depth; ++z) {
+                const float* src = pyramid.data(k) + slice_texels * nc * z;
+                rgba8.resize(slice_texels * 4);
+                parallel::parallel_for_ranges(size_t{0}, slice_texels, 4096, [&](size_t i0, size_t i1) {
+                    for (size_t i = i0; i < i1; ++i) {
+                        float c[4];
+                        rgba(src + i * nc, nc, c);
+                        if (format == DdsFormat::Bc4 || format == DdsFormat::Bc5) {
+                            // Channel 0 (and 1) as they are: a grey image's one channel, a
+                            // normal map's x and y.
+                            c[0] = src[i * nc];
+                            c[1] = nc > 1 ? src[i * nc + 1] : c[0];
+                        }
+                        for (int j = 0; j < 4; ++j)
+                            rgba8[i * 4 + j] = unorm8(dds_srgb(format) && j < 3 ? srgb_encode(c[j]) : c[j]);
+                    }
+                });
+                uint8_t* out = b.p;
+                const int strips = (l.height + 3) / 4;
+                parallel::parallel_for(0, strips, [&](int s) {
+                    const int rows = std::min(4, l.height - 4 * s);
+                    squish::CompressImage(rgba8.data() + static_cast<size_t>(4 * s) * l.width * 4, l.width,
+                                          rows, out + static_cast<size_t>(s) * row_blocks * block_bytes,
+                                          flags);
+                });
+                b.p += slice_bytes(k);
+            }
+        }
+        return bytes;
+    }
     for (int k = 0; k < pyramid.levels(); ++k) {
         const float* p = pyramid.data(k);
         const size_t texels = pyramid.level(k).size / nc;
@@ -194,6 +319,8 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
                     break;
                 case DdsFormat::R16:
                     b.u16(unorm16(p[0]));
+                    break;
+                default:
                     break;
             }
         }

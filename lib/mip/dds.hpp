@@ -1,14 +1,20 @@
 #pragma once
 // DDS files (DirectDraw Surface), the texture container game engines import: a mip
-// pyramid, 2D or 3D (a volume texture), uncompressed.
+// pyramid, 2D or 3D (a volume texture), uncompressed or block-compressed (BC1-BC5).
 //
 // The file has the 124-byte DDS header (with the legacy pixel format where one exists:
-// 32-bit RGBA masks, D3DFMT_A16B16G16R16F, D3DFMT_L16), plus for sRGB data the DX10
-// extension header that names DXGI_FORMAT_R8G8B8A8_UNORM_SRGB; then every level, level 0
-// first; a volume level holds its slices one after the other. Rows are tightly packed.
+// 32-bit RGBA masks, D3DFMT_A16B16G16R16F, D3DFMT_L16, the FourCCs DXT1, DXT5, ATI1 and
+// ATI2), plus for sRGB data the DX10 extension header that names the DXGI_FORMAT_*_SRGB
+// format; then every level, level 0 first; a volume level holds its slices one after the
+// other. Rows are tightly packed; block-compressed levels are rows of 4x4 blocks, each slice
+// compressed on its own, levels smaller than a block padded (as Direct3D requires).
 //
 // Channels map as engines expect: one channel becomes grey (r = g = b) with opaque alpha
-// for the RGBA formats; three channels get opaque alpha; `r16` stores channel 0 only.
+// for the RGBA formats; three channels get opaque alpha; `r16` and `bc4` store channel 0
+// only, `bc5` channels 0 and 1 (a normal map's x and y).
+//
+// Block compression is libsquish's (Debian's libsquish 1.15) with its cluster fit, over the
+// levels' 4-row strips in parallel; the bytes do not depend on the thread count.
 
 #include <cstdint>
 #include <optional>
@@ -24,8 +30,23 @@ enum class DdsFormat {
     Rgba8Srgb,  // DXGI_FORMAT_R8G8B8A8_UNORM_SRGB: colour, sRGB-encoded
     Rgba16f,    // DXGI_FORMAT_R16G16B16A16_FLOAT: HDR colour
     R16,        // DXGI_FORMAT_R16_UNORM: heights
+    Bc1,        // DXGI_FORMAT_BC1_UNORM: RGB (1-bit alpha), 4 bits a texel
+    Bc1Srgb,    // DXGI_FORMAT_BC1_UNORM_SRGB
+    Bc3,        // DXGI_FORMAT_BC3_UNORM: RGBA, 8 bits a texel
+    Bc3Srgb,    // DXGI_FORMAT_BC3_UNORM_SRGB
+    Bc4,        // DXGI_FORMAT_BC4_UNORM: one channel (masks, heights at 8 bits), 4 bits a texel
+    Bc5,        // DXGI_FORMAT_BC5_UNORM: two channels (normal maps' x and y), 8 bits a texel
 };
-const char* dds_format_name(DdsFormat f);  // "rgba8", "rgba8_srgb", "rgba16f", "r16"
+/// "rgba8", "rgba8_srgb", "rgba16f", "r16", "bc1", "bc1_srgb", "bc3", "bc3_srgb", "bc4", "bc5".
+const char* dds_format_name(DdsFormat f);
+/// Every format, in that order.
+const std::vector<DdsFormat>& all_dds_formats();
+/// Whether the format stores 4x4 blocks (BC1-BC5).
+bool dds_block_compressed(DdsFormat f);
+/// Whether the format holds sRGB-encoded colour (rgba8_srgb, bc1_srgb, bc3_srgb).
+bool dds_srgb(DdsFormat f);
+/// Whether the format holds one channel (r16, bc4).
+bool dds_single_channel(DdsFormat f);
 std::optional<DdsFormat> parse_dds_format(const std::string& s);
 /// The DXGI_FORMAT value of the data (the DX10 header records it for rgba8_srgb).
 uint32_t dds_dxgi_format(DdsFormat f);

@@ -63,9 +63,9 @@ bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const
         case MipContainer::Dds: {
             const DdsFormat f = options.dds.value_or(
                 default_dds_format(pyramid.channels(), options.file.srgb, options.file.depth));
-            if (f == DdsFormat::R16 && pyramid.channels() != 1) {
-                error = path + ": the DDS format r16 holds one channel, and this texture has " +
-                        std::to_string(pyramid.channels());
+            if (dds_single_channel(f) && pyramid.channels() != 1) {
+                error = path + ": the DDS format " + dds_format_name(f) +
+                        " holds one channel, and this texture has " + std::to_string(pyramid.channels());
                 return false;
             }
             const std::vector<uint8_t> bytes = encode_dds(pyramid, f);
