@@ -71,7 +71,8 @@ bool parse_wrap_setting(const std::string& value, std::optional<WrapMode>& out, 
 }
 
 bool parse_dds_format_setting(const std::string& value, std::optional<DdsFormat>& out, std::string& error) {
-    return parse_choice("--dds-format", value, parse_dds_format, "rgba8, rgba8_srgb, rgba16f or r16", out,
+    return parse_choice("--dds-format", value, parse_dds_format,
+                        "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4 or bc5", out,
                         error);
 }
 

@@ -159,9 +159,10 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             j.write.depth = depth.value_or(
                 img.depth.value_or(img.preferred_depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16)));
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, srgb, j.write.depth));
-            if (f == DdsFormat::R16 && nc != 1)
-                return refused(log, j.path + ": --dds-format r16 holds one channel, and '" + img.name +
-                                        "' has " + std::to_string(nc));
+            if (dds_single_channel(f) && nc != 1)
+                return refused(log, j.path + ": --dds-format " + dds_format_name(f) +
+                                        " holds one channel, and '" + img.name + "' has " +
+                                        std::to_string(nc));
             j.format = "DDS";
         } else {
             const auto format = format_for_path(j.path);
@@ -284,7 +285,7 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
         if (j.dds) {
             const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
             what += std::string("DDS ") + dds_format_name(f);
-            srgb_file = f == DdsFormat::Rgba8Srgb;
+            srgb_file = dds_srgb(f);
             depth_name = f == DdsFormat::Rgba16f ? "half" : f == DdsFormat::R16 ? "16" : "8";
         } else {
             what += depth_name + (integer ? "-bit " : " ") + (srgb_file ? "sRGB" : "linear");

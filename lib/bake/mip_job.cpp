@@ -37,6 +37,10 @@ JobResult mip_job(const MipSettings& a, JobLog& log) {
 
     const auto info = read_image_info(a.input, error);
     if (!info) return refused(log, error);
+    if (dds && dds_single_channel(*dds) && info->channels != 1)
+        return refused(log, a.output + ": --dds-format " + dds_format_name(*dds) +
+                                " holds one channel, and " + a.input + " has " +
+                                std::to_string(info->channels));
     const size_t pyramid_bytes =
         MipPyramid::total_floats(info->width, info->height, 1, info->channels) * sizeof(float);
     // The pyramid, and an encoded copy of its largest level while it is written.
