@@ -94,6 +94,7 @@ add_library(texgraph_bake STATIC
   bake/bake_fields.cpp
   bake/bake_checks.cpp
   bake/bake_job.cpp
+  bake/node_outputs.cpp
   bake/volume_job.cpp
   bake/mip_job.cpp
   bake/bake_plan.cpp

@@ -23,6 +23,7 @@ add_executable(texgraph_tests
   bake/bake_fields_test.cpp
   bake/bake_plan_test.cpp
   bake/bake_job_test.cpp
+  bake/node_outputs_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
   image/output_file_test.cpp

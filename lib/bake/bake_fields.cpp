@@ -50,6 +50,9 @@ std::vector<BakeField> make_fields() {
         {"set", "--set", K::List, &S::sets, kSetFlagHelpText},
         {"outputs", "--output", K::List, &S::outputs,
          "Bake only this output (repeatable: --output a --output b)"},
+        {"node", "--node", K::Text, &S::node,
+         "Bake this node's result instead of the outputs: a node id, or ID:OUTPUT for an output of a "
+         "sub-graph node; {output} in -o is the node id"},
         {"region", "--region", K::Text, &S::region,
          "Bake only pixels x0,y0,x1,y1 (x0 <= x < x1, y0 <= y < y1) of the --size image, for "
          "texgraph assemble",

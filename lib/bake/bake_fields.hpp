@@ -30,6 +30,7 @@ struct BakeSettings {
     std::string name;                  // {name}; "": the graph file's stem
     std::vector<std::string> sets;     // NAME=VALUE
     std::vector<std::string> outputs;  // graph outputs and packed images to bake
+    std::string node;                  // bake this node's result instead ("": the outputs)
     std::string region;                // x0,y0,x1,y1; "": the whole image
     std::string bit_depth;
     std::string profile;

@@ -10,6 +10,7 @@
 #include "bake/bake.hpp"
 #include "bake/bake_checks.hpp"
 #include "bake/bake_plan.hpp"
+#include "bake/node_outputs.hpp"
 #include "bake/size_text.hpp"
 #include "bake/volume_job.hpp"
 #include "file/read_file.hpp"
@@ -417,12 +418,18 @@ JobResult bake_job(const BakeSettings& a, const ProgramSource& source, JobLog& l
     std::string error;
     const auto overrides = parse_set_values(a.sets, error);
     if (!overrides) return refused(log, error);
-    if (!is_volume_size(a.size)) return bake_flat_job(a, *overrides, source, log, report);
+    if (!a.node.empty() && (!a.outputs.empty() || !a.profile.empty()))
+        return refused(log, std::string("--node bakes one node; it takes no ") +
+                                (a.outputs.empty() ? "--profile" : "--output"));
+    // --node: the graph compiled with the node as its one output (node_outputs.hpp).
+    const ProgramSource node_source = a.node.empty() ? ProgramSource() : node_program_source(a.node);
+    const ProgramSource& program = a.node.empty() ? source : node_source;
+    if (!is_volume_size(a.size)) return bake_flat_job(a, *overrides, program, log, report);
     if (a.level_files)
         return refused(log, "--level-files: a 3D bake's mip levels go into one DDS volume texture");
     if (!a.region.empty())
         return refused(log, "--region: only 2D bakes take it (3D bakes split into slabs by themselves)");
-    return bake_volume_job(a, *overrides, source, log, report);
+    return bake_volume_job(a, *overrides, program, log, report);
 }
 
 std::string channel_text(const Program& program, const MaterialImage& img) {
