@@ -10,6 +10,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libtbb-dev libglm-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
   libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev libnoise-dev dpkg-dev
+  libcpp-httplib-dev
 )
 
 missing=()

@@ -12,9 +12,27 @@ add_executable(texgraph
   cmd_mip.cpp
   cmd_assemble.cpp
   cmd_preview.cpp
+  cmd_watch.cpp
+  watch_session.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/watch_page.cpp
   io_module.cpp
 )
 target_link_libraries(texgraph PRIVATE texgraph_bake texgraph_nodes texgraph_raster texgraph_file CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# texgraph watch: Debian's cpp-httplib (its library is built with OpenSSL, zlib and brotli, so
+# its header needs their definitions: pkg-config gives them), and the page of cli/watch/
+# embedded into the binary at build time.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+target_link_libraries(texgraph PRIVATE PkgConfig::HTTPLIB)
+target_include_directories(texgraph PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(watch_page_files ${CMAKE_CURRENT_SOURCE_DIR}/watch/index.html ${CMAKE_CURRENT_SOURCE_DIR}/watch/app.js
+                     ${CMAKE_CURRENT_SOURCE_DIR}/watch/style.css)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/watch_page.cpp
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/watch -DOUT=${CMAKE_CURRENT_BINARY_DIR}/watch_page.cpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${watch_page_files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the watch page")
 # The binary lands at build/texgraph, as README.md says.
 set_target_properties(texgraph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

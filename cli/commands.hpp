@@ -16,5 +16,6 @@ Run add_nodes_command(CLI::App& app);
 Run add_mip_command(CLI::App& app);
 Run add_assemble_command(CLI::App& app);
 Run add_preview_command(CLI::App& app);
+Run add_watch_command(CLI::App& app);
 
 }  // namespace texgraph::cli

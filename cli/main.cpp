@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     const Run mip = add_mip_command(app);
     const Run assemble = add_assemble_command(app);
     const Run preview = add_preview_command(app);
+    const Run watch = add_watch_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
     }
     // The commands that read or write images load that code now, to fail before any work if
     // it is missing; the others load it only for a graph's image or volume node (io_module.hpp).
-    for (const char* name : {"bake", "batch", "mip", "assemble", "preview"})
+    for (const char* name : {"bake", "batch", "mip", "assemble", "preview", "watch"})
         if (std::string error; app.got_subcommand(name) && !load_io_module(error)) {
             print_error(error);
             return kExitFailure;
@@ -80,6 +81,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("mip")) return mip();
         if (app.got_subcommand("assemble")) return assemble();
         if (app.got_subcommand("preview")) return preview();
+        if (app.got_subcommand("watch")) return watch();
     } catch (const std::bad_alloc&) {
         print_error("out of memory");
         return kExitFailure;

@@ -55,12 +55,15 @@ add_executable(texgraph_tests
   cli/info_test.cpp
   cli/summary_test.cpp
   cli/io_module_test.cpp
+  cli/watch_test.cpp
 )
 # OpenImageIO and OpenVDB directly too: tests check written textures with OpenImageIO's
 # TextureSystem and written volumes with OpenVDB.
 target_link_libraries(texgraph_tests PRIVATE texgraph_bake texgraph_nodes texgraph_raster GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO OpenVDB::openvdb nlohmann_json::nlohmann_json)
 target_include_directories(texgraph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The watch test's HTTP client (cli/CMakeLists.txt finds cpp-httplib).
+target_link_libraries(texgraph_tests PRIVATE PkgConfig::HTTPLIB)
 if(TEXGRAPH_IO_MODULE)
   set_source_files_properties(cli/io_module_test.cpp PROPERTIES COMPILE_DEFINITIONS TEXGRAPH_IO_MODULE)
 endif()
@@ -78,6 +81,11 @@ add_custom_command(TARGET texgraph_tests POST_BUILD
   BYPRODUCTS ${suites_file}
   COMMENT "Listing test suites for CTest")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites_file})
+
+# texgraph watch's page in a real browser (headless chromium; skipped where it is not installed).
+add_test(NAME WatchBrowser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/watch_browser_test.sh $<TARGET_FILE:texgraph>
+                                   ${PROJECT_SOURCE_DIR})
+set_tests_properties(WatchBrowser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150)
 
 add_subdirectory(fuzz)
 
