@@ -24,6 +24,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -53,11 +54,14 @@ struct WatchArgs {
     int port = 8765, size = 512, threads = 0;
 };
 
-/// Wakes the worker; rebuilds asked for while one runs make one more.
+/// Wakes the worker; rebuilds asked for while one runs make one more. Keeps when the first
+/// change of the pending ones was seen, for the state's latency figure.
 class Trigger {
 public:
-    void fire() {
+    using Clock = std::chrono::steady_clock;
+    void fire(Clock::time_point seen = Clock::now()) {
         std::lock_guard lock(m_mutex);
+        if (!m_pending) m_seen = seen;
         m_pending = true;
         m_cv.notify_all();
     }
@@ -66,18 +70,20 @@ public:
         m_stopped = true;
         m_cv.notify_all();
     }
-    /// Waits for a fire() (true) or stop() (false).
-    bool wait() {
+    /// Waits for a fire() (the time of the first change it stands for) or stop() (nullopt).
+    std::optional<Clock::time_point> wait() {
         std::unique_lock lock(m_mutex);
         m_cv.wait(lock, [&] { return m_pending || m_stopped; });
         m_pending = false;
-        return !m_stopped;
+        if (m_stopped) return std::nullopt;
+        return m_seen;
     }
 
 private:
     std::mutex m_mutex;
     std::condition_variable m_cv;
     bool m_pending = false, m_stopped = false;
+    Clock::time_point m_seen;
 };
 
 /// inotify on the folders of the session's files (editors save by renaming a new file over
@@ -132,9 +138,10 @@ void watch_files(WatchSession& session, Trigger& trigger, int stop_fd, std::atom
         if (poll(fds, 2, 200) < 0 && errno != EINTR) break;
         if (fds[1].revents) break;
         if (fds[0].revents && drain()) {
+            const auto seen = std::chrono::steady_clock::now();
             // The rest of the burst (an editor's write, rename and chmod) joins this change.
             while (poll(fds, 1, static_cast<int>(kDebounce.count())) > 0) drain();
-            trigger.fire();
+            trigger.fire(seen);
         }
         refresh();
     }
@@ -234,8 +241,16 @@ int run_watch(const WatchArgs& a) {
         });
     server.Get("/api/state", [&](const httplib::Request& req, httplib::Response& res) {
         if (req.has_param("after")) {
-            const double after = number_param(req, "after", 0, 0, 1e18);
-            session.wait_newer(static_cast<uint64_t>(after), std::chrono::milliseconds(10000));
+            // A version after `after`; with `full`, one whose full pass is done (or has errors).
+            uint64_t after = static_cast<uint64_t>(number_param(req, "after", 0, 0, 1e18));
+            const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+            while (std::chrono::steady_clock::now() < until) {
+                const uint64_t v =
+                    session.wait_newer(after, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                  until - std::chrono::steady_clock::now()));
+                if (v <= after || !req.has_param("full") || session.settled()) break;
+                after = v;
+            }
         }
         res.set_header("Cache-Control", "no-store");
         res.set_content(session.state().dump(), "application/json");
@@ -308,10 +323,11 @@ int run_watch(const WatchArgs& a) {
         server.stop();
     });
     std::thread worker([&] {
+        std::optional<Trigger::Clock::time_point> seen = Trigger::Clock::now();
         do {
-            session.rebuild();
+            session.rebuild(*seen);
             ++rebuilt;
-        } while (trigger.wait());
+        } while ((seen = trigger.wait()));
     });
     std::thread watcher([&] { watch_files(session, trigger, stop_fd, rebuilt); });
     std::cout << "texgraph watch: serving " << a.graph << " at http://" << a.host << ":" << port << "/"

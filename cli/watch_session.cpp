@@ -185,7 +185,7 @@ void WatchSession::publish_errors(std::vector<std::string> lines) {
     m_changed.notify_all();
 }
 
-void WatchSession::rebuild() {
+void WatchSession::rebuild(std::chrono::steady_clock::time_point seen) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ParameterOverride> overrides;
     {
@@ -358,7 +358,9 @@ void WatchSession::rebuild() {
         for (size_t i = 0; i < full.size() && i < m_outputs.size(); ++i) m_outputs[i].full = full[i].low;
         m_full_outputs = full_outputs;
         m_pass = "full";
-        m_last_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const auto t1 = std::chrono::steady_clock::now();
+        m_last_seconds = std::chrono::duration<double>(t1 - t0).count();
+        m_latency_seconds = std::chrono::duration<double>(t1 - seen).count();
         ++m_version;
         m_changed.notify_all();
     } catch (const std::exception& e) {
@@ -374,24 +376,31 @@ json WatchSession::state() const {
         outputs.push_back({{"name", o.name}, {"kind", o.kind}, {"channels", o.channels}, {"srgb", o.srgb}});
     json overrides = json::object();
     for (const auto& o : m_overrides) overrides[o.name] = o.value;
-    return {
-        {"version", m_version},
-        {"pass", m_pass},
-        {"graph", fs::path(m_options.graph).filename().string()},
-        {"ok", m_ok},
-        {"diagnostics", m_diagnostics},
-        {"nodes", m_nodes},
-        {"outputs", outputs},
-        {"parameters", m_parameters},
-        {"overrides", overrides},
-        {"size", m_options.size},
-        {"stats",
-         {{"nodes_baked", m_nodes_baked}, {"nodes_reused", m_nodes_reused}, {"seconds", m_last_seconds}}}};
+    return {{"version", m_version},
+            {"pass", m_pass},
+            {"graph", fs::path(m_options.graph).filename().string()},
+            {"ok", m_ok},
+            {"diagnostics", m_diagnostics},
+            {"nodes", m_nodes},
+            {"outputs", outputs},
+            {"parameters", m_parameters},
+            {"overrides", overrides},
+            {"size", m_options.size},
+            {"stats",
+             {{"nodes_baked", m_nodes_baked},
+              {"nodes_reused", m_nodes_reused},
+              {"seconds", m_last_seconds},
+              {"latency_seconds", m_latency_seconds}}}};
 }
 
 uint64_t WatchSession::version() const {
     std::lock_guard lock(m_mutex);
     return m_version;
+}
+
+bool WatchSession::settled() const {
+    std::lock_guard lock(m_mutex);
+    return !m_ok || m_pass == "full";
 }
 
 uint64_t WatchSession::wait_newer(uint64_t seen, std::chrono::milliseconds timeout) const {

@@ -55,14 +55,18 @@ public:
     explicit WatchSession(WatchOptions options);
 
     /// Reads the file, compiles it with the page's parameter values and bakes what changed.
-    /// Throws nothing: a failure is kept as the state's errors.
-    void rebuild();
+    /// Throws nothing: a failure is kept as the state's errors. `seen`: when the change it
+    /// answers was seen (the state's "latency_seconds" counts from it to the full pass).
+    void rebuild(std::chrono::steady_clock::time_point seen = std::chrono::steady_clock::now());
 
     /// The page's view: {"version", "pass", "graph", "ok", "diagnostics": [lines],
     /// "nodes": [{"id", "type", "inputs": [ids], "key"}], "outputs": [{"name", "kind",
-    /// "channels", "srgb"}], "parameters": [...], "overrides": {...}, "size", "stats"}.
+    /// "channels", "srgb"}], "parameters": [...], "overrides": {...}, "size", "stats": {"nodes_baked",
+    /// "nodes_reused", "seconds" (the rebuild), "latency_seconds" (from the change seen to the full pass)}}.
     nlohmann::json state() const;
     uint64_t version() const;
+    /// Whether the last rebuild is done: its full pass published, or its errors.
+    bool settled() const;
     /// Waits until version() > `seen` or `timeout` passes; the version then.
     uint64_t wait_newer(uint64_t seen, std::chrono::milliseconds timeout) const;
 
@@ -117,7 +121,7 @@ private:
     std::vector<std::string> m_watched;
     std::mutex m_bake_mutex;  // on-demand bakes of large node images, one at a time
     size_t m_nodes_baked = 0, m_nodes_reused = 0;
-    double m_last_seconds = 0.0;
+    double m_last_seconds = 0.0, m_latency_seconds = 0.0;
 };
 
 }  // namespace texgraph::cli
