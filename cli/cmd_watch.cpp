@@ -325,7 +325,11 @@ int run_watch(const WatchArgs& a) {
     std::thread worker([&] {
         std::optional<Trigger::Clock::time_point> seen = Trigger::Clock::now();
         do {
-            session.rebuild(*seen);
+            try {
+                session.rebuild(*seen);
+            } catch (const std::exception& e) {  // out of memory: the server goes on
+                print_error(std::string("rebuild: ") + e.what());
+            }
             ++rebuilt;
         } while ((seen = trigger.wait()));
     });
