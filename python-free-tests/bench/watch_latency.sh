@@ -41,7 +41,7 @@ measure() {
     local state=$(curl -s "http://127.0.0.1:$port/api/state")
     local nodes=$(echo "$state" | grep -o '"key":' | wc -l)
     local output=$(echo "$state" | grep -o '"outputs":\[[^]]*' | grep -o '"name":"[^"]*"' | head -1 | cut -d'"' -f4)
-    local times=() server_ms=() baked=
+    local times=() firsts=() server_ms=() baked=
     for i in $(seq 1 "$n"); do
         if [ "$edit" = seed ]; then
             if grep -q '^  "seed"' "$sample"; then
@@ -54,14 +54,18 @@ measure() {
         fi
         # One curl for both requests: the state once the new version's full pass is done, then
         # the output's pixels.
-        local t0
+        # Also the first pass: the state of the new version (thumbnails, 128^2 outputs), its
+        # time from curl's own clock (-w, per transfer) added to when curl started.
+        local t0 tc t1 per
         t0=$(now_ms)
         mv "$graph.tmp" "$graph"
-        curl -s -o /dev/null "http://127.0.0.1:$port/api/state?after=$v&full=1" \
-            -o /dev/null "http://127.0.0.1:$port/api/output/$output"
-        local t1
+        tc=$(now_ms)
+        per=$(curl -s -w '%{time_total} ' -o /dev/null "http://127.0.0.1:$port/api/state?after=$v" \
+            -o /dev/null "http://127.0.0.1:$port/api/state?after=$v&full=1" \
+            -o /dev/null "http://127.0.0.1:$port/api/output/$output")
         t1=$(now_ms)
         times+=($((t1 - t0)))
+        firsts+=($(awk -v base=$((tc - t0)) '{print int(base + $1 * 1000 + 0.5)}' <<< "$per"))
         state=$(curl -s "http://127.0.0.1:$port/api/state")
         grep -q '"ok":true' <<< "$state" || { echo "ERROR: $(head -c 300 <<< "$state")" >&2; exit 1; }
         [ "$(field version <<< "$state")" -gt "$v" ] || { echo "ERROR: no new version" >&2; exit 1; }
@@ -72,13 +76,13 @@ measure() {
     kill "$server"
     wait "$server" 2>/dev/null || true
     server=
-    printf "| %s | %s | %s | %s/%s | %s | %s | %s |\n" "$(basename "$sample" .json)" "$edit" "$output" "$baked" \
-        "$nodes" "$(printf '%s\n' "${times[@]}" | median)" "$(printf '%s\n' "${times[@]}" | sort -n | tail -1)" \
+    printf "| %s | %s | %s | %s/%s | %s | %s | %s | %s |\n" "$(basename "$sample" .json)" "$edit" "$output" "$baked" \
+        "$nodes" "$(printf '%s\n' "${firsts[@]}" | median)" "$(printf '%s\n' "${times[@]}" | median)" "$(printf '%s\n' "${times[@]}" | sort -n | tail -1)" \
         "$(printf '%s\n' "${server_ms[@]}" | median)"
 }
 
-echo "| sample | edit | output | nodes baked | save to 512² output fetched, median ms | max ms | server: change seen to full pass, median ms |"
-echo "|---|---|---|---|---|---|---|"
+echo "| sample | edit | output | nodes baked | save to first pass, median ms | save to 512² output fetched, median ms | max ms | server: change seen to full pass, median ms |"
+echo "|---|---|---|---|---|---|---|---|"
 for s in samples/*.json; do
     case $s in *cloud_volume*) continue ;; esac  # a 3D material: its 2D outputs are a slice
     measure "$s" seed
