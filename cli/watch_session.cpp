@@ -534,6 +534,14 @@ std::string WatchSession::save_defaults() {
     Diagnostics diags(path);
     auto file = parse_graph(text, path, diags);
     if (!file) return diags.format();
+    // Values that do not fit their parameters (or a file with errors) write nothing.
+    CompileOptions options = set_flag_compile_options(overrides);
+    options.overrides_origin = "the page's value";
+    if (!compile(*file, builtin_nodes(), diags, options)) {
+        for (const auto& d : diags.items())
+            if (d.severity == Severity::Error) return diags.format(d) + "; nothing was written";
+        return path + ": the graph did not compile; nothing was written";
+    }
     // Each value's text span, replaced from the last to the first.
     std::vector<std::pair<size_t, std::pair<size_t, std::string>>> edits;
     const JsonValue* params = member(file->root, "parameters");

@@ -209,6 +209,15 @@ TEST(CliWatch, ServesRebakesOnSaveShowsErrorsAndKeepsTheLastGoodResult) {
     ASSERT_TRUE(bad);
     EXPECT_EQ(bad->status, 400);
     EXPECT_TRUE(contains(bad->body, "no parameter 'nope'"));
+    // A value outside its parameter's range is no default: nothing is written.
+    ASSERT_TRUE(c.Post("/api/parameters", R"({"freq": 99})", "application/json"));
+    auto refused = c.Post("/api/save", "", "application/json");
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 400);
+    EXPECT_TRUE(contains(refused->body, "freq=99")) << refused->body;
+    EXPECT_TRUE(contains(refused->body, "nothing was written")) << refused->body;
+    EXPECT_EQ(test::read_file(graph), text);
+    ASSERT_TRUE(c.Post("/api/parameters", R"({"freq": 8})", "application/json"));
     auto save = c.Post("/api/save", "", "application/json");
     ASSERT_TRUE(save);
     EXPECT_EQ(save->status, 200) << save->body;
