@@ -97,10 +97,12 @@ void watch_files(WatchSession& session, Trigger& trigger, int stop_fd, std::atom
     std::map<int, fs::path> folders;       // watch descriptor -> folder
     std::set<std::string> files;           // absolute paths
     uint64_t seen_version = ~uint64_t{0};  // of the session when `files` were taken
+    bool whole_folders = false;
     auto refresh = [&] {
         const uint64_t v = rebuilt.load();
         if (v == seen_version) return;
         seen_version = v;
+        whole_folders = session.watch_whole_folders();
         std::set<std::string> now;
         for (const auto& f : session.watched_files()) now.insert(f);
         if (now == files) return;
@@ -125,7 +127,7 @@ void watch_files(WatchSession& session, Trigger& trigger, int stop_fd, std::atom
             for (ssize_t off = 0; off < n;) {
                 const auto* e = reinterpret_cast<const inotify_event*>(buf + off);
                 if (e->len > 0 && folders.count(e->wd) &&
-                    files.count((folders.at(e->wd) / e->name).lexically_normal().string()))
+                    (whole_folders || files.count((folders.at(e->wd) / e->name).lexically_normal().string())))
                     hit = true;
                 off += static_cast<ssize_t>(sizeof(inotify_event) + e->len);
             }

@@ -207,14 +207,16 @@ void WatchSession::rebuild(std::chrono::steady_clock::time_point seen) {
         if (lines.empty()) lines.push_back(path + ": the graph did not compile");
         return publish_errors(std::move(lines));
     }
-    // One output per node of the file, sub-graph nodes left out (they have outputs of their own).
-    std::vector<std::string> ids;
+    // One output per node of the file (a sub-graph node's: its first output); without the
+    // sub-graph nodes if that does not compile.
+    std::vector<std::string> ids, plain_ids;
     json nodes = json::array();
     const JsonValue* file_nodes = member(file->root, "nodes");
     for (const auto& m : file_nodes->members) {
         const JsonValue* t = member(m.value, "type");
         const std::string type = t && t->is_string() ? t->string : "";
-        if (type != "graph") ids.push_back(m.key);
+        ids.push_back(m.key);
+        if (type != "graph") plain_ids.push_back(m.key);
         std::vector<std::string> strings, inputs;
         strings_in(m.value, strings);
         for (const auto& s : strings) {
@@ -226,10 +228,11 @@ void WatchSession::rebuild(std::chrono::steady_clock::time_point seen) {
         nodes.push_back({{"id", m.key}, {"type", type}, {"inputs", inputs}, {"line", m.key_loc.line}});
     }
     std::shared_ptr<const Program> node_program;
-    if (auto copy = with_node_outputs(*file, ids, error)) {
-        Diagnostics ignored(path);
-        node_program = compile(*copy, builtin_nodes(), ignored, options);
-    }
+    for (const auto* chosen : {&ids, &plain_ids})
+        if (auto copy = with_node_outputs(*file, *chosen, error); copy && !node_program) {
+            Diagnostics ignored(path);
+            node_program = compile(*copy, builtin_nodes(), ignored, options);
+        }
     std::vector<std::string> watched = {fs::absolute(path).lexically_normal().string()};
     std::vector<std::string> stamps;
     for (const auto& f : program->input_files()) {
@@ -581,6 +584,11 @@ std::string WatchSession::save_defaults() {
     std::lock_guard lock(m_mutex);
     m_overrides.clear();
     return "";
+}
+
+bool WatchSession::watch_whole_folders() const {
+    std::lock_guard lock(m_mutex);
+    return !m_ok;
 }
 
 std::vector<std::string> WatchSession::watched_files() const {

@@ -88,8 +88,12 @@ public:
     /// only those values' text; the page's values are then cleared. "" or why not.
     std::string save_defaults();
 
-    /// The files whose changes call for a rebuild: the graph and every file it reads.
+    /// The files whose changes call for a rebuild: the graph and every file it reads (as of the
+    /// last good compile).
     std::vector<std::string> watched_files() const;
+    /// Whether any file in the folders of watched_files() calls for one: while the graph has
+    /// errors (a sub-graph file it cannot read yet may be the one to fix).
+    bool watch_whole_folders() const;
 
 private:
     struct Cached {

@@ -247,6 +247,38 @@ TEST(CliWatch, ServesRebakesOnSaveShowsErrorsAndKeepsTheLastGoodResult) {
     EXPECT_EQ(left, std::vector<std::string>{"g.json"});
 }
 
+TEST(CliWatch, FollowsSubGraphFilesAlsoWhileTheyAreBroken) {
+    const fs::path dir = test::temp_dir();
+    const char* const inner = R"({"texgraph": 1, "nodes": {"n": {"type": "perlin", "frequency": 4}},
+  "outputs": {"height": "n"}})";
+    test::write_file(dir / "inner.json", inner);
+    test::write_file(dir / "g.json", R"({"texgraph": 1,
+  "nodes": {"sub": {"type": "graph", "path": "inner.json"}, "lift": {"type": "add", "a": "sub", "b": 0.5}},
+  "outputs": {"height": "lift"}})");
+    const fs::path log = dir.parent_path() / (dir.filename().string() + ".log");
+    WatchProcess watch(dir / "g.json", log, "--size 64 --threads 2");
+    const int port = watch.port();
+    ASSERT_GT(port, 0) << test::read_file(log);
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(30, 0);
+    json s = state_after(c, 0);
+    ASSERT_TRUE(s.is_object() && s["ok"].get<bool>()) << s.dump(2);
+    const json key = node_of(s, "sub")->at("key");
+    EXPECT_EQ(fetch_image(c, "/api/node/sub").width, 64);  // its first output
+    // Broken, then fixed with another frequency: both seen, though the graph itself is unchanged.
+    test::write_file(dir / "inner.json", std::string(inner) + ",,");
+    s = state_after(c, s["version"]);
+    ASSERT_TRUE(s.is_object());
+    EXPECT_FALSE(s["ok"].get<bool>());
+    std::string fixed = inner;
+    fixed.replace(fixed.find("\"frequency\": 4"), 14, "\"frequency\": 8");
+    test::write_file(dir / "inner.json", fixed);
+    s = state_after(c, s["version"]);
+    ASSERT_TRUE(s.is_object() && s["ok"].get<bool>()) << s.dump(2);
+    EXPECT_NE(node_of(s, "sub")->at("key"), key);
+    EXPECT_EQ(watch.stop(), 0);
+}
+
 TEST(CliWatch, BadArgumentsExitTwo) {
     std::string out;
     EXPECT_EQ(test::run_command(quote(test::texgraph_binary()) + " watch /nonexistent/g.json --port 0", &out),
