@@ -43,7 +43,7 @@ done
 # --screenshot=FILE. At most a minute each.
 browse() {
     timeout 60 "$browser" --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir="$work/profile" \
-        --window-size=1400,1000 --virtual-time-budget=30000 "$2" "http://127.0.0.1:$port/?once&after=$1" \
+        --window-size=1400,1200 --virtual-time-budget=30000 "$2" "http://127.0.0.1:$port/?once&after=$1" \
         2>/dev/null
 }
 # The attribute $2 of the element with id $1 in the dumped DOM in $3.
@@ -98,4 +98,19 @@ server=
 [ "$status" -eq 0 ] || fail "texgraph watch exited $status on SIGTERM"
 [ "$(ls "$work" | grep -v -e '^dom' -e '^watch.log$' -e '^profile$' -e '^marble.json$')" = "" ] ||
     fail "files left: $(ls "$work")"
+
+# For the docs only: the page of a graph with parameters (sliders, colour pickers, a menu).
+if [ -n "$shots" ]; then
+    cp "$source_dir/samples/parameters.json" "$work/parameters.json"
+    "$texgraph" watch "$work/parameters.json" --port 0 --size 256 --threads 2 > "$work/watch.log" 2>&1 &
+    server=$!
+    port=
+    for _ in $(seq 1 300); do
+        port=$(grep -o '127\.0\.0\.1:[0-9]*' "$work/watch.log" | head -1 | cut -d: -f2)
+        [ -n "$port" ] && break
+        sleep 0.1
+    done
+    browse 0 --screenshot="$shots/watch_parameters.png" > /dev/null
+fi
+echo "ok"
 echo "ok"
