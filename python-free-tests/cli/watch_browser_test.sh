@@ -113,4 +113,3 @@ if [ -n "$shots" ]; then
     browse 0 --screenshot="$shots/watch_parameters.png" > /dev/null
 fi
 echo "ok"
-echo "ok"
