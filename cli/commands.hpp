@@ -17,5 +17,6 @@ Run add_mip_command(CLI::App& app);
 Run add_assemble_command(CLI::App& app);
 Run add_preview_command(CLI::App& app);
 Run add_report_command(CLI::App& app);
+Run add_watch_command(CLI::App& app);
 
 }  // namespace texgraph::cli
