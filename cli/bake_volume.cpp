@@ -25,6 +25,7 @@
 #include "bake_volume.hpp"
 #include "common.hpp"
 #include "file/read_file.hpp"
+#include "graph/stage.hpp"
 #include "graph/subgraph.hpp"
 #include "graph_cache.hpp"
 #include "image/image_io.hpp"
@@ -405,6 +406,12 @@ int run_volume_bake(const VolumeBakeArgs& a, Json& report) {
     opts.bounds = bounds;
     opts.threads = a.threads;
     for (const auto* o : selected) opts.outputs.push_back(o->name);
+    opts.z_end = std::min(D, slab);  // raster stages of a slab count too (the first's, a bound)
+    if (const auto e =
+            stage_memory_error(*program, plan_bake_stages(*program, opts), limit, bytes, a.graph)) {
+        std::cerr << *e << "\n";
+        return kExitBadInput;
+    }
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     int z0 = 0;
     opts.progress = [&](size_t done, size_t) {

@@ -20,6 +20,7 @@
 #include "bake_volume.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "graph/stage.hpp"
 #include "graph_cache.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
@@ -357,6 +358,12 @@ int run_bake_job(const BakeArgs& a, Json& report) {
     opts.tile_size = a.tile_size;
     for (const auto& o : program->outputs())
         if (needed[static_cast<size_t>(&o - program->outputs().data())]) opts.outputs.push_back(o.name);
+    // Raster stages' buffers count too; the node whose stage goes over the limit is named.
+    if (const auto e =
+            stage_memory_error(*program, plan_bake_stages(*program, opts), *limit, bytes, a.graph)) {
+        std::cerr << *e << "\n";
+        return kExitBadInput;
+    }
     ProgressBar bar(!a.quiet && isatty(STDERR_FILENO));
     opts.progress = [&bar](size_t done, size_t total) { bar.update(done, total); };
     const auto t0 = std::chrono::steady_clock::now();

@@ -18,13 +18,15 @@ add_library(texgraph_graph STATIC
   graph/compile_outputs.cpp
   graph/analysis.cpp
   graph/fold.cpp
+  graph/compile_stages.cpp
+  graph/stage.cpp
   graph/graph_input.cpp
   graph/material.cpp
   graph/parameters.cpp
   graph/subgraph.cpp
   graph/interface.cpp
 )
-target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_file)
+target_link_libraries(texgraph_graph PUBLIC texgraph_options texgraph_noise PRIVATE texgraph_file TBB::tbb)
 
 # The node families (lib/nodes), above the graph library: the graph knows node types only
 # through the registry it is given. The image family reads files through texgraph_volume
@@ -41,6 +43,7 @@ add_library(texgraph_nodes STATIC
   nodes/surface.cpp
   nodes/pattern.cpp
   nodes/bombing.cpp
+  nodes/raster.cpp
 )
 target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volume)
 

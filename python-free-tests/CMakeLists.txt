@@ -39,6 +39,7 @@ add_executable(texgraph_tests
   nodes/volume_node_test.cpp
   nodes/image_node_test.cpp
   nodes/surface_test.cpp
+  nodes/raster_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   graph/material_test.cpp

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "graph/stage.hpp"
 #include "noise/simd.hpp"
 #include "parallel/parallel.hpp"
 
@@ -104,6 +105,29 @@ struct BakeThread {
 
 }  // namespace
 
+std::vector<StageNeed> plan_bake_stages(const Program& program, const BakeOptions& options) {
+    if (!program.stage_plan()) return {};
+    const int W = options.width, H = options.height;
+    const int rx1 = options.region[2] < 0 ? W : options.region[2],
+              ry1 = options.region[3] < 0 ? H : options.region[3];
+    std::vector<InputRef> sources;
+    for (const auto* o : wanted_outputs(program, options.outputs)) sources.push_back(o->source);
+    const float spacing = options.band_limit ? 1.0f / static_cast<float>(std::min(W, H)) : 0.0f;
+    const TexelBox box{{options.region[0], options.region[1], 0}, {rx1, ry1, 1}};
+    return plan_stages(program, image_grid(program, W, H, spacing), box, sources);
+}
+
+std::vector<StageNeed> plan_bake_stages(const Program& program, const VolumeBakeOptions& options) {
+    if (!program.stage_plan()) return {};
+    std::vector<InputRef> sources;
+    for (const auto* o : wanted_outputs(program, options.outputs)) sources.push_back(o->source);
+    const TexelBox box{{0, 0, options.z_begin},
+                       {options.width, options.height, options.z_end < 0 ? options.depth : options.z_end}};
+    return plan_stages(program,
+                       volume_grid(program, options.width, options.height, options.depth, options.bounds),
+                       box, sources);
+}
+
 std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& options) {
     std::vector<BakedImage> result;
     bake_2d(program, options, result);
@@ -142,14 +166,21 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
     const size_t strip_count = static_cast<size_t>((RH + strip_rows - 1) / strip_rows);
     const float texel = 1.0f / static_cast<float>(std::min(W, H));
     const float spacing = options.band_limit ? texel : 0.0f;
+    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
+    // Raster stages first, over the region grown by what reads them (graph/stage.hpp).
+    StageSet stages;
+    if (program.stage_plan()) stages = prepare_stages(program, plan_bake_stages(program, options), threads);
     std::vector<float> u(static_cast<size_t>(RW));  // u of each column of the region
     for (int i = 0; i < RW; ++i)
         u[static_cast<size_t>(i)] = (static_cast<float>(rx0 + i) + 0.5f) / static_cast<float>(W);
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
-    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states(
-        [&] { return std::make_unique<BakeThread>(program); });
+    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states([&] {
+        auto s = std::make_unique<BakeThread>(program);
+        s->ctx.set_stages(&stages);
+        return s;
+    });
 
     auto bake_strip = [&](size_t t) {
         BakeThread& s = *states.local();
@@ -177,7 +208,6 @@ void bake_2d(const Program& program, const BakeOptions& options, std::vector<Bak
         }
     };
 
-    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
     parallel::Arena arena(threads);
     arena.execute([&] {
         parallel::parallel_for_ranges(size_t{0}, strip_count, 1, [&](size_t b, size_t e) {
@@ -216,9 +246,16 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
     for (int i = 0; i < W; ++i) xs[i] = centre(i, W, bd[0], bd[3]);
     for (int j = 0; j < H; ++j) ys[j] = centre(j, H, bd[1], bd[4]);
     const float texel = static_cast<float>(std::max((bd[3] - bd[0]) / W, (bd[4] - bd[1]) / H));
+    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
+    // Raster stages first, over the slab grown by what reads them (graph/stage.hpp).
+    StageSet stages;
+    if (program.stage_plan()) stages = prepare_stages(program, plan_bake_stages(program, options), threads);
 
-    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states(
-        [&] { return std::make_unique<BakeThread>(program); });
+    parallel::ThreadLocal<std::unique_ptr<BakeThread>> states([&] {
+        auto s = std::make_unique<BakeThread>(program);
+        s->ctx.set_stages(&stages);
+        return s;
+    });
     std::atomic<size_t> done{0};
     std::mutex progress_mutex;
 
@@ -245,7 +282,6 @@ void bake_3d(const Program& program, const VolumeBakeOptions& options, std::vect
         }
     };
 
-    const int threads = options.threads > 0 ? options.threads : parallel::max_concurrency();
     parallel::Arena arena(threads);
     arena.execute([&] {
         parallel::parallel_for_ranges(0, slices, 1, [&](int b, int e) {
@@ -292,8 +328,19 @@ std::optional<NonFinite> find_non_finite(const Program& program, const std::vect
         f.y = static_cast<int>(texel / static_cast<size_t>(img.width())) + (options ? options->region[1] : 0);
         const int W = options ? options->width : img.width(), H = options ? options->height : img.height();
         f.nan = std::isnan(p[i]);
-        // Evaluate every node at that pixel's centre, as the bake did (a planar block).
+        // Evaluate every node at that pixel's centre, as the bake did (a planar block), with
+        // the raster stages that pixel reads (the same bits as the bake's: graph/stage.hpp).
         EvalContext ctx(program);
+        StageSet stages;
+        if (program.stage_plan()) {
+            const float spacing =
+                options && options->band_limit ? 1.0f / static_cast<float>(std::min(W, H)) : 0.0f;
+            const TexelBox box{{f.x, f.y, 0}, {f.x + 1, f.y + 1, 1}};
+            stages = prepare_stages(
+                program, plan_stages(program, image_grid(program, W, H, spacing), box, {b.output->source}),
+                options ? options->threads : 0);
+        }
+        ctx.set_stages(&stages);
         const size_t n = noise::kBlockGranule;
         std::vector<float> xs(n, (static_cast<float>(f.x) + 0.5f) / static_cast<float>(W));
         std::vector<float> ys(n, (static_cast<float>(f.y) + 0.5f) / static_cast<float>(H));

@@ -20,6 +20,8 @@
 
 namespace texgraph {
 
+struct StageNeed;  // graph/stage.hpp
+
 struct BakeOptions {
     int width = 256;
     int height = 256;
@@ -54,6 +56,11 @@ std::vector<BakedImage> bake_2d(const Program& program, const BakeOptions& optio
 /// The same into `dst`, reusing its images when their outputs and sizes already match
 /// (repeated bakes then allocate nothing).
 void bake_2d(const Program& program, const BakeOptions& options, std::vector<BakedImage>& dst);
+
+/// The raster stages (graph/stage.hpp) a bake with these options computes before its pixels,
+/// each with its buffers' bytes: for memory estimates (stage_memory, stage_memory_error).
+/// Empty for a point-wise program. Throws as bake_2d for an output name it does not have.
+std::vector<StageNeed> plan_bake_stages(const Program& program, const BakeOptions& options);
 
 /// Where a bake made a value that is not finite (NaN or infinity), and which node made it.
 struct NonFinite {
@@ -107,6 +114,9 @@ struct BakedVolume {
     const ProgramOutput* output = nullptr;
     Volume volume;
 };
+
+/// The raster stages a 3D bake (of its slab) computes first; see plan_bake_stages above.
+std::vector<StageNeed> plan_bake_stages(const Program& program, const VolumeBakeOptions& options);
 
 /// Bakes the requested outputs into volumes, reusing `dst`'s when their outputs and sizes
 /// match. Throws std::invalid_argument for a size, slab or output name that is not valid.

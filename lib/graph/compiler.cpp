@@ -143,6 +143,7 @@ std::unique_ptr<Program> Compiler::run() {
     if (m_diags.has_errors()) return nullptr;
     m_program->m_tileable = m_tileable;
     build(order, used);
+    cut_stages();
     return std::move(m_program);
 }
 

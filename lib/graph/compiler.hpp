@@ -13,6 +13,7 @@
 //     6. each node type's check(), then files loaded for the used nodes  compiler.cpp
 //     7. tiling periods and cost bounds                                  analysis.cpp
 //     8. program nodes built, constant sub-graphs folded                 fold.cpp
+//     9. the graph cut at its raster nodes into stages                   compile_stages.cpp
 //   A sub-graph's input becomes a node of an internal type (graph_input.cpp).
 // - Every stage reports every problem it finds through error() and goes on where it can:
 //   nodes with errors are marked !ok and later stages skip them; run() stops before the
@@ -221,6 +222,10 @@ private:
     void build(const std::vector<int>& order, const std::vector<bool>& used);
     /// A block of kMaxBlock copies of each of v's three channels, owned by m_program.
     const float* constant_block(const std::array<float, 3>& v);
+
+    // compile_stages.cpp: the built program's raster nodes (graph/stage.hpp) into its
+    // StagePlan; a program without any keeps none.
+    void cut_stages();
 
     struct OutputSpec {
         std::string name;

@@ -25,6 +25,7 @@ const char* value_type_name(ValueType t);  // "float", "color"
 
 class EvalContext;
 class Program;
+class StageSet;  // graph/stage.hpp
 
 /// A handle on one block-sized result. Copies share the buffer (reference counted within
 /// its EvalContext); a value made from a constant points at read-only program memory.
@@ -128,6 +129,11 @@ public:
     Block block(const float* x, const float* y, const float* z, size_t n);
     /// A fresh block id for coordinates the caller owns.
     uint64_t new_block_id() { return ++m_last_id; }
+    /// The raster stages' buffers that the program's raster nodes sample (graph/stage.hpp),
+    /// prepared by the bake for its domain; null: none bound (raster nodes then sample the
+    /// program's default stages over the unit square).
+    const StageSet* stages() const { return m_stages; }
+    void set_stages(const StageSet* stages) { m_stages = stages; }
 
 private:
     friend class Value;
@@ -144,6 +150,7 @@ private:
     std::vector<int> m_free;
     std::vector<Slot> m_slots;
     uint64_t m_last_id = 0;
+    const StageSet* m_stages = nullptr;
 };
 
 }  // namespace texgraph

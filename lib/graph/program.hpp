@@ -22,6 +22,8 @@
 
 namespace texgraph {
 
+class StagePlan;  // graph/stage.hpp
+
 enum class ColorSpace { Srgb, Linear };
 const char* color_space_name(ColorSpace c);
 
@@ -106,6 +108,9 @@ public:
     const std::vector<InputFile>& input_files() const { return m_input_files; }
     /// The graph file's path, as given to compile().
     const std::string& path() const { return m_path; }
+    /// The raster stages (graph/stage.hpp): how the graph is cut at its raster nodes; null
+    /// for a point-wise graph (no raster node), which bakes exactly as it always did.
+    const StagePlan* stage_plan() const { return m_stage_plan.get(); }
 
 private:
     friend class Compiler;
@@ -116,6 +121,7 @@ private:
     std::vector<ProgramOutput> m_outputs;
     std::vector<PackedImage> m_packs;
     std::vector<std::unique_ptr<float[]>> m_constants;
+    std::shared_ptr<StagePlan> m_stage_plan;
 };
 
 /// Validates and compiles. Returns null when diags has errors (every error found is in

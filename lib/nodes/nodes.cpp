@@ -15,6 +15,7 @@ const NodeRegistry& builtin_nodes() {
         register_surface_nodes(r);
         register_pattern_nodes(r);
         register_bombing_nodes(r);
+        register_raster_nodes(r);
         return r;
     }();
     return registry;

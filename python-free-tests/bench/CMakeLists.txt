@@ -1,5 +1,5 @@
 # Google Benchmark binary: kernels, whole-graph bakes, and libnoise as a peer when present.
-add_executable(texgraph_bench bench_main.cpp noise_bench.cpp bombing_bench.cpp raster_bench.cpp batch_bench.cpp)
+add_executable(texgraph_bench bench_main.cpp noise_bench.cpp bombing_bench.cpp raster_bench.cpp batch_bench.cpp filter_bench.cpp)
 target_link_libraries(texgraph_bench PRIVATE texgraph_bake texgraph_nodes texgraph_raster benchmark::benchmark)
 target_compile_definitions(texgraph_bench PRIVATE TEXGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
