@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <tuple>
@@ -167,49 +168,54 @@ struct BoxBlurAxis final : AxisOp {
         return {oa, ob};
     }
     void apply(const float* in, int ia, float* out, int oa, int ob, int lanes) const override {
+        (void)lanes;  // always kLanes: padded lanes are zeros, computed and dropped
+        constexpr size_t L = kLanes;
         // The ranges of the passes' results, last first.
         std::array<std::pair<int, int>, 4> range;
         range[3] = {oa, ob};
         for (int k = 2; k >= 0; --k)
             range[static_cast<size_t>(k)] = pass_needed(k, range[k + 1].first, range[k + 1].second);
         (void)ia;  // == range[0].first
-        std::vector<float> a(in, in + static_cast<size_t>(range[0].second - range[0].first) * lanes), b;
+        std::vector<float> a(in, in + static_cast<size_t>(range[0].second - range[0].first) * L), b;
         for (int k = 0; k < 3; ++k) {
             const int r = radii[static_cast<size_t>(k)];
             const auto [pa, pb] = range[static_cast<size_t>(k)];
             const auto [qa, qb] = range[static_cast<size_t>(k) + 1];
-            b.assign(static_cast<size_t>(qb - qa) * lanes, 0.0f);
+            b.resize(static_cast<size_t>(qb - qa) * L);
             if (r == 0) {
-                std::copy_n(a.data() + static_cast<size_t>(qa - pa) * lanes, b.size(), b.data());
+                std::copy_n(a.data() + static_cast<size_t>(qa - pa) * L, b.size(), b.data());
             } else {
                 const int len = chunk_for(r);
                 const double inv = 1.0 / (2 * r + 1);
-                double s[kLanes];
+                const float* av = a.data() - static_cast<ptrdiff_t>(pa) * static_cast<ptrdiff_t>(L);
+                float* bv = b.data() - static_cast<ptrdiff_t>(qa) * static_cast<ptrdiff_t>(L);
+                double s[L];
+                auto slide = [&](int p) {  // the window centred at p to the one at p + 1
+                    const float* add = av + static_cast<ptrdiff_t>(p + r + 1) * static_cast<ptrdiff_t>(L);
+                    const float* sub = av + static_cast<ptrdiff_t>(p - r) * static_cast<ptrdiff_t>(L);
+                    for (size_t l = 0; l < L; ++l)
+                        s[l] += static_cast<double>(add[l]) - static_cast<double>(sub[l]);
+                };
                 for (int i = qa; i < qb;) {
                     const auto [cs, next] = chunk(i, len);
                     const int ce = std::min(next, qb);
-                    for (int l = 0; l < lanes; ++l) s[l] = 0.0;
+                    for (size_t l = 0; l < L; ++l) s[l] = 0.0;
                     for (int j = cs - r; j <= cs + r; ++j) {
-                        const float* v = a.data() + static_cast<size_t>(j - pa) * lanes;
-                        for (int l = 0; l < lanes; ++l) s[l] += v[l];
+                        const float* v = av + static_cast<ptrdiff_t>(j) * static_cast<ptrdiff_t>(L);
+                        for (size_t l = 0; l < L; ++l) s[l] += v[l];
                     }
-                    for (int p = cs; p < ce; ++p) {
-                        if (p >= i) {
-                            float* o = b.data() + static_cast<size_t>(p - qa) * lanes;
-                            for (int l = 0; l < lanes; ++l) o[l] = static_cast<float>(s[l] * inv);
-                        }
-                        if (p + 1 < ce) {
-                            const float* add = a.data() + static_cast<size_t>(p + r + 1 - pa) * lanes;
-                            const float* sub = a.data() + static_cast<size_t>(p - r - pa) * lanes;
-                            for (int l = 0; l < lanes; ++l) s[l] += static_cast<double>(add[l]) - sub[l];
-                        }
+                    for (int p = cs; p < i; ++p) slide(p);
+                    for (int p = i; p < ce; ++p) {
+                        float* o = bv + static_cast<ptrdiff_t>(p) * static_cast<ptrdiff_t>(L);
+                        for (size_t l = 0; l < L; ++l) o[l] = static_cast<float>(s[l] * inv);
+                        if (p + 1 < ce) slide(p);
                     }
                     i = ce;
                 }
             }
             std::swap(a, b);
         }
-        std::copy_n(a.data(), static_cast<size_t>(ob - oa) * lanes, out);
+        std::copy_n(a.data(), static_cast<size_t>(ob - oa) * L, out);
     }
 };
 
