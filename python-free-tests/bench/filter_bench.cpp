@@ -37,6 +37,7 @@ void time_filter(benchmark::State& state, const std::string& node_fields) {
     std::copy_n(images[0].image.data(), in.count(), in.plane(0));
     StageBuffer out(grid, whole, 1);
     parallel::Arena arena(static_cast<int>(state.range(0)));
+    arena.execute([&] { op.run({&in}, out); });  // once untimed: threads started, pages touched
     for (auto _ : state) {
         arena.execute([&] { op.run({&in}, out); });
         benchmark::DoNotOptimize(out.plane(0));

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
 #include "bake/bake.hpp"
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
@@ -500,6 +502,39 @@ TEST(RasterStages, MemoryLimitNamesTheNode) {
     EXPECT_NE(e->find("g.json:3:"), std::string::npos) << *e;
     EXPECT_NE(e->find("node 'r' (blur): its raster stage"), std::string::npos) << *e;
     EXPECT_NE(e->find("over the limit of 8 MiB"), std::string::npos) << *e;
+}
+
+TEST(RasterCli, StagesOverTheMemoryLimitAreRefusedNamingTheNodeAndWriteNothing) {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::path(test::temp_dir()) / "raster-cli";
+    fs::create_directories(dir);
+    const fs::path g = dir / "g.json", out = dir / "out.png";
+    fs::remove(out);
+    {
+        std::FILE* f = std::fopen(g.c_str(), "w");
+        ASSERT_TRUE(f);
+        const std::string text = graph("blur", R"(, "radius": 0.02)");
+        std::fputs(text.c_str(), f);
+        std::fclose(f);
+    }
+    // 2048^2: the images need about 32 MiB, the blur's stage 64 MiB more.
+    std::string output;
+    const int status =
+        test::run_command("'" + test::texgraph_binary() + "' bake '" + g.string() +
+                              "' --size 2048 --max-memory 64M --quiet -o '" + out.string() + "'",
+                          &output);
+    EXPECT_EQ(status, 2) << output;
+    EXPECT_NE(output.find(g.string() + ":3:"), std::string::npos) << output;
+    EXPECT_NE(output.find("node 'r' (blur): its raster stage (a 2048x2048 buffer"), std::string::npos)
+        << output;
+    EXPECT_FALSE(fs::exists(out));
+    // Within the limit it bakes.
+    EXPECT_EQ(test::run_command("'" + test::texgraph_binary() + "' bake '" + g.string() +
+                                    "' --size 256 --max-memory 64M --quiet -o '" + out.string() + "'",
+                                &output),
+              0)
+        << output;
+    EXPECT_TRUE(fs::exists(out));
 }
 
 }  // namespace
