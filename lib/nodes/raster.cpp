@@ -1,7 +1,7 @@
 // Filter family: raster nodes (graph/stage.hpp), which read their input as a buffer over the
 // bake's domain and run a whole-buffer operation on it: Gaussian blur (and high pass and
-// sharpen, built on it), dilation and erosion, the Euclidean distance transform, and the
-// histogram reductions.
+// sharpen, built on it), dilation and erosion (and edge detection, built on them), the
+// Euclidean distance transform, and the histogram reductions.
 //
 // Common principles:
 // - Sizes are in domain units (uv in 2D bakes, the volume's units in 3D bakes), never in
@@ -295,13 +295,17 @@ private:
 // dilate / erode: the maximum (minimum) over a round element, as rows of the element's
 // cross-section, each a running maximum over a window (van Herk / Gil-Werman).
 
+/// dilate, erode, or edge_detect: the mask's dilation minus its erosion (by half the width).
+enum class Morphology { Dilate, Erode, Edges };
+
 class MorphologyNode final : public RasterNode {
 public:
-    MorphologyNode(const NodeArgs& a, bool dilate)
+    MorphologyNode(const NodeArgs& a, Morphology op)
         : RasterNode({a.input("input")}),
-          m_radius(a.number("radius")),
+          m_radius(op == Morphology::Edges ? 0.5 * a.number("width") : a.number("radius")),
           m_resolution(a.integer("resolution")),
-          m_dilate(dilate) {}
+          m_op(op),
+          m_threshold(op == Morphology::Edges ? static_cast<float>(a.number("threshold")) : 0.0f) {}
 
     StageGrid stage_grid(const StageGrid& bake) const override { return coarser_grid(bake, m_resolution); }
 
@@ -311,10 +315,25 @@ public:
         return grow(out, r);
     }
 
-    size_t scratch_bytes(const StageGrid&, const TexelBox&, int) const override { return 0; }
+    size_t scratch_bytes(const StageGrid& g, const TexelBox& out, int) const override {
+        if (m_op != Morphology::Edges) return 0;
+        return (normalise(g, input_box(g, out)).count() + 2 * out.count()) * sizeof(float);
+    }
 
     void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const override {
+        if (m_op != Morphology::Edges) return morph(*inputs[0], out, m_op == Morphology::Dilate);
+        // The mask (input above the threshold), its dilation and erosion.
         const StageBuffer& in = *inputs[0];
+        StageBuffer mask(in.grid(), in.box(), 1), hi(out.grid(), out.box(), 1), lo(out.grid(), out.box(), 1);
+        for (size_t i = 0; i < mask.count(); ++i)
+            mask.plane(0)[i] = in.plane(0)[i] > m_threshold ? 1.0f : 0.0f;
+        morph(mask, hi, true);
+        morph(mask, lo, false);
+        for (size_t i = 0; i < out.count(); ++i) out.plane(0)[i] = hi.plane(0)[i] - lo.plane(0)[i];
+    }
+
+private:
+    void morph(const StageBuffer& in, StageBuffer& out, bool dil) const {
         const StageGrid& g = out.grid();
         const auto e = out.extent();
         // The element's rows: (dy, dz) and the half-width along x there.
@@ -322,9 +341,8 @@ public:
             int dy, dz, w;
         };
         std::vector<Row> rows;
-        const double ry = m_radius * texels_per_unit(g, 1),
-                     rz = g.dims == 3 ? m_radius * texels_per_unit(g, 2) : 0.0;
-        const double rx = m_radius * texels_per_unit(g, 0);
+        const double ry = texels(g, 1), rz = g.dims == 3 ? texels(g, 2) : 0.0;
+        const double rx = texels(g, 0);
         const int ny = reach(g, 1), nz = g.dims == 3 ? reach(g, 2) : 0;
         for (int dz = -nz; dz <= nz; ++dz)
             for (int dy = -ny; dy <= ny; ++dy) {
@@ -335,7 +353,6 @@ public:
             }
         const int wmax = reach(g, 0);
         const size_t lines = static_cast<size_t>(e[1]) * e[2] * out.channels();
-        const bool dil = m_dilate;
         auto better = [dil](float a, float b) { return dil ? std::max(a, b) : std::min(a, b); };
         const float worst =
             dil ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
@@ -378,14 +395,17 @@ public:
         });
     }
 
-private:
     /// The element's reach along axis a, in texels.
-    int reach(const StageGrid& g, int a) const {
-        return static_cast<int>(std::floor(m_radius * texels_per_unit(g, a) + 1e-9));
+    int reach(const StageGrid& g, int a) const { return static_cast<int>(std::floor(texels(g, a) + 1e-9)); }
+    /// The element's radius along axis a, in texels: edges are at least a texel wide.
+    double texels(const StageGrid& g, int a) const {
+        const double t = m_radius * texels_per_unit(g, a);
+        return m_op == Morphology::Edges ? std::max(t, 1.0) : t;
     }
     double m_radius;
     int m_resolution;
-    bool m_dilate;
+    Morphology m_op;
+    float m_threshold;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -681,7 +701,22 @@ void register_raster_nodes(NodeRegistry& r) {
              number_field("radius", 0.03, 0, 1,
                           "The element's radius in uv units (volume units in 3D bakes); its cost grows "
                           "with the radius in texels.")});
-        t.create = [dilate](const NodeArgs& a) { return std::make_unique<MorphologyNode>(a, dilate); };
+        t.create = [dilate](const NodeArgs& a) {
+            return std::make_unique<MorphologyNode>(a, dilate ? Morphology::Dilate : Morphology::Erode);
+        };
+        r.add(std::move(t));
+    }
+    {
+        NodeType t = raster_type(
+            "edge_detect",
+            "The edges of a mask: 1 within width/2 of the boundary between texels above and below "
+            "`threshold` (the mask's dilation minus its erosion by a disc of radius width/2, at least a "
+            "texel), 0 elsewhere; the disc gives round ends and corners.",
+            {required_input("input", InputType::Float, "The mask: texels above `threshold` are inside."),
+             number_field("width", 0.02, 0, 1, "The edge's width in uv units (volume units in 3D bakes)."),
+             number_field("threshold", 0.5, -1e9, 1e9, "Values above it are inside the mask.")});
+        t.fixed_output = InputType::Float;
+        t.create = [](const NodeArgs& a) { return std::make_unique<MorphologyNode>(a, Morphology::Edges); };
         r.add(std::move(t));
     }
     {

@@ -254,7 +254,8 @@ std::string chain_graph(bool tileable, bool global) {
   "k": {"type": "multiply", "a": "b", "b": 2},
   "d": {"type": "dilate", "input": "k", "radius": 0.05},
   "e": {"type": "erode", "input": "src", "radius": 0.02},
-  "b2": {"type": "blur", "input": "e", "radius": 0.1},)";
+  "ed": {"type": "edge_detect", "input": "e", "width": 0.04, "threshold": 0.2},
+  "b2": {"type": "blur", "input": "ed", "radius": 0.1},)";
     if (global)
         nodes += R"(
   "t": {"type": "transform", "input": "b2", "translate": [0.3, 0.1, 0]},
@@ -346,6 +347,24 @@ TEST(RasterMorphology, DilateAndErodeMatchBruteForce) {
             const Grid ref = morphology_reference(to_grid(bake(*src, W, H)), W, H, 0.12, wrap, dilate);
             EXPECT_EQ(max_diff(bake(*p, W, H), ref), 0.0);
         }
+}
+
+TEST(RasterMorphology, EdgesAreDilationMinusErosionOfTheMask) {
+    const int W = 40, H = 32;
+    for (const bool wrap : {true, false}) {
+        auto src = test::compile_ok(source_graph(wrap));
+        auto p = test::compile_ok(graph("edge_detect", R"(, "width": 0.2, "threshold": 0.1)", wrap));
+        ASSERT_TRUE(src && p);
+        Grid mask = to_grid(bake(*src, W, H));
+        for (double& v : mask) v = v > 0.1 ? 1.0 : 0.0;
+        const Grid hi = morphology_reference(mask, W, H, 0.1, wrap, true);
+        const Grid lo = morphology_reference(mask, W, H, 0.1, wrap, false);
+        Grid ref(mask.size());
+        for (size_t i = 0; i < ref.size(); ++i) ref[i] = hi[i] - lo[i];
+        const Image out = bake(*p, W, H);
+        EXPECT_EQ(max_diff(out, ref), 0.0);
+        EXPECT_GT(std::count(out.data(), out.data() + out.size(), 1.0f), 0);
+    }
 }
 
 /// Brute force: the distance (uv units) from each texel to the nearest texel on the other
