@@ -1,7 +1,7 @@
 // Filter family: raster nodes (graph/stage.hpp), which read their input as a buffer over the
 // bake's domain and run a whole-buffer operation on it: Gaussian blur (and high pass and
-// sharpen, built on it), dilation and erosion (and edge detection, built on them), the
-// Euclidean distance transform, and the histogram reductions.
+// sharpen, built on it), directional blur, dilation and erosion (and edge detection, built
+// on them), the Euclidean distance transform, and the histogram reductions.
 //
 // Common principles:
 // - Sizes are in domain units (uv in 2D bakes, the volume's units in 3D bakes), never in
@@ -409,6 +409,74 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------
+// directional_blur: the mean of the input along a segment through each point, sampled
+// bilinearly at about one sample per texel of its length.
+
+class DirectionalBlurNode final : public RasterNode {
+public:
+    explicit DirectionalBlurNode(const NodeArgs& a)
+        : RasterNode({a.input("input")}),
+          m_angle(a.number("angle") * M_PI / 180.0),
+          m_length(a.number("length")),
+          m_resolution(a.integer("resolution")) {}
+
+    StageGrid stage_grid(const StageGrid& bake) const override { return coarser_grid(bake, m_resolution); }
+
+    TexelBox input_box(const StageGrid& g, const TexelBox& out) const override {
+        const auto d = half_segment(g);
+        return grow(out, {static_cast<int>(std::ceil(std::fabs(d[0]))) + 1,
+                          static_cast<int>(std::ceil(std::fabs(d[1]))) + 1, 0});
+    }
+
+    size_t scratch_bytes(const StageGrid&, const TexelBox&, int) const override { return 0; }
+
+    void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const override {
+        const StageBuffer& in = *inputs[0];
+        const auto d = half_segment(out.grid());
+        const int n = std::max(2, static_cast<int>(std::ceil(2.0 * std::hypot(d[0], d[1]))) + 1);
+        const auto e = out.extent();
+        const size_t rows = static_cast<size_t>(e[1]) * e[2] * out.channels();
+        parallel::parallel_for_ranges(size_t{0}, rows, 1, [&](size_t rb, size_t re) {
+            for (size_t r = rb; r != re; ++r) {
+                const int c = static_cast<int>(r / (static_cast<size_t>(e[1]) * e[2]));
+                const size_t rest = r % (static_cast<size_t>(e[1]) * e[2]);
+                const int j = out.box().lo[1] + static_cast<int>(rest % e[1]);
+                const int k = out.box().lo[2] + static_cast<int>(rest / e[1]);
+                const int ic = c < in.channels() ? c : 0;
+                float* dst = out.plane(c) + rest * e[0];
+                for (int i = 0; i < e[0]; ++i) {
+                    double sum = 0.0;
+                    for (int s = 0; s < n; ++s) {
+                        const double t = 2.0 * s / (n - 1) - 1.0;  // -1 to 1 along the segment
+                        sum += bilinear(in, ic, out.box().lo[0] + i + t * d[0], j + t * d[1], k);
+                    }
+                    dst[i] = static_cast<float>(sum / n);
+                }
+            }
+        });
+    }
+
+    /// The input at texel coordinates (x, y) (texel centres at whole numbers), slice k.
+    static double bilinear(const StageBuffer& in, int c, double x, double y, int k) {
+        const double fx = std::floor(x), fy = std::floor(y);
+        const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+        const double wx = x - fx, wy = y - fy;
+        const double a = in.at(c, i, j, k), b = in.at(c, i + 1, j, k);
+        const double cc = in.at(c, i, j + 1, k), dd = in.at(c, i + 1, j + 1, k);
+        return (a + wx * (b - a)) * (1.0 - wy) + (cc + wx * (dd - cc)) * wy;
+    }
+
+private:
+    /// Half the segment, in texels along x and y.
+    std::array<double, 2> half_segment(const StageGrid& g) const {
+        return {0.5 * m_length * std::cos(m_angle) * texels_per_unit(g, 0),
+                0.5 * m_length * std::sin(m_angle) * texels_per_unit(g, 1)};
+    }
+    double m_angle, m_length;
+    int m_resolution;
+};
+
+// ---------------------------------------------------------------------------------------
 // Global operations: the statistics of the whole grid, then a point-wise map.
 
 /// The value at quantile q of `values` (sorted position round(q * (n - 1))); values is
@@ -689,6 +757,20 @@ void register_raster_nodes(NodeRegistry& r) {
                           "The blur's standard deviation in uv units (volume units in 3D bakes)."),
              number_field("amount", 1, 0, 100, "How much of the detail is added back.")});
         t.create = [](const NodeArgs& a) { return std::make_unique<BlurNode>(a, BlurMode::Sharpen); };
+        r.add(std::move(t));
+    }
+    {
+        NodeType t = raster_type(
+            "directional_blur",
+            "Motion blur: the mean of the input along a segment of the given length through each point, "
+            "at the given angle (sampled bilinearly, about a sample per texel of the length; its cost "
+            "grows with the length). In 3D bakes, along the segment in each slice.",
+            {required_input("input", InputType::Any, "The value to blur."),
+             number_field("angle", 0, -360, 360,
+                          "The segment's direction in degrees: 0 along u, 90 along v."),
+             number_field("length", 0.05, 0, 1,
+                          "The segment's length in uv units (volume units in 3D bakes).")});
+        t.create = [](const NodeArgs& a) { return std::make_unique<DirectionalBlurNode>(a); };
         r.add(std::move(t));
     }
     for (const bool dilate : {true, false}) {

@@ -200,6 +200,36 @@ TEST(RasterBlur, HighPassAndSharpenAreBuiltOnTheBlur) {
     }
 }
 
+TEST(RasterBlur, DirectionalBlurIsTheMeanAlongItsSegment) {
+    const int W = 48, H = 40;
+    for (const bool wrap : {true, false}) {
+        auto src = test::compile_ok(source_graph(wrap));
+        auto p = test::compile_ok(graph("directional_blur", R"(, "angle": 30, "length": 0.2)", wrap));
+        ASSERT_TRUE(src && p);
+        const Grid in = to_grid(bake(*src, W, H));
+        auto at = [&](int i, int j) {
+            return in[static_cast<size_t>(index(j, H, wrap)) * W + index(i, W, wrap)];
+        };
+        const double dx = 0.1 * std::cos(M_PI / 6) * W, dy = 0.1 * std::sin(M_PI / 6) * H;
+        const int n = static_cast<int>(std::ceil(2 * std::hypot(dx, dy))) + 1;
+        const Image out = bake(*p, W, H);
+        double worst = 0;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                double sum = 0;
+                for (int s = 0; s < n; ++s) {
+                    const double t = 2.0 * s / (n - 1) - 1, px = x + t * dx, py = y + t * dy;
+                    const int i = static_cast<int>(std::floor(px)), j = static_cast<int>(std::floor(py));
+                    const double u = px - i, v = py - j;
+                    sum += (1 - v) * ((1 - u) * at(i, j) + u * at(i + 1, j)) +
+                           v * ((1 - u) * at(i, j + 1) + u * at(i + 1, j + 1));
+                }
+                worst = std::max(worst, std::fabs(sum / n - out.pixel(x, y)[0]));
+            }
+        EXPECT_LT(worst, 1e-5);
+    }
+}
+
 TEST(RasterBlur, BlursColoursPerChannel) {
     const std::string text = R"({"texgraph": 1, "nodes": {
   "src": {"type": "perlin", "frequency": 4, "seed": 3},
@@ -265,7 +295,8 @@ std::string chain_graph(bool tileable, bool global) {
   "o": {"type": "add", "a": "dt", "b": "s"}})";
     else
         nodes += R"(
-  "s": {"type": "add", "a": "d", "b": "b2"},
+  "mb": {"type": "directional_blur", "input": "b2", "angle": 120, "length": 0.1},
+  "s": {"type": "add", "a": "d", "b": "mb"},
   "o": {"type": "blur", "input": "s", "radius": 0.01}})";
     return std::string(R"({"texgraph": 1, "tileable": )") + (tileable ? "true" : "false") +
            R"(, "nodes": {)" + nodes + R"(, "outputs": {"out": "o"}})";
