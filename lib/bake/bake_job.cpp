@@ -15,6 +15,7 @@
 #include "bake/size_text.hpp"
 #include "bake/volume_job.hpp"
 #include "file/read_file.hpp"
+#include "graph/stage.hpp"
 #include "graph/subgraph.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
@@ -230,6 +231,12 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
     opts.tile_size = a.tile_size;
     for (const auto& o : program->outputs())
         if (needed[static_cast<size_t>(&o - program->outputs().data())]) opts.outputs.push_back(o.name);
+    // Raster stages' buffers count too; the node whose stage goes over the limit is named.
+    if (const auto e =
+            stage_memory_error(*program, plan_bake_stages(*program, opts), *limit, bytes, a.graph)) {
+        log.diagnostic(*e);
+        return refused(JobStatus::BadInput);
+    }
     opts.progress = [&log](size_t done, size_t total) { log.progress(done, total); };
     const auto t0 = std::chrono::steady_clock::now();
     const bool rebake = a.mips && a.mip_mode == "rebake";

@@ -26,6 +26,7 @@
 #include "bake/size_text.hpp"
 #include "bake/volume_job.hpp"
 #include "file/read_file.hpp"
+#include "graph/stage.hpp"
 #include "graph/subgraph.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
@@ -395,6 +396,12 @@ JobResult bake_volume_job(const BakeSettings& a, const std::vector<ParameterOver
     opts.bounds = bounds;
     opts.threads = a.threads;
     for (const auto* o : selected) opts.outputs.push_back(o->name);
+    opts.z_end = std::min(D, slab);  // raster stages of a slab count too (the first's, a bound)
+    if (const auto e =
+            stage_memory_error(*program, plan_bake_stages(*program, opts), limit, bytes, a.graph)) {
+        log.diagnostic(*e);
+        return refused(JobStatus::BadInput);
+    }
     int z0 = 0;
     opts.progress = [&](size_t done, size_t) {
         log.progress(static_cast<size_t>(z0) + done, static_cast<size_t>(D));
