@@ -141,7 +141,7 @@ int run_batch(const BatchArgs& b) {
     auto elapsed = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
-    auto batch_member = [&](bool complete, int code) {
+    auto batch_member = [&](bool complete, const Json& code) {
         return Json{{"manifest", b.manifest},
                     {"shard", b.shard.empty() ? Json(nullptr) : Json(b.shard)},
                     {"selected_jobs", b.jobs.empty() ? Json(nullptr) : Json(b.jobs)},
@@ -170,8 +170,7 @@ int run_batch(const BatchArgs& b) {
                 if (const auto it = earlier.find(mine[k]->index); it != earlier.end())
                     so_far.push_back(it->second);
             std::string error;
-            if (!write_report(b.report, std::move(so_far), {{"batch", batch_member(false, kExitFailure)}},
-                              error))
+            if (!write_report(b.report, std::move(so_far), {{"batch", batch_member(false, nullptr)}}, error))
                 print_error(error);
             last_write = elapsed();
         }
