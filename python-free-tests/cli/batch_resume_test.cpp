@@ -4,13 +4,17 @@
 // what is missing or failed.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_util.hpp"
@@ -170,6 +174,53 @@ TEST(BatchResume, SkipExistingNeedsAReadableReport) {
     ASSERT_EQ(r.status, kExitOk) << r.err;
     for (const auto& [job, resume] : resumes(report(dir / "r.json")))
         EXPECT_EQ(resume.second, "not in the earlier report") << job;
+}
+
+TEST(BatchResume, AStoppedBatchLeavesTheReportOfItsFinishedJobs) {
+    const fs::path dir = test::temp_dir();
+    fs::copy_file(fs::path(test::source_dir()) / "samples/parameters.json", dir / "stone.json");
+    // 80 jobs: seconds of work, so that the batch is stopped in the middle.
+    write_file(dir / "m.json", R"({"texgraph_batch": 1, "jobs": [{"graph": "stone.json", "size": 192,
+      "seed": {"from": 1, "to": 80}, "outputs": ["height"], "output": "out/{seed}.png"}]})");
+    const std::string cmd = "cd " + quote(dir.string()) + " && exec " + quote(test::texgraph_binary()) +
+                            " batch m.json -q --threads 1 --report r.json 2> err.txt";
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    ASSERT_GT(pid, 0);
+    // The report appears during the run (after the first job that ends a second in).
+    bool seen = false;
+    for (int i = 0; i < 12000 && !seen; ++i) {
+        seen = fs::exists(dir / "r.json");
+        if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(seen) << "no report during the run";
+    kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_file(dir / "err.txt");
+    EXPECT_TRUE(contains(read_file(dir / "err.txt"), "texgraph: stopped by SIGTERM"))
+        << read_file(dir / "err.txt");
+    auto rep = report(dir / "r.json");
+    EXPECT_EQ(rep["batch"]["complete"], false);
+    EXPECT_EQ(rep["batch"]["exit_code"], nullptr);
+    const size_t recorded = rep["jobs"].size();
+    ASSERT_GT(recorded, 0u);
+    ASSERT_LT(recorded, 80u) << "the batch finished before it was stopped";
+    for (const auto& j : rep["jobs"]) EXPECT_TRUE(fs::exists(dir / j["files"][0]["path"].get<std::string>()));
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        EXPECT_FALSE(contains(e.path().filename().string(), ".tmp-")) << e.path();
+
+    // The rerun keeps every recorded job and bakes the rest.
+    const auto r = texgraph(dir, "batch m.json -q --skip-existing --report r.json");
+    ASSERT_EQ(r.status, kExitOk) << r.err;
+    rep = report(dir / "r.json");
+    EXPECT_EQ(rep["batch"]["complete"], true);
+    EXPECT_EQ(rep["batch"]["skipped"], recorded);
+    EXPECT_EQ(rep["batch"]["ok"], 80);
 }
 
 TEST(BatchResume, RetryBakesAJobThatFailedWhileRunningAgain) {
