@@ -108,6 +108,8 @@ add_library(texgraph_bake STATIC
 # material_docs.cpp puts lib/mesh's preview sphere and plane into glTF files.
 target_link_libraries(texgraph_bake PUBLIC texgraph_graph texgraph_image texgraph_mip texgraph_volume TBB::tbb
                       nlohmann_json::nlohmann_json PRIVATE texgraph_nodes texgraph_file texgraph_mesh)
+# Volume files' texgraph:version metadata.
+target_compile_definitions(texgraph_bake PRIVATE TEXGRAPH_VERSION="${PROJECT_VERSION}")
 
 # Meshes (lib/mesh) and the preview rasterizer (lib/raster).
 find_package(tinyobjloader CONFIG REQUIRED)

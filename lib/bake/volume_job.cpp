@@ -338,7 +338,7 @@ JobResult bake_volume_job(const BakeSettings& a, const std::vector<ParameterOver
     FileReadFailure failure;
     const std::string graph_bytes = read_file(a.graph, kMaxGraphFileBytes, failure).value_or(std::string());
     std::map<std::string, std::string> metadata = {
-        {"texgraph:version", "0.1.0"},
+        {"texgraph:version", TEXGRAPH_VERSION},
         {"texgraph:graph", a.graph},
         {"texgraph:graph_hash", fnv1a64(graph_bytes)},
         {"texgraph:size", std::to_string(W) + "x" + std::to_string(H) + "x" + std::to_string(D)},
