@@ -29,17 +29,6 @@ struct MergeArgs {
     bool quiet = false;
 };
 
-/// `s` quoted for a POSIX shell when it needs it.
-std::string shell_word(const std::string& s) {
-    if (!s.empty() &&
-        s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,+") ==
-            std::string::npos)
-        return s;
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
 /// "i/N" into i and N (a report's "batch.shard", written by texgraph batch).
 bool read_shard(const Json& batch, size_t& index, size_t& count) {
     const auto it = batch.find("shard");

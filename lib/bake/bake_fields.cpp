@@ -158,7 +158,14 @@ std::vector<BakeField> make_fields() {
     };
 }
 
-/// A word for a shell command line, quoted when it needs to be.
+/// Whether setting `f` of `s` differs from its default.
+bool given(const BakeField& f, const BakeSettings& s) {
+    static const BakeSettings defaults;
+    return std::visit([&](auto member) { return s.*member != defaults.*member; }, f.member);
+}
+
+}  // namespace
+
 std::string shell_word(const std::string& s) {
     if (!s.empty() &&
         s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/=:+@%") ==
@@ -168,14 +175,6 @@ std::string shell_word(const std::string& s) {
     for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
 }
-
-/// Whether setting `f` of `s` differs from its default.
-bool given(const BakeField& f, const BakeSettings& s) {
-    static const BakeSettings defaults;
-    return std::visit([&](auto member) { return s.*member != defaults.*member; }, f.member);
-}
-
-}  // namespace
 
 const std::vector<BakeField>& bake_fields() {
     static const std::vector<BakeField> fields = make_fields();

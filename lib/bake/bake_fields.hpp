@@ -101,6 +101,10 @@ std::string long_flag(const BakeField& f);
 /// default, or "" when there is none (for "only 3D bakes take it").
 std::string first_given(const BakeSettings& s, BakeDims dims);
 
+/// `s` as one word of a POSIX shell command line: as it is when it has only letters, digits and
+/// `_-.,/=:+@%`, else in single quotes (each ' written as '\'').
+std::string shell_word(const std::string& s);
+
 /// The `texgraph bake` command line that bakes `s` (its graph, --size, every setting not at its
 /// default, -o), words quoted for a POSIX shell where they need it. The settings of how a bake
 /// runs (threads, quiet, max_memory, report) are left out.
