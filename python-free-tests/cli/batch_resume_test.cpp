@@ -179,8 +179,10 @@ TEST(BatchResume, SkipExistingNeedsAReadableReport) {
 TEST(BatchResume, AStoppedBatchLeavesTheReportOfItsFinishedJobs) {
     const fs::path dir = test::temp_dir();
     fs::copy_file(fs::path(test::source_dir()) / "samples/parameters.json", dir / "stone.json");
-    // 80 jobs: seconds of work, so that the batch is stopped in the middle.
-    write_file(dir / "m.json", R"({"texgraph_batch": 1, "jobs": [{"graph": "stone.json", "size": 192,
+    // 80 jobs: seconds of work even on a fast, idle machine (at 192^2 they took 0.8 s in all, less
+    // than the second before the first report is written), so that the batch is stopped in the
+    // middle.
+    write_file(dir / "m.json", R"({"texgraph_batch": 1, "jobs": [{"graph": "stone.json", "size": 512,
       "seed": {"from": 1, "to": 80}, "outputs": ["height"], "output": "out/{seed}.png"}]})");
     const std::string cmd = "cd " + quote(dir.string()) + " && exec " + quote(test::texgraph_binary()) +
                             " batch m.json -q --threads 1 --report r.json 2> err.txt";
