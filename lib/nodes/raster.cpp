@@ -75,7 +75,9 @@ StageBuffer along_axis(const StageBuffer& src, int a, int oa, int ob, const Axis
     box.hi[a] = ob;
     StageBuffer dst(src.grid(), box, src.channels());
     const auto se = src.extent(), de = dst.extent();
-    const auto [na, nb] = op.needed(oa, ob);
+    // Not a structured binding: the lambda below uses na, and clang 14 cannot capture bindings.
+    const std::pair<int, int> needed = op.needed(oa, ob);
+    const int na = needed.first, nb = needed.second;
     std::vector<int> map(static_cast<size_t>(nb - na));  // source offsets along a
     for (int i = na; i < nb; ++i) map[static_cast<size_t>(i - na)] = src.offset(a, i);
     const int in_len = nb - na, out_len = ob - oa;
