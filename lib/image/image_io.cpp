@@ -242,11 +242,11 @@ bool read_back(const std::string& file, size_t levels, std::string& error) {
     return true;
 }
 
-/// The end of a write into `file` by `out` (already closed, `ok` its outcome): the reason of a
-/// failure as well as it can be told, a file written by path read back. False with error.
-bool finish_write(OIIO::ImageOutput& out, const std::string& path, OutputFile& file, bool by_path,
-                  size_t levels, bool ok, std::string& error) {
-    std::string reason = out.geterror();
+/// The end of a write into `file` by a writer already closed and destroyed (`ok` its outcome,
+/// `reason` its error): the reason of a failure as well as it can be told, a file written by
+/// path read back. False with error.
+bool finish_write(std::string reason, const std::string& path, OutputFile& file, bool by_path, size_t levels,
+                  bool ok, std::string& error) {
     // A failed system call says why best ("no space left on device"), whatever the writer made of it.
     if (!file.ok()) reason = file.error();
     if (ok && file.ok() && by_path && !read_back(file.path(), levels, reason)) ok = false;
@@ -311,7 +311,10 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, O
             ok = out->write_image(e.type, e.pixels);
     }
     ok = out->close() && ok;
-    return finish_write(*out, path, file, by_path, levels.size(), ok, error);
+    std::string reason = out->geterror();
+    // Destroyed before the proxy it may write through, and before the file is read back.
+    out.reset();
+    return finish_write(std::move(reason), path, file, by_path, levels.size(), ok, error);
 }
 
 /// WriteTransaction::write_rows: one level, band by band, each band encoded as write_file
@@ -349,11 +352,14 @@ bool write_rows_file(const std::string& path, OutputFile& file, int width, int h
                    : out->write_scanlines(y0, y1, 0, e.type, e.pixels);
     }
     ok = out->close() && ok;
+    std::string reason = out->geterror();
+    // Destroyed before the proxy it may write through, and before the file is read back.
+    out.reset();
     if (!source_error.empty()) {
         error = source_error;  // the source's own message: the file is not the one to blame
         return false;
     }
-    return finish_write(*out, path, file, by_path, 1, ok, error);
+    return finish_write(std::move(reason), path, file, by_path, 1, ok, error);
 }
 
 }  // namespace

@@ -821,6 +821,7 @@ TEST(MaterialDocs, GodotMaterialUsesTheOrmChannelsAndDeclaresEveryTexture) {
     ASSERT_TRUE(std::regex_match(
         line, h, std::regex(R"(\[gd_resource type="StandardMaterial3D" load_steps=(\d+) format=3\])")))
         << line;
+    const size_t load_steps = std::stoul(h[1]);    // now: h points into `line`, which is read again below
     std::map<std::string, std::string> resources;  // id -> path
     std::map<std::string, std::string> props;
     bool in_resource = false;
@@ -841,7 +842,7 @@ TEST(MaterialDocs, GodotMaterialUsesTheOrmChannelsAndDeclaresEveryTexture) {
             ADD_FAILURE() << "unparsed line: " << line;
         }
     }
-    EXPECT_EQ(std::stoul(h[1]), resources.size() + 1);
+    EXPECT_EQ(load_steps, resources.size() + 1);
     auto texture = [&](const std::string& property) {
         const std::string v = props[property];
         std::smatch r;

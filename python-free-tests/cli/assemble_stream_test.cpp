@@ -118,8 +118,14 @@ TEST(AssembleStream, JoinsSixtyFourTilesOfAn8192TextureWithinAMemoryLimitBitForB
     const long extra_mib = (r.peak_kib - base.peak_kib) >> 10;
     RecordProperty("peak_rss_kib", std::to_string(r.peak_kib));
     RecordProperty("baseline_rss_kib", std::to_string(base.peak_kib));
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
     EXPECT_LT(extra_mib, 64) << "peak " << r.peak_kib << " KiB, a 64^2 assemble's " << base.peak_kib
                              << " KiB";
+#else
+    // A sanitized binary's allocator keeps freed memory in quarantine (256 MiB by default), so its
+    // peak says nothing of what the assemble holds; the release build's run checks the bound.
+    (void)extra_mib;
+#endif
     std::string error;
     const auto info = read_image_info((dir / "joined.exr").string(), error);
     ASSERT_TRUE(info) << error;
