@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "image/image_io.hpp"
 
 namespace texgraph::test {
 
@@ -37,6 +40,29 @@ inline void write_file(const std::filesystem::path& path, const std::string& tex
 
 inline bool contains(const std::string& haystack, const std::string& needle) {
     return haystack.find(needle) != std::string::npos;
+}
+
+/// The image at `path`, or an empty image after a failed expectation saying why.
+inline Image read_ok(const std::filesystem::path& path) {
+    std::string error;
+    auto img = read_image(path.string(), error);
+    EXPECT_TRUE(img.has_value()) << error;
+    return img ? *img : Image();
+}
+
+/// Same size, channels and bit-identical floats.
+inline ::testing::AssertionResult identical(const Image& a, const Image& b) {
+    if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
+        return ::testing::AssertionFailure()
+               << a.width() << "x" << a.height() << "x" << a.channels() << " vs " << b.width() << "x"
+               << b.height() << "x" << b.channels();
+    if (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) != 0) {
+        size_t i = 0;
+        while (i < a.size() && std::memcmp(a.data() + i, b.data() + i, sizeof(float)) == 0) ++i;
+        return ::testing::AssertionFailure()
+               << (a.empty() ? "empty images" : "first difference at value " + std::to_string(i));
+    }
+    return ::testing::AssertionSuccess();
 }
 
 }  // namespace texgraph::test

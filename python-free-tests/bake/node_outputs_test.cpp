@@ -40,17 +40,8 @@ Run texgraph(const std::string& args) {
     return r;
 }
 
-Image read_ok(const fs::path& path) {
-    std::string error;
-    auto img = read_image(path.string(), error);
-    EXPECT_TRUE(img.has_value()) << error;
-    return img ? *img : Image();
-}
-
-bool identical(const Image& a, const Image& b) {
-    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() && !a.empty() &&
-           std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using test::identical;
+using test::read_ok;
 
 GraphFile parse_ok(const std::string& text) {
     Diagnostics diags("g.json");

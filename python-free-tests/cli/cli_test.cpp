@@ -35,8 +35,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::contains;
+using test::identical;
 using test::quote;
 using test::read_file;
+using test::read_ok;
 using test::write_file;
 
 const fs::path kSourceDir = test::source_dir();
@@ -104,28 +106,6 @@ std::string material_graph(const fs::path& dir) {
     const fs::path p = dir / "material.json";
     write_file(p, kMaterialGraph);
     return p.string();
-}
-
-Image read_ok(const fs::path& path) {
-    std::string error;
-    auto img = read_image(path.string(), error);
-    EXPECT_TRUE(img.has_value()) << error;
-    return img ? *img : Image();
-}
-
-/// Same size, channels and bit-identical floats.
-::testing::AssertionResult identical(const Image& a, const Image& b) {
-    if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
-        return ::testing::AssertionFailure()
-               << a.width() << "x" << a.height() << "x" << a.channels() << " vs " << b.width() << "x"
-               << b.height() << "x" << b.channels();
-    if (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) != 0) {
-        size_t i = 0;
-        while (i < a.size() && std::memcmp(a.data() + i, b.data() + i, sizeof(float)) == 0) ++i;
-        return ::testing::AssertionFailure()
-               << (a.empty() ? "empty images" : "first difference at value " + std::to_string(i));
-    }
-    return ::testing::AssertionSuccess();
 }
 
 // --- The bad-input corpus -----------------------------------------------------------------

@@ -39,17 +39,8 @@ void write(const fs::path& path, const std::string& text) {
     ASSERT_TRUE(out.good()) << path;
 }
 
-Image read_ok(const fs::path& path) {
-    std::string error;
-    auto img = read_image(path.string(), error);
-    EXPECT_TRUE(img.has_value()) << error;
-    return img ? *img : Image();
-}
-
-bool identical(const Image& a, const Image& b) {
-    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() && !a.empty() &&
-           std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using test::identical;
+using test::read_ok;
 
 const char* const kGraph = R"({"texgraph": 1,
   "parameters": {"freq": {"type": "float", "default": 4, "min": 1, "max": 16}},
