@@ -222,6 +222,9 @@ int run_watch(const WatchArgs& a) {
     server.set_payload_max_length(kMaxBody);
     server.set_read_timeout(5, 0);
     server.set_write_timeout(5, 0);
+    // Headers and body go out as separate writes: without this, Nagle's algorithm holds the
+    // body of a small answer (the long-polled state) until the client's delayed ACK, 40 ms.
+    server.set_tcp_nodelay(true);
     // Requests per second, all clients together: the page needs a few dozen.
     std::mutex rate_mutex;
     auto window = std::chrono::steady_clock::now();

@@ -97,9 +97,10 @@ foreach(client validator blender)
                    ${PROJECT_SOURCE_DIR} ${client})
   set_tests_properties(GltfClients.${client} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
-# texgraph watch's page in a real browser (headless chromium; skipped where it is not installed).
+# texgraph watch's page in a real browser (headless chromium driven by playwright-core from npm;
+# skipped where either is not installed).
 add_test(NAME WatchBrowser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/watch_browser_test.sh $<TARGET_FILE:texgraph>
-                                   ${PROJECT_SOURCE_DIR})
+                                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(WatchBrowser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150)
 
 add_subdirectory(fuzz)

@@ -254,11 +254,14 @@ $("save").onclick = async () => {
 };
 
 // The material on the mesh, rendered by the server; dragging turns it (low size while dragging).
-let yaw = 0.6, pitch = 0.35, meshBusy = false, meshAgain = false;
+let yaw = 0.6, pitch = 0.35, meshBusy = false, meshPending = null;
 async function renderMesh(small) {
-  if (meshBusy) { meshAgain = true; return; }
-  meshBusy = true;
   const c = $("mesh");
+  // One frame at a time; a request made meanwhile waits, and the latest one wins (so the full
+  // frame asked for when a drag ends is drawn after the half-size frames of the drag).
+  if (meshBusy) { meshPending = small; return; }
+  meshBusy = true;
+  c.dataset.busy = "1";
   const w = small ? c.width / 2 : c.width, h = small ? c.height / 2 : c.height;
   const r = await fetch(`/api/preview?yaw=${yaw}&pitch=${pitch}&w=${w}&h=${h}`, {cache: "no-store"});
   if (r.ok) {
@@ -269,9 +272,18 @@ async function renderMesh(small) {
     const ctx = c.getContext("2d");
     ctx.clearRect(0, 0, c.width, c.height);
     ctx.drawImage(tmp, 0, 0, c.width, c.height);
+    // For tests: frames drawn, whether the last was full size, and the angle it shows.
+    c.dataset.frames = String(Number(c.dataset.frames || 0) + 1);
+    c.dataset.full = small ? "0" : "1";
+    c.dataset.yaw = String(yaw);
   }
   meshBusy = false;
-  if (meshAgain) { meshAgain = false; renderMesh(small); }
+  c.dataset.busy = "0";
+  if (meshPending !== null) {
+    const next = meshPending;
+    meshPending = null;
+    renderMesh(next);
+  }
 }
 let drag = null;
 $("mesh").onmousedown = (e) => { drag = {x: e.clientX, y: e.clientY}; };
