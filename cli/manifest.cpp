@@ -12,6 +12,7 @@
 
 #include "bake/bake_fields.hpp"
 #include "bake/material.hpp"
+#include "bake/node_outputs.hpp"
 #include "bake/size_text.hpp"
 #include "common.hpp"
 #include "file/read_file.hpp"
@@ -506,6 +507,16 @@ void ManifestReader::read_settings(Entry& entry) {
             field_error(entry, bf.key, "applies to 2D bakes (a \"size\" of W or WxH)");
     if (entry.volume && entry.f.get("tiles"))
         field_error(entry, "tiles", "applies to 2D bakes (a \"size\" of W or WxH)");
+    // "node": bake that node's result instead of the outputs (bake --node); checked against the
+    // graph's nodes when the job runs, as --node is.
+    if (entry.f.get("node") && string_field(entry, "node", entry.a.node)) {
+        if (entry.a.node.empty())
+            field_error(entry, "node", "must be a node id, got \"\"");
+        else if (!entry.a.outputs.empty() || !entry.a.profile.empty())
+            field_error(entry, "node",
+                        std::string("bakes one node; the job takes no \"") +
+                            (entry.a.outputs.empty() ? "profile" : "outputs") + "\"");
+    }
 }
 
 void ManifestReader::read_regions(Entry& entry) {
@@ -747,7 +758,10 @@ void ManifestReader::add_jobs(Entry& entry) {
     entry.a.name = entry.volume ? "" : entry.name;  // 3D bakes take no --name; {name} is filled in here
     // What {output} becomes, when the graph says.
     std::vector<std::string> output_names = entry.a.outputs;
-    if (entry.has_output_placeholder && output_names.empty() && entry.a.profile.empty() && m_output_names) {
+    if (!entry.a.node.empty()) {
+        output_names = {node_output_name(entry.a.node)};  // "node": the one output it bakes
+    } else if (entry.has_output_placeholder && output_names.empty() && entry.a.profile.empty() &&
+               m_output_names) {
         auto it = m_names.find(entry.a.graph);
         if (it == m_names.end()) it = m_names.emplace(entry.a.graph, m_output_names(entry.a.graph)).first;
         if (it->second) output_names = *it->second;

@@ -226,6 +226,13 @@ TEST(Batch, BadManifestsAreLocatedAndWriteNothing) {
          "{\"texgraph_batch\": 1, \"jobs\": [{" + g +
              ", \"grid\": {\"grain\": [4, 100]}, \"output\": \"a{grain}.png\"}]}",
          "100", "jobs[0]: field 'grid': parameter 'grain' must be a number in [1, 32], got 100"},
+        {"node with outputs",
+         "{\"texgraph_batch\": 1, \"jobs\": [{" + g +
+             ", \"outputs\": [\"albedo\"], \"node\": \"base\", \"output\": \"a.png\"}]}",
+         "\"base\"", "jobs[0]: field 'node' bakes one node; the job takes no \"outputs\""},
+        {"node not text",
+         "{\"texgraph_batch\": 1, \"jobs\": [{" + g + ", \"node\": 3, \"output\": \"a.png\"}]}", "3,",
+         "jobs[0]: field 'node' must be a string, got 3"},
         {"grid value",
          "{\"texgraph_batch\": 1, \"jobs\": [{" + g + ", \"grid\": {\"grain\": 4}, \"output\": \"a.png\"}]}",
          "4}", "jobs[0]: field 'grid': parameter 'grain' must be a non-empty array of values, got 4"},
@@ -242,6 +249,27 @@ TEST(Batch, BadManifestsAreLocatedAndWriteNothing) {
             << r.err;
         EXPECT_EQ(files_under(dir, {"m.json"}).size(), 0u) << "nothing is written";
     }
+}
+
+// A job with "node" writes that node's result: {output} is the node's id, so it shares a
+// folder with the graph's own outputs, and the same file twice is still refused.
+TEST(Batch, NodeJobsAreComparedByTheNodesFile) {
+    const std::string g = "\"graph\": \"" + kStone + "\"";
+    const fs::path dir = test::temp_dir();
+    write_file(dir / "ok.json", "{\"texgraph_batch\": 1, \"defaults\": {\"size\": 16}, \"jobs\": [{" + g +
+                                    ", \"node\": \"base\", \"output\": \"out/{output}.png\"}, {" + g +
+                                    ", \"output\": \"out/{output}.png\"}]}");
+    const auto ok = texgraph("batch " + quote((dir / "ok.json").string()) + " -q");
+    ASSERT_EQ(ok.status, 0) << ok.err;
+    EXPECT_TRUE(fs::exists(dir / "out" / "base.png"));
+    EXPECT_TRUE(fs::exists(dir / "out" / "albedo.png"));
+    const std::string twice = "{\"texgraph_batch\": 1, \"jobs\": [{" + g +
+                              ", \"node\": \"base\", \"output\": \"out/{output}.png\"}, {" + g +
+                              ", \"output\": \"out/base.png\"}]}";
+    write_file(dir / "twice.json", twice);
+    const auto bad = texgraph("batch " + quote((dir / "twice.json").string()));
+    EXPECT_EQ(bad.status, kExitBadInput) << bad.err;
+    EXPECT_TRUE(contains(bad.err, "jobs[1]: expanded job 1 writes")) << bad.err;
 }
 
 // Under an export profile the paths compared are the files the profile writes: materials of
