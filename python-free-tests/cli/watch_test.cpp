@@ -65,10 +65,10 @@ public:
         }
         return 0;
     }
-    /// SIGTERM; its exit status (-1 if killed by a signal).
-    int stop() {
+    /// SIGTERM (or `sig`); its exit status (-1 if killed by a signal).
+    int stop(int sig = SIGTERM) {
         if (m_pid <= 0) return m_status;
-        kill(m_pid, SIGTERM);
+        kill(m_pid, sig);
         int status = 0;
         waitpid(m_pid, &status, 0);
         m_pid = -1;
@@ -239,6 +239,19 @@ TEST(CliWatch, ServesRebakesOnSaveShowsErrorsAndKeepsTheLastGoodResult) {
     ASSERT_TRUE(preview);
     EXPECT_EQ(preview->status, 200);
     EXPECT_EQ(preview->body.size(), 32u * 24u * 4u);
+    // Bounded rate: a client that floods it is answered 429 (400 requests a second, all clients
+    // together), and served again once it stops. Not timed: it floods until the first 429.
+    int status = 0, sent = 0;
+    for (; sent < 20000 && status != 429; ++sent) {
+        auto r = c.Get("/style.css");
+        ASSERT_TRUE(r);
+        status = r->status;
+    }
+    EXPECT_EQ(status, 429) << "no 429 after " << sent << " requests";
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    auto again = c.Get("/style.css");
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 200);
 
     // SIGTERM: exit 0, and no file of its own left.
     EXPECT_EQ(watch.stop(), 0);
@@ -276,7 +289,7 @@ TEST(CliWatch, FollowsSubGraphFilesAlsoWhileTheyAreBroken) {
     s = state_after(c, s["version"]);
     ASSERT_TRUE(s.is_object() && s["ok"].get<bool>()) << s.dump(2);
     EXPECT_NE(node_of(s, "sub")->at("key"), key);
-    EXPECT_EQ(watch.stop(), 0);
+    EXPECT_EQ(watch.stop(SIGINT), 0);  // Ctrl-C, as SIGTERM: a clean exit
 }
 
 TEST(CliWatch, BadArgumentsExitTwo) {
