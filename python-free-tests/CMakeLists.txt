@@ -91,7 +91,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites_file})
 # Material documents opened by real clients (clients/gltf_clients.sh): the Khronos
 # glTF-Validator and Blender's glTF importer. Skipped (exit 77) only where the client is not
 # installed; each run is bounded by a timeout in the script.
-foreach(client validator blender)
+foreach(client validator blender threejs)
   add_test(NAME GltfClients.${client}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clients/gltf_clients.sh ${PROJECT_BINARY_DIR}
                    ${PROJECT_SOURCE_DIR} ${client})

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # glTF material documents opened by real clients: the Khronos glTF-Validator (npm
-# gltf-validator: zero errors and zero warnings) and Blender's own glTF importer (each
-# texture wired to the matching Principled BSDF input, with its colour space).
-# gltf_clients.sh BUILD_DIR SOURCE_DIR [validator|blender]
+# gltf-validator: zero errors and zero warnings), Blender's own glTF importer (each
+# texture wired to the matching Principled BSDF input, with its colour space) and three.js
+# (npm three) in headless chromium (each map on its MeshStandardMaterial slot, rendered).
+# gltf_clients.sh BUILD_DIR SOURCE_DIR [validator|blender|threejs]
 # Exit 77 (CTest: skipped) only when the client is not installed: node and
-# BUILD_DIR/npm/node_modules/gltf-validator (.ci/run installs it), or blender and its numpy.
+# BUILD_DIR/npm/node_modules/gltf-validator (.ci/run installs it), or blender and its numpy,
+# or chromium with BUILD_DIR/npm/node_modules/three and playwright-core.
 set -uo pipefail
 build=$1 src=$2 which=${3:-validator}
 texgraph=$build/texgraph
@@ -130,6 +132,20 @@ EOF
   grep -E '<-|FAIL|Error| = ' "$work/blender.log" | grep -v '^Blender\|Read prefs'
   [ $rc -eq 0 ] || fail "Blender import of flat.gltf (exit $rc)"
   echo "Blender: every texture on its Principled BSDF input"
+  ;;
+threejs)
+  modules=$build/npm/node_modules
+  browser=$(command -v chromium || command -v chromium-browser || true)
+  if [ -z "$browser" ] || ! command -v node >/dev/null || [ ! -d "$modules/three" ] ||
+    [ ! -d "$modules/playwright-core" ]; then
+    echo "SKIPPED: chromium, node or $modules/three and playwright-core are not installed"
+    exit 77
+  fi
+  for f in sphere/rock.gltf sphere/rock.glb; do
+    timeout 150 node "$src/python-free-tests/clients/threejs_gltf.js" "$modules" "$browser" "$work/$f" ||
+      fail "three.js: $f"
+  done
+  echo "three.js: every map on its MeshStandardMaterial slot, rendered"
   ;;
 *) fail "unknown client $which" ;;
 esac
