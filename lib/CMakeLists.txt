@@ -44,6 +44,7 @@ add_library(texgraph_nodes STATIC
   nodes/pattern.cpp
   nodes/bombing.cpp
   nodes/raster.cpp
+  nodes/raster_warp.cpp
 )
 target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volume)
 

@@ -142,12 +142,17 @@ size_t RasterNode::scratch_bytes(const StageGrid&, const TexelBox& out, int chan
     return out.count() * static_cast<size_t>(channels) * sizeof(float);
 }
 
-void RasterNode::eval(EvalContext& ctx, const Block& b, const Value& out) const {
+const StageBuffer* RasterNode::stage_buffer(EvalContext& ctx) const {
     const StageBuffer* buf = ctx.stages() ? ctx.stages()->buffer(m_index) : nullptr;
     if (!buf) {
         if (const StagePlan* plan = ctx.program().stage_plan())
             buf = plan->default_stages(ctx.program()).buffer(m_index);
     }
+    return buf;
+}
+
+void RasterNode::eval(EvalContext& ctx, const Block& b, const Value& out) const {
+    const StageBuffer* buf = stage_buffer(ctx);
     if (!buf) {
         for (int c = 0; c < out.channels(); ++c) std::fill_n(out.mutable_plane(c), b.n, 0.0f);
         return;
@@ -236,6 +241,8 @@ std::vector<StageNeed> plan_stages(const Program& program, const StageGrid& grid
                 const StageGrid& sg = grids[static_cast<size_t>(s)];
                 need[static_cast<size_t>(s)] = box_union(need[static_cast<size_t>(s)],
                                                          anywhere ? TexelBox::whole(sg) : map_box(g, b, sg));
+                for (const InputRef& p : plan->stages[static_cast<size_t>(s)].impl->point_inputs())
+                    if (!p.is_constant()) visit(p.node, true);
                 return;
             }
             const bool next = anywhere || !plan->same_points[static_cast<size_t>(node)];
@@ -254,7 +261,7 @@ std::vector<StageNeed> plan_stages(const Program& program, const StageGrid& grid
         n.node = plan->stages[s].node;
         n.grid = sg;
         n.out = normalise(sg, need[s]);
-        const int nc = channel_count(nodes[static_cast<size_t>(n.node)].output);
+        const int nc = impl.buffer_channels(channel_count(nodes[static_cast<size_t>(n.node)].output));
         n.bytes = n.out.count() * static_cast<size_t>(nc) * sizeof(float) + impl.scratch_bytes(sg, n.out, nc);
         for (const InputRef& in : impl.raster_inputs()) {
             const TexelBox ib =
@@ -376,7 +383,8 @@ StageSet prepare_stages(const Program& program, const std::vector<StageNeed>& ne
             std::vector<const StageBuffer*> ptrs;
             for (const auto& b : inputs) ptrs.push_back(&b);
             auto out = std::make_unique<StageBuffer>(
-                n.grid, n.out, channel_count(program.nodes()[static_cast<size_t>(n.node)].output));
+                n.grid, n.out,
+                impl->buffer_channels(channel_count(program.nodes()[static_cast<size_t>(n.node)].output)));
             impl->run(ptrs, *out);
             set.buffers()[static_cast<size_t>(n.node)] = std::move(out);
         }

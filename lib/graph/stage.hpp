@@ -136,8 +136,20 @@ public:
     virtual void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const = 0;
     /// Bytes of scratch run() needs for `out` beyond its inputs and result.
     virtual size_t scratch_bytes(const StageGrid& grid, const TexelBox& out, int channels) const;
+    /// The planes of its buffer, given its output's channels (a node whose buffer is not its
+    /// value, as warp's displacement, says otherwise).
+    virtual int buffer_channels(int output_channels) const { return output_channels; }
+    /// Inputs that eval() reads point-wise at points it moves anywhere (warp's `input`): a
+    /// bake computes the stages under them over the whole grid.
+    virtual std::vector<InputRef> point_inputs() const { return {}; }
 
-    void eval(EvalContext& ctx, const Block& b, const Value& out) const final;
+    /// Samples its buffer at the block's points (override: nodes whose value is computed
+    /// from the buffer at evaluation time).
+    void eval(EvalContext& ctx, const Block& b, const Value& out) const override;
+
+    /// The buffer eval() reads: the bound stages', else the program's default stages'; null
+    /// when there is none (the value is then 0).
+    const StageBuffer* stage_buffer(EvalContext& ctx) const;
 
     // Set by the compiler.
     void set_program_index(int i) { m_index = i; }

@@ -23,6 +23,7 @@
 
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
+#include "nodes/raster_common.hpp"
 #include "parallel/parallel.hpp"
 
 namespace texgraph {
@@ -36,8 +37,8 @@ int wrap_index(int i, int n) {
 
 int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
-/// The grid of a node with a `resolution` field: the bake's, or coarser so that its longest
-/// side is `resolution` texels.
+}  // namespace
+
 StageGrid coarser_grid(const StageGrid& bake, int resolution) {
     int longest = 0;
     for (int a = 0; a < bake.dims; ++a) longest = std::max(longest, bake.size[a]);
@@ -50,8 +51,7 @@ StageGrid coarser_grid(const StageGrid& bake, int resolution) {
     return g;
 }
 
-/// Texels per domain unit along axis a.
-double texels_per_unit(const StageGrid& g, int a) { return 1.0 / g.texel_size(a); }
+namespace {
 
 // ---------------------------------------------------------------------------------------
 // Separable passes along one axis, many lines (lanes) at a time.
@@ -224,43 +224,67 @@ struct BoxBlurAxis final : AxisOp {
 /// What a blur node makes of the blurred input b and the input x.
 enum class BlurMode { Blur, HighPass, Sharpen };
 
+/// The blur levels a non-uniform blur blends between: radius * l / (kBlurLevels - 1) for
+/// l = 0 (the input itself) to kBlurLevels - 1 (the full radius).
+constexpr int kBlurLevels = 5;
+
+/// Whether the blur node's radius_map is a connection (a non-uniform blur).
+bool has_radius_map(const NodeArgs& a, BlurMode mode) {
+    return mode == BlurMode::Blur && !a.input("radius_map").is_constant();
+}
+
+std::vector<InputRef> blur_inputs(const NodeArgs& a, BlurMode mode) {
+    if (has_radius_map(a, mode)) return {a.input("input"), a.input("radius_map")};
+    return {a.input("input")};
+}
+
+/// A constant radius_map scales the radius (clamped to [0, 1]); 1 keeps it.
+double radius_scale(const NodeArgs& a, BlurMode mode) {
+    if (mode != BlurMode::Blur || has_radius_map(a, mode)) return 1.0;
+    const double c = a.input("radius_map").constant[0];
+    return c >= 1.0 ? 1.0 : std::max(c, 0.0);
+}
+
 class BlurNode final : public RasterNode {
 public:
     BlurNode(const NodeArgs& a, BlurMode mode)
-        : RasterNode({a.input("input")}),
-          m_radius(a.number("radius")),
+        : RasterNode(blur_inputs(a, mode)),
+          m_radius(a.number("radius") * radius_scale(a, mode)),
           m_resolution(a.integer("resolution")),
           m_mode(mode),
-          m_amount(mode == BlurMode::Sharpen ? a.number("amount") : 0.0) {}
+          m_amount(mode == BlurMode::Sharpen ? a.number("amount") : 0.0),
+          m_map(has_radius_map(a, mode)) {}
 
     StageGrid stage_grid(const StageGrid& bake) const override { return coarser_grid(bake, m_resolution); }
 
     TexelBox input_box(const StageGrid& g, const TexelBox& out) const override {
         TexelBox in = out;
-        for (int a = 0; a < g.dims; ++a)
-            std::tie(in.lo[a], in.hi[a]) = axis(g, a).needed(out.lo[a], out.hi[a]);
+        for (int l = m_map ? 1 : kBlurLevels - 1; l < kBlurLevels; ++l) {
+            TexelBox lb = out;
+            for (int a = 0; a < g.dims; ++a)
+                std::tie(lb.lo[a], lb.hi[a]) = axis(g, a, level_radius(l)).needed(out.lo[a], out.hi[a]);
+            in = box_union(in, lb);
+        }
         return in;
     }
 
     size_t scratch_bytes(const StageGrid& g, const TexelBox& out, int channels) const override {
-        return 2 * normalise(g, input_box(g, out)).count() * static_cast<size_t>(channels) * sizeof(float);
+        const size_t passes = 2 * normalise(g, input_box(g, out)).count();
+        const size_t levels = m_map ? (kBlurLevels - 1) * out.count() : 0;
+        return (passes + levels) * static_cast<size_t>(channels) * sizeof(float);
     }
 
     void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const override {
-        const StageGrid& g = out.grid();
-        StageBuffer cur;
-        const StageBuffer* src = inputs[0];
-        for (int a = 0; a < g.dims; ++a) {
-            cur = along_axis(*src, a, out.box().lo[a], out.box().hi[a], axis(g, a));
-            src = &cur;
-        }
+        const StageBuffer& in = *inputs[0];
+        if (m_map) return blend_levels(in, *inputs[1], out);
+        const StageBuffer blurred = blur(in, out.box(), m_radius);
+        const StageBuffer* src = &blurred;
         if (m_mode == BlurMode::Blur) {
             for (int c = 0; c < out.channels(); ++c)
                 std::copy_n(src->plane(c < src->channels() ? c : 0), out.count(), out.plane(c));
             return;
         }
         // The input at the result's texels, against the blurred input.
-        const StageBuffer& in = *inputs[0];
         const auto e = out.extent();
         const float amount = static_cast<float>(m_amount);
         const bool high_pass = m_mode == BlurMode::HighPass;
@@ -280,9 +304,53 @@ public:
     }
 
 private:
-    BoxBlurAxis axis(const StageGrid& g, int a) const {
+    double level_radius(int l) const { return m_radius * l / (kBlurLevels - 1); }
+
+    /// `in` blurred at `radius` over `box`, separably.
+    StageBuffer blur(const StageBuffer& in, const TexelBox& box, double radius) const {
+        const StageGrid& g = in.grid();
+        StageBuffer cur;
+        const StageBuffer* src = &in;
+        for (int a = 0; a < g.dims; ++a) {
+            cur = along_axis(*src, a, box.lo[a], box.hi[a], axis(g, a, radius));
+            src = &cur;
+        }
+        return cur;
+    }
+
+    /// The non-uniform blur: at each texel, the blend of the two blur levels around
+    /// radius_map (clamped to [0, 1]) times the radius.
+    void blend_levels(const StageBuffer& in, const StageBuffer& map, StageBuffer& out) const {
+        std::vector<StageBuffer> levels;
+        for (int l = 1; l < kBlurLevels; ++l) levels.push_back(blur(in, out.box(), level_radius(l)));
+        const auto e = out.extent();
+        const TexelBox& ob = out.box();
+        const size_t rows = static_cast<size_t>(e[1]) * e[2];
+        parallel::parallel_for_ranges(size_t{0}, rows, 16, [&](size_t rb, size_t re) {
+            for (size_t r = rb; r != re; ++r) {
+                const int j = ob.lo[1] + static_cast<int>(r % e[1]);
+                const int k = ob.lo[2] + static_cast<int>(r / e[1]);
+                for (int i = 0; i < e[0]; ++i) {
+                    const size_t t = r * e[0] + static_cast<size_t>(i);
+                    const float m = std::clamp(map.at(0, ob.lo[0] + i, j, k), 0.0f, 1.0f);
+                    const float q = m * (kBlurLevels - 1);
+                    const int l = std::min(static_cast<int>(q), kBlurLevels - 2);
+                    const float f = q - static_cast<float>(l);
+                    for (int c = 0; c < out.channels(); ++c) {
+                        const int ic = c < in.channels() ? c : 0;
+                        const float lo = l == 0 ? in.at(ic, ob.lo[0] + i, j, k)
+                                                : levels[static_cast<size_t>(l) - 1].plane(ic)[t];
+                        const float hi = levels[static_cast<size_t>(l)].plane(ic)[t];
+                        out.plane(c)[t] = lo + f * (hi - lo);
+                    }
+                }
+            }
+        });
+    }
+
+    BoxBlurAxis axis(const StageGrid& g, int a, double radius) const {
         BoxBlurAxis op;
-        op.radii = box_radii(m_radius * texels_per_unit(g, a));
+        op.radii = box_radii(radius * texels_per_unit(g, a));
         op.n = g.size[a];
         op.wrap = g.wrap;
         return op;
@@ -291,6 +359,7 @@ private:
     int m_resolution;
     BlurMode m_mode;
     double m_amount;
+    bool m_map;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -701,9 +770,11 @@ private:
     bool m_signed;
 };
 
+}  // namespace
+
 // ---------------------------------------------------------------------------------------
 
-FieldSpec resolution_field() {
+static FieldSpec resolution_field() {
     return integer_field("resolution", 0, 0, 65536,
                          "The stage's grid: 0 for the bake's (a texel per pixel or voxel); N for at most N "
                          "texels along the longest side, for speed (never finer than the bake).");
@@ -724,8 +795,6 @@ NodeType raster_type(std::string name, std::string description, std::vector<Fiel
     return t;
 }
 
-}  // namespace
-
 void register_raster_nodes(NodeRegistry& r) {
     {
         NodeType t = raster_type(
@@ -736,7 +805,12 @@ void register_raster_nodes(NodeRegistry& r) {
             {required_input("input", InputType::Any, "The value to blur."),
              number_field("radius", 0.02, 0, 1,
                           "The Gaussian's standard deviation in uv units (volume units in 3D bakes): a "
-                          "fraction of the tile, so every bake size looks the same.")});
+                          "fraction of the tile, so every bake size looks the same."),
+             input_field("radius_map", InputType::Float, 1,
+                         "Non-uniform blur: the radius at each point is `radius` times this (clamped to "
+                         "[0, 1]), a blend of the two nearest of five blurs at 0, 1/4, 1/2, 3/4 and 1 "
+                         "times the radius (so the cost stays independent of the radius, about four "
+                         "blurs). A constant scales the radius.")});
         t.create = [](const NodeArgs& a) { return std::make_unique<BlurNode>(a, BlurMode::Blur); };
         r.add(std::move(t));
     }

@@ -61,5 +61,39 @@ BENCHMARK(BM_Filter_Blur_4096_r32)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_Filter_Blur_4096_r128)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Filter_DistanceTransform_4096)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// slope_blur over 2048^2: its input a perlin noise of frequency 8, its slope one of frequency
+// 4, both baked once; 8 samples, a path 0.03 uv long (61 texels). Items per second are texels
+// per second.
+void BM_Filter_SlopeBlur_2048(benchmark::State& state) {
+    constexpr int kSide = 2048;
+    const std::string nodes =
+        R"("n": {"type": "perlin", "frequency": 8}, "s": {"type": "perlin", "frequency": 4, "seed": 5})";
+    const auto p = bench::compile_or_die(R"({"texgraph": 1, "nodes": {)" + nodes +
+                                         R"(, "f": {"type": "slope_blur", "input": "n", "slope": "s", )"
+                                         R"("intensity": 0.03, "samples": 8}}, "outputs": {"out": "f"}})");
+    const RasterNode& op = *p->stage_plan()->stages.at(0).impl;
+    const StageGrid grid = image_grid(*p, kSide, kSide);
+    const TexelBox whole = TexelBox::whole(grid);
+    std::vector<StageBuffer> in;
+    for (const char* id : {"n", "s"}) {
+        const auto src = bench::compile_or_die(R"({"texgraph": 1, "nodes": {)" + nodes +
+                                               R"(}, "outputs": {"out": ")" + id + R"("}})");
+        BakeOptions o;
+        o.width = o.height = kSide;
+        const auto images = bake_2d(*src, o);
+        in.emplace_back(grid, whole, 1);
+        std::copy_n(images[0].image.data(), in.back().count(), in.back().plane(0));
+    }
+    StageBuffer out(grid, whole, 1);
+    parallel::Arena arena(static_cast<int>(state.range(0)));
+    arena.execute([&] { op.run({&in[0], &in[1]}, out); });  // once untimed
+    for (auto _ : state) {
+        arena.execute([&] { op.run({&in[0], &in[1]}, out); });
+        benchmark::DoNotOptimize(out.plane(0));
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(out.count()));
+}
+BENCHMARK(BM_Filter_SlopeBlur_2048)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace texgraph
