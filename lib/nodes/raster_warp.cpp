@@ -34,16 +34,51 @@ namespace texgraph {
 
 namespace {
 
-/// The buffer's plane c at texel coordinates (x, y) of slice k (texel centres at whole
-/// numbers), bilinearly.
-float bilinear(const StageBuffer& in, int c, float x, float y, int k) {
-    const float fx = std::floor(x), fy = std::floor(y);
-    const int i = static_cast<int>(fx), j = static_cast<int>(fy);
-    const float wx = x - fx, wy = y - fy;
-    const float a = in.at(c, i, j, k), b = in.at(c, i + 1, j, k);
-    const float cc = in.at(c, i, j + 1, k), dd = in.at(c, i + 1, j + 1, k);
-    return (a + wx * (b - a)) * (1.0f - wy) + (cc + wx * (dd - cc)) * wy;
-}
+/// Bilinear lookups in one slice of a buffer at texel coordinates (texel centres at whole
+/// numbers): indices inside the buffer's box are read directly, others through
+/// StageBuffer::offset (which wraps or clamps as the grid says), so the values are those of
+/// StageBuffer::at.
+class SliceView {
+public:
+    SliceView(const StageBuffer& b, int k)
+        : m_buf(b),
+          m_lo0(b.box().lo[0]),
+          m_lo1(b.box().lo[1]),
+          m_n0(b.extent()[0]),
+          m_n1(b.extent()[1]),
+          m_slice(static_cast<size_t>(b.offset(2, k)) * m_n0 * m_n1) {}
+
+    /// The four texels around (x, y) and the weights along x and y.
+    struct Corners {
+        size_t i00, i10, i01, i11;
+        float wx, wy;
+    };
+    Corners corners(float x, float y) const {
+        const float fx = std::floor(x), fy = std::floor(y);
+        const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+        const size_t x0 = ox(i), x1 = ox(i + 1), y0 = oy(j) * m_n0, y1 = oy(j + 1) * m_n0;
+        return {m_slice + y0 + x0, m_slice + y0 + x1, m_slice + y1 + x0, m_slice + y1 + x1, x - fx, y - fy};
+    }
+    float value(int c, const Corners& q) const {
+        const float* p = m_buf.plane(c);
+        const float a = p[q.i00], b = p[q.i10], cc = p[q.i01], dd = p[q.i11];
+        return (a + q.wx * (b - a)) * (1.0f - q.wy) + (cc + q.wx * (dd - cc)) * q.wy;
+    }
+    float at(int c, int i, int j) const { return m_buf.plane(c)[m_slice + oy(j) * m_n0 + ox(i)]; }
+
+private:
+    size_t ox(int i) const {
+        const int o = i - m_lo0;
+        return static_cast<size_t>(o >= 0 && o < m_n0 ? o : m_buf.offset(0, i));
+    }
+    size_t oy(int j) const {
+        const int o = j - m_lo1;
+        return static_cast<size_t>(o >= 0 && o < m_n1 ? o : m_buf.offset(1, j));
+    }
+    const StageBuffer& m_buf;
+    int m_lo0, m_lo1, m_n0, m_n1;
+    size_t m_slice;
+};
 
 /// The gradient (d/du, d/dv, in value per domain unit) of plane 0 of `in` by central
 /// differences, over `box` (in must hold it grown by a texel in x and y).
@@ -125,18 +160,21 @@ public:
             for (size_t row = rb; row != re; ++row) {
                 const int j = ob.lo[1] + static_cast<int>(row % e[1]);
                 const int k = ob.lo[2] + static_cast<int>(row / e[1]);
+                const SliceView gview(grad, k), iview(in, k);
                 for (int t = 0; t < e[0]; ++t) {
                     float x = static_cast<float>(ob.lo[0] + t), y = static_cast<float>(j);
                     for (int c = 0; c < channels; ++c)
-                        acc[c] = in.at(c < in.channels() ? c : 0, ob.lo[0] + t, j, k);
+                        acc[c] = iview.at(c < in.channels() ? c : 0, ob.lo[0] + t, j);
                     for (int s = 0; s < n; ++s) {
-                        const float gu = bilinear(grad, 0, x, y, k), gv = bilinear(grad, 1, x, y, k);
+                        const SliceView::Corners g = gview.corners(x, y);
+                        const float gu = gview.value(0, g), gv = gview.value(1, g);
                         const float len = std::sqrt(gu * gu + gv * gv);
                         const float f = len > 1.0f ? step / len : step;
                         x += f * gu * tx;
                         y += f * gv * ty;
+                        const SliceView::Corners q = iview.corners(x, y);
                         for (int c = 0; c < channels; ++c) {
-                            const float v = bilinear(in, c < in.channels() ? c : 0, x, y, k);
+                            const float v = iview.value(c < in.channels() ? c : 0, q);
                             acc[c] = mode == SlopeMode::Blur  ? acc[c] + v
                                      : mode == SlopeMode::Min ? std::min(acc[c], v)
                                                               : std::max(acc[c], v);
