@@ -308,5 +308,50 @@ TEST(RasterWarpStages, WarpsBufferIsTheDisplacementAndCountsInTheEstimate) {
     EXPECT_EQ(needs[0].bytes, (18u * 18u * 2u + 20u * 20u) * sizeof(float));
 }
 
+TEST(RasterWarpStages, VolumeSlabsAreBitIdenticalToTheWholeVolume) {
+    // In 3D bakes slope_blur and warp run in each slice (z is a stage axis they do not move along).
+    for (const bool tileable : {false, true}) {
+        auto p = test::compile_ok(chain(tileable));
+        ASSERT_TRUE(p);
+        const int N = 20;
+        VolumeBakeOptions o;
+        o.width = o.height = o.depth = N;
+        o.threads = 2;
+        std::vector<BakedVolume> whole, slab;
+        bake_3d(*p, o, whole);
+        for (int z0 = 0; z0 < N; z0 += 7) {
+            o.z_begin = z0;
+            o.z_end = std::min(N, z0 + 7);
+            bake_3d(*p, o, slab);
+            const size_t slice = static_cast<size_t>(N) * N;
+            EXPECT_TRUE(std::equal(slab[0].volume.data(), slab[0].volume.data() + slice * (o.z_end - z0),
+                                   whole[0].volume.data() + slice * z0))
+                << "slab at " << z0;
+        }
+    }
+}
+
+TEST(RasterWarpGraph, SlopeAndIntensityMustBeFloats) {
+    const std::string text = R"({"texgraph": 1, "nodes": {
+  "n": {"type": "perlin"},
+  "c": {"type": "ramp", "input": "n"},
+  "r": {"type": "slope_blur", "input": "n", "slope": "c"},
+  "w": {"type": "warp", "input": "r", "intensity": "c"}}, "outputs": {"out": "w"}})";
+    const Diagnostics d = test::compile_diags(text, "g.json");
+    const std::string all = d.format();
+    // Located at the connection's value: the first "c"} is the slope's, the second the intensity's.
+    EXPECT_NE(all.find("g.json:" + test::at(text, "\"c\"}", 0) +
+                       ": error: node 'r' (slope_blur): field 'slope' expects a float, but node 'c' (ramp) "
+                       "gives a color"),
+              std::string::npos)
+        << all;
+    EXPECT_NE(
+        all.find("g.json:" + test::at(text, "\"c\"}", 1) +
+                 ": error: node 'w' (warp): field 'intensity' expects a float, but node 'c' (ramp) gives a "
+                 "color"),
+        std::string::npos)
+        << all;
+}
+
 }  // namespace
 }  // namespace texgraph
