@@ -41,9 +41,11 @@ add_library(texgraph_nodes STATIC
   nodes/solid.cpp
   nodes/image.cpp
   nodes/surface.cpp
+  nodes/surface_raster.cpp
   nodes/pattern.cpp
   nodes/bombing.cpp
   nodes/raster.cpp
+  nodes/raster_flood.cpp
 )
 target_link_libraries(texgraph_nodes PUBLIC texgraph_graph PRIVATE texgraph_volume)
 

@@ -44,6 +44,9 @@ add_executable(texgraph_tests
   nodes/image_node_test.cpp
   nodes/surface_test.cpp
   nodes/raster_test.cpp
+  nodes/flood_fill_test.cpp
+  nodes/surface_raster_test.cpp
+  nodes/raster_volume_test.cpp
   # validation rules and the command line (tests of the CLI run build/texgraph)
   graph/validate_test.cpp
   graph/material_test.cpp

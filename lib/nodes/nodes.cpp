@@ -16,6 +16,7 @@ const NodeRegistry& builtin_nodes() {
         register_pattern_nodes(r);
         register_bombing_nodes(r);
         register_raster_nodes(r);
+        register_raster_flood_nodes(r);
         return r;
     }();
     return registry;

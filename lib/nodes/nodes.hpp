@@ -20,6 +20,7 @@ void register_surface_nodes(NodeRegistry& registry);
 void register_pattern_nodes(NodeRegistry& registry);
 void register_bombing_nodes(NodeRegistry& registry);
 void register_raster_nodes(NodeRegistry& registry);
+void register_raster_flood_nodes(NodeRegistry& registry);
 
 /// Every built-in node type (built on first use; thread-safe; lives for the program).
 const NodeRegistry& builtin_nodes();

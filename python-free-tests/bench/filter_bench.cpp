@@ -63,3 +63,15 @@ BENCHMARK(BM_Filter_DistanceTransform_4096)->Arg(1)->Arg(2)->Unit(benchmark::kMi
 
 }  // namespace
 }  // namespace texgraph
+
+// Issue 20, part B: flood_fill (the regions of the noise above 0.1, a random value each).
+namespace texgraph {
+namespace {
+
+void BM_Filter_FloodFill_4096(benchmark::State& state) {
+    time_filter(state, R"("type": "flood_fill", "threshold": 0.1)");
+}
+BENCHMARK(BM_Filter_FloodFill_4096)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace texgraph
