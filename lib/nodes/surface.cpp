@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "nodes/nodes.hpp"
+#include "nodes/surface_kernels.hpp"
 
 namespace texgraph {
 
@@ -42,84 +43,33 @@ Value at_offset(EvalContext& ctx, const InputRef& in, const Block& b, float dx, 
     return ctx.input(in, moved);
 }
 
-/// The gradient (dh/du, dh/dv) of a height at every point of a block, by central
-/// differences or the Sobel operator at step d, written into gu and gv.
-void gradient(EvalContext& ctx, const InputRef& height, const Block& b, float d, bool sobel, float* gu,
-              float* gv) {
-    const size_t n = b.n;
-    if (height.is_constant()) {
-        std::fill_n(gu, n, 0.0f);
-        std::fill_n(gv, n, 0.0f);
-        return;
-    }
-    if (!sobel) {
-        const Value e = at_offset(ctx, height, b, d, 0), w = at_offset(ctx, height, b, -d, 0);
-        const Value s = at_offset(ctx, height, b, 0, d), nn = at_offset(ctx, height, b, 0, -d);
-        const float inv = 1.0f / (2.0f * d);
-        for (size_t i = 0; i < n; ++i) {
-            gu[i] = (e.plane(0)[i] - w.plane(0)[i]) * inv;
-            gv[i] = (s.plane(0)[i] - nn.plane(0)[i]) * inv;
-        }
-        return;
-    }
-    // Sobel: the central difference along one axis, smoothed (1, 2, 1) along the other.
-    std::fill_n(gu, n, 0.0f);
-    std::fill_n(gv, n, 0.0f);
-    static constexpr int kOffsets[8][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0},
-                                           {1, 0},   {-1, 1}, {0, 1},  {1, 1}};
-    for (const auto& o : kOffsets) {
-        const Value h = at_offset(ctx, height, b, static_cast<float>(o[0]) * d, static_cast<float>(o[1]) * d);
-        const float wu = static_cast<float>(o[0] * (o[1] == 0 ? 2 : 1));
-        const float wv = static_cast<float>(o[1] * (o[0] == 0 ? 2 : 1));
-        const float* p = h.plane(0);
-        for (size_t i = 0; i < n; ++i) {
-            gu[i] += wu * p[i];
-            gv[i] += wv * p[i];
-        }
-    }
-    const float inv = 1.0f / (8.0f * d);
-    for (size_t i = 0; i < n; ++i) {
-        gu[i] *= inv;
-        gv[i] *= inv;
-    }
+/// The height moved by (dx, dy) at every point of the block, for the kernels
+/// (surface_kernels.hpp).
+auto mover(EvalContext& ctx, const InputRef& height, const Block& b) {
+    return [&ctx, &height, &b](float dx, float dy) { return at_offset(ctx, height, b, dx, dy); };
 }
 
 /// What normal_from_height and bump share: the height, its gradient's settings and the
 /// normal-map convention.
 struct SlopeSettings {
     explicit SlopeSettings(const NodeArgs& a)
-        : height(a.input(a.has("height") ? "height" : "input")),
-          strength(static_cast<float>(a.number("strength"))),
-          distance(static_cast<float>(a.number("distance"))),
-          sobel(a.choice("method") == "sobel"),
-          y_sign(a.choice("convention") == "opengl" ? 1.0f : -1.0f) {}
+        : height(a.input(a.has("height") ? "height" : "input")), normal(a) {}
     InputRef height;
-    float strength;
-    float distance;
-    bool sobel;
-    float y_sign;  // +1: OpenGL (green up), -1: DirectX (green down)
+    surface::NormalSettings normal;
 
-    /// The slopes of the scaled height in the normal map's x and y (y up for OpenGL):
-    /// the normal is normalize(-sx, -sy, 1).
     void slopes(EvalContext& ctx, const Block& b, float* sx, float* sy) const {
-        gradient(ctx, height, b, step_for(distance, b), sobel, sx, sy);
-        // v runs down the image: a height rising with v slopes down in OpenGL's y.
-        for (size_t i = 0; i < b.n; ++i) {
-            sx[i] *= strength;
-            sy[i] *= -y_sign * strength;
+        if (height.is_constant()) {
+            std::fill_n(sx, b.n, 0.0f);
+            std::fill_n(sy, b.n, 0.0f);
+            return;
         }
+        normal.slopes(mover(ctx, height, b), b.n, step_for(normal.distance, b), sx, sy);
     }
 };
 
 /// Writes normalize(-sx, -sy, 1) encoded as 0.5 n + 0.5 into out's three planes.
 void encode_normal(const float* sx, const float* sy, size_t n, const Value& out) {
-    float *r = out.mutable_plane(0), *g = out.mutable_plane(1), *bl = out.mutable_plane(2);
-    for (size_t i = 0; i < n; ++i) {
-        const float inv = 1.0f / std::sqrt(sx[i] * sx[i] + sy[i] * sy[i] + 1.0f);
-        r[i] = 0.5f - 0.5f * sx[i] * inv;
-        g[i] = 0.5f - 0.5f * sy[i] * inv;
-        bl[i] = 0.5f + 0.5f * inv;
-    }
+    surface::encode_normal(sx, sy, n, out.mutable_plane(0), out.mutable_plane(1), out.mutable_plane(2));
 }
 
 class NormalFromHeightNode final : public NodeImpl {
@@ -176,18 +126,7 @@ public:
             std::fill_n(o, b.n, 0.5f);
             return;
         }
-        const float d = step_for(m_distance, b);
-        const Value c = ctx.input(m_height, b);
-        const Value e = at_offset(ctx, m_height, b, d, 0), w = at_offset(ctx, m_height, b, -d, 0);
-        const Value s = at_offset(ctx, m_height, b, 0, d), n = at_offset(ctx, m_height, b, 0, -d);
-        const float k = m_strength / (d * d);
-        for (size_t i = 0; i < b.n; ++i) {
-            // Differences first: the four neighbours minus the centre, each small.
-            const float h = c.plane(0)[i];
-            const float lap =
-                ((e.plane(0)[i] - h) + (w.plane(0)[i] - h)) + ((s.plane(0)[i] - h) + (n.plane(0)[i] - h));
-            o[i] = 0.5f - 0.5f * std::tanh(k * lap);
-        }
+        surface::curvature(mover(ctx, m_height, b), b.n, step_for(m_distance, b), m_strength, o);
     }
 
 private:
@@ -202,61 +141,22 @@ private:
 /// horizon, cos^2 of its elevation (cosine-weighted), and the result is the mean over sides.
 class AmbientOcclusionNode final : public NodeImpl {
 public:
-    explicit AmbientOcclusionNode(const NodeArgs& a)
-        : m_height(a.input("input")),
-          m_strength(static_cast<float>(a.number("strength"))),
-          m_radius(static_cast<float>(a.number("radius"))),
-          m_directions(a.integer("directions")),
-          m_samples(a.integer("samples")) {}
+    explicit AmbientOcclusionNode(const NodeArgs& a) : m_height(a.input("input")), m_s(a) {}
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         float* o = out.mutable_plane(0);
-        const size_t n = b.n;
         if (m_height.is_constant()) {
-            std::fill_n(o, n, 1.0f);
+            std::fill_n(o, b.n, 1.0f);
             return;
         }
-        const Value centre = ctx.input(m_height, b);
-        const float* h0 = centre.plane(0);
         const Value best_pos = ctx.alloc(1), best_neg = ctx.alloc(1), slope = ctx.alloc(1);
-        float *bp = best_pos.mutable_plane(0), *bn = best_neg.mutable_plane(0), *m = slope.mutable_plane(0);
-        std::fill_n(o, n, 0.0f);
-        const float t1 = m_radius / static_cast<float>(m_samples);
-        for (int k = 0; k < m_directions; ++k) {
-            const double phi = M_PI * k / m_directions;
-            const float cx = static_cast<float>(std::cos(phi)), cy = static_cast<float>(std::sin(phi));
-            std::fill_n(bp, n, 0.0f);
-            std::fill_n(bn, n, 0.0f);
-            for (int s = 1; s <= m_samples; ++s) {
-                const float t = m_radius * static_cast<float>(s) / static_cast<float>(m_samples);
-                const Value hp = at_offset(ctx, m_height, b, cx * t, cy * t);
-                const Value hn = at_offset(ctx, m_height, b, -cx * t, -cy * t);
-                const float *p = hp.plane(0), *q = hn.plane(0);
-                if (s == 1)  // the tangent line's slope, from the nearest samples
-                    for (size_t i = 0; i < n; ++i) m[i] = m_strength * (p[i] - q[i]) / (2.0f * t1);
-                for (size_t i = 0; i < n; ++i) {
-                    // Heights above the tangent line at distance t on each side.
-                    const float ep = m_strength * (p[i] - h0[i]) - m[i] * t;
-                    const float en = m_strength * (q[i] - h0[i]) + m[i] * t;
-                    bp[i] = std::max(bp[i], sin2(ep, t));
-                    bn[i] = std::max(bn[i], sin2(en, t));
-                }
-            }
-            for (size_t i = 0; i < n; ++i) o[i] += bp[i] + bn[i];
-        }
-        const float inv = 1.0f / static_cast<float>(2 * m_directions);
-        for (size_t i = 0; i < n; ++i) o[i] = 1.0f - o[i] * inv;
+        m_s.run(mover(ctx, m_height, b), b.n, o, best_pos.mutable_plane(0), best_neg.mutable_plane(0),
+                slope.mutable_plane(0));
     }
 
 private:
-    /// sin^2 of the elevation of a point e above the line at distance t; 0 below it.
-    static float sin2(float e, float t) { return e > 0.0f ? e * e / (e * e + t * t) : 0.0f; }
-
     InputRef m_height;
-    float m_strength;
-    float m_radius;
-    int m_directions;
-    int m_samples;
+    surface::OcclusionSettings m_s;
 };
 
 FieldSpec strength_field(double default_value, std::string doc) {
@@ -285,6 +185,33 @@ std::vector<FieldSpec> slope_fields() {
     };
 }
 
+FieldSpec mode_field() {
+    return enum_field(
+        "mode", "procedural", {"procedural", "raster"},
+        "'procedural': the height is evaluated again at every sample's point (exact at any point, through "
+        "transforms and previews). 'raster': the height is baked once into a buffer over the bake's domain "
+        "(a raster stage, docs/graph-format.md) and the samples read it, bilinearly between texels: much "
+        "cheaper for an expensive height, the same results at the bake's pixels within 1e-3.");
+}
+
+/// The mode field, and what the raster mode changes: the height is baked once per texel at
+/// the domain's own period, and the node is a raster node.
+template <class Procedural>
+void add_modes(NodeType& t, surface::Kind kind) {
+    t.fields.push_back(mode_field());
+    const auto evaluations = t.input_evaluations;
+    t.input_evaluations = [evaluations](const NodeArgs& a) {
+        return a.choice("mode") == "raster" ? 1.0 : evaluations(a);
+    };
+    t.input_periods = [](const NodeArgs& a, const Period& own) {
+        return std::vector<Period>{a.choice("mode") == "raster" ? Period{1, 1, 1} : own};
+    };
+    t.create = [kind](const NodeArgs& a) -> std::unique_ptr<NodeImpl> {
+        if (a.choice("mode") == "raster") return surface::make_raster(a, kind);
+        return std::make_unique<Procedural>(a);
+    };
+}
+
 }  // namespace
 
 void register_surface_nodes(NodeRegistry& r) {
@@ -301,7 +228,7 @@ void register_surface_nodes(NodeRegistry& r) {
         for (auto& f : slope_fields()) t.fields.push_back(std::move(f));
         t.fixed_output = InputType::Color;
         t.input_evaluations = [](const NodeArgs& a) { return a.choice("method") == "sobel" ? 8.0 : 4.0; };
-        t.create = [](const NodeArgs& a) { return std::make_unique<NormalFromHeightNode>(a); };
+        add_modes<NormalFromHeightNode>(t, surface::Kind::Normal);
         r.add(std::move(t));
     }
     {
@@ -341,7 +268,7 @@ void register_surface_nodes(NodeRegistry& r) {
             distance_field(),
         };
         t.input_evaluations = [](const NodeArgs&) { return 5.0; };
-        t.create = [](const NodeArgs& a) { return std::make_unique<CurvatureNode>(a); };
+        add_modes<CurvatureNode>(t, surface::Kind::Curvature);
         r.add(std::move(t));
     }
     {
@@ -368,7 +295,7 @@ void register_surface_nodes(NodeRegistry& r) {
         t.input_evaluations = [](const NodeArgs& a) {
             return 1.0 + 2.0 * a.integer("directions") * a.integer("samples");
         };
-        t.create = [](const NodeArgs& a) { return std::make_unique<AmbientOcclusionNode>(a); };
+        add_modes<AmbientOcclusionNode>(t, surface::Kind::Occlusion);
         r.add(std::move(t));
     }
 }
