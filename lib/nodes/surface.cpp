@@ -191,7 +191,8 @@ FieldSpec mode_field() {
         "'procedural': the height is evaluated again at every sample's point (exact at any point, through "
         "transforms and previews). 'raster': the height is baked once into a buffer over the bake's domain "
         "(a raster stage, docs/graph-format.md) and the samples read it, bilinearly between texels: much "
-        "cheaper for an expensive height, the same results at the bake's pixels within 1e-3.");
+        "cheaper for an expensive height; within 1e-3 of 'procedural' where the samples fall on texels (a "
+        "square bake's default step), interpolated elsewhere.");
 }
 
 /// The mode field, and what the raster mode changes: the height is baked once per texel at
@@ -223,7 +224,8 @@ void register_surface_nodes(NodeRegistry& r) {
             "The tangent-space normal map of a height: n = normalize(-strength dh/dx, -strength dh/dy, 1) "
             "with x right and y up the image (OpenGL) or down (DirectX), encoded as the colour 0.5 n + 0.5 "
             "(a flat height gives (0.5, 0.5, 1)). The height is evaluated at points around each point "
-            "(one texel apart by default), so the result is procedural and tiles when the height does.";
+            "(one texel apart by default), so the result is procedural and tiles when the height does; with "
+            "mode 'raster' it is read from a buffer of the height instead.";
         t.fields = {required_input("input", InputType::Float, "The height.")};
         for (auto& f : slope_fields()) t.fields.push_back(std::move(f));
         t.fixed_output = InputType::Color;
@@ -281,7 +283,7 @@ void register_surface_nodes(NodeRegistry& r) {
             "height above the point's tangent line sets a horizon; each side sees cos^2 of its "
             "elevation of the sky (cosine-weighted), and the result is the mean: 1 unoccluded (a flat or "
             "evenly sloped height), lower in pits and creases, in [0, 1]. Costs 1 + 2 * directions * "
-            "samples evaluations of the height per point.";
+            "samples evaluations of the height per point (one with mode 'raster').";
         t.fields = {
             required_input("input", InputType::Float, "The height."),
             number_field("radius", 0.05, 1e-4, 0.5, "How far to search for occluders, in texture units."),

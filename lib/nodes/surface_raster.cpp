@@ -55,7 +55,7 @@ private:
 /// 1/64 of a texel of a whole number snaps to it (as StageBuffer::sample does).
 struct Split {
     int whole;
-    double frac;
+    float frac;
 };
 
 Split split(double t) {
@@ -68,7 +68,21 @@ Split split(double t) {
         w = 0.0;
         f += 1.0;
     }
-    return {static_cast<int>(f), w};
+    return {static_cast<int>(f), static_cast<float>(w)};
+}
+
+/// dst[i] = the texel at absolute x index base + i of a row of `in` (`row`: its first texel),
+/// for i in [0, count): a copy where the indices are inside the buffer's box, wrapped or
+/// clamped (StageBuffer::offset) at its ends.
+void gather(const StageBuffer& in, const float* row, int base, size_t count, float* dst) {
+    const int lo = in.box().lo[0], hi = in.box().hi[0];
+    const size_t head = static_cast<size_t>(std::clamp(lo - base, 0, static_cast<int>(count)));
+    const size_t tail =
+        static_cast<size_t>(std::clamp(hi - base, static_cast<int>(head), static_cast<int>(count)));
+    for (size_t i = 0; i < head; ++i) dst[i] = row[in.offset(0, base + static_cast<int>(i))];
+    std::copy(row + (base + static_cast<int>(head) - lo), row + (base + static_cast<int>(tail) - lo),
+              dst + head);
+    for (size_t i = tail; i < count; ++i) dst[i] = row[in.offset(0, base + static_cast<int>(i))];
 }
 
 class RasterSurfaceNode final : public RasterNode {
@@ -103,7 +117,7 @@ public:
         const size_t rows = static_cast<size_t>(e[1]) * e[2];
         parallel::parallel_for_ranges(size_t{0}, rows, 4, [&](size_t rb, size_t re) {
             RowPool pool(n);
-            std::vector<float> s0(n), s1(n), s2(n);
+            std::vector<float> s0(n), s1(n), s2(n), a(n + 1), b(n + 1);
             for (size_t r = rb; r != re; ++r) {
                 const int j = out.box().lo[1] + static_cast<int>(r % e[1]);
                 const int k = out.box().lo[2] + static_cast<int>(r / e[1]);
@@ -113,18 +127,17 @@ public:
                     Row row(pool);
                     float* dst = row.data();
                     const Split sx = split(dx * tx), sy = split(dy * ty);
-                    const int jj = j + sy.whole;
-                    for (size_t i = 0; i < n; ++i) {
-                        const int ii = x0 + static_cast<int>(i) + sx.whole;
-                        double v = in.at(0, ii, jj, k);
-                        if (sx.frac > 0.0) v += sx.frac * (in.at(0, ii + 1, jj, k) - v);
-                        if (sy.frac > 0.0) {
-                            double w = in.at(0, ii, jj + 1, k);
-                            if (sx.frac > 0.0) w += sx.frac * (in.at(0, ii + 1, jj + 1, k) - w);
-                            v += sy.frac * (w - v);
-                        }
-                        dst[i] = static_cast<float>(v);
+                    const size_t taps = sx.frac > 0.0f ? n + 1 : n;
+                    const int base = x0 + sx.whole;
+                    gather(in, row_of(in, j + sy.whole, k), base, taps, a.data());
+                    if (sy.frac > 0.0f) {
+                        gather(in, row_of(in, j + sy.whole + 1, k), base, taps, b.data());
+                        for (size_t i = 0; i < taps; ++i) a[i] += sy.frac * (b[i] - a[i]);
                     }
+                    if (sx.frac > 0.0f)
+                        for (size_t i = 0; i < n; ++i) dst[i] = a[i] + sx.frac * (a[i + 1] - a[i]);
+                    else
+                        std::copy_n(a.data(), n, dst);
                     return row;
                 };
                 const size_t at_row = r * n;
@@ -146,6 +159,12 @@ public:
     }
 
 private:
+    /// The first texel of the buffer's row at absolute indices (j, k).
+    static const float* row_of(const StageBuffer& in, int j, int k) {
+        const auto e = in.extent();
+        return in.plane(0) + (static_cast<size_t>(in.offset(2, k)) * e[1] + in.offset(1, j)) * e[0];
+    }
+
     /// The finite-difference step: `distance`, else one texel (as a bake's blocks give it).
     float step(const StageGrid& g) const { return m_distance > 0.0f ? m_distance : g.block_texel(); }
 
