@@ -321,6 +321,24 @@ TEST(FloodFill, VolumeSlabsAreBitIdenticalAndRegionsAre3D) {
     }
 }
 
+TEST(FloodFill, ItsLabelsCountInTheMemoryEstimate) {
+    // Result and input (a float each), the mask, parents and pieces (9 bytes a texel), and per
+    // piece its region's number (4 bytes) or, for the box outputs, 68 bytes; at most a piece
+    // per two texels.
+    const size_t texels = 256 * 256;
+    for (const bool boxes : {false, true}) {
+        auto p = test::compile_ok(flood_graph(kCells, boxes ? R"(, "output": "gradient")" : ""));
+        ASSERT_TRUE(p);
+        BakeOptions o;
+        o.width = o.height = 256;
+        o.region = {0, 0, 16, 16};  // a global node: the whole domain all the same
+        const auto needs = plan_bake_stages(*p, o);
+        ASSERT_EQ(needs.size(), 1u);
+        // The result covers the region and a texel around it (for the interpolation).
+        EXPECT_EQ(stage_memory(needs), 18 * 18 * 4 + texels * 4 + texels * 9 + texels / 2 * (boxes ? 68 : 4));
+    }
+}
+
 TEST(FloodFill, ConnectivityMustBeFourOrEight) {
     const std::string text = flood_graph(kBlobs, R"(, "connectivity": 6)");
     const Diagnostics d = test::compile_diags(text);
