@@ -552,7 +552,8 @@ void register_raster_flood_nodes(NodeRegistry& r) {
                     "What each region gets: 'random' a value in [0, 1) hashed from the seed and the region's "
                     "number, 'random_color' three of them, 'id' its number (1, 2, ... in the order of the "
                     "regions' first texels, rows from the top, left to right), 'gradient' a ramp from 0 to 1 "
-                    "across its bounding box at `angle`, 'bbox_size' the larger side of its bounding box, "
+                    "across its bounding box at `angle` (in the xy plane in 3D bakes), 'bbox_size' the "
+                    "larger side of its bounding box, "
                     "'bbox_width' and 'bbox_height' its sides (uv units; volume units in 3D bakes)."),
          seed_field(),
          number_field("angle", 0, -360, 360,
