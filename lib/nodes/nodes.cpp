@@ -17,6 +17,7 @@ const NodeRegistry& builtin_nodes() {
         register_bombing_nodes(r);
         register_raster_nodes(r);
         register_raster_warp_nodes(r);
+        register_raster_flood_nodes(r);
         return r;
     }();
     return registry;
