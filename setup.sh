@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev
   libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev libnoise-dev dpkg-dev libsquish-dev
   libcpp-httplib-dev
+  libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
 )
 
 missing=()

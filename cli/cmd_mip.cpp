@@ -41,10 +41,11 @@ Run add_mip_command(CLI::App& app) {
     cmd->add_option("--colorspace", args->colorspace,
                     "How to read the input: auto (from the file), srgb or linear (default auto)");
     cmd->add_option("--bit-depth", args->bit_depth, "8, 16, half or float (default: the input's)");
-    cmd->add_option(
-        "--dds-format", args->dds_format,
-        "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4 or bc5 (default: from the data, "
-        "uncompressed)");
+    cmd->add_option("--dds-format", args->dds_format,
+                    "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4, bc5, bc7 or "
+                    "bc7_srgb (default: from "
+                    "the data, "
+                    "uncompressed)");
     cmd->add_flag("--normal-map", args->normal_map, "The image is a normal map: renormalise each level");
     cmd->add_flag("--level-files", args->level_files, "One file per level, also for .exr and .tif");
     cmd->add_option("--tile-size", args->tile_size, "Tile side of mipmapped files (default 64)")

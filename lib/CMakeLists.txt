@@ -66,6 +66,8 @@ target_link_libraries(texgraph_image PUBLIC texgraph_options PRIVATE OpenImageIO
 add_library(texgraph_mip STATIC
   mip/mip_pyramid.cpp
   mip/dds.cpp
+  mip/bc7.cpp
+  mip/ktx2.cpp
   mip/mip_io.cpp
 )
 target_link_libraries(texgraph_mip PUBLIC texgraph_image TBB::tbb PRIVATE Imath::Imath squish::squish)

@@ -24,6 +24,7 @@ add_executable(texgraph_tests
   bake/bake_fields_test.cpp
   bake/bake_plan_test.cpp
   bake/bake_job_test.cpp
+  bake/profile_dds_test.cpp
   bake/node_outputs_test.cpp
   image/image_io_test.cpp
   image/allocation_guard_test.cpp
@@ -31,6 +32,7 @@ add_executable(texgraph_tests
   mip/mip_test.cpp
   mip/mip_cli_test.cpp
   mip/dds_bc_test.cpp
+  mip/bc7_test.cpp
   volume/vdb_test.cpp
   volume/atlas_test.cpp
   parallel/parallel_test.cpp
@@ -76,8 +78,25 @@ endif()
 # The checkout's absolute paths go to test_util.cpp only (test::source_dir(),
 # test::texgraph_binary()): every other test file then compiles the same in any folder, so
 # ccache shares it between clones.
+# An independent decoder of BCn/BPTC blocks for the tests (clients/gl_decode.cpp): Mesa's
+# OpenGL through surfaceless EGL (Debian's libegl-dev, libgl-dev, libegl-mesa0 and
+# libgl1-mesa-dri, which setup.sh installs). Without them the tests that need it skip, unless
+# TEXGRAPH_REQUIRE_GL_DECODER=1 (as CI sets) makes them fail.
+find_package(OpenGL COMPONENTS OpenGL EGL)
+if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+  # Not sanitized (no texgraph_options): Mesa's own allocations are not the tests' business.
+  add_executable(texgraph_gl_decode clients/gl_decode.cpp)
+  target_compile_features(texgraph_gl_decode PRIVATE cxx_std_20)
+  target_compile_options(texgraph_gl_decode PRIVATE -Wall -Wextra $<$<BOOL:${TEXGRAPH_WERROR}>:-Werror>)
+  target_link_libraries(texgraph_gl_decode PRIVATE OpenGL::OpenGL OpenGL::EGL)
+  set(gl_decode_path "$<TARGET_FILE:texgraph_gl_decode>")
+  add_dependencies(texgraph_tests texgraph_gl_decode)
+else()
+  message(STATUS "OpenGL/EGL not found: the tests that decode BC7 with Mesa skip")
+  set(gl_decode_path "")
+endif()
 set_source_files_properties(test_util.cpp PROPERTIES COMPILE_DEFINITIONS
-  "TEXGRAPH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";TEXGRAPH_BINARY=\"$<TARGET_FILE:texgraph>\"")
+  "TEXGRAPH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";TEXGRAPH_BINARY=\"$<TARGET_FILE:texgraph>\";TEXGRAPH_GL_DECODE=\"${gl_decode_path}\"")
 add_dependencies(texgraph_tests texgraph)
 # One CTest test per suite (see cmake/list_gtest_suites.cmake), listed after each build.
 set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/texgraph_tests_suites.cmake)
@@ -97,6 +116,11 @@ foreach(client validator blender)
                    ${PROJECT_SOURCE_DIR} ${client})
   set_tests_properties(GltfClients.${client} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
+# KTX2 files read by the ktx-parse package (clients/ktx2_clients.sh); skipped (77) only where
+# node or ktx-parse is not installed (.ci/run installs it into build/npm).
+add_test(NAME Ktx2Clients.ktx_parse COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clients/ktx2_clients.sh ${PROJECT_BINARY_DIR}
+                                            ${PROJECT_SOURCE_DIR})
+set_tests_properties(Ktx2Clients.ktx_parse PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # texgraph watch's page in a real browser (headless chromium; skipped where it is not installed).
 add_test(NAME WatchBrowser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/watch_browser_test.sh $<TARGET_FILE:texgraph>
                                    ${PROJECT_SOURCE_DIR})

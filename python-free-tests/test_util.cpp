@@ -24,6 +24,11 @@ const std::string& texgraph_binary() {
     return path;
 }
 
+const std::string& gl_decode_binary() {
+    static const std::string path = TEXGRAPH_GL_DECODE;
+    return path;
+}
+
 std::unique_ptr<Program> compile_ok(const std::string& text) {
     Diagnostics diags("test.json");
     auto p = compile_text(text, "test.json", builtin_nodes(), diags);

@@ -71,9 +71,10 @@ bool parse_wrap_setting(const std::string& value, std::optional<WrapMode>& out, 
 }
 
 bool parse_dds_format_setting(const std::string& value, std::optional<DdsFormat>& out, std::string& error) {
-    return parse_choice("--dds-format", value, parse_dds_format,
-                        "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4 or bc5", out,
-                        error);
+    return parse_choice(
+        "--dds-format", value, parse_dds_format,
+        "rgba8, rgba8_srgb, rgba16f, r16, bc1, bc1_srgb, bc3, bc3_srgb, bc4, bc5, bc7 or bc7_srgb", out,
+        error);
 }
 
 bool same_path(const std::string& a, const std::string& b) {

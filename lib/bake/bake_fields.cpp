@@ -115,7 +115,9 @@ std::vector<BakeField> make_fields() {
          BakeDims::Any, 0, 0, names(wrap_mode_name, WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror)},
         {"dds_format", "--dds-format", K::Choice, &S::dds_format,
          "For .dds outputs: rgba8, rgba8_srgb, rgba16f, r16, or block-compressed bc1, bc1_srgb, bc3, "
-         "bc3_srgb, bc4 (one channel) or bc5 (two: a normal map's x and y) (default: from the output's "
+         "bc3_srgb, bc4 (one channel), bc5 (two: a normal map's x and y), bc7 or bc7_srgb (default: with "
+         "--profile "
+         "unreal, unity, unity_hdrp or godot the engine's block compression per map, else from the output's "
          "channels, colour space and bit depth, uncompressed)",
          BakeDims::Any, 0, 0, dds_format_names()},
         {"level_files", "--level-files", K::Flag, &S::level_files,

@@ -79,7 +79,8 @@ struct ImageFile {
     std::string path;
     WriteOptions write;
     bool dds = false;
-    std::string format;  // for the report
+    DdsFormat dds_format = DdsFormat::Rgba8;  // for DDS files: --dds-format, the profile's or the data's
+    std::string format;                       // for the report
 };
 
 JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverride>& overrides,
@@ -148,11 +149,11 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             bytes += Image::bytes_for(w, h, channel_count(o.type));
     for (const MaterialImage& img : images) {
         const int nc = static_cast<int>(img.channels.size());
-        ImageFile j{&img, replace_all(pattern, "{output}", img.name), {}, false, ""};
+        ImageFile j{&img, replace_all(pattern, "{output}", img.name), {}, false, DdsFormat::Rgba8, ""};
         const bool srgb = img.srgb;
         j.write.srgb = srgb;
         j.write.unassociated_alpha = nc == 4;
-        j.dds = is_dds_path(j.path);
+        j.dds = is_gpu_texture_path(j.path);  // DDS or KTX2: a DdsFormat
         // Where a depth the user did not give on the command line comes from, for messages.
         const std::string depth_source = depth     ? "--bit-depth"
                                          : profile ? "the profile's or the output's bit depth"
@@ -160,18 +161,20 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
         if (j.dds) {
             j.write.depth = depth.value_or(
                 img.depth.value_or(img.preferred_depth.value_or(srgb ? BitDepth::U8 : BitDepth::U16)));
-            const DdsFormat f = dds_format.value_or(default_dds_format(nc, srgb, j.write.depth));
+            const DdsFormat f = dds_format.value_or(profile ? profile_dds_format(*profile, img, j.write.depth)
+                                                            : default_dds_format(nc, srgb, j.write.depth));
+            j.dds_format = f;
             if (dds_single_channel(f) && nc != 1)
                 return refused(log, j.path + ": --dds-format " + dds_format_name(f) +
                                         " holds one channel, and '" + img.name + "' has " +
                                         std::to_string(nc));
-            j.format = "DDS";
+            j.format = is_ktx2_path(j.path) ? "KTX2" : "DDS";
         } else {
             const auto format = format_for_path(j.path);
             if (!format)
                 return refused(log, j.path +
                                         ": unsupported image format (use .png, .tif, .exr, .jpg, .tga, "
-                                        ".hdr or .dds)");
+                                        ".hdr, .dds or .ktx2)");
             j.write.depth = resolve_depth(img, *format, depth);
             if (!format->supports(j.write.depth))
                 return refused(log, j.path + ": " + format->name + " cannot store " + depth_source + " " +
@@ -291,8 +294,8 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
         bool srgb_file = j.write.srgb && integer;
         std::string depth_name = bit_depth_name(j.write.depth);
         if (j.dds) {
-            const DdsFormat f = dds_format.value_or(default_dds_format(nc, j.write.srgb, j.write.depth));
-            what += std::string("DDS ") + dds_format_name(f);
+            const DdsFormat f = j.dds_format;
+            what += j.format + " " + dds_format_name(f);
             srgb_file = dds_srgb(f);
             depth_name = f == DdsFormat::Rgba16f ? "half" : f == DdsFormat::R16 ? "16" : "8";
         } else {
@@ -361,7 +364,7 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             mw.file.metadata["texgraph:mip_mode"] = a.mip_mode;
             if (!rebake) mw.file.metadata["texgraph:mip_filter"] = mip_filter_name(*mip_filter);
             mw.wrap = *wrap;
-            mw.dds = dds_format;
+            mw.dds = j.dds_format;
             mw.level_files = a.level_files;
             std::vector<std::string> written;
             if (!write_mip_pyramid(files, *pyramid, j.path, mw, written, error))
@@ -397,7 +400,7 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             MipPyramid single(w, h, 1, nc, 1);
             MipWriteOptions mw;
             mw.file = j.write;
-            mw.dds = dds_format;
+            mw.dds = j.dds_format;
             std::vector<std::string> written;
             std::copy_n(pixels->data(), pixels->size(), single.data(0));
             ok = write_mip_pyramid(files, single, j.path, mw, written, error);

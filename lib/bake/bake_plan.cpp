@@ -72,10 +72,10 @@ std::optional<FlatBakePlan> plan_flat_bake(const BakeSettings& s, std::string& e
             return refuse(
                 "--region: a region has no mip pyramid of its own; assemble the regions "
                 "(texgraph assemble), then make the pyramid (texgraph mip)");
-        if (is_dds_path(s.output_path))
+        if (is_gpu_texture_path(s.output_path))
             return refuse(
                 "--region: write regions as .exr, .tif or .png (they carry their place for texgraph "
-                "assemble), not .dds");
+                "assemble), not .dds or .ktx2");
         plan.region = region;
     }
     plan.width = region[2] - region[0];

@@ -1,5 +1,7 @@
 #include "bake/material.hpp"
 
+#include "mip/mip_io.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <optional>
@@ -284,6 +286,16 @@ std::string format_constant(float v) {
     s.erase(s.find_last_not_of('0') + 1);
     if (!s.empty() && s.back() == '.') s.pop_back();
     return s;
+}
+
+DdsFormat profile_dds_format(ExportProfile p, const MaterialImage& image, BitDepth depth) {
+    const int nc = static_cast<int>(image.channels.size());
+    const DdsFormat plain = default_dds_format(nc, image.srgb, depth);
+    if (p == ExportProfile::Gltf || p == ExportProfile::Blender) return plain;
+    if (depth == BitDepth::Half || depth == BitDepth::Float) return plain;
+    if (nc == 1) return depth == BitDepth::U16 ? DdsFormat::R16 : DdsFormat::Bc4;
+    if (image.normal_map) return DdsFormat::Bc5;
+    return image.srgb ? DdsFormat::Bc7Srgb : DdsFormat::Bc7;
 }
 
 ProfilePlan plan_profile(ExportProfile profile, const Program& program, const std::string& name) {

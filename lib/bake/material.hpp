@@ -16,6 +16,7 @@
 #include "graph/material.hpp"
 #include "graph/program.hpp"
 #include "image/image_io.hpp"
+#include "mip/dds.hpp"
 
 namespace texgraph {
 
@@ -86,6 +87,15 @@ const char* profile_engine_name(ExportProfile p);
 /// Unreal, Unity and Godot. glTF's images are PNG or JPEG (one level), and Blender makes its
 /// own levels from the image; neither imports a chain. No engine imports one file per level.
 bool profile_imports_mip_chain(ExportProfile p);
+
+/// The DDS format engine `p` expects for `image` written at `depth` (--dds-format overrides
+/// it): for Unreal, Unity, Unity HDRP and Godot, block compression as those engines store
+/// such maps: bc7_srgb for sRGB colour (base colour, emission), bc5 for normal maps (x and
+/// y; the engines rebuild z), bc4 for one 8-bit channel (masks, 8-bit heights), r16 for a
+/// 16-bit height (uncompressed: no BCn format keeps 16 bits), bc7 for packed linear maps (ORM,
+/// mask maps); half and float data stay rgba16f. For glTF and Blender, which do not import
+/// DDS as their textures, default_dds_format()'s uncompressed choice.
+DdsFormat profile_dds_format(ExportProfile p, const MaterialImage& image, BitDepth depth);
 
 /// The files a profile writes for a program's outputs. `errors` are problems that stop the
 /// bake (a colour output where the profile packs one channel); `notes` say what was

@@ -26,12 +26,14 @@ JobResult mip_job(const MipSettings& a, JobLog& log) {
     if (!wrap) wrap = WrapMode::Repeat;
     if (a.colorspace != "auto" && a.colorspace != "srgb" && a.colorspace != "linear")
         return refused(log, "--colorspace: expected auto, srgb or linear, got '" + a.colorspace + "'");
-    const bool to_dds = is_dds_path(a.output);
+    const bool to_dds = is_gpu_texture_path(a.output);
     const auto format = format_for_path(a.output);
     if (!to_dds && !format)
         return refused(
-            log, a.output + ": unsupported output format (use .exr, .tif, .dds, .png, .jpg, .tga or .hdr)");
-    if (dds && !to_dds) return refused(log, "--dds-format: the output " + a.output + " is not a .dds file");
+            log,
+            a.output + ": unsupported output format (use .exr, .tif, .dds, .ktx2, .png, .jpg, .tga or .hdr)");
+    if (dds && !to_dds)
+        return refused(log, "--dds-format: the output " + a.output + " is not a .dds or .ktx2 file");
     if (same_path(a.input, a.output))
         return refused(log, a.output + ": refusing to overwrite the input image");
 

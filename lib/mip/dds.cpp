@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "image/color_space.hpp"
+#include "mip/bc7.hpp"
 #include "parallel/parallel.hpp"
 
 namespace texgraph {
@@ -34,14 +35,19 @@ const char* dds_format_name(DdsFormat f) {
             return "bc4";
         case DdsFormat::Bc5:
             return "bc5";
+        case DdsFormat::Bc7:
+            return "bc7";
+        case DdsFormat::Bc7Srgb:
+            return "bc7_srgb";
     }
     return "?";
 }
 
 const std::vector<DdsFormat>& all_dds_formats() {
-    static const std::vector<DdsFormat> kAll = {
-        DdsFormat::Rgba8,   DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f, DdsFormat::R16, DdsFormat::Bc1,
-        DdsFormat::Bc1Srgb, DdsFormat::Bc3,       DdsFormat::Bc3Srgb, DdsFormat::Bc4, DdsFormat::Bc5};
+    static const std::vector<DdsFormat> kAll = {DdsFormat::Rgba8, DdsFormat::Rgba8Srgb, DdsFormat::Rgba16f,
+                                                DdsFormat::R16,   DdsFormat::Bc1,       DdsFormat::Bc1Srgb,
+                                                DdsFormat::Bc3,   DdsFormat::Bc3Srgb,   DdsFormat::Bc4,
+                                                DdsFormat::Bc5,   DdsFormat::Bc7,       DdsFormat::Bc7Srgb};
     return kAll;
 }
 
@@ -51,7 +57,8 @@ bool dds_block_compressed(DdsFormat f) {
 }
 
 bool dds_srgb(DdsFormat f) {
-    return f == DdsFormat::Rgba8Srgb || f == DdsFormat::Bc1Srgb || f == DdsFormat::Bc3Srgb;
+    return f == DdsFormat::Rgba8Srgb || f == DdsFormat::Bc1Srgb || f == DdsFormat::Bc3Srgb ||
+           f == DdsFormat::Bc7Srgb;
 }
 
 bool dds_single_channel(DdsFormat f) { return f == DdsFormat::R16 || f == DdsFormat::Bc4; }
@@ -84,8 +91,29 @@ uint32_t dds_dxgi_format(DdsFormat f) {
             return 80;
         case DdsFormat::Bc5:
             return 83;
+        case DdsFormat::Bc7:
+            return 98;
+        case DdsFormat::Bc7Srgb:
+            return 99;
     }
     return 0;
+}
+
+int dds_block_bytes(DdsFormat f) {
+    switch (f) {
+        case DdsFormat::Bc1:
+        case DdsFormat::Bc1Srgb:
+        case DdsFormat::Bc4:
+            return 8;
+        case DdsFormat::Bc3:
+        case DdsFormat::Bc3Srgb:
+        case DdsFormat::Bc5:
+        case DdsFormat::Bc7:
+        case DdsFormat::Bc7Srgb:
+            return 16;
+        default:
+            return 0;
+    }
 }
 
 namespace {
@@ -173,25 +201,89 @@ uint16_t unorm16(float v) {
 
 }  // namespace
 
+size_t dds_slice_bytes(DdsFormat f, int width, int height) {
+    if (dds_block_compressed(f))
+        return static_cast<size_t>((width + 3) / 4) * static_cast<size_t>((height + 3) / 4) *
+               dds_block_bytes(f);
+    return static_cast<size_t>(width) * static_cast<size_t>(height) * texel_bytes(f);
+}
+
+void encode_dds_slice(const float* src, int width, int height, int nc, DdsFormat format, uint8_t* out) {
+    const size_t texels = static_cast<size_t>(width) * height;
+    if (!dds_block_compressed(format)) {
+        Writer b{out};
+        const float* p = src;
+        for (size_t i = 0; i < texels; ++i, p += nc) {
+            float c[4];
+            rgba(p, nc, c);
+            switch (format) {
+                case DdsFormat::Rgba8:
+                    for (float v : c) b.u8(unorm8(v));
+                    break;
+                case DdsFormat::Rgba8Srgb:
+                    for (int j = 0; j < 3; ++j) b.u8(unorm8(srgb_encode(c[j])));
+                    b.u8(unorm8(c[3]));
+                    break;
+                case DdsFormat::Rgba16f:
+                    for (float v : c) b.u16(Imath::half(v).bits());
+                    break;
+                case DdsFormat::R16:
+                    b.u16(unorm16(p[0]));
+                    break;
+                default:
+                    break;
+            }
+        }
+        return;
+    }
+    // The slice to RGBA8 (sRGB-encoded colour for the _srgb formats), then its 4-row strips
+    // compressed in parallel, each into its own place.
+    std::vector<uint8_t> rgba8(texels * 4);
+    const bool srgb = dds_srgb(format);
+    parallel::parallel_for_ranges(size_t{0}, texels, 4096, [&](size_t i0, size_t i1) {
+        for (size_t i = i0; i < i1; ++i) {
+            float c[4];
+            rgba(src + i * nc, nc, c);
+            if (format == DdsFormat::Bc4 || format == DdsFormat::Bc5) {
+                // Channel 0 (and 1) as they are: a grey image's one channel, a normal map's
+                // x and y.
+                c[0] = src[i * nc];
+                c[1] = nc > 1 ? src[i * nc + 1] : c[0];
+            }
+            for (int j = 0; j < 4; ++j) rgba8[i * 4 + j] = unorm8(srgb && j < 3 ? srgb_encode(c[j]) : c[j]);
+        }
+    });
+    const size_t strip_bytes = static_cast<size_t>(width + 3) / 4 * dds_block_bytes(format);
+    const int strips = (height + 3) / 4;
+    const bool bc7 = format == DdsFormat::Bc7 || format == DdsFormat::Bc7Srgb;
+    const int flags = squish_flags(format);
+    parallel::parallel_for(0, strips, [&](int s) {
+        const int rows = std::min(4, height - 4 * s);
+        const uint8_t* strip = rgba8.data() + static_cast<size_t>(4 * s) * width * 4;
+        uint8_t* dst = out + static_cast<size_t>(s) * strip_bytes;
+        if (bc7)
+            encode_bc7_strip(strip, width, rows, dst);
+        else
+            squish::CompressImage(strip, width, rows, dst, flags);
+    });
+}
+
 std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     const MipLevel& base = pyramid.level(0);
     const bool volume = pyramid.is_3d();
     const bool mips = pyramid.levels() > 1;
     const int bpp = texel_bytes(format);
     const bool blocks = dds_block_compressed(format);
-    const int flags = squish_flags(format);
     // The bytes of one slice of level k.
     auto slice_bytes = [&](int k) {
         const MipLevel& l = pyramid.level(k);
-        return blocks ? static_cast<size_t>(squish::GetStorageRequirements(l.width, l.height, flags))
-                      : static_cast<size_t>(l.width) * l.height * bpp;
+        return dds_slice_bytes(format, l.width, l.height);
     };
     size_t payload = 0;
     for (int k = 0; k < pyramid.levels(); ++k) payload += slice_bytes(k) * pyramid.level(k).depth;
-    const bool dx10 = dds_srgb(format);
+    const bool dx10 = dds_srgb(format) || format == DdsFormat::Bc7;
     std::vector<uint8_t> bytes(4 + 124 + (dx10 ? 20 : 0) + payload);
     Writer b{bytes.data()};
-
     b.tag("DDS ");
     b.u32(124);
     b.u32(kCaps | kHeight | kWidth | (blocks ? kLinearSize : kPitch) | kPixelFormat |
@@ -243,6 +335,8 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
         case DdsFormat::Rgba8Srgb:
         case DdsFormat::Bc1Srgb:
         case DdsFormat::Bc3Srgb:
+        case DdsFormat::Bc7:
+        case DdsFormat::Bc7Srgb:
             b.u32(kPixelFourCC);
             b.tag("DX10");
             for (int k = 0; k < 5; ++k) b.u32(0);
@@ -261,68 +355,12 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     }
 
     const int nc = pyramid.channels();
-    if (blocks) {
-        // Each slice to RGBA8 (sRGB-encoded colour for the _srgb formats), then its 4-row
-        // strips compressed in parallel, each into its own place in the file.
-        std::vector<uint8_t> rgba8;
-        for (int k = 0; k < pyramid.levels(); ++k) {
-            const MipLevel& l = pyramid.level(k);
-            const size_t slice_texels = static_cast<size_t>(l.width) * l.height;
-            const size_t row_blocks = static_cast<size_t>(l.width + 3) / 4;
-            const size_t block_bytes = flags & (squish::kDxt1 | squish::kBc4) ? 8 : 16;
-            for (int z = 0; z < l.depth; ++z) {
-                const float* src = pyramid.data(k) + slice_texels * nc * z;
-                rgba8.resize(slice_texels * 4);
-                parallel::parallel_for_ranges(size_t{0}, slice_texels, 4096, [&](size_t i0, size_t i1) {
-                    for (size_t i = i0; i < i1; ++i) {
-                        float c[4];
-                        rgba(src + i * nc, nc, c);
-                        if (format == DdsFormat::Bc4 || format == DdsFormat::Bc5) {
-                            // Channel 0 (and 1) as they are: a grey image's one channel, a
-                            // normal map's x and y.
-                            c[0] = src[i * nc];
-                            c[1] = nc > 1 ? src[i * nc + 1] : c[0];
-                        }
-                        for (int j = 0; j < 4; ++j)
-                            rgba8[i * 4 + j] = unorm8(dds_srgb(format) && j < 3 ? srgb_encode(c[j]) : c[j]);
-                    }
-                });
-                uint8_t* out = b.p;
-                const int strips = (l.height + 3) / 4;
-                parallel::parallel_for(0, strips, [&](int s) {
-                    const int rows = std::min(4, l.height - 4 * s);
-                    squish::CompressImage(rgba8.data() + static_cast<size_t>(4 * s) * l.width * 4, l.width,
-                                          rows, out + static_cast<size_t>(s) * row_blocks * block_bytes,
-                                          flags);
-                });
-                b.p += slice_bytes(k);
-            }
-        }
-        return bytes;
-    }
     for (int k = 0; k < pyramid.levels(); ++k) {
-        const float* p = pyramid.data(k);
-        const size_t texels = pyramid.level(k).size / nc;
-        for (size_t i = 0; i < texels; ++i, p += nc) {
-            float c[4];
-            rgba(p, nc, c);
-            switch (format) {
-                case DdsFormat::Rgba8:
-                    for (float v : c) b.u8(unorm8(v));
-                    break;
-                case DdsFormat::Rgba8Srgb:
-                    for (int j = 0; j < 3; ++j) b.u8(unorm8(srgb_encode(c[j])));
-                    b.u8(unorm8(c[3]));
-                    break;
-                case DdsFormat::Rgba16f:
-                    for (float v : c) b.u16(Imath::half(v).bits());
-                    break;
-                case DdsFormat::R16:
-                    b.u16(unorm16(p[0]));
-                    break;
-                default:
-                    break;
-            }
+        const MipLevel& l = pyramid.level(k);
+        const size_t slice_texels = static_cast<size_t>(l.width) * l.height;
+        for (int z = 0; z < l.depth; ++z) {
+            encode_dds_slice(pyramid.data(k) + slice_texels * nc * z, l.width, l.height, nc, format, b.p);
+            b.p += slice_bytes(k);
         }
     }
     return bytes;

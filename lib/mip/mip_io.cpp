@@ -1,5 +1,7 @@
 #include "mip/mip_io.hpp"
 
+#include "mip/ktx2.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -8,14 +10,25 @@ namespace texgraph {
 
 namespace fs = std::filesystem;
 
-bool is_dds_path(const std::string& path) {
+namespace {
+
+std::string lower_extension(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    return ext == ".dds";
+    return ext;
 }
+
+}  // namespace
+
+bool is_dds_path(const std::string& path) { return lower_extension(path) == ".dds"; }
+
+bool is_ktx2_path(const std::string& path) { return lower_extension(path) == ".ktx2"; }
+
+bool is_gpu_texture_path(const std::string& path) { return is_dds_path(path) || is_ktx2_path(path); }
 
 MipContainer mip_container(const std::string& path, bool level_files) {
     if (is_dds_path(path)) return MipContainer::Dds;
+    if (is_ktx2_path(path)) return MipContainer::Ktx2;
     if (!level_files && mipmapped_format(path)) return MipContainer::Mipmapped;
     return MipContainer::LevelFiles;
 }
@@ -60,7 +73,8 @@ bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const
         return false;
     }
     switch (container) {
-        case MipContainer::Dds: {
+        case MipContainer::Dds:
+        case MipContainer::Ktx2: {
             const DdsFormat f = options.dds.value_or(
                 default_dds_format(pyramid.channels(), options.file.srgb, options.file.depth));
             if (dds_single_channel(f) && pyramid.channels() != 1) {
@@ -68,7 +82,8 @@ bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const
                         " holds one channel, and this texture has " + std::to_string(pyramid.channels());
                 return false;
             }
-            const std::vector<uint8_t> bytes = encode_dds(pyramid, f);
+            const std::vector<uint8_t> bytes =
+                container == MipContainer::Dds ? encode_dds(pyramid, f) : encode_ktx2(pyramid, f);
             if (!files.write_bytes(bytes.data(), bytes.size(), path, error)) return false;
             written.push_back(path);
             return true;

@@ -84,7 +84,7 @@ TEST(BakePlan, RefusesARegionOutsideTheImageOrWithMipsOrAsDds) {
     s.output_path = "r.dds";
     EXPECT_EQ(refusal(s),
               "--region: write regions as .exr, .tif or .png (they carry their place for texgraph assemble), "
-              "not .dds");
+              "not .dds or .ktx2");
 }
 
 TEST(BakePlan, RefusesAVdbPathABadProfileAndABadName) {

@@ -1,6 +1,7 @@
-// Block compression of DDS files (BM_Bc1_4096, BM_Bc4_4096, BM_Bc5_4096): encode_dds of one
-// 4096^2 level of a smooth colour texture, libsquish's cluster fit over 4-row strips on every
-// core. Items per second are texels per second (megapixels: divide by 1e6).
+// Block compression of DDS files (BM_Bc1_4096, BM_Bc4_4096, BM_Bc5_4096, BM_Bc7_4096):
+// encode_dds of one 4096^2 level of a smooth colour texture over 4-row strips on every core,
+// libsquish's cluster fit for BC1-BC5 and texgraph's encoder (mip/bc7.hpp, default options)
+// for BC7. Items per second are texels per second (megapixels: divide by 1e6).
 
 #include <benchmark/benchmark.h>
 
@@ -37,10 +38,12 @@ void run(benchmark::State& state, DdsFormat f) {
 void BM_Bc1_4096(benchmark::State& state) { run(state, DdsFormat::Bc1); }
 void BM_Bc4_4096(benchmark::State& state) { run(state, DdsFormat::Bc4); }
 void BM_Bc5_4096(benchmark::State& state) { run(state, DdsFormat::Bc5); }
+void BM_Bc7_4096(benchmark::State& state) { run(state, DdsFormat::Bc7); }
 void BM_Rgba8_4096(benchmark::State& state) { run(state, DdsFormat::Rgba8); }
 BENCHMARK(BM_Bc1_4096)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Bc4_4096)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Bc5_4096)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Bc7_4096)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Rgba8_4096)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -82,7 +82,7 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
         {"mip " + dir + "/missing.png -o " + dir + "/o.exr", dir + "/missing.png: no such file"},
         {"mip " + dir + "/in.png -o " + dir + "/in.png", "refusing to overwrite the input image"},
         {"mip " + dir + "/cut.png -o " + dir + "/o.exr", dir + "/cut.png: cannot read image"},
-        {"mip " + dir + "/in.png -o " + dir + "/o.exr --dds-format rgba8", "is not a .dds file"},
+        {"mip " + dir + "/in.png -o " + dir + "/o.exr --dds-format rgba8", "is not a .dds or .ktx2 file"},
         {"bake " + (kSourceDir / "samples/clouds.json").string() + " -o " + dir +
              "/c.png --mip-filter kaiser",
          "add --mips"},
