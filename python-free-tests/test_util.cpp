@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <random>
 
+#include "gl_decoder.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph::test {

@@ -18,8 +18,6 @@ namespace texgraph::test {
 /// any checkout and ccache shares them between clones in different folders.
 const std::string& source_dir();
 const std::string& texgraph_binary();
-/// The Mesa-based BCn/BPTC decoder (clients/gl_decode.cpp), or "" where it was not built.
-const std::string& gl_decode_binary();
 
 /// Compiles graph text against the built-in nodes; fails the current test (with the
 /// diagnostics) if it does not compile.

@@ -1,13 +1,13 @@
 #include "bake/material.hpp"
 
-#include "mip/mip_io.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
+
+#include "mip/mip_io.hpp"
 
 namespace texgraph {
 

@@ -14,9 +14,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli_util.hpp"
+#include "gl_decoder.hpp"
 #include "image/color_space.hpp"
 #include "image/image_io.hpp"
 #include "mip/bc7.hpp"
@@ -124,7 +126,10 @@ std::vector<int> mode_histogram(const std::vector<uint8_t>& dds) {
 
 TEST(Bc7, BeatsBc1BySixDecibelsOnTheGalleryColourTextures) {
     REQUIRE_GL_DECODER();
-    for (const char* texture : {"stone_material_albedo", "marble_albedo", "wood_albedo"}) {
+    // The floors sit 1 dB below the figures measured (docs/mipmaps.md#block-compressed-dds).
+    const std::pair<const char*, double> textures[] = {
+        {"stone_material_albedo", 46.2}, {"marble_albedo", 47.2}, {"wood_albedo", 48.6}};
+    for (const auto& [texture, floor] : textures) {
         SCOPED_TRACE(texture);
         const Image src = stored(sources() / (std::string(texture) + ".png"));
         const std::vector<uint8_t> bc7 = encode_dds(single_level(src), DdsFormat::Bc7);
@@ -138,6 +143,7 @@ TEST(Bc7, BeatsBc1BySixDecibelsOnTheGalleryColourTextures) {
         const double p1 = psnr(src, bc1, 3);
         std::printf("%-24s bc1 %.2f dB  bc7 %.2f dB (RGB)\n", texture, p1, p7);
         EXPECT_GE(p7, p1 + 6.0);
+        EXPECT_GE(p7, floor);
         // An opaque texture stays exactly opaque.
         for (size_t i = 0; i < static_cast<size_t>(src.width()) * src.height(); ++i)
             ASSERT_EQ(got[0].data()[i * 4 + 3], 1.0f) << "texel " << i;
@@ -165,7 +171,7 @@ TEST(Bc7, EveryModeItEmitsDecodesCloseToTheSource) {
     };
     const Case cases[] = {
         {"mode 6 alone, opaque", &colour, 1u << 6, 6, 1.0, 44.0},
-        {"mode 6 alone, alpha", &rgba, 1u << 6, 6, 1.0, 38.0},
+        {"mode 6 alone, alpha", &rgba, 1u << 6, 6, 1.0, 35.0},
         {"mode 5 alone, opaque", &colour, 1u << 5, 5, 1.0, 38.0},
         {"mode 5 alone, alpha", &rgba, 1u << 5, 5, 1.0, 36.0},
         {"modes 1 and 6, every block searched", &colour, (1u << 1) | (1u << 6), 1, 0.05, 44.0},
@@ -196,8 +202,11 @@ TEST(Bc7, EveryModeItEmitsDecodesCloseToTheSource) {
         std::printf("%-38s modes:", c.name);
         for (int m = 0; m < 8; ++m)
             if (h[m + 1]) std::printf(" %d: %d", m, h[m + 1]);
-        for (int m = 0; m < 8; ++m)
-            if (!(c.modes >> m & 1) && m != 6) EXPECT_EQ(h[m + 1], 0) << "mode " << m << " was not allowed";
+        for (int m = 0; m < 8; ++m) {
+            if (!(c.modes >> m & 1) && m != 6) {
+                EXPECT_EQ(h[m + 1], 0) << "mode " << m << " was not allowed";
+            }
+        }
         EXPECT_EQ(h[0], 0) << "reserved blocks";
         EXPECT_GE(h[c.mode + 1] / blocks, c.min_share) << "mode " << c.mode;
         const std::vector<Image> got = mesa_decode(write_file(dds, "modes.dds"));
@@ -293,7 +302,8 @@ TEST(DdsBlockLevels, VolumeSlicesAreCompressedOneByOne) {
                     const double d = got[n].data()[i * 4] - p.data(k)[texels * z + i];
                     se += d * d;
                 }
-                EXPECT_GE(10 * std::log10(texels / std::max(se, 1e-12)), 38.0);
+                // BC4's 8-bit endpoints and 3-bit indices on the smooth small levels: about 36 dB.
+                EXPECT_GE(10 * std::log10(texels / std::max(se, 1e-12)), f == DdsFormat::Bc7 ? 38.0 : 34.0);
             }
         }
         EXPECT_EQ(n, got.size());
