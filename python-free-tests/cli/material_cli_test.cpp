@@ -456,8 +456,8 @@ TEST(MaterialCli, ProfileMipsIntoAFolderWriteDdsWithTheWholeChain) {
     EXPECT_EQ(files_in(dir / "unreal"),
               (std::set<std::string>{"T_painted_metal_BC.dds", "T_painted_metal_N.dds",
                                      "T_painted_metal_ORM.dds", "T_painted_metal_H.dds"}));
-    // Albedo sRGB, the height one 16-bit channel (as mipmaps.md's DDS formats say).
-    EXPECT_EQ(read_dds_header(dir / "unreal" / "T_painted_metal_BC.dds").dxgi, 29u);  // R8G8B8A8_UNORM_SRGB
+    // Albedo BC7 sRGB, the height one 16-bit channel (mipmaps.md#block-compression-per-profile).
+    EXPECT_EQ(read_dds_header(dir / "unreal" / "T_painted_metal_BC.dds").dxgi, 99u);  // BC7_UNORM_SRGB
     const std::string height = test::read_file(dir / "unreal" / "T_painted_metal_H.dds");
     EXPECT_EQ(height.size(), 128u + 2u * (32 * 32 + 16 * 16 + 8 * 8 + 4 * 4 + 2 * 2 + 1));
 }
