@@ -54,7 +54,7 @@ void set64(std::vector<uint8_t>& b, size_t at, uint64_t v) {
 constexpr uint32_t kModelRgbsda = 1, kModelBc1a = 128, kModelBc3 = 130, kModelBc4 = 131, kModelBc5 = 132,
                    kModelBc7 = 134;
 constexpr uint32_t kPrimariesBt709 = 1, kTransferLinear = 1, kTransferSrgb = 2;
-constexpr uint32_t kChannelAlpha = 15;
+constexpr uint32_t kChannelAlpha = 15, kChannelBc1aAlphaPresent = 1;
 constexpr uint32_t kQualifierLinear = 0x10, kQualifierSigned = 0x40, kQualifierFloat = 0x80;
 
 struct Sample {
@@ -89,13 +89,14 @@ std::vector<uint8_t> data_format_descriptor(DdsFormat f) {
             break;
         case DdsFormat::Bc1:
         case DdsFormat::Bc1Srgb:
+            // BC1A_ALPHAPRESENT: Direct3D's BC1 (VK_FORMAT_BC1_RGBA_*) may hold 1-bit alpha.
             model = kModelBc1a;
-            samples.push_back({0, 63, 0, 0, 0, whole});
+            samples.push_back({0, 63, kChannelBc1aAlphaPresent, 0, 0, whole});
             break;
         case DdsFormat::Bc3:
         case DdsFormat::Bc3Srgb:
             model = kModelBc3;
-            samples.push_back({0, 63, kChannelAlpha, srgb ? kQualifierLinear : 0, 0, whole});
+            samples.push_back({0, 63, kChannelAlpha, 0, 0, whole});
             samples.push_back({64, 63, 0, 0, 0, whole});
             break;
         case DdsFormat::Bc4:

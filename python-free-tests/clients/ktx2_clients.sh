@@ -47,7 +47,7 @@ case_json() {  # name vkFormat blockBytes texelBytes colorModel transferFunction
   case_json albedo_rgba8_srgb 43 0 4 1 2 '[[0,7,0],[8,7,1],[16,7,2],[24,7,31]]'; echo ","
   case_json albedo_rgba8 37 0 4 1 1 '[[0,7,0],[8,7,1],[16,7,2],[24,7,15]]'; echo ","
   case_json albedo_rgba16f 97 0 8 1 1 '[[0,15,192],[16,15,193],[32,15,194],[48,15,207]]'; echo ","
-  case_json albedo_bc1_srgb 134 8 0 128 2 '[[0,63,0]]'; echo ","
+  case_json albedo_bc1_srgb 134 8 0 128 2 '[[0,63,1]]'; echo ","
   case_json albedo_bc3 137 16 0 130 1 '[[0,63,15],[64,63,0]]'; echo ","
   case_json albedo_bc7_srgb 146 16 0 134 2 '[[0,127,0]]'; echo ","
   case_json normal_bc5 141 16 0 132 1 '[[0,63,0],[64,63,1]]'; echo ","
