@@ -33,8 +33,9 @@ struct Bc7Options {
     int partitions = 2;
     /// Modes 1 and 3 are tried on a block only where mode 6 leaves a mean squared error (in
     /// 8-bit units, over R, G, B and A) above this; 0: on every block. The default keeps the
-    /// search to the blocks that need it (on the gallery's colour textures a fifth to a tenth
-    /// of them), at about a third of the full search's time and 0.1-0.7 dB below it.
+    /// search to the blocks that need it (4-12% of them on the gallery's colour textures), at a
+    /// quarter to a third of the time of searching every block (with 3 partitions), 0.1-0.8 dB
+    /// below it.
     float two_subset_mse = 1.0f;
 };
 
