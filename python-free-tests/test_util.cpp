@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <random>
 
+#include "gl_decoder.hpp"
 #include "nodes/nodes.hpp"
 
 namespace texgraph::test {
@@ -21,6 +22,11 @@ const std::string& source_dir() {
 
 const std::string& texgraph_binary() {
     static const std::string path = TEXGRAPH_BINARY;
+    return path;
+}
+
+const std::string& gl_decode_binary() {
+    static const std::string path = TEXGRAPH_GL_DECODE;
     return path;
 }
 
