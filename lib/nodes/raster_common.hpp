@@ -1,5 +1,5 @@
 #pragma once
-// What the filter families (raster.cpp, raster_warp.cpp) share: the grid of a node with a
+// What the filter families (raster.cpp, raster_warp.cpp, raster_flood.cpp) share: the grid of a node with a
 // `resolution` field, and the metadata every raster node type carries.
 
 #include <string>

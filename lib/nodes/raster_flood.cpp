@@ -29,7 +29,7 @@
 
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
-#include "nodes/raster_type.hpp"
+#include "nodes/raster_common.hpp"
 #include "noise/lattice_hash.hpp"
 #include "parallel/parallel.hpp"
 
@@ -409,9 +409,7 @@ public:
           m_resolution(a.integer("resolution")) {}
 
     bool global() const override { return true; }
-    StageGrid stage_grid(const StageGrid& bake) const override {
-        return raster_type::coarser_grid(bake, m_resolution);
-    }
+    StageGrid stage_grid(const StageGrid& bake) const override { return coarser_grid(bake, m_resolution); }
     TexelBox input_box(const StageGrid& g, const TexelBox&) const override { return TexelBox::whole(g); }
 
     size_t scratch_bytes(const StageGrid& g, const TexelBox&, int) const override {
@@ -534,7 +532,7 @@ private:
 }  // namespace
 
 void register_raster_flood_nodes(NodeRegistry& r) {
-    NodeType t = raster_type::node_type(
+    NodeType t = raster_type(
         "flood_fill",
         "The connected regions of a mask (texels above `threshold`), each given its own value: a random "
         "value or colour, its number, a gradient across its bounding box or the box's size; 0 outside the "

@@ -22,6 +22,7 @@
 #include "image/color_space.hpp"
 #include "image/image_io.hpp"
 #include "mip/bc7.hpp"
+#include "mip/bc_sources.hpp"
 #include "mip/dds.hpp"
 #include "mip/mip_pyramid.hpp"
 #include "parallel/parallel.hpp"
@@ -42,40 +43,9 @@ namespace fs = std::filesystem;
         }                                                                                        \
     } while (0)
 
-/// The gallery's colour textures at 256^2 (sRGB PNGs), baked once.
-const fs::path& sources() {
-    static const fs::path dir = [] {
-        const fs::path d = fs::temp_directory_path() / ("texgraph-bc7-" + std::to_string(getpid()));
-        for (const char* sample : {"stone_material", "marble", "wood"}) {
-            std::string log;
-            const std::string cmd =
-                test::quote(test::texgraph_binary()) + " bake " +
-                test::quote(
-                    (fs::path(test::source_dir()) / "samples" / (std::string(sample) + ".json")).string()) +
-                " --size 256 -q -o " + test::quote((d / (std::string(sample) + "_{output}.png")).string());
-            EXPECT_EQ(test::run_command(cmd, &log), 0) << log;
-        }
-        std::atexit([] {
-            std::error_code ec;
-            fs::remove_all(sources(), ec);
-        });
-        return d;
-    }();
-    return dir;
-}
-
-Image stored(const fs::path& path) {
-    std::string error;
-    auto img = read_image_level(path.string(), 0, error);
-    EXPECT_TRUE(img) << error;
-    return img ? std::move(*img) : Image(1, 1, 1);
-}
-
-MipPyramid single_level(const Image& img) {
-    MipPyramid p(img.width(), img.height(), 1, img.channels(), 1);
-    std::copy_n(img.data(), img.size(), p.data(0));
-    return p;
-}
+using bc_test::single_level;
+using bc_test::sources;
+using bc_test::stored;
 
 fs::path write_file(const std::vector<uint8_t>& bytes, const std::string& name) {
     const fs::path path = fs::path(test::temp_dir()) / name;

@@ -20,6 +20,7 @@
 #include "cli_util.hpp"
 #include "image/color_space.hpp"
 #include "image/image_io.hpp"
+#include "mip/bc_sources.hpp"
 #include "mip/dds.hpp"
 #include "mip/mip_pyramid.hpp"
 #include "test_util.hpp"
@@ -30,42 +31,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::quote;
 
-/// The gallery's material textures at 256^2, baked once: stone_material's outputs and
-/// marble's and wood's colour, as PNG (sRGB colour, 8-bit data; the height 16-bit).
-const fs::path& sources() {
-    static const fs::path dir = [] {
-        const fs::path d = fs::temp_directory_path() / ("texgraph-bc-" + std::to_string(getpid()));
-        for (const char* sample : {"stone_material", "marble", "wood"}) {
-            std::string log;
-            const std::string cmd =
-                quote(test::texgraph_binary()) + " bake " +
-                quote((fs::path(test::source_dir()) / "samples" / (std::string(sample) + ".json")).string()) +
-                " --size 256 -q -o " + quote((d / (std::string(sample) + "_{output}.png")).string());
-            EXPECT_EQ(test::run_command(cmd, &log), 0) << log;
-        }
-        std::atexit([] {
-            std::error_code ec;
-            fs::remove_all(sources(), ec);
-        });
-        return d;
-    }();
-    return dir;
-}
-
-/// A file's level 0 as stored (no decoding), channels `first`..`first + count - 1`.
-Image stored(const fs::path& path) {
-    std::string error;
-    auto img = read_image_level(path.string(), 0, error);
-    EXPECT_TRUE(img) << error;
-    return img ? std::move(*img) : Image(1, 1, 1);
-}
-
-/// The one-level pyramid of `img`.
-MipPyramid single_level(const Image& img) {
-    MipPyramid p(img.width(), img.height(), 1, img.channels(), 1);
-    std::copy_n(img.data(), img.size(), p.data(0));
-    return p;
-}
+using bc_test::single_level;
+using bc_test::sources;
+using bc_test::stored;
 
 fs::path write_dds(const MipPyramid& p, DdsFormat f, const std::string& name) {
     const fs::path path = fs::path(test::temp_dir()) / (name + ".dds");

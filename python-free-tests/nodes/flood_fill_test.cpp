@@ -19,6 +19,7 @@
 #include "bake/bake.hpp"
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
+#include "nodes/raster_bake.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -41,22 +42,8 @@ const std::string kBlobs = R"({"type": "perlin", "frequency": 4, "seed": 7})";
 const std::string kCells =
     R"({"type": "cellular", "frequency": 9, "output": "f2_minus_f1", "dimensions": "2d", "seed": 2})";
 
-Image bake(const Program& p, int w, int h, int threads = 2, int tile = 64, size_t block = kMaxBlock,
-           std::array<int, 4> region = {0, 0, -1, -1}) {
-    BakeOptions o;
-    o.width = w;
-    o.height = h;
-    o.threads = threads;
-    o.tile_size = tile;
-    o.block_size = block;
-    o.region = region;
-    auto images = bake_2d(p, o);
-    return std::move(images.at(0).image);
-}
-
-bool same_bits(const Image& a, const Image& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using raster_test::bake;
+using raster_test::same_bits;
 
 /// The reference: regions of the mask by breadth-first search from each unvisited texel in
 /// raster order, numbered 1, 2, ...; each texel's coordinates unwrapped along the search, and
@@ -298,7 +285,7 @@ TEST(FloodFill, VolumeSlabsAreBitIdenticalAndRegionsAre3D) {
     VolumeBakeOptions o;
     o.width = o.height = o.depth = N;
     o.threads = 2;
-    std::vector<BakedVolume> whole, slab;
+    std::vector<BakedVolume> whole;
     bake_3d(*p, o, whole);
     const float* v = whole[0].volume.data();
     // Slices share regions: a region's id appears in more than one slice.
@@ -310,15 +297,7 @@ TEST(FloodFill, VolumeSlabsAreBitIdenticalAndRegionsAre3D) {
     size_t deep = 0;
     for (const auto& s : slices) deep += s.second.size() > 1;
     EXPECT_GT(deep, slices.size() / 2);
-    for (int z0 = 0; z0 < N; z0 += 10) {
-        o.z_begin = z0;
-        o.z_end = std::min(N, z0 + 10);
-        bake_3d(*p, o, slab);
-        const size_t slice = static_cast<size_t>(N) * N;
-        EXPECT_TRUE(std::equal(slab[0].volume.data(), slab[0].volume.data() + slice * (o.z_end - z0),
-                               whole[0].volume.data() + slice * z0))
-            << "slab at " << z0;
-    }
+    raster_test::expect_slabs_match(*p, o, whole, 10);
 }
 
 TEST(FloodFill, ItsLabelsCountInTheMemoryEstimate) {

@@ -18,6 +18,7 @@
 #include "bake/bake.hpp"
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
+#include "nodes/raster_bake.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -42,24 +43,8 @@ std::string source_graph(bool tileable = true) {
            R"(, "nodes": {"src": {"type": "perlin", "frequency": 4, "seed": 3}}, "outputs": {"out": "src"}})";
 }
 
-Image bake(const Program& p, int w, int h, int threads = 2, int tile = 64, size_t block = kMaxBlock,
-           std::array<int, 4> region = {0, 0, -1, -1}) {
-    BakeOptions o;
-    o.width = w;
-    o.height = h;
-    o.threads = threads;
-    o.tile_size = tile;
-    o.block_size = block;
-    o.region = region;
-    auto images = bake_2d(p, o);
-    return std::move(images.at(0).image);
-}
-
-bool same_bits(const Image& a, const Image& b) {
-    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
-           std::equal(a.data(), a.data() + a.size(), b.data(),
-                      [](float x, float y) { return std::memcmp(&x, &y, sizeof x) == 0; });
-}
+using raster_test::bake;
+using raster_test::same_bits;
 
 /// Index i of n, wrapped or clamped.
 int index(int i, int n, bool wrap) { return wrap ? ((i % n) + n) % n : std::clamp(i, 0, n - 1); }
@@ -497,7 +482,7 @@ TEST(RasterStages, VolumeSlabsAreBitIdenticalAndBlurIs3D) {
     VolumeBakeOptions o;
     o.width = o.height = o.depth = N;
     o.threads = 2;
-    std::vector<BakedVolume> whole, slab, input;
+    std::vector<BakedVolume> whole, input;
     bake_3d(*p, o, whole);
     bake_3d(*src, o, input);
     // The reference: three boxes per axis, x, y, then z, of the input extended at the edges.
@@ -507,15 +492,7 @@ TEST(RasterStages, VolumeSlabsAreBitIdenticalAndBlurIs3D) {
     for (size_t i = 0; i < a.size(); ++i)
         worst = std::max(worst, std::fabs(whole[0].volume.data()[i] - a[i]));
     EXPECT_LT(worst, 2e-6);
-    for (int z0 = 0; z0 < N; z0 += 7) {
-        o.z_begin = z0;
-        o.z_end = std::min(N, z0 + 7);
-        bake_3d(*p, o, slab);
-        const size_t slice = static_cast<size_t>(N) * N;
-        EXPECT_TRUE(std::equal(slab[0].volume.data(), slab[0].volume.data() + slice * (o.z_end - z0),
-                               whole[0].volume.data() + slice * z0))
-            << "slab at " << z0;
-    }
+    raster_test::expect_slabs_match(*p, o, whole, 7);
 }
 
 TEST(RasterStages, UnboundContextsSampleTheDefaultStages) {

@@ -15,29 +15,14 @@
 
 #include "bake/bake.hpp"
 #include "graph/stage.hpp"
+#include "nodes/raster_bake.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
 namespace {
 
-Image bake(const Program& p, int w, int h, int threads = 2, int tile = 64, size_t block = kMaxBlock,
-           std::array<int, 4> region = {0, 0, -1, -1}) {
-    BakeOptions o;
-    o.width = w;
-    o.height = h;
-    o.threads = threads;
-    o.tile_size = tile;
-    o.block_size = block;
-    o.region = region;
-    auto images = bake_2d(p, o);
-    return std::move(images.at(0).image);
-}
-
-bool same_bits(const Image& a, const Image& b) {
-    return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
-           std::equal(a.data(), a.data() + a.size(), b.data(),
-                      [](float x, float y) { return std::memcmp(&x, &y, sizeof x) == 0; });
-}
+using raster_test::bake;
+using raster_test::same_bits;
 
 /// A graph of `nodes` (JSON members) with output "out" = node `output`.
 std::string graph(const std::string& nodes, const std::string& output, bool tileable = true) {
@@ -317,17 +302,9 @@ TEST(RasterWarpStages, VolumeSlabsAreBitIdenticalToTheWholeVolume) {
         VolumeBakeOptions o;
         o.width = o.height = o.depth = N;
         o.threads = 2;
-        std::vector<BakedVolume> whole, slab;
+        std::vector<BakedVolume> whole;
         bake_3d(*p, o, whole);
-        for (int z0 = 0; z0 < N; z0 += 7) {
-            o.z_begin = z0;
-            o.z_end = std::min(N, z0 + 7);
-            bake_3d(*p, o, slab);
-            const size_t slice = static_cast<size_t>(N) * N;
-            EXPECT_TRUE(std::equal(slab[0].volume.data(), slab[0].volume.data() + slice * (o.z_end - z0),
-                                   whole[0].volume.data() + slice * z0))
-                << "slab at " << z0;
-        }
+        raster_test::expect_slabs_match(*p, o, whole, 7);
     }
 }
 

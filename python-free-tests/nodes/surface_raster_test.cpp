@@ -13,6 +13,7 @@
 #include "bake/bake.hpp"
 #include "graph/stage.hpp"
 #include "nodes/nodes.hpp"
+#include "nodes/raster_bake.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -27,20 +28,8 @@ std::string surface_graph(const std::string& type, const std::string& fields, bo
            type + R"(", "input": "h")" + fields + R"(}}, "outputs": {"out": "n"}})";
 }
 
-Image bake(const Program& p, int w, int h, int threads = 2, int tile = 64,
-           std::array<int, 4> region = {0, 0, -1, -1}) {
-    BakeOptions o;
-    o.width = w;
-    o.height = h;
-    o.threads = threads;
-    o.tile_size = tile;
-    o.region = region;
-    return std::move(bake_2d(p, o).at(0).image);
-}
-
-bool same_bits(const Image& a, const Image& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
+using raster_test::bake;
+using raster_test::same_bits;
 
 /// The largest difference between the two modes' bakes, over pixels at least `margin` from
 /// the edge.
@@ -114,7 +103,7 @@ TEST(SurfaceRaster, RegionsThreadsAndTilesAreBitIdentical) {
             EXPECT_TRUE(same_bits(whole, bake(*p, W, H, 3, 13)));
             for (const std::array<int, 4> r :
                  {std::array<int, 4>{0, 0, 30, 20}, {41, 33, 90, 70}, {88, 0, 90, 70}}) {
-                const Image part = bake(*p, W, H, 2, 64, r);
+                const Image part = bake(*p, W, H, 2, 64, kMaxBlock, r);
                 Image crop = Image::uninitialized(r[2] - r[0], r[3] - r[1], whole.channels());
                 for (int y = r[1]; y < r[3]; ++y)
                     for (int x = r[0]; x < r[2]; ++x)
