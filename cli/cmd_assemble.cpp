@@ -5,6 +5,11 @@
 // tiles of a tiled EXR/TIFF), each band read from the rows of the tiles it crosses, so a
 // texture larger than this machine's memory assembles in about four bands' worth of it.
 //
+// With --mips the output is a tiled, mipmapped EXR or TIFF whose levels are those `bake --mips`
+// and `texgraph mip` make: level 0 streamed as above, each coarser level reduced from the one
+// above while that one is written (MipRowReducer), held in a temporary file beside the output
+// until its turn, and the levels below a band's size made in memory.
+//
 // Each tile carries where it belongs (`texgraph:region` = "x0,y0,x1,y1" in the pixels of the
 // whole image, `texgraph:size` = "WxH"). The tiles must agree on the whole size, channels,
 // bit depth, colour space and output, and cover the image exactly once; pixel values are
@@ -16,11 +21,13 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "bake/size_text.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "image/image_io.hpp"
+#include "mip/mip_io.hpp"
 
 namespace texgraph::cli {
 
@@ -37,6 +44,9 @@ struct AssembleArgs {
     int tile_size = 64;
     std::string compression = "zip";
     std::string max_memory;
+    bool mips = false;
+    std::string mip_filter = "box";
+    std::string wrap;  // "": the tiles' texgraph:wrap (bake --mips's for the graph), else repeat
     bool quiet = false;
 };
 
@@ -57,6 +67,23 @@ int run_assemble(const AssembleArgs& a) {
     const auto format = format_for_path(a.output);
     if (!format) {
         print_error(a.output + ": unsupported output format (use .exr, .tif, .png, .jpg, .tga or .hdr)");
+        return kExitBadInput;
+    }
+    std::optional<MipFilter> filter;
+    std::optional<WrapMode> wrap;
+    std::string setting_error;
+    if (!parse_mip_filter_setting("--mip-filter", a.mip_filter, filter, setting_error) ||
+        !parse_wrap_setting(a.wrap, wrap, setting_error)) {
+        print_error(setting_error);
+        return kExitBadInput;
+    }
+    if (!filter) filter = MipFilter::Box;
+    if (!a.mips && (a.mip_filter != "box" || !a.wrap.empty())) {
+        print_error("--mip-filter and --wrap apply to mip pyramids: add --mips");
+        return kExitBadInput;
+    }
+    if (a.mips && !mipmapped_format(a.output)) {
+        print_error(a.output + ": --mips writes one tiled, mipmapped file: use .exr or .tif");
         return kExitBadInput;
     }
     // Read every tile's header first: the whole job is checked before any pixel is read.
@@ -127,19 +154,33 @@ int run_assemble(const AssembleArgs& a) {
                     bit_depth_name(first.info.depth));
         return kExitBadInput;
     }
+    // The pyramid's filter and border rule: bake --mips's for the same graph unless given.
+    StreamedMipOptions mips;
+    if (a.mips) {
+        const std::string tiles_wrap = attribute(first.info, "texgraph:wrap");
+        if (!wrap) wrap = parse_wrap_mode(tiles_wrap).value_or(WrapMode::Repeat);
+        mips.mip.filter = *filter;
+        mips.mip.wrap = *wrap;
+        // A baked normal map (3 channels) is renormalised at each level, as bake --mips does.
+        mips.mip.normal_map = nc == 3 && !attribute(first.info, "texgraph:normal_convention").empty();
+        mips.srgb = first.info.srgb;
+    }
     // The image is streamed: a band of rows at a time is read from the tiles it crosses and
     // written (a row of tiles of a tiled file), so memory holds about one band, never the image.
     const bool tiled = mipmapped_format(a.output);
     const int band = tiled ? a.tile_size * std::max(1, kBandRows / a.tile_size) : kBandRows;
+    mips.band = band;
     int widest = 0;
     for (const Tile& t : tiles) widest = std::max(widest, t.info.width);
     const size_t band_bytes = Image::bytes_for(W, std::min(band, H), nc);
     // The band, its encoded copy, the writer's copy in the file's type and its compressed
-    // tiles, and one tile's rows as read.
-    const size_t bytes = band_bytes * 4 + Image::bytes_for(widest, std::min(band, H), nc) + kFixedBytes;
+    // tiles, and one tile's rows as read; with --mips, the rows the pyramid's levels keep.
+    const size_t bytes = band_bytes * 4 + Image::bytes_for(widest, std::min(band, H), nc) + kFixedBytes +
+                         (a.mips ? streamed_mip_bytes(W, H, nc, mips) : 0);
     if (bytes > *limit) {
-        print_error("assembling a " + std::to_string(W) + "x" + std::to_string(H) + " image in bands of " +
-                    std::to_string(band) + " rows needs about " + std::to_string(bytes >> 20) + " MiB, " +
+        print_error("assembling a " + std::to_string(W) + "x" + std::to_string(H) +
+                    (a.mips ? " mipmapped" : "") + " image in bands of " + std::to_string(band) +
+                    " rows needs about " + std::to_string(bytes >> 20) + " MiB, " +
                     memory_limit_text(*limit) +
                     (tiled && a.tile_size > 16 ? "; try a smaller --tile-size" : ""));
         return kExitBadInput;
@@ -191,22 +232,41 @@ int run_assemble(const AssembleArgs& a) {
     w.srgb = false;  // the values are already encoded: copied as they are, tagged as they were
     w.metadata["oiio:ColorSpace"] = first.info.srgb ? "sRGB" : "Linear";
     for (const auto& [k, v] : first.info.texgraph)
-        if (k != "texgraph:region" && k != "texgraph:size") w.metadata[k] = v;
+        if (k != "texgraph:region" && k != "texgraph:size" && k != "texgraph:wrap") w.metadata[k] = v;
+    // A packed map's fourth channel is data, tagged so as the bake tagged it.
+    w.unassociated_alpha = nc == 4;
     w.tile = a.tile_size;
     w.compression = a.compression;
     w.tiled = tiled;
     if (!create_parent_folder(a.output)) return kExitFailure;
     WriteTransaction files;
     std::string error;
-    if (!files.write_rows(a.output, W, H, nc, band, w, rows, error)) {
+    bool ok;
+    if (a.mips) {
+        // The metadata bake --mips writes.
+        w.metadata["texgraph:mip_mode"] = "filter";
+        w.metadata["texgraph:mip_filter"] = mip_filter_name(*filter);
+        MipWriteOptions mw;
+        mw.file = w;
+        mw.wrap = *wrap;
+        ok = write_streamed_mip_pyramid(files, a.output, W, H, nc, mw, mips, rows, error);
+    } else {
+        ok = files.write_rows(a.output, W, H, nc, band, w, rows, error);
+    }
+    if (!ok) {
         print_error(error);
         return kExitFailure;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return commit_and_report(files,
-                             {a.output + " (" + std::to_string(W) + "x" + std::to_string(H) + " from " +
-                              std::to_string(tiles.size()) + " tiles" + (tiled ? ", tiled" : "") + ")"},
-                             seconds, a.quiet, "assembled");
+    const std::string levels = a.mips
+                                   ? ", " + std::to_string(MipPyramid::level_count(W, H)) + " mip levels, " +
+                                         mip_filter_name(*filter) + ", " + wrap_mode_name(*wrap)
+                                   : "";
+    return commit_and_report(
+        files,
+        {a.output + " (" + std::to_string(W) + "x" + std::to_string(H) + " from " +
+         std::to_string(tiles.size()) + " tiles" + (tiled ? ", tiled" : "") + levels + ")"},
+        seconds, a.quiet, "assembled");
 }
 
 }  // namespace
@@ -226,6 +286,14 @@ Run add_assemble_command(CLI::App& app) {
     cmd->add_option("--max-memory", a->max_memory,
                     "Refuse to assemble when the bands it streams need more memory than this: 256M, 2G, ... "
                     "(default: half of this machine's memory)");
+    cmd->add_flag(
+        "--mips", a->mips,
+        "Write the mip pyramid too (.exr/.tif), as bake --mips does: each level made from the one above "
+        "while it is written");
+    cmd->add_option("--mip-filter", a->mip_filter, "box, triangle, kaiser or lanczos3 (default box)");
+    cmd->add_option("--wrap", a->wrap,
+                    "Mip border rule: repeat, clamp or mirror (default: bake --mips's for the tiles' graph, "
+                    "repeat for a tileable one)");
     cmd->add_flag("-q,--quiet", a->quiet, "No summary");
     return [a] { return run_assemble(*a); };
 }

@@ -28,7 +28,7 @@ struct IoModuleTables {
     const VdbBackend* vdb;
 };
 /// Changes whenever IoModuleTables, ImageIoBackend or VdbBackend change.
-inline constexpr int kIoModuleAbi = 2;
+inline constexpr int kIoModuleAbi = 3;
 
 namespace cli {
 

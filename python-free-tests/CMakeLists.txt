@@ -29,6 +29,7 @@ add_executable(texgraph_tests
   image/allocation_guard_test.cpp
   image/output_file_test.cpp
   mip/mip_test.cpp
+  mip/mip_stream_test.cpp
   mip/mip_cli_test.cpp
   mip/dds_bc_test.cpp
   volume/vdb_test.cpp

@@ -194,6 +194,9 @@ JobResult bake_flat_job(const BakeSettings& a, const std::vector<ParameterOverri
             // Where this region belongs, for texgraph assemble.
             j.write.metadata["texgraph:size"] = std::to_string(full_w) + "x" + std::to_string(full_h);
             j.write.metadata["texgraph:region"] = region_text(region);
+            // The border rule `bake --mips` filters this graph's pyramid with, for
+            // `texgraph assemble --mips`.
+            j.write.metadata["texgraph:wrap"] = wrap_mode_name(*wrap);
         }
         if (!img.output) j.write.metadata["texgraph:channels"] = channel_text(*program, img);
         if (profile) j.write.metadata["texgraph:profile"] = profile_name(*profile);

@@ -135,6 +135,26 @@ bool WriteTransaction::write_rows(const std::string& path, int width, int height
            keep(file, path, error, !by_path);
 }
 
+bool WriteTransaction::write_mipmapped_rows(const std::string& path, int width, int height, int channels,
+                                            int band, const WriteOptions& options, const LevelRowSource& rows,
+                                            std::string& error) {
+    if (!mipmapped_format(path)) {
+        error = path + ": only EXR and TIFF files hold a mip pyramid in one file";
+        return false;
+    }
+    if (width <= 0 || height <= 0 || channels <= 0 || band <= 0 || options.tile <= 0 ||
+        band % options.tile != 0) {
+        error = path + ": bad band or image size for a write by rows";
+        return false;
+    }
+    OutputFile file;
+    bool by_path = false;
+    return create(file, path, error) &&
+           image_io_backend().write_mipmapped_rows(path, file, width, height, channels, band, options, rows,
+                                                   by_path, error) &&
+           keep(file, path, error, !by_path);
+}
+
 bool WriteTransaction::write_bytes(const void* data, size_t size, const std::string& path,
                                    std::string& error) {
     OutputFile file;

@@ -362,6 +362,71 @@ bool write_rows_file(const std::string& path, OutputFile& file, int width, int h
     return finish_write(std::move(reason), path, file, by_path, 1, ok, error);
 }
 
+/// WriteTransaction::write_mipmapped_rows: write_file's levels, each band by band as
+/// write_rows_file writes its one level.
+bool write_mipmapped_rows_file(const std::string& path, OutputFile& file, int width, int height, int channels,
+                               int band, const WriteOptions& options, const LevelRowSource& rows,
+                               bool& by_path, std::string& error) {
+    const auto format = checked_format(path, options, error);
+    if (!format) return false;
+    init_io_threads();
+    OIIO::ImageSpec spec = file_spec(ImageView{nullptr, width, height, channels}, *format, options);
+    spec.tile_width = spec.tile_height = options.tile;
+    spec.attribute("textureformat", "Plain Texture");
+    spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) {
+        error = path + ": cannot create a writer: " + OIIO::geterror();
+        return false;
+    }
+    // As write_file: TIFF levels are subimages, and TIFF is written by path.
+    const bool as_subimages = !out->supports("mipmap") && out->supports("multiimage");
+    if (!out->supports("mipmap") && !as_subimages) {
+        error = path + ": " + format->name + " cannot store a mip pyramid in one file";
+        return false;
+    }
+    OutputFileProxy proxy(file);
+    by_path = format->name == "TIFF" || !out->supports("ioproxy") || !out->set_ioproxy(&proxy);
+    bool ok = true;
+    std::vector<float> pixels;
+    Encoded e;
+    std::string source_error;
+    size_t levels = 0;
+    for (int w = width, h = height, k = 0; ok; ++k) {
+        OIIO::ImageSpec level_spec = spec;
+        level_spec.width = level_spec.full_width = w;
+        level_spec.height = level_spec.full_height = h;
+        ok = out->open(file.path(), level_spec,
+                       k == 0         ? OIIO::ImageOutput::Create
+                       : as_subimages ? OIIO::ImageOutput::AppendSubimage
+                                      : OIIO::ImageOutput::AppendMIPLevel);
+        ++levels;
+        for (int y0 = 0; ok && y0 < h; y0 += band) {
+            const int y1 = std::min(h, y0 + band);
+            pixels.resize(static_cast<size_t>(w) * static_cast<size_t>(y1 - y0) *
+                          static_cast<size_t>(channels));
+            if (!rows(k, y0, y1, pixels.data(), source_error)) {
+                ok = false;
+                break;
+            }
+            encode(ImageView{pixels.data(), w, y1 - y0, channels}, options, e);
+            ok = out->write_tiles(0, w, y0, y1, 0, 1, e.type, e.pixels);
+        }
+        if (w == 1 && h == 1) break;
+        w = std::max(1, w / 2);
+        h = std::max(1, h / 2);
+    }
+    ok = out->close() && ok;
+    std::string reason = out->geterror();
+    // Destroyed before the proxy it may write through, and before the file is read back.
+    out.reset();
+    if (!source_error.empty()) {
+        error = source_error;  // the source's own message: the file is not the one to blame
+        return false;
+    }
+    return finish_write(std::move(reason), path, file, by_path, levels, ok, error);
+}
+
 }  // namespace
 
 namespace {
@@ -624,9 +689,10 @@ bool oiio_read_image_rows(const std::string& path, int y0, int y1, float* dst, s
 }
 
 const ImageIoBackend& oiio_image_io() {
-    static const ImageIoBackend table{write_file,           oiio_read_image,         oiio_read_image_into,
-                                      oiio_read_image_info, oiio_read_image_bounded, oiio_read_image_level,
-                                      write_rows_file,      oiio_read_image_rows};
+    static const ImageIoBackend table{
+        write_file,           oiio_read_image,         oiio_read_image_into,
+        oiio_read_image_info, oiio_read_image_bounded, oiio_read_image_level,
+        write_rows_file,      oiio_read_image_rows,    write_mipmapped_rows_file};
     return table;
 }
 

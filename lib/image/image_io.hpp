@@ -64,6 +64,9 @@ bool write_image(const Image& img, const std::string& path, const WriteOptions& 
 /// into `rows`, (y1 - y0) * width * channels floats, row by row; false (error set) stops the
 /// write.
 using RowSource = std::function<bool(int y0, int y1, float* rows, std::string& error)>;
+/// The same for mip level `level` of a pyramid written band by band
+/// (WriteTransaction::write_mipmapped_rows).
+using LevelRowSource = std::function<bool(int level, int y0, int y1, float* rows, std::string& error)>;
 
 /// Several files written all or nothing: each write goes to a temporary file beside its
 /// destination (an OutputFile: written, synced to disk and its size checked before the write
@@ -97,6 +100,13 @@ public:
     /// EXR or TIFF is tiled as asked. A TIFF is read back band by band to check it.
     bool write_rows(const std::string& path, int width, int height, int channels, int band,
                     const WriteOptions& options, const RowSource& rows, std::string& error);
+    /// Writes the tiled, mipmapped texture write_mipmapped() writes, band by band as
+    /// write_rows() does: levels 0 (`width` x `height`) to 1x1, each halving the one before,
+    /// in order, each asked for `band` rows at a time from the top (`band` a multiple of
+    /// options.tile). Memory holds one band of one level. The bytes are those
+    /// write_mipmapped() gives the same levels.
+    bool write_mipmapped_rows(const std::string& path, int width, int height, int channels, int band,
+                              const WriteOptions& options, const LevelRowSource& rows, std::string& error);
     /// Writes raw bytes (a file format texgraph encodes itself) to a temporary file.
     bool write_bytes(const void* data, size_t size, const std::string& path, std::string& error);
     /// Writes text (a sidecar file, say) to a temporary file for `path`.

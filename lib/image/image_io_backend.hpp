@@ -39,6 +39,10 @@ struct ImageIoBackend {
                        std::string& error);
     bool (*read_image_rows)(const std::string& path, int y0, int y1, float* dst, size_t floats,
                             std::string& error);
+    /// WriteTransaction::write_mipmapped_rows' encoding into `file`.
+    bool (*write_mipmapped_rows)(const std::string& path, OutputFile& file, int width, int height,
+                                 int channels, int band, const WriteOptions& options,
+                                 const LevelRowSource& rows, bool& by_path, std::string& error);
 };
 
 /// OpenImageIO's functions (image_io.cpp).

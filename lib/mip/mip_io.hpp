@@ -8,6 +8,7 @@
 //   level, `name.mip0.png`, `name.mip1.png`, ... (level_file_name).
 // Every file is written through a WriteTransaction: nothing appears until all are written.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,5 +41,38 @@ DdsFormat default_dds_format(int channels, bool srgb, BitDepth depth);
 /// files it wrote to `written`. False with `error` set on failure.
 bool write_mip_pyramid(WriteTransaction& files, const MipPyramid& pyramid, const std::string& path,
                        const MipWriteOptions& options, std::vector<std::string>& written, std::string& error);
+
+/// How write_streamed_mip_pyramid() makes a pyramid whose base is too large to hold.
+struct StreamedMipOptions {
+    /// Filter, wrap mode and normal-map renormalisation, as fill_mip_levels() takes them;
+    /// alpha_channel must be -1 (colour filtered as given, as bakes filter packed maps).
+    MipOptions mip;
+    /// Level 0's rows are sRGB-encoded colour as an 8- or 16-bit file stores it (in [0, 1]):
+    /// decoded for filtering, the coarser levels encoded again (alpha, the last of 2 or 4
+    /// channels, never), as `texgraph mip` does with such a file.
+    bool srgb = false;
+    /// Rows asked of `base` at a time, and of each coarser level (a multiple of the tile).
+    int band = 64;
+};
+
+/// The memory write_streamed_mip_pyramid() holds for the pyramid beyond the writer's own
+/// buffers: the reducers' rows of every level streamed (MipRowReducer::bytes()), a band of
+/// level 0 decoded to linear light (sRGB data), and the small levels made in memory (at most
+/// a band of level 0 as floats).
+size_t streamed_mip_bytes(int width, int height, int channels, const StreamedMipOptions& options);
+/// The bytes of the temporary files it writes beside `path` while it runs (the levels too
+/// large to hold, as floats: about a third of level 0 as floats), removed as it goes.
+uint64_t streamed_mip_disk_bytes(int width, int height, int channels, const StreamedMipOptions& options);
+
+/// Writes the tiled, mipmapped EXR or TIFF of a width x height image whose level 0 comes from
+/// `base` band by band, with every level's texels those fill_mip_levels() gives the whole
+/// image (bit for bit): level 0 is written as `base` gives it (options.file.srgb is not
+/// applied: the values are as stored); each coarser level is made from the one above while
+/// that one is written (MipRowReducer), kept in a temporary file beside `path` until its turn
+/// when it is large, and the levels below a band's size in memory. The metadata is that of
+/// write_mip_pyramid(). False with error set on failure; the temporary files are removed.
+bool write_streamed_mip_pyramid(WriteTransaction& files, const std::string& path, int width, int height,
+                                int channels, const MipWriteOptions& options,
+                                const StreamedMipOptions& stream, const RowSource& base, std::string& error);
 
 }  // namespace texgraph

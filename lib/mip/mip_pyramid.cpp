@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "parallel/parallel.hpp"
 
@@ -319,36 +320,48 @@ void vertical_taps(const float* const* rows, const float* weights, size_t taps, 
     }
 }
 
-/// One 2D level from the previous one: vertical taps first (whole rows, which vectorise),
-/// then horizontal taps from a padded row. Parallel over destination rows.
+/// Destination rows [rb, re) of a 2D level into dst (row rb first): vertical taps first (whole
+/// rows, which vectorise), then horizontal taps from a padded row. Source row i (0 <= i < sh,
+/// folded by the wrap mode) is src_row(i). The one place a level's texels are computed, for
+/// whole pyramids and for streamed ones (MipRowReducer) alike.
+template <class SrcRow>
+void downsample_rows(const AxisFilter& fx, const AxisFilter& fy, int pad, int sh, int nc, WrapMode wrap,
+                     const SrcRow& src_row, float* dst, int rb, int re, Scratch& s) {
+    const size_t row_floats = static_cast<size_t>(fx.n) * nc;
+    s.row.resize(row_floats + 2 * static_cast<size_t>(pad) * nc);
+    float* row = s.row.data() + static_cast<size_t>(pad) * nc;
+    const int sw = fx.n;
+    for (int j = rb; j < re; ++j) {
+        const float* w = fy.weight.data() + static_cast<size_t>(j) * fy.taps;
+        const int first = fy.first[static_cast<size_t>(j)];
+        s.rows.clear();
+        s.weights.clear();
+        for (int t = 0; t < fy.taps; ++t) {
+            if (w[t] == 0.0f) continue;
+            s.rows.push_back(src_row(wrap_index(first + t, sh, wrap)));
+            s.weights.push_back(w[t]);
+        }
+        vertical_taps(s.rows.data(), s.weights.data(), s.rows.size(), row, row_floats);
+        for (int p = 1; p <= pad; ++p) {
+            std::copy_n(row + static_cast<size_t>(wrap_index(-p, sw, wrap)) * nc, nc, row - p * nc);
+            std::copy_n(row + static_cast<size_t>(wrap_index(sw - 1 + p, sw, wrap)) * nc, nc,
+                        row + static_cast<size_t>(sw - 1 + p) * nc);
+        }
+        horizontal_taps(fx, row, dst + static_cast<size_t>(j - rb) * fx.m * nc, nc);
+    }
+}
+
+/// One 2D level from the previous one. Parallel over destination rows.
 void downsample_2d(const float* src, int sw, int sh, float* dst, int dw, int dh, int nc,
                    const MipOptions& o) {
     const AxisFilter fx = axis_filter(sw, dw, o.filter), fy = axis_filter(sh, dh, o.filter);
     const int pad = row_padding(fx);
     const size_t row_floats = static_cast<size_t>(sw) * nc;
+    const auto src_row = [&](int i) { return src + static_cast<size_t>(i) * row_floats; };
     parallel::ThreadLocal<Scratch> scratch;
     parallel::parallel_for_ranges(0, dh, 1, [&](int rb, int re) {
-        Scratch& s = scratch.local();
-        s.row.resize(row_floats + 2 * static_cast<size_t>(pad) * nc);
-        float* row = s.row.data() + static_cast<size_t>(pad) * nc;
-        for (int j = rb; j < re; ++j) {
-            const float* w = fy.weight.data() + static_cast<size_t>(j) * fy.taps;
-            const int first = fy.first[static_cast<size_t>(j)];
-            s.rows.clear();
-            s.weights.clear();
-            for (int t = 0; t < fy.taps; ++t) {
-                if (w[t] == 0.0f) continue;
-                s.rows.push_back(src + static_cast<size_t>(wrap_index(first + t, sh, o.wrap)) * row_floats);
-                s.weights.push_back(w[t]);
-            }
-            vertical_taps(s.rows.data(), s.weights.data(), s.rows.size(), row, row_floats);
-            for (int p = 1; p <= pad; ++p) {
-                std::copy_n(row + static_cast<size_t>(wrap_index(-p, sw, o.wrap)) * nc, nc, row - p * nc);
-                std::copy_n(row + static_cast<size_t>(wrap_index(sw - 1 + p, sw, o.wrap)) * nc, nc,
-                            row + static_cast<size_t>(sw - 1 + p) * nc);
-            }
-            horizontal_taps(fx, row, dst + static_cast<size_t>(j) * dw * nc, nc);
-        }
+        downsample_rows(fx, fy, pad, sh, nc, o.wrap, src_row, dst + static_cast<size_t>(rb) * dw * nc, rb, re,
+                        scratch.local());
     });
 }
 
@@ -404,6 +417,132 @@ void renormalise(float* p, size_t texels, int nc) {
 }
 
 }  // namespace
+
+struct MipRowReducer::Impl {
+    int sw = 0, sh = 0, dw = 0, dh = 0, nc = 0;
+    MipOptions o;
+    AxisFilter fx, fy;
+    int pad = 0;
+    int halo = 0;         // source rows kept from one push to the next
+    int top_rows = 0;     // source rows [0, top_rows) kept to the end, for the wrapping rows
+    int top_wrap = 0;     // destination rows [0, top_wrap) reach above source row 0
+    int bottom_wrap = 0;  // destination rows [bottom_wrap, dh) reach below the last source row
+    int next = 0;         // the first destination row neither made nor waiting
+    std::vector<float> top, window, out;
+    int win_lo = 0, win_hi = 0;  // the source rows in `window`
+    parallel::ThreadLocal<Scratch> scratch;
+
+    size_t row_floats() const { return static_cast<size_t>(sw) * static_cast<size_t>(nc); }
+    const float* row(int i, bool finishing) const {
+        if (i >= win_lo && i < win_hi) return window.data() + static_cast<size_t>(i - win_lo) * row_floats();
+        if (finishing && i < top_rows) return top.data() + static_cast<size_t>(i) * row_floats();
+        throw std::logic_error("MipRowReducer: source row " + std::to_string(i) + " is not kept");
+    }
+    /// Destination rows [j0, j1) to the sink.
+    bool make(int j0, int j1, bool finishing, const Sink& sink) {
+        if (j0 >= j1) return true;
+        out.resize(static_cast<size_t>(j1 - j0) * static_cast<size_t>(dw) * static_cast<size_t>(nc));
+        const auto src_row = [&](int i) { return row(i, finishing); };
+        parallel::parallel_for_ranges(j0, j1, 1, [&](int rb, int re) {
+            downsample_rows(fx, fy, pad, sh, nc, o.wrap, src_row,
+                            out.data() + static_cast<size_t>(rb - j0) * dw * nc, rb, re, scratch.local());
+        });
+        if (o.normal_map && nc >= 3) renormalise(out.data(), out.size() / static_cast<size_t>(nc), nc);
+        return sink(j0, j1, out.data());
+    }
+};
+
+namespace {
+
+/// The vertical taps of a level's filter (what the reducer's window and kept rows follow).
+int vertical_taps_of(int sh, MipFilter f) { return axis_filter(sh, std::max(1, sh / 2), f).taps; }
+
+}  // namespace
+
+bool MipRowReducer::can_stream(int sw, int sh, MipFilter filter) {
+    return sw >= 1 && sh >= 2 && sh >= 4 * (vertical_taps_of(sh, filter) + 1);
+}
+
+size_t MipRowReducer::bytes(int sw, int sh, int channels, int band, MipFilter filter) {
+    const size_t taps = static_cast<size_t>(vertical_taps_of(sh, filter)) + 1;
+    const size_t row = static_cast<size_t>(sw) * static_cast<size_t>(channels) * sizeof(float);
+    const size_t threads = static_cast<size_t>(parallel::max_concurrency());
+    // The window (a band and the rows kept before it), the first rows, the destination rows
+    // of a band (half a source row each), and each thread's padded row.
+    return (static_cast<size_t>(band) + taps) * row + taps * row +
+           (static_cast<size_t>(band) + taps) * row / 2 +
+           threads * (row + 2 * 16 * static_cast<size_t>(channels) * sizeof(float));
+}
+
+MipRowReducer::MipRowReducer(int sw, int sh, int channels, const MipOptions& options)
+    : m(std::make_unique<Impl>()) {
+    if (channels <= 0 || !can_stream(sw, sh, options.filter))
+        throw std::invalid_argument("MipRowReducer: a " + std::to_string(sw) + "x" + std::to_string(sh) +
+                                    " level is too small to reduce by rows");
+    if (options.alpha_channel >= 0 && !options.alpha_associated)
+        throw std::invalid_argument("MipRowReducer: straight alpha is not filtered by rows");
+    Impl& i = *m;
+    i.sw = sw;
+    i.sh = sh;
+    i.dw = std::max(1, sw / 2);
+    i.dh = std::max(1, sh / 2);
+    i.nc = channels;
+    i.o = options;
+    i.fx = axis_filter(sw, i.dw, options.filter);
+    i.fy = axis_filter(sh, i.dh, options.filter);
+    i.pad = row_padding(i.fx);
+    i.halo = i.fy.taps + 1;
+    i.top_rows = std::min(sh, i.fy.taps + 1);
+    // first[] grows with the row: the rows reaching past either edge are a prefix and a suffix.
+    while (i.top_wrap < i.dh && i.fy.first[static_cast<size_t>(i.top_wrap)] < 0) ++i.top_wrap;
+    i.bottom_wrap = i.dh;
+    while (i.bottom_wrap > i.top_wrap && i.fy.first[static_cast<size_t>(i.bottom_wrap - 1)] + i.fy.taps > sh)
+        --i.bottom_wrap;
+    i.next = i.top_wrap;
+}
+
+MipRowReducer::~MipRowReducer() = default;
+
+int MipRowReducer::width() const { return m->dw; }
+int MipRowReducer::height() const { return m->dh; }
+
+bool MipRowReducer::push(int y0, int y1, const float* rows, const Sink& sink) {
+    Impl& i = *m;
+    if (y0 != i.win_hi || y1 <= y0 || y1 > i.sh)
+        throw std::invalid_argument("MipRowReducer: rows pushed out of order");
+    const size_t rf = i.row_floats();
+    if (y0 < i.top_rows) {
+        const int n = std::min(y1, i.top_rows) - y0;
+        i.top.resize(static_cast<size_t>(i.top_rows) * rf);
+        std::copy_n(rows, static_cast<size_t>(n) * rf, i.top.data() + static_cast<size_t>(y0) * rf);
+    }
+    // Keep the last `halo` rows of the window, then append the band.
+    const int keep_lo = std::max(i.win_lo, i.win_hi - i.halo);
+    if (keep_lo > i.win_lo) {
+        i.window.erase(
+            i.window.begin(),
+            i.window.begin() + static_cast<ptrdiff_t>(static_cast<size_t>(keep_lo - i.win_lo) * rf));
+        i.win_lo = keep_lo;
+    }
+    i.window.insert(i.window.end(), rows, rows + static_cast<size_t>(y1 - y0) * rf);
+    i.win_hi = y1;
+    int j1 = i.next;
+    while (j1 < i.bottom_wrap && i.fy.first[static_cast<size_t>(j1)] + i.fy.taps <= y1) ++j1;
+    const bool ok = i.make(i.next, j1, false, sink);
+    i.next = j1;
+    return ok;
+}
+
+bool MipRowReducer::finish(const Sink& sink) {
+    Impl& i = *m;
+    if (i.win_hi != i.sh) throw std::invalid_argument("MipRowReducer: finished before the last row");
+    const bool ok = i.make(0, i.top_wrap, true, sink) && i.make(i.next, i.dh, true, sink);
+    i.next = i.dh;
+    i.window = {};
+    i.top = {};
+    i.out = {};
+    return ok;
+}
 
 void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options) {
     const int nc = pyramid.channels();

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -111,5 +112,47 @@ void fill_mip_levels(MipPyramid& pyramid, const MipOptions& options);
 /// associated alpha: multiplied by alpha (`associate`), or divided by it (0 where alpha is 0).
 /// Nothing happens for alpha_channel < 0.
 void set_alpha_association(MipPyramid& pyramid, int alpha_channel, bool associate);
+
+/// Level k+1 of a 2D pyramid made from level k while level k arrives band by band from the
+/// top, for pyramids too large to hold (texgraph assemble --mips): only the source rows that
+/// the vertical filter still needs are kept (the last few rows before each band, and the
+/// first rows for the filters that wrap around the top or bottom). Every texel is computed by
+/// the code fill_mip_levels() runs, from the same rows with the same weights, so the level is
+/// bit for bit the one fill_mip_levels() makes from the whole of level k, for every filter
+/// and wrap mode. Colour is filtered as given: options.alpha_channel must be -1 or
+/// options.alpha_associated true. Normal maps are renormalised as fill_mip_levels() does.
+class MipRowReducer {
+public:
+    /// The destination rows [j0, j1) of dw * channels floats each, row j0 first. False stops.
+    using Sink = std::function<bool(int j0, int j1, const float* rows)>;
+
+    /// For a sw x sh level of `channels` channels (can_stream() must hold, else
+    /// std::invalid_argument).
+    MipRowReducer(int sw, int sh, int channels, const MipOptions& options);
+    ~MipRowReducer();
+    MipRowReducer(const MipRowReducer&) = delete;
+    MipRowReducer& operator=(const MipRowReducer&) = delete;
+
+    /// Whether a sw x sh level is tall enough to be reduced by rows (at least four times the
+    /// filter's vertical taps, and more than one row).
+    static bool can_stream(int sw, int sh, MipFilter filter);
+    /// The bytes a reducer holds for source bands of at most `band` rows.
+    static size_t bytes(int sw, int sh, int channels, int band, MipFilter filter);
+
+    int width() const;   // of the destination level
+    int height() const;  // of the destination level
+
+    /// Source rows [y0, y1) (y0 is the end of the previous push, 0 at first), y1 - y0 rows of
+    /// sw * channels floats. The destination rows they complete go to `sink`, in increasing
+    /// order; the rows whose filter wraps around the top or bottom edge wait for finish().
+    /// False when the sink returned false.
+    bool push(int y0, int y1, const float* rows, const Sink& sink);
+    /// After the last source row: the rows that waited. False when the sink returned false.
+    bool finish(const Sink& sink);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m;
+};
 
 }  // namespace texgraph
