@@ -37,7 +37,8 @@ Run add_mip_command(CLI::App& app) {
                     ".png/.jpg/.tga/.hdr (one file per level: name.mip0.png, name.mip1.png, ...)")
         ->required();
     cmd->add_option("--filter", args->filter, "box, triangle, kaiser or lanczos3 (default box)");
-    cmd->add_option("--wrap", args->wrap, "Border rule: repeat, clamp or mirror (default repeat)");
+    cmd->add_option("--wrap", args->wrap,
+                    "Border rule: repeat, clamp or mirror (default repeat; clamp for --cube faces)");
     cmd->add_option("--colorspace", args->colorspace,
                     "How to read the input: auto (from the file), srgb or linear (default auto)");
     cmd->add_option("--bit-depth", args->bit_depth, "8, 16, half or float (default: the input's)");
@@ -48,6 +49,9 @@ Run add_mip_command(CLI::App& app) {
                     "uncompressed)");
     cmd->add_flag("--normal-map", args->normal_map, "The image is a normal map: renormalise each level");
     cmd->add_flag("--level-files", args->level_files, "One file per level, also for .exr and .tif");
+    cmd->add_flag("--cube", args->cube,
+                  "INPUT names six square faces with {face} (px nx py ny pz nz, as preview --env-cube): "
+                  "write them as one DDS cube map, each face with its chain");
     cmd->add_option("--tile-size", args->tile_size, "Tile side of mipmapped files (default 64)")
         ->check(CLI::Range(8, 4096));
     cmd->add_option("--compression", args->compression,

@@ -18,12 +18,13 @@ struct MipSettings {
     std::string input;
     std::string output;
     std::string filter = "box";
-    std::string wrap = "repeat";
+    std::string wrap;                 // "": repeat (clamp for a cube map's faces)
     std::string colorspace = "auto";  // auto (the file's), srgb or linear
     std::string bit_depth;            // "": the input's
     std::string dds_format;           // "": from the data
     bool normal_map = false;
     bool level_files = false;
+    bool cube = false;  // `input` names six faces with {face}: a DDS cube map
     int tile_size = 64;
     std::string compression = "zip";
     std::string max_memory;  // "": the default
@@ -31,7 +32,7 @@ struct MipSettings {
 };
 
 /// Makes the pyramid's files. The summary has one line, "wrote PATH (WxH, N levels, FILTER,
-/// WRAP)".
+/// WRAP)". With `cube`, the six faces' pyramids in one DDS cube map (dds.hpp, encode_dds_cube).
 JobResult mip_job(const MipSettings& settings, JobLog& log);
 
 }  // namespace texgraph

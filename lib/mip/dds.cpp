@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "image/color_space.hpp"
 #include "mip/bc7.hpp"
@@ -123,6 +124,9 @@ constexpr uint32_t kCaps = 0x1, kHeight = 0x2, kWidth = 0x4, kPitch = 0x8, kPixe
                    kMipMapCount = 0x20000, kLinearSize = 0x80000, kDepth = 0x800000;
 constexpr uint32_t kCapsComplex = 0x8, kCapsTexture = 0x1000, kCapsMipmap = 0x400000;
 constexpr uint32_t kCaps2Volume = 0x200000;
+// DDSCAPS2_CUBEMAP with the six DDSCAPS2_CUBEMAP_POSITIVEX ... NEGATIVEZ face bits.
+constexpr uint32_t kCaps2CubeAllFaces = 0x200 | 0x400 | 0x800 | 0x1000 | 0x2000 | 0x4000 | 0x8000;
+constexpr uint32_t kMiscTextureCube = 0x4;  // D3D11_RESOURCE_MISC_TEXTURECUBE
 constexpr uint32_t kPixelAlpha = 0x1, kPixelFourCC = 0x4, kPixelRgb = 0x40, kPixelLuminance = 0x20000;
 constexpr uint32_t kDimension2D = 3, kDimension3D = 4;
 
@@ -268,7 +272,13 @@ void encode_dds_slice(const float* src, int width, int height, int nc, DdsFormat
     });
 }
 
-std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
+namespace {
+
+// A texture (one pyramid) or a cube map (six, +X -X +Y -Y +Z -Z): each surface's levels, level
+// 0 first, one surface after the other, as Direct3D lays out a cube map's faces.
+std::vector<uint8_t> encode_surfaces(const std::vector<const MipPyramid*>& surfaces, DdsFormat format) {
+    const MipPyramid& pyramid = *surfaces[0];
+    const bool cube = surfaces.size() == 6;
     const MipLevel& base = pyramid.level(0);
     const bool volume = pyramid.is_3d();
     const bool mips = pyramid.levels() > 1;
@@ -281,6 +291,7 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
     };
     size_t payload = 0;
     for (int k = 0; k < pyramid.levels(); ++k) payload += slice_bytes(k) * pyramid.level(k).depth;
+    payload *= surfaces.size();
     const bool dx10 = dds_srgb(format) || format == DdsFormat::Bc7;
     std::vector<uint8_t> bytes(4 + 124 + (dx10 ? 20 : 0) + payload);
     Writer b{bytes.data()};
@@ -342,28 +353,49 @@ std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
             for (int k = 0; k < 5; ++k) b.u32(0);
             break;
     }
-    b.u32(kCapsTexture | (mips || volume ? kCapsComplex : 0) | (mips ? kCapsMipmap : 0));
-    b.u32(volume ? kCaps2Volume : 0);
+    b.u32(kCapsTexture | (mips || volume || cube ? kCapsComplex : 0) | (mips ? kCapsMipmap : 0));
+    b.u32(volume ? kCaps2Volume : cube ? kCaps2CubeAllFaces : 0);
     for (int k = 0; k < 3; ++k) b.u32(0);
     if (dx10) {
         // DX10 extension: format, dimension, misc flags, array size, alpha mode (straight).
         b.u32(dds_dxgi_format(format));
         b.u32(volume ? kDimension3D : kDimension2D);
-        b.u32(0);
-        b.u32(1);
+        b.u32(cube ? kMiscTextureCube : 0);
+        b.u32(1);  // one texture (one cube)
         b.u32(1);
     }
 
     const int nc = pyramid.channels();
-    for (int k = 0; k < pyramid.levels(); ++k) {
-        const MipLevel& l = pyramid.level(k);
-        const size_t slice_texels = static_cast<size_t>(l.width) * l.height;
-        for (int z = 0; z < l.depth; ++z) {
-            encode_dds_slice(pyramid.data(k) + slice_texels * nc * z, l.width, l.height, nc, format, b.p);
-            b.p += slice_bytes(k);
+    for (const MipPyramid* surface : surfaces)
+        for (int k = 0; k < pyramid.levels(); ++k) {
+            const MipLevel& l = pyramid.level(k);
+            const size_t slice_texels = static_cast<size_t>(l.width) * l.height;
+            for (int z = 0; z < l.depth; ++z) {
+                encode_dds_slice(surface->data(k) + slice_texels * nc * z, l.width, l.height, nc, format,
+                                 b.p);
+                b.p += slice_bytes(k);
+            }
         }
-    }
     return bytes;
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format) {
+    return encode_surfaces({&pyramid}, format);
+}
+
+std::vector<uint8_t> encode_dds_cube(const std::vector<MipPyramid>& faces, DdsFormat format) {
+    if (faces.size() != 6) throw std::invalid_argument("encode_dds_cube: a cube map has six faces");
+    std::vector<const MipPyramid*> surfaces;
+    for (const MipPyramid& f : faces) {
+        const MipLevel& b = f.level(0);
+        if (f.is_3d() || b.width != b.height || b.width != faces[0].level(0).width ||
+            f.channels() != faces[0].channels() || f.levels() != faces[0].levels())
+            throw std::invalid_argument("encode_dds_cube: the faces must be square 2D pyramids of one shape");
+        surfaces.push_back(&f);
+    }
+    return encode_surfaces(surfaces, format);
 }
 
 }  // namespace texgraph

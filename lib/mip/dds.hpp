@@ -1,6 +1,7 @@
 #pragma once
 // DDS files (DirectDraw Surface), the texture container game engines import: a mip
-// pyramid, 2D or 3D (a volume texture), uncompressed or block-compressed (BC1-BC5, BC7).
+// pyramid, 2D, 3D (a volume texture) or a cube map (six faces), uncompressed or block-compressed (BC1-BC5,
+// BC7).
 //
 // The file has the 124-byte DDS header (with the legacy pixel format where one exists:
 // 32-bit RGBA masks, D3DFMT_A16B16G16R16F, D3DFMT_L16, the FourCCs DXT1, DXT5, ATI1 and
@@ -66,5 +67,11 @@ void encode_dds_slice(const float* texels, int width, int height, int channels, 
 
 /// The whole file's bytes for `pyramid` (all its levels) in `format`.
 std::vector<uint8_t> encode_dds(const MipPyramid& pyramid, DdsFormat format);
+/// A cube map's file: six square pyramids of one shape, the faces +X, -X, +Y, -Y, +Z, -Z (as
+/// Direct3D orders them; `texgraph preview --env-cube`'s px nx py ny pz nz), each face's levels
+/// after the previous face's, every level compressed on its own; DDSCAPS2_CUBEMAP with all six
+/// faces, and in the DX10 header (sRGB, BC7) the TEXTURECUBE flag. Throws std::invalid_argument
+/// for faces that are not six such pyramids.
+std::vector<uint8_t> encode_dds_cube(const std::vector<MipPyramid>& faces, DdsFormat format);
 
 }  // namespace texgraph

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "bake/bake.hpp"
+#include "cli_util.hpp"
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "test_util.hpp"
@@ -104,6 +106,85 @@ TEST(MipCli, BadArgumentsAreRefusedAndWriteNothing) {
         EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
     }
     EXPECT_EQ(file_count(dir), 2u) << "only the inputs are there";
+}
+
+// --cube: six faces as one DDS cube map, read back by OpenImageIO's DDS reader (which shows a
+// cube map's faces stacked, +X at the top): each face's level k is the level k texgraph mip
+// writes for that face alone, uncompressed and BC1; bad faces are refused, nothing written.
+TEST(MipCli, CubeMapsHoldEachFacesChain) {
+    const std::string dir = test::temp_dir();
+    const char* faces[] = {"px", "nx", "py", "ny", "pz", "nz"};
+    std::string error;
+    for (int f = 0; f < 6; ++f) {
+        Image img(24, 24, 3);
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x)
+                for (int c = 0; c < 3; ++c)
+                    img.pixel(x, y)[c] =
+                        static_cast<float>(((x * (f + 2) + y * 3 + c * 5 + f * 7) % 17) / 16.0);
+        ASSERT_TRUE(write_image(img, dir + "/face_" + faces[f] + ".png", {}, error)) << error;
+    }
+    for (const char* fmt : {"rgba8", "bc1"}) {
+        SCOPED_TRACE(fmt);
+        const std::string cube = dir + "/env_" + fmt + ".dds";
+        const CommandResult r =
+            texgraph("mip --cube " + dir + "/face_{face}.png -o " + cube + " --dds-format " + fmt);
+        ASSERT_EQ(r.status, 0) << r.output;
+        EXPECT_NE(r.output.find("a cube map of six 24x24 faces, 5 levels, box, clamp"), std::string::npos)
+            << r.output;
+        for (int f = 0; f < 6; ++f) {
+            const std::string alone = dir + "/alone_" + faces[f] + ".dds";
+            ASSERT_EQ(texgraph("mip " + dir + "/face_" + faces[f] + ".png -o " + alone + " --wrap clamp -q " +
+                               "--dds-format " + fmt)
+                          .status,
+                      0);
+            // Level 0 through OpenImageIO's DDS reader (an independent decoder; it shows the six
+            // faces stacked). Its 2.4 reader does not give a cube map's coarser levels consistently
+            // (it lists level 0 twice), so those are checked in the bytes below.
+            const auto all = read_image_level(cube, 0, error);
+            const auto one = read_image_level(alone, 0, error);
+            ASSERT_TRUE(all && one) << error;
+            ASSERT_EQ(all->width(), 24);
+            ASSERT_EQ(all->height(), 6 * 24);
+            for (int y = 0; y < 24; ++y)
+                for (int x = 0; x < 24; ++x)
+                    for (int c = 0; c < 4; ++c)
+                        ASSERT_EQ(all->pixel(x, f * 24 + y)[c], one->pixel(x, y)[c])
+                            << "face " << faces[f] << ", texel " << x << "," << y;
+            // The file: the face's whole chain (the single texture's payload after its 128-byte
+            // header) at its place, face after face, as Direct3D lays out a cube map.
+            const std::string cube_bytes = test::read_file(cube), alone_bytes = test::read_file(alone);
+            const size_t chain = alone_bytes.size() - 128;
+            ASSERT_EQ(cube_bytes.size(), 128 + 6 * chain);
+            EXPECT_EQ(cube_bytes.compare(128 + f * chain, chain, alone_bytes, 128, chain), 0) << faces[f];
+            uint32_t caps2 = 0, mips = 0;
+            std::memcpy(&caps2, cube_bytes.data() + 4 + 108, 4);  // dwCaps2
+            std::memcpy(&mips, cube_bytes.data() + 4 + 24, 4);    // dwMipMapCount
+            EXPECT_EQ(caps2, 0xFE00u) << "DDSCAPS2_CUBEMAP and all six faces";
+            EXPECT_EQ(mips, 5u);
+            fs::remove(alone);
+        }
+    }
+    Image wide(24, 12, 3);
+    ASSERT_TRUE(write_image(wide, dir + "/wide_px.png", {}, error)) << error;
+    struct Case {
+        std::string args, message;
+    };
+    const Case cases[] = {
+        {"mip --cube " + dir + "/face_px.png -o " + dir + "/c.dds", "--cube: the input must contain {face}"},
+        {"mip --cube " + dir + "/face_{face}.png -o " + dir + "/c.ktx2", "is not a .dds file"},
+        {"mip --cube " + dir + "/wide_{face}.png -o " + dir + "/c.dds",
+         dir + "/wide_px.png: a cube map's faces are square, this one is 24x12"},
+        {"mip --cube " + dir + "/missing_{face}.png -o " + dir + "/c.dds",
+         dir + "/missing_px.png: no such file"},
+    };
+    for (const Case& c : cases) {
+        const CommandResult r = texgraph(c.args);
+        EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir + "/c.dds"));
+    EXPECT_FALSE(fs::exists(dir + "/c.ktx2"));
 }
 
 TEST(MipCli, BakeWritesPyramidsInEveryContainer) {
