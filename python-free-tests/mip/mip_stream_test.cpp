@@ -17,6 +17,7 @@
 #include "image/image_io.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
+#include "mip/mip_test_util.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -24,17 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr MipFilter kFilters[] = {MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser,
-                                  MipFilter::Lanczos3};
-constexpr WrapMode kWraps[] = {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror};
-
-Image random_image(int w, int h, int nc, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    Image img(w, h, nc);
-    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = u(rng);
-    return img;
-}
+using mip_test::kFilters;
+using mip_test::kWraps;
+using mip_test::random_image;
 
 /// Level 1 of `img` reduced by MipRowReducer from bands of `band` rows.
 std::vector<float> reduce_by_rows(const Image& img, int band, const MipOptions& o) {

@@ -18,6 +18,7 @@
 #include "mip/dds.hpp"
 #include "mip/mip_io.hpp"
 #include "mip/mip_pyramid.hpp"
+#include "mip/mip_test_util.hpp"
 #include "test_util.hpp"
 
 namespace texgraph {
@@ -25,17 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr MipFilter kFilters[] = {MipFilter::Box, MipFilter::Triangle, MipFilter::Kaiser,
-                                  MipFilter::Lanczos3};
-constexpr WrapMode kWraps[] = {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror};
-
-Image random_image(int w, int h, int nc, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    Image img(w, h, nc);
-    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = u(rng);
-    return img;
-}
+using mip_test::kFilters;
+using mip_test::kWraps;
+using mip_test::random_image;
 
 double level_mean(const MipPyramid& p, int k, int c) {
     const MipLevel& l = p.level(k);
