@@ -242,11 +242,21 @@ bool read_back(const std::string& file, size_t levels, std::string& error) {
     return true;
 }
 
-/// The end of a write into `file` by a writer already closed and destroyed (`ok` its outcome,
-/// `reason` its error): the reason of a failure as well as it can be told, a file written by
-/// path read back. False with error.
-bool finish_write(std::string reason, const std::string& path, OutputFile& file, bool by_path, size_t levels,
-                  bool ok, std::string& error) {
+/// The end of a write into `file` by `out` (`ok` its outcome so far): the writer closed and
+/// destroyed (before the proxy it may write through, and before the file is read back); a
+/// failure of the rows' source (`source_error`) told as the source's own message; else the
+/// reason of a failure as well as it can be told, a file written by path read back. False
+/// with error.
+bool finish_write(std::unique_ptr<OIIO::ImageOutput>& out, const std::string& source_error,
+                  const std::string& path, OutputFile& file, bool by_path, size_t levels, bool ok,
+                  std::string& error) {
+    ok = out->close() && ok;
+    std::string reason = out->geterror();
+    out.reset();
+    if (!source_error.empty()) {
+        error = source_error;  // the source's own message: the file is not the one to blame
+        return false;
+    }
     // A failed system call says why best ("no space left on device"), whatever the writer made of it.
     if (!file.ok()) reason = file.error();
     if (ok && file.ok() && by_path && !read_back(file.path(), levels, reason)) ok = false;
@@ -310,11 +320,7 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, O
         else if (ok)
             ok = out->write_image(e.type, e.pixels);
     }
-    ok = out->close() && ok;
-    std::string reason = out->geterror();
-    // Destroyed before the proxy it may write through, and before the file is read back.
-    out.reset();
-    return finish_write(std::move(reason), path, file, by_path, levels.size(), ok, error);
+    return finish_write(out, "", path, file, by_path, levels.size(), ok, error);
 }
 
 /// WriteTransaction::write_rows: one level, band by band, each band encoded as write_file
@@ -351,15 +357,7 @@ bool write_rows_file(const std::string& path, OutputFile& file, int width, int h
         ok = tiled ? out->write_tiles(0, width, y0, y1, 0, 1, e.type, e.pixels)
                    : out->write_scanlines(y0, y1, 0, e.type, e.pixels);
     }
-    ok = out->close() && ok;
-    std::string reason = out->geterror();
-    // Destroyed before the proxy it may write through, and before the file is read back.
-    out.reset();
-    if (!source_error.empty()) {
-        error = source_error;  // the source's own message: the file is not the one to blame
-        return false;
-    }
-    return finish_write(std::move(reason), path, file, by_path, 1, ok, error);
+    return finish_write(out, source_error, path, file, by_path, 1, ok, error);
 }
 
 /// WriteTransaction::write_mipmapped_rows: write_file's levels, each band by band as
@@ -416,15 +414,7 @@ bool write_mipmapped_rows_file(const std::string& path, OutputFile& file, int wi
         w = std::max(1, w / 2);
         h = std::max(1, h / 2);
     }
-    ok = out->close() && ok;
-    std::string reason = out->geterror();
-    // Destroyed before the proxy it may write through, and before the file is read back.
-    out.reset();
-    if (!source_error.empty()) {
-        error = source_error;  // the source's own message: the file is not the one to blame
-        return false;
-    }
-    return finish_write(std::move(reason), path, file, by_path, levels, ok, error);
+    return finish_write(out, source_error, path, file, by_path, levels, ok, error);
 }
 
 }  // namespace
