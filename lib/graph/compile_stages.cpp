@@ -4,6 +4,8 @@
 // (point-wise arithmetic) evaluate their inputs at their own points; a region's need passes
 // through them unchanged, and through any other node it becomes the whole grid.
 
+#include <algorithm>
+
 #include "graph/compiler.hpp"
 #include "graph/stage.hpp"
 
@@ -19,6 +21,7 @@ void Compiler::cut_stages() {
         plan->stages.push_back({static_cast<int>(i), raster});
     }
     if (plan->stages.empty()) return;  // point-wise: baked exactly as before
+    plan->unbound_size = std::max(1, m_options.unbound_stage_size);
     plan->same_points.resize(nodes.size());
     for (size_t i = 0; i < nodes.size(); ++i) plan->same_points[i] = nodes[i].type->coordinate_free;
     m_program->m_stage_plan = std::move(plan);

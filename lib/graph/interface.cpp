@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "graph/eval.hpp"
+#include "graph/stage.hpp"
 
 namespace texgraph {
 
@@ -14,7 +15,11 @@ namespace {
 // Whether some output differs, at some of kZSamplePoints points (x, y), between z = 0 and
 // another z. The points follow the R2 sequence (Roberts 2018), spread evenly over the square
 // without lining up with any lattice; the z are off every lattice plane a frequency up to
-// a few hundred puts at the sampled x, y.
+// a few hundred puts at the sampled x, y. A graph with raster stages is probed on stages
+// baked small (kProbeStageSize^2: their 2D buffers do not vary along z, whatever their size),
+// and its stages' inputs are probed too: in a 3D bake those are volumes.
+constexpr int kProbeStageSize = 32;
+
 bool sample_varies_along_z(const Program& program) {
     constexpr std::array<float, 4> kZ = {0.0f, 0.3125f, 0.5703125f, 0.8359375f};
     constexpr size_t kN = kZSamplePoints * kZ.size();
@@ -31,9 +36,19 @@ bool sample_varies_along_z(const Program& program) {
         }
     }
     EvalContext ctx(program);
+    std::vector<InputRef> probed;
+    StageSet stages;
+    if (const StagePlan* plan = program.stage_plan()) {
+        stages = plan->stages_at(program, kProbeStageSize);
+        ctx.set_stages(&stages);
+        for (const StagePlan::Stage& s : plan->stages)
+            for (const InputRef& in : s.impl->raster_inputs()) probed.push_back(in);
+    }
+    for (const ProgramOutput& o : program.outputs()) probed.push_back(o.source);
     const Block block = ctx.block(x.data(), y.data(), z.data(), kN);
-    for (const ProgramOutput& o : program.outputs()) {
-        const Value v = ctx.input(o.source, block);
+    for (const InputRef& in : probed) {
+        if (in.is_constant()) continue;
+        const Value v = ctx.input(in, block);
         for (int c = 0; c < v.channels(); ++c) {
             const float* p = v.plane(c);
             for (size_t k = 1; k < kZ.size(); ++k)

@@ -50,7 +50,8 @@ struct GraphInterface {
     /// Whether some output changes along z over the unit box, i.e. whether a 3D bake shows
     /// more than the 2D texture repeated in every slice. Sampled: every output at
     /// kZSamplePoints points (x, y) of the unit square, each at several z in [0, 1); false
-    /// when every sample equals the z = 0 sample at its (x, y).
+    /// when every sample equals the z = 0 sample at its (x, y). Raster stages' inputs are
+    /// sampled too (a 3D bake runs the stage over a volume).
     bool varies_along_z = false;
 };
 

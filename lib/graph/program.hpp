@@ -61,6 +61,10 @@ struct CompileOptions {
     double max_evaluations_per_point = 4096;
     /// Memory the compiled program may hold (noise tables, constants).
     size_t max_memory = size_t{512} << 20;
+    /// The side of the grid a graph with raster nodes bakes its stages at when it is evaluated
+    /// outside a bake (an EvalContext with no stages bound: previews, probes, tests); see
+    /// kDefaultStageSize in graph/stage.hpp. The fuzz targets make it small.
+    int unbound_stage_size = 1024;
 };
 
 struct ProgramNode {

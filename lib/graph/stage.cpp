@@ -161,20 +161,22 @@ void RasterNode::eval(EvalContext& ctx, const Block& b, const Value& out) const 
 }
 
 const StageSet& StagePlan::default_stages(const Program& program) const {
-    std::call_once(m_once, [&] {
-        const StageGrid grid = image_grid(program, kDefaultStageSize, kDefaultStageSize);
-        std::vector<InputRef> sources;
-        for (const Stage& s : stages) {
-            InputRef r;
-            r.node = s.node;
-            r.type = program.nodes()[static_cast<size_t>(s.node)].output;
-            sources.push_back(r);
-        }
-        const auto needs = plan_stages(program, grid, TexelBox::whole(grid), sources);
-        // Serially: this may run inside another parallel loop's body.
-        m_default = std::make_unique<StageSet>(prepare_stages(program, needs, 1));
-    });
+    std::call_once(m_once, [&] { m_default = std::make_unique<StageSet>(stages_at(program, unbound_size)); });
     return *m_default;
+}
+
+StageSet StagePlan::stages_at(const Program& program, int size) const {
+    const StageGrid grid = image_grid(program, size, size);
+    std::vector<InputRef> sources;
+    for (const Stage& s : stages) {
+        InputRef r;
+        r.node = s.node;
+        r.type = program.nodes()[static_cast<size_t>(s.node)].output;
+        sources.push_back(r);
+    }
+    const auto needs = plan_stages(program, grid, TexelBox::whole(grid), sources);
+    // Serially: this may run inside another parallel loop's body.
+    return prepare_stages(program, needs, 1);
 }
 
 StageGrid image_grid(const Program& program, int width, int height, float spacing) {

@@ -21,7 +21,7 @@
 // - prepare_stages() computes the stages a bake needs into a StageSet, which the bake binds to
 //   each EvalContext. An EvalContext with none bound (tests, previews, find_non_finite's
 //   probes outside bakes) samples the program's default stages: the unit square at
-//   kDefaultStageSize^2, computed once on first use.
+//   kDefaultStageSize^2 (CompileOptions::unbound_stage_size), computed once on first use.
 // - Memory: each stage's result stays alive for the whole bake; its inputs and scratch live
 //   while it runs. stage_memory() bounds what a bake's stages hold at once.
 
@@ -186,10 +186,15 @@ public:
     /// their inputs anywhere (transforms, warps, fractal octaves, finite differences), and a
     /// stage behind one is computed over the whole grid.
     std::vector<bool> same_points;
+    /// The side of the default stages' grid (CompileOptions::unbound_stage_size).
+    int unbound_size = kDefaultStageSize;
 
-    /// The stages an unbound context samples (the unit square at kDefaultStageSize^2,
-    /// computed on first use, serially).
+    /// The stages an unbound context samples (the unit square at unbound_size^2, computed
+    /// on first use, serially).
     const StageSet& default_stages(const Program& program) const;
+    /// Every stage over the unit square at size^2, computed serially (what default_stages
+    /// holds at unbound_size; probes take a small one).
+    StageSet stages_at(const Program& program, int size) const;
 
 private:
     mutable std::once_flag m_once;

@@ -289,6 +289,16 @@ TEST(CliInfo, VolumeSampleVariesAlongZAndA2DGraphDoesNot) {
             "m": {"type": "mix", "a": "n", "b": "c", "factor": 0.5}},
   "outputs": {"height": "m"}})");
     EXPECT_EQ(info_json(dir / "deep.json")["varies_along_z"], true);
+    // Behind a raster node: a 3D bake blurs a volume, so 3D cells change along z there too,
+    // though the probe's own (2D) stage buffers cannot; 2D cells under the blur do not.
+    for (const auto& [dims, varies] : {std::pair{"2d", false}, std::pair{"3d", true}}) {
+        test::write_file(dir / "blurred.json", std::string(R"({"texgraph": 1,
+  "nodes": {"c": {"type": "cellular", "frequency": 5, "dimensions": ")") +
+                                                   dims + R"("},
+            "b": {"type": "blur", "input": "c", "radius": 0.01}},
+  "outputs": {"height": "b"}})");
+        EXPECT_EQ(info_json(dir / "blurred.json")["varies_along_z"], varies) << dims;
+    }
 }
 
 TEST(CliInfo, BadGraphPrintsLocatedErrorsAsValidateAndExitsTwo) {

@@ -1,6 +1,7 @@
 // Fuzz target: the graph file path from text to pixels. Parses, validates and compiles the
 // input against the built-in nodes; a graph that compiles is baked at 8x8 and evaluated on
-// one block of 3D points, so the kernels see every field value validation lets through.
+// one block of 3D points (raster stages at 16x16), so the kernels see every field value
+// validation lets through.
 // Any crash, sanitizer report, leak or uncaught exception is a bug.
 
 #include <cstddef>
@@ -19,6 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Diagnostics diags(path);
     CompileOptions options;
     options.max_memory = size_t{64} << 20;  // the bound is what is tested, not its size
+    // Raster nodes evaluated outside a bake (the 3D points below) bake their stages at this
+    // size, not at 1024^2: a dilation of radius 0.5 there is seconds under the sanitizers.
+    options.unbound_stage_size = 16;
     auto program = compile_text(text, path, builtin_nodes(), diags, options);
     (void)diags.format();
     if (!program) return 0;
