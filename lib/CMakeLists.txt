@@ -20,6 +20,7 @@ add_library(texgraph_graph STATIC
   graph/fold.cpp
   graph/compile_stages.cpp
   graph/stage.cpp
+  parallel/uninit.cpp
   graph/graph_input.cpp
   graph/material.cpp
   graph/parameters.cpp

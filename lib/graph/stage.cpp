@@ -79,7 +79,9 @@ TexelBox grow(const TexelBox& b, const std::array<int, 3>& by) {
 }
 
 StageBuffer::StageBuffer(const StageGrid& grid, const TexelBox& box, int channels)
-    : m_grid(grid), m_box(box), m_channels(channels), m_data(box.count() * static_cast<size_t>(channels)) {}
+    : m_grid(grid), m_box(box), m_channels(channels), m_data(box.count() * static_cast<size_t>(channels)) {
+    parallel_fill(m_data.data(), m_data.size(), 0.0f);
+}
 
 int StageBuffer::offset(int a, int i) const {
     const int lo = m_box.lo[a], len = m_box.hi[a] - lo;

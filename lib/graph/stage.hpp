@@ -34,10 +34,12 @@
 #include <vector>
 
 #include "graph/program.hpp"
+#include "parallel/uninit.hpp"
 
 namespace texgraph {
 
-/// The side of the default stages' grid (unbound contexts).
+/// The side of the default stages' grid (unbound contexts), unless
+/// CompileOptions::unbound_stage_size says otherwise.
 inline constexpr int kDefaultStageSize = 1024;
 
 /// The grid of texels a stage runs at.
@@ -112,7 +114,7 @@ private:
     StageGrid m_grid;
     TexelBox m_box;
     int m_channels = 0;
-    std::vector<float> m_data;
+    UninitVector<float> m_data;  // zeroed by the constructor, on the arena's threads
 };
 
 /// A raster node's implementation. Its eval() samples its stage's buffer; the compiler sets

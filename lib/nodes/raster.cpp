@@ -25,6 +25,7 @@
 #include "nodes/nodes.hpp"
 #include "nodes/raster_common.hpp"
 #include "parallel/parallel.hpp"
+#include "parallel/uninit.hpp"
 
 namespace texgraph {
 
@@ -712,11 +713,13 @@ void edt_line(const double* f, int n, double w, bool wrap, double* d, std::vecto
 
 /// Squared distances (domain units) from every texel of the whole grid to the nearest texel
 /// where `set` is true.
-std::vector<double> squared_distances(const StageGrid& g, const std::vector<uint8_t>& set, bool want) {
+UninitVector<double> squared_distances(const StageGrid& g, const UninitVector<uint8_t>& set, bool want) {
     const int W = g.size[0], H = g.size[1], D = g.dims == 3 ? g.size[2] : 1;
     const double inf = std::numeric_limits<double>::infinity();
-    std::vector<double> f(set.size());
-    for (size_t i = 0; i < set.size(); ++i) f[i] = (set[i] != 0) == want ? 0.0 : inf;
+    UninitVector<double> f(set.size());
+    parallel::parallel_for_ranges(size_t{0}, set.size(), size_t{1} << 16, [&](size_t b, size_t e) {
+        for (size_t i = b; i != e; ++i) f[i] = (set[i] != 0) == want ? 0.0 : inf;
+    });
     const int n[3] = {W, H, D};
     const size_t stride[3] = {1, static_cast<size_t>(W), static_cast<size_t>(W) * H};
     for (int a = 0; a < g.dims; ++a) {
@@ -748,20 +751,24 @@ public:
     void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const override {
         const StageBuffer& in = *inputs[0];
         const StageGrid& g = out.grid();
-        std::vector<uint8_t> set(in.count());
-        for (size_t i = 0; i < set.size(); ++i) set[i] = in.plane(0)[i] > m_threshold ? 1 : 0;
-        const std::vector<double> outside = squared_distances(g, set, true);
-        std::vector<double> inside;
+        UninitVector<uint8_t> set(in.count());
+        parallel::parallel_for_ranges(size_t{0}, set.size(), size_t{1} << 16, [&](size_t b, size_t e) {
+            for (size_t i = b; i != e; ++i) set[i] = in.plane(0)[i] > m_threshold ? 1 : 0;
+        });
+        const UninitVector<double> outside = squared_distances(g, set, true);
+        UninitVector<double> inside;
         if (m_signed) inside = squared_distances(g, set, false);
         double diagonal = 0.0;
         for (int a = 0; a < g.dims; ++a) diagonal += std::pow(g.bounds[a + 3] - g.bounds[a], 2.0);
         diagonal = std::sqrt(diagonal);
         // The result over the whole grid, in `in`'s layout, then mapped into out's box.
         StageBuffer whole(g, TexelBox::whole(g), 1);
-        for (size_t i = 0; i < set.size(); ++i) {
-            const double d = set[i] && m_signed ? -std::sqrt(inside[i]) : std::sqrt(outside[i]);
-            whole.plane(0)[i] = static_cast<float>(std::isfinite(d) ? d : (d < 0 ? -diagonal : diagonal));
-        }
+        parallel::parallel_for_ranges(size_t{0}, set.size(), size_t{1} << 16, [&](size_t b, size_t e) {
+            for (size_t i = b; i != e; ++i) {
+                const double d = set[i] && m_signed ? -std::sqrt(inside[i]) : std::sqrt(outside[i]);
+                whole.plane(0)[i] = static_cast<float>(std::isfinite(d) ? d : (d < 0 ? -diagonal : diagonal));
+            }
+        });
         map_texels(whole, out, [](int, float v) { return v; });
     }
 

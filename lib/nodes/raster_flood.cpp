@@ -9,7 +9,9 @@
 //    index, linking only texels of the chunk (and never across the grid's edges).
 // 2. The chunks' boundaries are joined serially, then every texel finds its root: the region's
 //    first texel in raster order (x fastest), whatever the chunks were. Roots, numbered in
-//    raster order, are the *pieces*: the regions of the mask without wrapping.
+//    raster order, are the *pieces*: the regions of the mask without wrapping. The numbers
+//    are written over the parents (one array of 4 bytes a texel for both), which is safe
+//    because only the chunks' roots are ever parents: they are numbered last.
 // 3. In a tileable graph, pieces that touch across the tile's edges are joined into regions,
 //    each piece shifted by whole periods so that the region is contiguous (a breadth-first
 //    walk from its first piece); a region that meets itself shifted (a band all around the
@@ -32,6 +34,7 @@
 #include "nodes/raster_common.hpp"
 #include "noise/lattice_hash.hpp"
 #include "parallel/parallel.hpp"
+#include "parallel/uninit.hpp"
 
 namespace texgraph {
 
@@ -115,7 +118,7 @@ std::vector<Step> previous_neighbours(int dims, bool corners, const std::array<i
 
 /// The labelling of a mask over a whole grid.
 struct Regions {
-    std::vector<uint32_t> piece;            // per texel: its piece (texels outside the mask: unused)
+    UninitVector<uint32_t> piece;           // per texel: its piece (kOutside outside the mask)
     std::vector<uint32_t> rank;             // per piece: its region's number, from 1
     uint32_t count = 0;                     // regions
     std::vector<int32_t> slot;              // per piece: its index in `shift`, or -1 (not shifted)
@@ -125,11 +128,15 @@ struct Regions {
     std::vector<std::array<int, 3>> lo, hi;
 };
 
-/// Labels `set` (1: in the mask) over grid g. Piece bounding boxes only when `boxes`.
-Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners, bool boxes) {
+/// A texel's parent or piece where it is outside the mask.
+constexpr uint32_t kOutside = UINT32_MAX;
+
+/// Labels the mask (src above threshold) over grid g, whose texels src holds. Piece bounding
+/// boxes only when `boxes`.
+Regions label(const StageGrid& g, const float* src, float threshold, bool corners, bool boxes) {
     const int dims = g.dims;
     const std::array<int, 3> n{g.size[0], g.size[1], dims == 3 ? g.size[2] : 1};
-    const size_t total = set.size();
+    const size_t total = static_cast<size_t>(n[0]) * n[1] * n[2];
     if (total >= std::numeric_limits<uint32_t>::max())
         throw std::length_error("flood_fill: more texels than a 32-bit index holds");
     const int slow = dims - 1;
@@ -152,21 +159,26 @@ Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners,
         return c[static_cast<size_t>(slow)] + s.d[static_cast<size_t>(slow)] >= slow_first;
     };
 
-    std::vector<uint32_t> parent(total);
+    UninitVector<uint32_t> parent(total);  // kOutside outside the mask: it is the mask too
     uint32_t* par = parent.data();
-    // 1. Each chunk on its own, then flattened: every texel points at its chunk's root.
+    // 1. Each chunk on its own, then flattened in raster order (parents come first, so each
+    //    texel then points straight at its chunk's root): from here on only chunk roots are
+    //    ever a texel's parent. Each chunk lists its roots, in raster order.
+    std::vector<std::vector<uint32_t>> chunk_roots(static_cast<size_t>(chunks));
     parallel::parallel_for(0, chunks, [&](int c) {
         const int s0 = c * lines_per_chunk, s1 = std::min(nslow, s0 + lines_per_chunk);
         const size_t b = static_cast<size_t>(s0) * line, e = static_cast<size_t>(s1) * line;
         std::array<int, 3> xyz = coords(b);
         for (size_t p = b; p < e; ++p) {
-            if (set[p]) {
+            if (src[p] > threshold) {
                 par[p] = static_cast<uint32_t>(p);
                 for (const Step& s : steps) {
                     if (!inside(xyz, s, s0)) continue;
                     const size_t q = static_cast<size_t>(static_cast<int64_t>(p) + s.delta);
-                    if (set[q]) unite(par, static_cast<uint32_t>(p), static_cast<uint32_t>(q));
+                    if (par[q] != kOutside) unite(par, static_cast<uint32_t>(p), static_cast<uint32_t>(q));
                 }
+            } else {
+                par[p] = kOutside;
             }
             if (++xyz[0] == n[0]) {
                 xyz[0] = 0;
@@ -176,60 +188,72 @@ Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners,
                 }
             }
         }
+        auto& roots = chunk_roots[static_cast<size_t>(c)];
         for (size_t p = b; p < e; ++p)
-            if (set[p]) par[p] = par[par[p]];
+            if (par[p] != kOutside) {
+                par[p] = par[par[p]];
+                if (par[p] == p) roots.push_back(static_cast<uint32_t>(p));
+            }
     });
-    // 2. The chunks' boundaries, serially.
+    // 2. The chunks' boundaries, serially: roots are joined to roots (of earlier chunks).
     for (int c = 1; c < chunks; ++c) {
         const size_t b = static_cast<size_t>(c) * lines_per_chunk * line;
         for (size_t p = b; p < b + line; ++p) {
-            if (!set[p]) continue;
+            if (par[p] == kOutside) continue;
             const auto xyz = coords(p);
             for (const Step& s : steps) {
                 if (s.d[static_cast<size_t>(slow)] >= 0 || !inside(xyz, s, 0)) continue;
                 const size_t q = static_cast<size_t>(static_cast<int64_t>(p) + s.delta);
-                if (set[q]) unite(par, static_cast<uint32_t>(p), static_cast<uint32_t>(q));
+                if (par[q] != kOutside) unite(par, static_cast<uint32_t>(p), static_cast<uint32_t>(q));
             }
         }
     }
-    Regions r;
-    r.piece.resize(total);
-    uint32_t* root = r.piece.data();
-    std::vector<uint32_t> roots_in(static_cast<size_t>(chunks));
-    auto chunk_range = [&](int c) {
-        const int s0 = c * lines_per_chunk, s1 = std::min(nslow, s0 + lines_per_chunk);
-        return std::pair<size_t, size_t>{static_cast<size_t>(s0) * line, static_cast<size_t>(s1) * line};
+    // The pieces: the chunk roots still roots, numbered in raster order.
+    std::vector<uint32_t> piece_roots;
+    for (const auto& roots : chunk_roots)
+        for (uint32_t x : roots)
+            if (par[x] == x) piece_roots.push_back(x);
+    const uint32_t pieces = static_cast<uint32_t>(piece_roots.size());
+    auto root_of = [par](uint32_t x) {  // read only: other chunks follow the same chains
+        while (par[x] != x) x = par[x];
+        return x;
     };
+    auto number_of = [&](uint32_t root) {
+        return static_cast<uint32_t>(std::lower_bound(piece_roots.begin(), piece_roots.end(), root) -
+                                     piece_roots.begin());
+    };
+    // 3. Every texel but the chunk roots gets its piece's number in place (no chain passes
+    //    through it); then the chunk roots, from numbers found before any is written.
     parallel::parallel_for(0, chunks, [&](int c) {
-        const auto range = chunk_range(c);
-        uint32_t count = 0;
-        for (size_t p = range.first; p < range.second; ++p) {
-            if (!set[p]) continue;
-            uint32_t x = par[p];
-            while (par[x] != x) x = par[x];  // read only: other chunks read the same chains
-            root[p] = x;
-            count += x == p ? 1 : 0;
+        const int s0 = c * lines_per_chunk, s1 = std::min(nslow, s0 + lines_per_chunk);
+        const size_t b = static_cast<size_t>(s0) * line, e = static_cast<size_t>(s1) * line;
+        const auto& roots = chunk_roots[static_cast<size_t>(c)];
+        size_t next_root = 0;
+        uint32_t last_parent = UINT32_MAX, last_number = 0;
+        for (size_t p = b; p < e; ++p) {
+            if (par[p] == kOutside) continue;
+            if (next_root < roots.size() && roots[next_root] == p) {
+                ++next_root;
+                continue;
+            }
+            const uint32_t x = par[p];
+            if (x != last_parent) {
+                last_parent = x;
+                last_number = number_of(root_of(x));
+            }
+            par[p] = last_number;
         }
-        roots_in[static_cast<size_t>(c)] = count;
     });
-    // Pieces numbered in raster order of their roots (written over `parent`, now free).
-    std::vector<uint32_t> first_piece(static_cast<size_t>(chunks) + 1, 0);
-    for (int c = 0; c < chunks; ++c)
-        first_piece[static_cast<size_t>(c) + 1] =
-            first_piece[static_cast<size_t>(c)] + roots_in[static_cast<size_t>(c)];
-    const uint32_t pieces = first_piece.back();
+    std::vector<std::vector<uint32_t>> root_numbers(static_cast<size_t>(chunks));
     parallel::parallel_for(0, chunks, [&](int c) {
-        const auto range = chunk_range(c);
-        uint32_t next = first_piece[static_cast<size_t>(c)];
-        for (size_t p = range.first; p < range.second; ++p)
-            if (set[p] && root[p] == p) par[p] = next++;
+        for (uint32_t x : chunk_roots[static_cast<size_t>(c)])
+            root_numbers[static_cast<size_t>(c)].push_back(number_of(root_of(x)));
     });
-    parallel::parallel_for(0, chunks, [&](int c) {
-        const auto range = chunk_range(c);
-        for (size_t p = range.first; p < range.second; ++p)
-            if (set[p]) root[p] = par[root[p]];
-    });
-    std::vector<uint32_t>().swap(parent);
+    for (size_t c = 0; c < chunk_roots.size(); ++c)
+        for (size_t i = 0; i < chunk_roots[c].size(); ++i) par[chunk_roots[c][i]] = root_numbers[c][i];
+    Regions r;
+    r.piece = std::move(parent);
+    const uint32_t* root = r.piece.data();
 
     // Piece bounding boxes: one update per run of texels of a piece along x.
     std::vector<std::array<int, 3>> plo, phi;
@@ -242,13 +266,13 @@ Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners,
                 const int y = static_cast<int>(row % n[1]), z = static_cast<int>(row / n[1]);
                 const size_t base = row * n[0];
                 for (int x = 0; x < n[0];) {
-                    if (!set[base + x]) {
+                    if (root[base + x] == kOutside) {
                         ++x;
                         continue;
                     }
                     const uint32_t pc = root[base + x];
                     int e = x + 1;
-                    while (e < n[0] && set[base + e] && root[base + e] == pc) ++e;
+                    while (e < n[0] && root[base + e] == pc) ++e;
                     auto& lo = plo[pc];
                     auto& hi = phi[pc];
                     atomic_min(lo[0], x);
@@ -272,7 +296,7 @@ Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners,
     if (g.wrap) {
         auto visit = [&](int x, int y, int z) {
             const size_t p = (static_cast<size_t>(z) * n[1] + y) * n[0] + x;
-            if (!set[p]) return;
+            if (root[p] == kOutside) return;
             const std::array<int, 3> c{x, y, z};
             for (const Step& s : steps) {
                 std::array<int, 3> q{}, sh{0, 0, 0};
@@ -288,7 +312,7 @@ Regions label(const StageGrid& g, const std::vector<uint8_t>& set, bool corners,
                 }
                 if (!out) continue;
                 const size_t qi = (static_cast<size_t>(q[2]) * n[1] + q[1]) * n[0] + q[0];
-                if (set[qi]) edges.push_back({root[p], root[qi], sh});
+                if (root[qi] != kOutside) edges.push_back({root[p], root[qi], sh});
             }
         };
         for (int z = 0; z < n[2]; ++z)
@@ -413,24 +437,19 @@ public:
     TexelBox input_box(const StageGrid& g, const TexelBox&) const override { return TexelBox::whole(g); }
 
     size_t scratch_bytes(const StageGrid& g, const TexelBox&, int) const override {
-        // The mask, parents and pieces per texel; per piece its number (and box, shift and
-        // region box), at most a piece per two texels (a checkerboard, 4-connected).
+        // Per texel its parent, then its piece (one array); per chunk root (at most a root per
+        // two texels: a checkerboard, 4-connected) its index, number, root and rank (and
+        // box, slot, shift and region box).
         const size_t texels = TexelBox::whole(g).count();
-        const size_t per_piece = needs_boxes(m_output) ? 4 + 4 + 24 + 12 + 24 : 4;
-        return texels * 9 + (texels + 1) / 2 * per_piece;
+        const size_t per_piece = 16 + (needs_boxes(m_output) ? 24 + 4 + 12 + 24 : 0);
+        return texels * 4 + (texels + 1) / 2 * per_piece;
     }
 
     void run(const std::vector<const StageBuffer*>& inputs, StageBuffer& out) const override {
         const StageBuffer& in = *inputs[0];
         const StageGrid& g = out.grid();
-        const size_t total = in.count();
-        std::vector<uint8_t> set(total);
-        const float* src = in.plane(0);
-        parallel::parallel_for_ranges(size_t{0}, total, 1 << 16, [&](size_t b, size_t e) {
-            for (size_t i = b; i != e; ++i) set[i] = src[i] > m_threshold ? 1 : 0;
-        });
         const bool boxes = needs_boxes(m_output);
-        const Regions r = label(g, set, m_corners, boxes);
+        const Regions r = label(g, in.plane(0), m_threshold, m_corners, boxes);
         const std::array<int, 3> n{g.size[0], g.size[1], g.dims == 3 ? g.size[2] : 1};
         const double ts[3] = {g.texel_size(0), g.texel_size(1), g.dims == 3 ? g.texel_size(2) : 1.0};
         // Per region: its values (random, colour, gradient direction), computed once.
@@ -485,19 +504,23 @@ public:
         const bool colour = m_output == FloodOutput::RandomColor;
         const auto e = out.extent();
         const size_t rows = static_cast<size_t>(e[1]) * e[2];
+        auto grid_index = [&](int a, int i) {
+            return g.wrap ? wrap_index(i, n[static_cast<size_t>(a)])
+                          : std::clamp(i, 0, n[static_cast<size_t>(a)] - 1);
+        };
+        std::vector<int> xs(static_cast<size_t>(e[0]));  // the grid's x of each column of out
+        for (int i = 0; i < e[0]; ++i) xs[static_cast<size_t>(i)] = grid_index(0, out.box().lo[0] + i);
         parallel::parallel_for_ranges(size_t{0}, rows, 16, [&](size_t rb, size_t re) {
             for (size_t row = rb; row != re; ++row) {
-                auto grid_index = [&](int a, int i) {
-                    return g.wrap ? wrap_index(i, n[static_cast<size_t>(a)])
-                                  : std::clamp(i, 0, n[static_cast<size_t>(a)] - 1);
-                };
                 const int y = grid_index(1, out.box().lo[1] + static_cast<int>(row % e[1]));
                 const int z = g.dims == 3 ? grid_index(2, out.box().lo[2] + static_cast<int>(row / e[1])) : 0;
+                const size_t base = (static_cast<size_t>(z) * n[1] + y) * n[0];
+                const size_t at0 = row * e[0];
                 for (int i = 0; i < e[0]; ++i) {
-                    const int x = grid_index(0, out.box().lo[0] + i);
-                    const size_t p = (static_cast<size_t>(z) * n[1] + y) * n[0] + x;
-                    const size_t at = row * e[0] + static_cast<size_t>(i);
-                    if (!set[p]) {
+                    const int x = xs[static_cast<size_t>(i)];
+                    const size_t p = base + static_cast<size_t>(x);
+                    const size_t at = at0 + static_cast<size_t>(i);
+                    if (r.piece[p] == kOutside) {
                         for (int c = 0; c < out.channels(); ++c) out.plane(c)[at] = 0.0f;
                         continue;
                     }

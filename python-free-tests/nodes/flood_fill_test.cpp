@@ -301,9 +301,9 @@ TEST(FloodFill, VolumeSlabsAreBitIdenticalAndRegionsAre3D) {
 }
 
 TEST(FloodFill, ItsLabelsCountInTheMemoryEstimate) {
-    // Result and input (a float each), the mask, parents and pieces (9 bytes a texel), and per
-    // piece its region's number (4 bytes) or, for the box outputs, 68 bytes; at most a piece
-    // per two texels.
+    // Result and input (a float each), the parents overwritten by the pieces (4 bytes a
+    // texel), and per chunk root 16 bytes (its index, number, root and rank) or, for the box
+    // outputs, 80 bytes; at most a root per two texels.
     const size_t texels = 256 * 256;
     for (const bool boxes : {false, true}) {
         auto p = test::compile_ok(flood_graph(kCells, boxes ? R"(, "output": "gradient")" : ""));
@@ -314,7 +314,7 @@ TEST(FloodFill, ItsLabelsCountInTheMemoryEstimate) {
         const auto needs = plan_bake_stages(*p, o);
         ASSERT_EQ(needs.size(), 1u);
         // The result covers the region and a texel around it (for the interpolation).
-        EXPECT_EQ(stage_memory(needs), 18 * 18 * 4 + texels * 4 + texels * 9 + texels / 2 * (boxes ? 68 : 4));
+        EXPECT_EQ(stage_memory(needs), 18 * 18 * 4 + texels * 4 + texels * 4 + texels / 2 * (boxes ? 80 : 16));
     }
 }
 
