@@ -227,11 +227,18 @@ void WatchSession::rebuild(std::chrono::steady_clock::time_point seen) {
         }
         nodes.push_back({{"id", m.key}, {"type", type}, {"inputs", inputs}, {"line", m.key_loc.line}});
     }
+    // Every node an output adds up the evaluations of every sub-graph: a large graph passes
+    // the per-point bound of a bake as a whole but not with each node its own output. The
+    // thumbnails have (size / thumb)^2 times fewer pixels than the full pass, so they may cost
+    // that many times more per point for the same total work.
+    CompileOptions node_options = options;
+    const double fewer = static_cast<double>(m_options.size) / std::max(1, m_options.thumb);
+    node_options.max_evaluations_per_point *= std::max(1.0, fewer * fewer);
     std::shared_ptr<const Program> node_program;
     for (const auto* chosen : {&ids, &plain_ids})
         if (auto copy = with_node_outputs(*file, *chosen, error); copy && !node_program) {
             Diagnostics ignored(path);
-            node_program = compile(*copy, builtin_nodes(), ignored, options);
+            node_program = compile(*copy, builtin_nodes(), ignored, node_options);
         }
     std::vector<std::string> watched = {fs::absolute(path).lexically_normal().string()};
     std::vector<std::string> stamps;

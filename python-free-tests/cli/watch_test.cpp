@@ -260,6 +260,28 @@ TEST(CliWatch, ServesRebakesOnSaveShowsErrorsAndKeepsTheLastGoodResult) {
     EXPECT_EQ(left, std::vector<std::string>{"g.json"});
 }
 
+// The rock sample bakes within the per-point bound of evaluations, but not with each of its
+// 56 nodes an output of its own (9531 evaluations per point): its thumbnails, 64^2 against the
+// full pass's 128^2, may cost four times the bound per point, and are all baked.
+TEST(CliWatch, ThumbnailsOfAGraphWhoseNodesTogetherPassTheBound) {
+    const fs::path dir = test::temp_dir();
+    const fs::path graph = dir / "rock.json";
+    fs::copy_file(test::source_dir() + "/samples/rock.json", graph);
+    const fs::path log = dir.parent_path() / (dir.filename().string() + ".log");
+    WatchProcess watch(graph, log, "--size 128 --threads 2");
+    const int port = watch.port();
+    ASSERT_GT(port, 0) << test::read_file(log);
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(60, 0);
+    const json s = state_after(c, 0);
+    ASSERT_TRUE(s.is_object());
+    ASSERT_TRUE(s["ok"].get<bool>()) << s.dump(2);
+    ASSERT_GT(s["nodes"].size(), 50u);
+    EXPECT_EQ(s["stats"]["nodes_baked"], s["nodes"].size());
+    const std::string last = s["nodes"].back()["id"];
+    EXPECT_EQ(fetch_image(c, "/api/node/" + last).width, 64) << last;
+}
+
 TEST(CliWatch, FollowsSubGraphFilesAlsoWhileTheyAreBroken) {
     const fs::path dir = test::temp_dir();
     const char* const inner = R"({"texgraph": 1, "nodes": {"n": {"type": "perlin", "frequency": 4}},
