@@ -14,3 +14,22 @@ if(LIBNOISE_INCLUDE_DIR AND LIBNOISE_LIBRARY)
 else()
   message(STATUS "libnoise not found: its benchmarks are skipped")
 endif()
+
+# FastNoise2 as a peer (BM_FastNoise2_*): a checkout given at configure time, never part of
+# this repository, built here with its own flags (its default fast mode: -ffast-math, and
+# -mfma on its AVX2 and AVX-512 paths). It pulls FastSIMD through CPM: without network, add
+# -DCPM_FastSIMD_SOURCE=<a FastSIMD checkout>. python-free-tests/bench/fastnoise2_compare.sh
+# configures, builds and runs the comparison.
+set(TEXGRAPH_FASTNOISE2_DIR "" CACHE PATH "A FastNoise2 checkout to benchmark against (BM_FastNoise2_*)")
+if(TEXGRAPH_FASTNOISE2_DIR)
+  if(NOT EXISTS "${TEXGRAPH_FASTNOISE2_DIR}/include/FastNoise/FastNoise.h")
+    message(FATAL_ERROR "TEXGRAPH_FASTNOISE2_DIR=${TEXGRAPH_FASTNOISE2_DIR} is not a FastNoise2 checkout "
+                        "(no include/FastNoise/FastNoise.h)")
+  endif()
+  message(STATUS "FastNoise2 at ${TEXGRAPH_FASTNOISE2_DIR}: the benchmarks include it as a peer")
+  set(FASTNOISE2_TOOLS OFF CACHE BOOL "" FORCE)
+  set(FASTNOISE2_TESTS OFF CACHE BOOL "" FORCE)
+  add_subdirectory("${TEXGRAPH_FASTNOISE2_DIR}" "${CMAKE_BINARY_DIR}/fastnoise2" EXCLUDE_FROM_ALL SYSTEM)
+  target_sources(texgraph_bench PRIVATE fastnoise2_bench.cpp)
+  target_link_libraries(texgraph_bench PRIVATE FastNoise2)
+endif()

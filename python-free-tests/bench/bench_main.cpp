@@ -4,10 +4,13 @@
 //   BM_Bake_*:   whole sample bakes on every core;
 //   BM_Volume_*: 3D bakes with their export (VDB), slab by slab as `texgraph bake` does;
 //   BM_libnoise_*: libnoise (a peer) on the same grid, when CMake found it;
+//   BM_FastNoise2_*: FastNoise2 (a peer) on the same grids, when configured with
+//                -DTEXGRAPH_FASTNOISE2_DIR (fastnoise2_bench.cpp);
 //   BM_Mip_*:    the levels of a mip pyramid from a 4096^2 float RGBA base (no file I/O);
 //                bytes per second count the base level read once.
 // Grids: 1024^2 samples for 2D, 128^3 for 3D, frequency 0.02 per sample, lacunarity 2,
-// gain 0.5. Items per second are samples per second.
+// gain 0.5. Items per second are samples per second. TEXGRAPH_SIMD_TARGET=AVX2 (any name
+// of noise::simd_targets_available()) forces the kernels' instruction set.
 
 #include <benchmark/benchmark.h>
 
@@ -290,4 +293,13 @@ BENCHMARK(BM_Mip_4096_RGBA)
 }  // namespace
 }  // namespace texgraph
 
-BENCHMARK_MAIN();
+// BENCHMARK_MAIN(), after TEXGRAPH_SIMD_TARGET (bench_util.hpp) has picked the kernels'
+// instruction set.
+int main(int argc, char** argv) {
+    if (!texgraph::bench::force_simd_target_from_env()) return 2;
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -5,6 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <strings.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -56,6 +58,30 @@ inline void time_bake_3d(benchmark::State& state, const Program& p, int size) {
     }
     state.SetItemsProcessed(state.iterations() * int64_t{size} * size * size);
     state.SetLabel(noise::simd_target_active());
+}
+
+/// The environment variable that forces the noise kernels onto one instruction set by its
+/// Highway name (AVX3_DL, AVX3, AVX2, SSE4, SSSE3, EMU128 or SCALAR, as the labels print
+/// them; case-insensitive). The FastNoise2 peer cases force FastNoise2's dispatch to the
+/// matching level.
+inline constexpr const char* kSimdTargetEnv = "TEXGRAPH_SIMD_TARGET";
+
+/// Applies kSimdTargetEnv when it is set and not empty. False (after a message listing the
+/// targets this CPU runs) when it names none of them.
+inline bool force_simd_target_from_env() {
+    const char* want = std::getenv(kSimdTargetEnv);
+    if (!want || !*want) return true;
+    const std::vector<const char*> targets = noise::simd_targets_available();
+    for (size_t i = 0; i < targets.size(); ++i)
+        if (strcasecmp(targets[i], want) == 0) {
+            noise::simd_force_target(static_cast<int>(i));
+            return true;
+        }
+    std::string names;
+    for (const char* t : targets) names += std::string(names.empty() ? "" : ", ") + t;
+    std::fprintf(stderr, "%s=%s: not an instruction set of this CPU's kernels (available: %s)\n",
+                 kSimdTargetEnv, want, names.c_str());
+    return false;
 }
 
 }  // namespace texgraph::bench

@@ -1,0 +1,83 @@
+// FastNoise2 as a peer of BM_Graph_Perlin2D, _Fbm2D_6, _Perlin3D and _Fbm3D_6: the same
+// grids (1024^2 samples in 2D, 128^3 in 3D), frequency 0.02 per sample, 6-octave fBm with
+// lacunarity 2 and gain 0.5, one thread, every sample written to a full-size array by
+// GenUniformGrid2D / 3D. Built only when CMake is given -DTEXGRAPH_FASTNOISE2_DIR (a
+// FastNoise2 checkout, never part of this repository). TEXGRAPH_SIMD_TARGET forces
+// FastNoise2's dispatch to the level matching texgraph's target (AVX3* -> AVX512,
+// AVX2 -> AVX2, SSE4 -> SSE41, SSSE3 -> SSSE3, EMU128 and SCALAR -> SCALAR); unset, both
+// libraries take their best. The label names the level FastNoise2 actually ran.
+
+#include <benchmark/benchmark.h>
+#include <strings.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "FastNoise/FastNoise.h"
+#include "bench_util.hpp"
+
+namespace texgraph {
+namespace {
+
+constexpr int k2D = 1024;
+constexpr int k3D = 128;
+constexpr float kFreq = 0.02f;
+
+FastSIMD::FeatureSet fastnoise2_level() {
+    const char* want = std::getenv(bench::kSimdTargetEnv);
+    if (!want || !*want) return FastSIMD::FeatureSet::Max;
+    if (strncasecmp(want, "AVX3", 4) == 0) return FastSIMD::FeatureSet::AVX512;
+    if (strcasecmp(want, "AVX2") == 0) return FastSIMD::FeatureSet::AVX2;
+    if (strcasecmp(want, "SSE4") == 0) return FastSIMD::FeatureSet::SSE41;
+    if (strcasecmp(want, "SSSE3") == 0) return FastSIMD::FeatureSet::SSSE3;
+    if (strcasecmp(want, "SSE2") == 0) return FastSIMD::FeatureSet::SSE2;
+    return FastSIMD::FeatureSet::SCALAR;
+}
+
+/// Perlin at unit frequency (its default feature scale is 100), or 6-octave fBm of it.
+FastNoise::SmartNode<> make_generator(int octaves) {
+    const FastSIMD::FeatureSet level = fastnoise2_level();
+    auto perlin = FastNoise::New<FastNoise::Perlin>(level);
+    if (!perlin) return {};
+    perlin->SetScale(1.0f);
+    if (octaves == 0) return perlin;
+    auto fbm = FastNoise::New<FastNoise::FractalFBm>(level);
+    fbm->SetSource(perlin);
+    fbm->SetOctaveCount(octaves);
+    fbm->SetGain(0.5f);
+    fbm->SetLacunarity(2.0f);
+    return fbm;
+}
+
+void fastnoise2(benchmark::State& state, int dims, int octaves) {
+    const FastNoise::SmartNode<> gen = make_generator(octaves);
+    if (!gen) {
+        state.SkipWithError("FastNoise2 was not compiled for the requested SIMD level");
+        return;
+    }
+    const int side = dims == 2 ? k2D : k3D;
+    const size_t count = dims == 2 ? size_t{k2D} * k2D : size_t{k3D} * k3D * k3D;
+    std::vector<float> out(count);
+    for (auto _ : state) {
+        if (dims == 2)
+            gen->GenUniformGrid2D(out.data(), 0.0f, 0.0f, side, side, kFreq, kFreq, 1337);
+        else
+            gen->GenUniformGrid3D(out.data(), 0.0f, 0.0f, 0.0f, side, side, side, kFreq, kFreq, kFreq, 1337);
+        benchmark::DoNotOptimize(out.data());
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(count));
+    state.SetLabel(FastSIMD::GetFeatureSetString(gen->GetActiveFeatureSet()));
+}
+
+void BM_FastNoise2_Perlin2D(benchmark::State& s) { fastnoise2(s, 2, 0); }
+void BM_FastNoise2_Fbm2D_6(benchmark::State& s) { fastnoise2(s, 2, 6); }
+void BM_FastNoise2_Perlin3D(benchmark::State& s) { fastnoise2(s, 3, 0); }
+void BM_FastNoise2_Fbm3D_6(benchmark::State& s) { fastnoise2(s, 3, 6); }
+BENCHMARK(BM_FastNoise2_Perlin2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FastNoise2_Fbm2D_6)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FastNoise2_Perlin3D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FastNoise2_Fbm3D_6)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace texgraph

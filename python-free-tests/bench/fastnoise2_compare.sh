@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# texgraph against FastNoise2, side by side in one benchmark binary: BM_Graph_Perlin2D,
+# _Fbm2D_6, _Perlin3D and _Fbm3D_6 against BM_FastNoise2_* (fastnoise2_bench.cpp), both
+# forced to the same instruction set (TEXGRAPH_SIMD_TARGET), one thread, in interleaved
+# rounds (every round runs each target once, the benchmarks of a run in random order);
+# prints the medians over the rounds as a markdown table.
+#
+#   python-free-tests/bench/fastnoise2_compare.sh FASTNOISE2_DIR [FASTSIMD_DIR]
+#
+# FASTNOISE2_DIR: a FastNoise2 checkout (github.com/Auburn/FastNoise2, 1.1.1 measured);
+# FASTSIMD_DIR: a FastSIMD checkout for its CPM dependency, so that nothing is downloaded.
+# Environment: TARGETS (default "AVX2 best": Highway target names, "best" for each
+# library's own choice), ROUNDS (5), MIN_TIME (seconds per benchmark and run, 0.5),
+# BUILD_DIR (build-fastnoise2 in the repository), JOBS (2). Raw CSV files are kept in
+# BUILD_DIR/fastnoise2-compare.
+set -euo pipefail
+
+if [ $# -lt 1 ] || [ $# -gt 2 ] || [ ! -f "$1/include/FastNoise/FastNoise.h" ]; then
+    echo "usage: $0 FASTNOISE2_DIR [FASTSIMD_DIR]  (FASTNOISE2_DIR: a FastNoise2 checkout)" >&2
+    exit 2
+fi
+fn2=$(cd "$1" && pwd)
+fastsimd_args=()
+if [ $# -eq 2 ]; then
+    fastsimd_args=(-DCPM_FastSIMD_SOURCE="$(cd "$2" && pwd)" -DFETCHCONTENT_FULLY_DISCONNECTED=ON)
+fi
+src=$(cd "$(dirname "$0")/../.." && pwd)
+build=${BUILD_DIR:-$src/build-fastnoise2}
+targets=${TARGETS:-AVX2 best}
+rounds=${ROUNDS:-5}
+min_time=${MIN_TIME:-0.5}
+
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTEXGRAPH_FASTNOISE2_DIR="$fn2" \
+    "${fastsimd_args[@]}" >/dev/null
+cmake --build "$build" --parallel "${JOBS:-2}" --target texgraph_bench
+bench=$build/python-free-tests/bench/texgraph_bench
+out=$build/fastnoise2-compare
+rm -rf "$out"
+mkdir -p "$out"
+
+filter='^BM_(Graph|FastNoise2)_(Perlin2D|Fbm2D_6|Perlin3D|Fbm3D_6)$'
+echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')," \
+    "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+for r in $(seq "$rounds"); do
+    for t in $targets; do
+        want=$t
+        [ "$t" = best ] && want=
+        TEXGRAPH_SIMD_TARGET=$want "$bench" --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
+            --benchmark_enable_random_interleaving=true --benchmark_format=csv \
+            >"$out/$t-$r.csv" 2>"$out/$t-$r.log"
+    done
+done
+echo "# load average at the end: $(cut -d' ' -f1-3 /proc/loadavg); $rounds rounds, medians"
+
+# One line per run and benchmark: target, case, library, ns per sample (from CPU time), label.
+for t in $targets; do
+    for r in $(seq "$rounds"); do
+        awk -F, -v t="$t" '$1 ~ /^"?BM_/ {
+            name = $1; gsub(/"/, "", name); label = $8; gsub(/"/, "", label)
+            lib = (name ~ /^BM_FastNoise2_/) ? "fastnoise2" : "texgraph"
+            sub(/^BM_(Graph|FastNoise2)_/, "", name)
+            if ($7 > 0) printf "%s %s %s %.6f %s\n", t, name, lib, 1e9 / $7, label
+        }' "$out/$t-$r.csv"
+    done
+done | sort -k1,1 -k2,2 -k3,3 -k4,4g >"$out/all.txt"
+
+# Medians per (target, case, library), then the table.
+awk -v targets_list="$targets" '
+function flush() { if (n) { med[key] = (n % 2) ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2; lab[key] = l } }
+{ k = $1 " " $2 " " $3; if (k != key) { flush(); key = k; n = 0 } v[++n] = $4; l = $5 }
+END {
+    flush()
+    split("Perlin2D Fbm2D_6 Perlin3D Fbm3D_6", cases, " ")
+    title["Perlin2D"] = "2D Perlin"; title["Fbm2D_6"] = "2D fBm, 6 octaves"
+    title["Perlin3D"] = "3D Perlin"; title["Fbm3D_6"] = "3D fBm, 6 octaves"
+    print "| target | ns per sample | FastNoise2 | texgraph | texgraph / FastNoise2 |"
+    print "|---|---|---|---|---|"
+    nt = split(targets_list, ts, " ")
+    for (i = 1; i <= nt; ++i)
+        for (c = 1; c <= 4; ++c) {
+            f = ts[i] " " cases[c] " fastnoise2"; g = ts[i] " " cases[c] " texgraph"
+            if (!(f in med) || !(g in med)) continue
+            printf "| %s (texgraph %s, FastNoise2 %s) | %s | %.2f | %.2f | %.2f |\n", ts[i], lab[g], lab[f],
+                   title[cases[c]], med[f], med[g], med[g] / med[f]
+        }
+}' "$out/all.txt"
