@@ -401,7 +401,7 @@ struct RowTable {
     bool valid = false;
 };
 
-// A table is rebuilt for a vector whose samples span at most this many cells.
+// A 16-cell table is rebuilt for a vector whose samples span at most this many cells.
 constexpr float kRowSpan = 8.0f;
 
 // Does the table hold the coefficients of every lane (lattice y, z bits, x floors fl)?
@@ -419,13 +419,13 @@ HWY_INLINE Along row_lookup(DF df, DI di, const RowTable& t, VF fl) {
             hn::TableLookupLanes(t.k.a1, idx), hn::TableLookupLanes(t.k.b1, idx)};
 }
 
-// If the vector's samples share their lattice y and z and span few cells, the floors of
-// the 16 cells from its first one (else false: compute per lane).
+// If the vector's samples share their lattice y and z and span fewer than `span` cells,
+// the floors of the table's cells from its first one (else false: compute per lane).
 // (base: the first floor, in every lane; floors: base + lane).
-HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, VF& base, VF& floors) {
+HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, float span, VF& base, VF& floors) {
     if (!uniform(di, yb) || !uniform(di, zb)) return false;
     const float lo = hn::GetLane(hn::MinOfLanes(df, fl)), hi = hn::GetLane(hn::MaxOfLanes(df, fl));
-    if (!(hi - lo < kRowSpan)) return false;  // NaN and infinity too
+    if (!(hi - lo < span)) return false;  // NaN and infinity too
     base = hn::Set(df, lo);
     floors = hn::Add(base, hn::Iota(df, 0.0f));
     return true;
@@ -455,12 +455,132 @@ HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTR
             k = row_lookup(df, di, t, fl);
         } else {
             VF base, floors;
-            if (row_cells(df, di, yb, zb, fl, base, floors))
+            if (row_cells(df, di, yb, zb, fl, kRowSpan, base, floors))
                 t = {yb, zb, base, coefs(wrap_cell(df, floors, c.px, c.ipx), ly, lz), true};
             k = row_covers(df, t, yb, zb, fl) ? row_lookup(df, di, t, fl)
                                               : coefs(wrap_cell(df, fl, c.px, c.ipx), ly, lz);
         }
         hn::StoreU(along_value(df, k, xf), df, out + i);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows on targets with 4 or 8 lanes (AVX2, SSE4, SSSE3). There the per-lane path is
+// Perlin's formula as it stands (gradients by selects, lerps in x, y and z), and a row must
+// give its bits. Along a row, within one cell, corner k's gradient dot product is
+// g_k x_k + c_k with x_k = xf - (k & 1): g_k is +-1 where the gradient uses x (as grad()'s
+// u or v) and c_k the rest of grad()'s sum, computed as grad() computes it. g_k x_k is
+// exact, so MulAdd(g_k, x_k, c_k) rounds the very sum grad() rounds (with or without a
+// fused multiply-add). Where the gradient has no x, g_k is a signed zero chosen so that the
+// product is -0 (-0 for the x0 corners, where x_k = xf >= +0; +0 for the x1 corners, where
+// x_k = xf - 1 < 0), and -0 + c = c for every c, signed zeros included. xf - 1 < 0 needs
+// xf < 1, which rounding breaks for x just below an integer: such vectors go per lane.
+// A table holds g and c of every corner for as many consecutive cells as a vector has
+// lanes (one register each, looked up by a lane permute); the y and z fades are the row's.
+
+constexpr bool kLaneRows = !kRows && hn::MaxLanes(DF()) >= 4;
+
+template <int kCorners>
+struct LaneRowTable {
+    VI ykey, zkey;
+    VF base;
+    VF g[kCorners], c[kCorners];
+    VF v, w;  // the fades of the row's y and z fractions
+    bool valid = false;
+};
+
+// g and c of a corner with gradient number h, y and z offsets y and z (the fraction, or the
+// fraction - 1), on the x0 side (odd false) or the x1 side.
+HWY_INLINE void corner_terms(DF df, DI di, VI h, VF y, VF z, bool odd, VF& g, VF& c) {
+    // As grad(): u = h<8 ? x : y; v = h<4 ? y : (h==12||h==14 ? x : z); signs su, sv.
+    const auto x_is_u = hn::RebindMask(df, hn::Lt(h, hn::Set(di, 8)));
+    const auto x_is_v = hn::RebindMask(df, hn::Eq(hn::And(h, hn::Set(di, 13)), hn::Set(di, 12)));
+    const auto h_lt4 = hn::RebindMask(df, hn::Lt(h, hn::Set(di, 4)));
+    const VF su = hn::BitCast(df, hn::ShiftLeft<31>(hn::And(h, hn::Set(di, 1))));
+    const VF sv = hn::BitCast(df, hn::ShiftLeft<30>(hn::And(h, hn::Set(di, 2))));
+    const VF one = hn::Set(df, 1.0f);
+    const VF yu = hn::Xor(y, su);
+    const VF no_x = odd ? hn::Zero(df) : hn::Set(df, -0.0f);
+    g = hn::IfThenElse(x_is_u, hn::Xor(one, su), hn::IfThenElse(x_is_v, hn::Xor(one, sv), no_x));
+    c = hn::IfThenElse(x_is_u, hn::Xor(hn::IfThenElse(h_lt4, y, z), sv),
+                       hn::IfThenElse(x_is_v, yu, hn::Add(yu, hn::Xor(z, sv))));
+}
+
+// A table's terms from the cells' gradient numbers (h[k] for corner (k&1, k&2, k&4)) and
+// the row's y and z fractions.
+template <int kCorners>
+HWY_INLINE void lane_row_terms(DF df, DI di, const VI (&h)[kCorners], VF y, VF z, LaneRowTable<kCorners>& t) {
+    const VF one = hn::Set(df, 1.0f);
+    const VF y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
+    for (int k = 0; k < kCorners; ++k)
+        corner_terms(df, di, h[k], (k & 2) ? y1 : y, (k & 4) ? z1 : z, (k & 1) != 0, t.g[k], t.c[k]);
+    t.v = fade(df, y);
+    t.w = fade(df, z);
+}
+
+// Does the table hold every lane's cell, and is every x fraction below 1?
+template <int kCorners>
+HWY_INLINE bool lane_row_covers(DF df, const LaneRowTable<kCorners>& t, VI yb, VI zb, VF fl, VF xf) {
+    if (!t.valid) return false;
+    const auto same = hn::And(hn::Eq(yb, t.ykey), hn::Eq(zb, t.zkey));
+    const VF end = hn::Add(t.base, hn::Set(df, static_cast<float>(hn::Lanes(df))));
+    const auto inside = hn::And(hn::And(hn::Ge(fl, t.base), hn::Lt(fl, end)), hn::Lt(xf, hn::Set(df, 1.0f)));
+    return hn::AllTrue(df, hn::And(hn::RebindMask(df, same), inside));  // NaN is never inside
+}
+
+// Perlin's blend of the samples' corners, from the table (lane_row_covers is true).
+template <int kCorners>
+HWY_INLINE VF lane_row_value(DF df, DI di, const LaneRowTable<kCorners>& t, VF fl, VF xf) {
+    const auto idx = hn::IndicesFromVec(df, to_index(df, di, hn::Sub(fl, t.base)));
+    const VF x1 = hn::Sub(xf, hn::Set(df, 1.0f));
+    const VF u = fade(df, xf);
+    VF d[kCorners];
+    for (int k = 0; k < kCorners; ++k)
+        d[k] = hn::MulAdd(hn::TableLookupLanes(t.g[k], idx), (k & 1) ? x1 : xf,
+                          hn::TableLookupLanes(t.c[k], idx));
+    if constexpr (kCorners == 4) {
+        return lerp(t.v, lerp(u, d[0], d[1]), lerp(u, d[2], d[3]));
+    } else {
+        const VF a0 = lerp(u, d[0], d[1]), b0 = lerp(u, d[2], d[3]);
+        const VF a1 = lerp(u, d[4], d[5]), b1 = lerp(u, d[6], d[7]);
+        return lerp(t.w, lerp(t.v, a0, b0), lerp(t.v, a1, b1));
+    }
+}
+
+// The row path's loop on 4- and 8-lane targets. build(x cells, lattice y, lattice z, table)
+// fills a table's terms; per_lane(lattice x, y, z) is Perlin's formula per lane. Without
+// zs every lattice z is 0.
+template <bool kHasZ, int kCorners, class Build, class PerLane>
+HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
+                                const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
+                                float* HWY_RESTRICT out, const Build& build, const PerLane& per_lane) {
+    const size_t N = hn::Lanes(df);
+    LaneRowTable<kCorners> t;
+    t.ykey = t.zkey = hn::Zero(di);
+    t.base = t.v = t.w = hn::Zero(df);
+    for (int k = 0; k < kCorners; ++k) t.g[k] = t.c[k] = t.base;
+    for (size_t i = 0; i < n; i += N) {
+        const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
+        const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
+        VF lz = hn::Zero(df);
+        if constexpr (kHasZ) lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
+        const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
+        const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
+        if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
+            VF base, floors;
+            if (row_cells(df, di, yb, zb, fl, static_cast<float>(N), base, floors)) {
+                t.ykey = yb;
+                t.zkey = zb;
+                t.base = base;
+                build(wrap_cell(df, floors, c.px, c.ipx), ly, lz, t);
+                t.valid = true;
+            }
+            if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
+                hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                continue;
+            }
+        }
+        hn::StoreU(lane_row_value(df, di, t, fl, xf), df, out + i);
     }
 }
 
@@ -478,15 +598,32 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
             hash(df, di, xcell, ay.cell, az.cell, h);
             return along_3d(df, h, ay.frac, az.frac);
         });
+        return;
+    }
+    // Perlin's formula per lane, from the lattice coordinates.
+    const auto per_lane = [&](VF lx, VF ly, VF lz) HWY_ATTR {
+        const Axis ax = split_axis(df, lx, c.px, c.ipx), ay = split_axis(df, ly, c.py, c.ipy),
+                   az = split_axis(df, lz, c.pz, c.ipz);
+        VI h[8];
+        hash(df, di, ax.cell, ay.cell, az.cell, h);
+        return cell_blend(df, di, h, ax.frac, ay.frac, az.frac);
+    };
+    if constexpr (kLaneRows) {
+        lane_row_kernel<true, 8>(
+            df, di, c, xs, ys, zs, n, out,
+            [&](VF xcell, VF ly, VF lz, LaneRowTable<8>& t) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
+                VI h[8];
+                hash(df, di, xcell, ay.cell, az.cell, h);
+                lane_row_terms(df, di, h, ay.frac, az.frac, t);
+            },
+            per_lane);
     } else {
-        for (size_t i = 0; i < n; i += N) {
-            const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-            const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-            const Axis az = split_axis(df, hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz), c.pz, c.ipz);
-            VI h[8];
-            hash(df, di, ax.cell, ay.cell, az.cell, h);
-            hn::StoreU(cell_blend(df, di, h, ax.frac, ay.frac, az.frac), df, out + i);
-        }
+        for (size_t i = 0; i < n; i += N)
+            hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
+                                hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy),
+                                hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz)),
+                       df, out + i);
     }
 }
 
@@ -504,14 +641,29 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
             hash(df, di, xcell, ay.cell, h);
             return along_2d(df, h, ay.frac);
         });
+        return;
+    }
+    const auto per_lane = [&](VF lx, VF ly, VF) HWY_ATTR {
+        const Axis ax = split_axis(df, lx, c.px, c.ipx), ay = split_axis(df, ly, c.py, c.ipy);
+        VI h[4];
+        hash(df, di, ax.cell, ay.cell, h);
+        return face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac);
+    };
+    if constexpr (kLaneRows) {
+        lane_row_kernel<false, 4>(
+            df, di, c, xs, ys, nullptr, n, out,
+            [&](VF xcell, VF ly, VF, LaneRowTable<4>& t) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                VI h[4];
+                hash(df, di, xcell, ay.cell, h);
+                lane_row_terms(df, di, h, ay.frac, hn::Zero(df), t);
+            },
+            per_lane);
     } else {
-        for (size_t i = 0; i < n; i += N) {
-            const Axis ax = split_axis(df, hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox), c.px, c.ipx);
-            const Axis ay = split_axis(df, hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), c.py, c.ipy);
-            VI h[4];
-            hash(df, di, ax.cell, ay.cell, h);
-            hn::StoreU(face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac), df, out + i);
-        }
+        for (size_t i = 0; i < n; i += N)
+            hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
+                                hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy), hn::Zero(df)),
+                       df, out + i);
     }
 }
 

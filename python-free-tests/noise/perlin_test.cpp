@@ -189,8 +189,9 @@ TEST(PerlinBlock, ResultOfAPointDoesNotDependOnItsPositionInTheBlock) {
     EXPECT_EQ(std::memcmp(out.data(), shifted.data() + 16, n * sizeof(float)), 0);
 }
 
-// Rows of a bake (points sharing y and z) take the kernels' row path on 16-lane targets;
-// the same points with every other one moved to another row take the per-lane path. Both
+// Rows of a bake (points sharing y and z) take the kernels' row path on every target with
+// 4 lanes or more; the same points with every other one moved to another row take the
+// per-lane path. Both
 // must give the same bits, and the reference's values, at low and high frequencies (few or
 // many cells per vector), with and without periods, in 3D and on the 2D lattice plane.
 TEST(PerlinBlock, RowsGiveTheBitsOfThePerLanePathOnEveryTarget) {
@@ -233,6 +234,66 @@ TEST(PerlinBlock, RowsGiveTheBitsOfThePerLanePathOnEveryTarget) {
                                     1e-5);
                         ASSERT_NEAR(planar[i], improved_noise(lat.permutation(), lx, ly, 0.0, period), 1e-5);
                     }
+                }
+            });
+        }
+    }
+}
+
+// The rows' edge cases, on every target: rows on lattice planes (y and z fractions exactly
+// 0, where a gradient's dot product can be -0), x on cell edges and just below them, x just
+// below 0 (where the fraction rounds to 1), NaN among a row's points, vectors spanning most
+// of a table's cells, and periods shorter than a table. Each row must give the bits of the
+// same points taken per lane (interleaved with another row), and the reference's values.
+TEST(PerlinBlock, RowsKeepThePerLaneBitsOnLatticePlanesAndCellEdges) {
+    const size_t row = 192;
+    std::vector<float> fine(row), coarse(row);
+    for (size_t i = 0; i < row; ++i) {
+        fine[i] = -2.0f + 0.05f * static_cast<float>(i);
+        coarse[i] = -90.0f + 0.95f * static_cast<float>(i);  // 8 samples span 6.65 cells
+    }
+    fine[40] = -1e-9f;  // fraction 1 after rounding
+    fine[41] = -0.0f;
+    fine[42] = std::nextafter(0.0f, -1.0f);
+    fine[59] = std::nextafter(1.0f, 0.0f);
+    fine[60] = 1.0f;
+    fine[100] = std::nanf("");
+    coarse[9] = std::nextafter(coarse[9], -INFINITY);
+    struct Case {
+        float y, z;
+        int period;
+    };
+    for (const Case& k : {Case{3.0f, -2.0f, 256}, Case{0.0f, 0.0f, 256}, Case{-0.0f, 5.0f, 4},
+                          Case{1.5f, 2.25f, 256}, Case{2.0f, 1.0f, 3}}) {
+        PerlinParams prm;
+        prm.period = {k.period, k.period, k.period};
+        const PerlinLattice lat(11, prm);
+        for (const std::vector<float>* xs : {&fine, &coarse}) {
+            const std::vector<float>& x = *xs;
+            for_each_simd_target([&] {
+                std::vector<float> y(row, k.y), z(row, k.z), rows(row), planar(row);
+                perlin_block(lat, x.data(), y.data(), z.data(), row, rows.data());
+                perlin_block_planar(lat, x.data(), y.data(), 0.0f, row, planar.data());
+                std::vector<float> xm(2 * row), ym(2 * row), zm(2 * row, k.z), mixed(2 * row),
+                    mixed2d(2 * row);
+                for (size_t i = 0; i < row; ++i) {
+                    xm[2 * i] = xm[2 * i + 1] = x[i];
+                    ym[2 * i] = k.y;
+                    ym[2 * i + 1] = k.y + 0.5f;
+                }
+                perlin_block(lat, xm.data(), ym.data(), zm.data(), 2 * row, mixed.data());
+                perlin_block_planar(lat, xm.data(), ym.data(), 0.0f, 2 * row, mixed2d.data());
+                for (size_t i = 0; i < row; ++i) {
+                    ASSERT_EQ(std::memcmp(&rows[i], &mixed[2 * i], sizeof(float)), 0)
+                        << "3D, y " << k.y << ", z " << k.z << ", x " << x[i] << " (point " << i << ")";
+                    ASSERT_EQ(std::memcmp(&planar[i], &mixed2d[2 * i], sizeof(float)), 0)
+                        << "2D, y " << k.y << ", x " << x[i] << " (point " << i << ")";
+                    if (std::isnan(x[i])) continue;
+                    ASSERT_NEAR(rows[i], improved_noise(lat.permutation(), x[i], k.y, k.z, prm.period), 1e-5)
+                        << i;
+                    ASSERT_NEAR(planar[i], improved_noise(lat.permutation(), x[i], k.y, 0.0, prm.period),
+                                1e-5)
+                        << i;
                 }
             });
         }
