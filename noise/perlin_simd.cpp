@@ -479,6 +479,10 @@ HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTR
 // lanes (one register each, looked up by a lane permute); the y and z fades are the row's.
 
 constexpr bool kLaneRows = !kRows && hn::MaxLanes(DF()) >= 4;
+// A table is rebuilt for a vector whose samples span fewer than half its cells, so that it
+// serves at least two vectors: a table serving one vector costs more than the per-lane path
+// (measured on AVX2 with 6-octave fBm, against spans of 3 and 8 cells).
+constexpr float kLaneRowSpan = static_cast<float>(hn::MaxLanes(DF()) / 2);
 
 template <int kCorners>
 struct LaneRowTable {
@@ -568,7 +572,7 @@ HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_
         const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
         if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
             VF base, floors;
-            if (row_cells(df, di, yb, zb, fl, static_cast<float>(N), base, floors)) {
+            if (row_cells(df, di, yb, zb, fl, kLaneRowSpan, base, floors)) {
                 t.ykey = yb;
                 t.zkey = zb;
                 t.base = base;
