@@ -59,6 +59,39 @@ TEST(Bake, BitIdenticalForAnyThreadCountTileAndBlockSize) {
     }
 }
 
+// The same on every instruction set the noise kernels were compiled for: rows of a bake
+// take the kernels' row path, cut rows (small tiles and blocks) more often the per-lane path.
+TEST(Bake, BitIdenticalForAnyTileAndBlockSizeOnEveryTarget) {
+    auto p = test::compile_ok(kMarble);
+    ASSERT_TRUE(p);
+    test::for_each_simd_target([&] {
+        const auto a = bake(*p, 150, 40, 1, 150, kMaxBlock);
+        for (auto [threads, tile, block] : {std::tuple{2, 7, size_t{16}}, std::tuple{1, 1, size_t{32}}}) {
+            const auto b = bake(*p, 150, 40, threads, tile, block);
+            ASSERT_EQ(a.size(), b.size());
+            for (size_t k = 0; k < a.size(); ++k)
+                EXPECT_EQ(
+                    std::memcmp(a[k].image.data(), b[k].image.data(), a[k].image.size() * sizeof(float)), 0)
+                    << "threads " << threads << " tile " << tile << " block " << block << " output " << k;
+        }
+        VolumeBakeOptions o;
+        o.width = 37;
+        o.height = 5;
+        o.depth = 3;
+        o.threads = 1;
+        std::vector<BakedVolume> va, vb;
+        bake_3d(*p, o, va);
+        o.threads = 2;
+        o.block_size = 16;
+        bake_3d(*p, o, vb);
+        ASSERT_EQ(va.size(), vb.size());
+        for (size_t k = 0; k < va.size(); ++k)
+            EXPECT_EQ(
+                std::memcmp(va[k].volume.data(), vb[k].volume.data(), va[k].volume.size() * sizeof(float)), 0)
+                << "3D output " << k;
+    });
+}
+
 TEST(Bake, TileableBakeMatchesAcrossItsEdges) {
     auto p = test::compile_ok(kMarble);
     ASSERT_TRUE(p);
