@@ -314,7 +314,8 @@ TEST(FloodFill, ItsLabelsCountInTheMemoryEstimate) {
         const auto needs = plan_bake_stages(*p, o);
         ASSERT_EQ(needs.size(), 1u);
         // The result covers the region and a texel around it (for the interpolation).
-        EXPECT_EQ(stage_memory(needs), 18 * 18 * 4 + texels * 4 + texels * 4 + texels / 2 * (boxes ? 80 : 16));
+        EXPECT_EQ(stage_memory(needs),
+                  18 * 18 * 4 + texels * 4 + texels * 4 + texels / 2 * (boxes ? 80 : 16));
     }
 }
 
