@@ -54,6 +54,23 @@ void BM_Graph_Cellular2D_F2(benchmark::State& s) {
 }
 void BM_Graph_Value2D(benchmark::State& s) { graph_2d(s, node("value", kFreq * k2D)); }
 void BM_Graph_Value3D(benchmark::State& s) { graph_3d(s, node("value", kFreq * k3D)); }
+// A non-tileable graph whose output is the domain_warp `n` of the perlin node `p`.
+std::unique_ptr<Program> compile_warp_graph(const std::string& warp_json, const std::string& perlin_json) {
+    return bench::compile_or_die(R"({"texgraph": 1, "tileable": false, "nodes": {"p": )" + perlin_json +
+                                 R"(, "n": )" + warp_json + R"(}, "outputs": {"out": "n"}})");
+}
+
+/// One warp octave at the perlin input's frequency of `cells` per unit, moving points by up
+/// to about one lattice cell (strength 1 / cells: Perlin's displacement is within [-1, 1]),
+/// the peer of BM_FastNoise2_DomainWarp* (DomainWarpGradient over Perlin, amplitude 1 cell).
+std::unique_ptr<Program> warp_graph(double cells) {
+    const std::string warp = R"({"type": "domain_warp", "input": "p", "octaves": 1, "frequency": )" +
+                             std::to_string(cells) + R"(, "strength": )" + std::to_string(1.0 / cells) + "}";
+    return compile_warp_graph(warp, node("perlin", cells));
+}
+
+void BM_Graph_DomainWarp2D(benchmark::State& s) { bench::time_bake_2d(s, *warp_graph(kFreq * k2D), k2D); }
+void BM_Graph_DomainWarp3D(benchmark::State& s) { bench::time_bake_3d(s, *warp_graph(kFreq * k3D), k3D); }
 // One value per texel, as the node's doc recommends.
 void BM_Graph_WhiteNoise2D(benchmark::State& s) { graph_2d(s, node("white_noise", k2D)); }
 
@@ -67,6 +84,8 @@ BENCHMARK(BM_Graph_Cellular2D_F2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Value2D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_Value3D)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Graph_WhiteNoise2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_DomainWarp2D)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graph_DomainWarp3D)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace texgraph
