@@ -47,6 +47,32 @@ HWY_INLINE VF shift_wrapped(DF df, VF base, VF delta, const WrapAxis& w) {
     return hn::IfThenElse(hn::Lt(v, hn::Zero(df)), hn::Add(v, w.modulus), v);
 }
 
+// The corners' hash terms int_bits(c) * k without a multiply each: products modulo 2^32
+// distribute over sums, so the term of c + d is the term of c plus d * k. The bits are those
+// of the multiply whenever c + d is exact in float (the sum shift_wrapped rounds), that is
+// while |c| < 2^23 (term_exact); other vectors take the multiplies.
+struct TermAxis {
+    VU k, wrap_term;  // the hash multiplier and modulus * k
+};
+
+// int_bits(shift_wrapped(W, d, w)) * k from t = int_bits(W) * k and dk = d * k.
+HWY_INLINE VU shifted_term(DF df, VF W, VF d, VU t, VU dk, const WrapAxis& w, const TermAxis& ta) {
+    const DU du;
+    t = hn::Add(t, dk);
+    if (!w.periodic) return t;
+    // One fix-up at most applies (|d| < modulus), so both test the unwrapped sum.
+    const VF v = hn::Add(W, d);
+    t = hn::IfThenElse(hn::RebindMask(du, hn::Ge(v, w.modulus)), hn::Sub(t, ta.wrap_term), t);
+    return hn::IfThenElse(hn::RebindMask(du, hn::Lt(v, hn::Zero(df))), hn::Add(t, ta.wrap_term), t);
+}
+
+// Whether shifted_term gives the multiply's bits for every lane of W (steps |d| <= 2): W + d
+// is exact in float. (A wrapped W is in [0, modulus) only where its coordinate was below
+// 2^24, so the test is made in periods too.)
+HWY_INLINE bool term_exact(DF df, VF W) {
+    return hn::AllTrue(df, hn::Lt(hn::Abs(W), hn::Set(df, 8388608.0f)));
+}
+
 template <bool kPlanar>
 void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
                  const float* HWY_RESTRICT zs, float z_value, size_t n, float* HWY_RESTRICT out,
@@ -179,6 +205,10 @@ void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const floa
              r2 = hn::Set(df, 0.8f);
     const VF zero = hn::Zero(df), minus_one = hn::Set(df, -1.0f);
 
+    const TermAxis tx_axis{kx, hn::Set(du, static_cast<uint32_t>(2 * px) * kHashX)};
+    const TermAxis ty_axis{ky, hn::Set(du, static_cast<uint32_t>(py) * kHashY)};
+    const VU kx2 = hn::Set(du, 2u * kHashX), kx_neg = hn::Set(du, 0u - kHashX);
+
     for (size_t i = 0; i < n; i += N) {
         const VF px_ = lattice_coord(df, hn::LoadU(df, xs + i), fx, ox);
         const VF py_ = lattice_coord(df, hn::LoadU(df, ys + i), fy, oy);
@@ -195,19 +225,43 @@ void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const floa
         const VF WX = wx.periodic ? wrap(df, X0, wx.modulus, wx.inv_modulus) : X0;
         const VF WY = wy.periodic ? wrap(df, iv, wy.modulus, wy.inv_modulus) : iv;
 
-        auto corner = [&](VF dX, VF dY) {
+        // A corner's falloff t^4 and its gradient's dot product.
+        auto corner = [&](VF dX, VF dY, VU h, VF& grad) {
             const VF dx = hn::NegMulAdd(half, dX, rx), dy = hn::Sub(ry, dY);
             VF t = hn::Sub(r2, hn::MulAdd(dy, dy, hn::Mul(dx, dx)));
             t = hn::Max(t, zero);
             const VF t2 = hn::Mul(t, t);
-            const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wx)), kx);
-            const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wy)), ky);
-            const VI g = hn::BitCast(di, hn::ShiftRight<28>(finalize(du, hn::Add(key, hn::Add(hx, hy)))));
-            return hn::Mul(hn::Mul(t2, t2), grad2(df, g, dx, dy));
+            grad = grad2(df, hn::BitCast(di, hn::ShiftRight<28>(finalize(du, h))), dx, dy);
+            return hn::Mul(t2, t2);
         };
-        VF sum = corner(zero, zero);
-        sum = hn::Add(sum, corner(dX1, dY1));
-        sum = hn::Add(sum, corner(one, one));
+        const VU tx = hn::Mul(int_bits(df, WX), kx), ty = hn::Mul(int_bits(df, WY), ky);
+        const auto lower_u = hn::RebindMask(du, lower);
+        VU h0, h1, h2;
+        if (term_exact(df, WX) && term_exact(df, WY)) {
+            const VU dkx1 = hn::IfThenElse(lower_u, kx2, kx_neg), dky1 = hn::IfThenZeroElse(lower_u, ky);
+            h0 = hn::Add(key, hn::Add(tx, ty));
+            h1 = hn::Add(key, hn::Add(shifted_term(df, WX, dX1, tx, dkx1, wx, tx_axis),
+                                      shifted_term(df, WY, dY1, ty, dky1, wy, ty_axis)));
+            h2 = hn::Add(key, hn::Add(shifted_term(df, WX, one, tx, kx, wx, tx_axis),
+                                      shifted_term(df, WY, one, ty, ky, wy, ty_axis)));
+        } else {
+            auto term = [&](VF dX, VF dY) {
+                const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wx)), kx);
+                const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wy)), ky);
+                return hn::Add(key, hn::Add(hx, hy));
+            };
+            h0 = term(zero, zero);
+            h1 = term(dX1, dY1);
+            h2 = term(one, one);
+        }
+        VF g0, g1, g2;
+        const VF w0 = corner(zero, zero, h0, g0), w1 = corner(dX1, dY1, h1, g1),
+                 w2 = corner(one, one, h2, g2);
+        // This file is compiled with GCC's default contraction (-ffp-contract=fast): the sum
+        // is written as the multiply-adds GCC formed from the plain sum of the three products
+        // before, so that FMA targets keep their bits (without FMA, MulAdd rounds twice, as
+        // the plain sum did).
+        const VF sum = hn::MulAdd(w2, g2, hn::MulAdd(w1, g1, hn::Mul(w0, g0)));
         hn::StoreU(hn::Mul(sum, hn::Set(df, static_cast<float>(kSimplex2Scale))), df, out + i);
     }
 }

@@ -107,6 +107,8 @@ FastNoise::SmartNode<> make_generator(Kind kind, int octaves) {
 void fastnoise2(benchmark::State& state, int dims, Kind kind, int octaves = 0) {
     const FastNoise::SmartNode<> gen = make_generator(kind, octaves);
     if (!gen) {
+        // FastNoise2 1.1.1's CMake builds SSE2, SSE4.1, AVX2 and AVX-512 on x86, no SCALAR
+        // (docs/performance.md says how to add it).
         state.SkipWithError("FastNoise2 was not compiled for the requested SIMD level");
         return;
     }
