@@ -31,14 +31,6 @@ targets=${TARGETS:-AVX2 best}
 rounds=${ROUNDS:-5}
 min_time=${MIN_TIME:-0.5}
 
-cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTEXGRAPH_FASTNOISE2_DIR="$fn2" \
-    "${fastsimd_args[@]}" >/dev/null
-cmake --build "$build" --parallel "${JOBS:-2}" --target texgraph_bench
-bench=$build/python-free-tests/bench/texgraph_bench
-out=$build/fastnoise2-compare
-rm -rf "$out"
-mkdir -p "$out"
-
 # The rows: group, title, texgraph case (BM_Graph_*), FastNoise2 case (BM_FastNoise2_*).
 pairs='perlin|2D Perlin|Perlin2D|Perlin2D
 perlin|2D fBm, 6 octaves|Fbm2D_6|Fbm2D_6
@@ -63,6 +55,15 @@ fi
 graph_names=$(echo "$rows" | cut -d'|' -f3 | sort -u | paste -sd'|')
 fn2_names=$(echo "$rows" | cut -d'|' -f4 | sort -u | paste -sd'|')
 filter="^BM_(Graph_($graph_names)|FastNoise2_($fn2_names))\$"
+
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTEXGRAPH_FASTNOISE2_DIR="$fn2" \
+    "${fastsimd_args[@]}" >/dev/null
+cmake --build "$build" --parallel "${JOBS:-2}" --target texgraph_bench
+bench=$build/python-free-tests/bench/texgraph_bench
+out=$build/fastnoise2-compare
+rm -rf "$out"
+mkdir -p "$out"
+
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')," \
     "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 for r in $(seq "$rounds"); do
