@@ -49,8 +49,9 @@ HWY_INLINE VF shift_wrapped(DF df, VF base, VF delta, const WrapAxis& w) {
 
 // The corners' hash terms int_bits(c) * k without a multiply each: products modulo 2^32
 // distribute over sums, so the term of c + d is the term of c plus d * k. The bits are those
-// of the multiply whenever c + d is exact in float (the sum shift_wrapped rounds), that is
-// while |c| < 2^23 (term_exact); other vectors take the multiplies.
+// of the multiply whenever c + d is exact in float (the sum shift_wrapped rounds) and the
+// wrapped c is in [0, modulus): both hold while the unwrapped |c| < 2^23 (term_exact); other
+// vectors take the multiplies.
 struct TermAxis {
     VU k, wrap_term;  // the hash multiplier and modulus * k
 };
@@ -60,17 +61,17 @@ HWY_INLINE VU shifted_term(DF df, VF W, VF d, VU t, VU dk, const WrapAxis& w, co
     const DU du;
     t = hn::Add(t, dk);
     if (!w.periodic) return t;
-    // One fix-up at most applies (|d| < modulus), so both test the unwrapped sum.
+    // One fix-up at most applies (W in [0, modulus), |d| <= modulus), so both test the unwrapped sum.
     const VF v = hn::Add(W, d);
     t = hn::IfThenElse(hn::RebindMask(du, hn::Ge(v, w.modulus)), hn::Sub(t, ta.wrap_term), t);
     return hn::IfThenElse(hn::RebindMask(du, hn::Lt(v, hn::Zero(df))), hn::Add(t, ta.wrap_term), t);
 }
 
-// Whether shifted_term gives the multiply's bits for every lane of W (steps |d| <= 2): W + d
-// is exact in float. (A wrapped W is in [0, modulus) only where its coordinate was below
-// 2^24, so the test is made in periods too.)
-HWY_INLINE bool term_exact(DF df, VF W) {
-    return hn::AllTrue(df, hn::Lt(hn::Abs(W), hn::Set(df, 8388608.0f)));
+// Whether shifted_term gives the multiply's bits for every lane whose unwrapped vertex
+// coordinate is c (steps |d| <= 2). (Beyond 2^24 wrap() may leave its result outside
+// [0, modulus), where the fix-ups of shift_wrapped and shifted_term would part.)
+HWY_INLINE bool term_exact(DF df, VF c) {
+    return hn::AllTrue(df, hn::Lt(hn::Abs(c), hn::Set(df, 8388608.0f)));
 }
 
 template <bool kPlanar>
@@ -96,6 +97,16 @@ void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const f
     const VU key = hn::Set(du, seed_key(prm.seed));
     const VU kx = hn::Set(du, kHashX), ky = hn::Set(du, kHashY), kz = hn::Set(du, kHashZ);
     const VF one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f), r2 = hn::Set(df, 0.5f);
+    TermAxis ta[3];
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t mul = k == 0 ? kHashX : (k == 1 ? kHashY : kHashZ);
+        const int p =
+            prm.period[k] > 0 ? (prm.period[k] < kMaxHashPeriod ? prm.period[k] : kMaxHashPeriod) : 0;
+        ta[k] = TermAxis{hn::Set(du, mul), hn::Set(du, static_cast<uint32_t>(2 * p) * mul)};
+    }
+    const VU kx_neg = hn::Set(du, 0u - kHashX), ky_neg = hn::Set(du, 0u - kHashY),
+             kz_neg = hn::Set(du, 0u - kHashZ);
+    const VU kx2 = hn::Set(du, 2u * kHashX), ky2 = hn::Set(du, 2u * kHashY), kz2 = hn::Set(du, 2u * kHashZ);
     const VF zero = hn::Zero(df);
     const VF planar_z = hn::Set(df, z_value);
 
@@ -129,23 +140,58 @@ void SimplexImpl(const LatticeParams& prm, const float* HWY_RESTRICT xs, const f
         const VF WY = wa[1].periodic ? wrap(df, Y0, wa[1].modulus, wa[1].inv_modulus) : Y0;
         const VF WZ = wa[2].periodic ? wrap(df, Z0, wa[2].modulus, wa[2].inv_modulus) : Z0;
 
-        auto corner = [&](VF dX, VF dY, VF dZ) {
+        // A corner's falloff t^4 and its gradient's dot product.
+        auto corner = [&](VF dX, VF dY, VF dZ, VU h, VF& g) {
             const VF dx = hn::NegMulAdd(half, dX, rx), dy = hn::NegMulAdd(half, dY, ry),
                      dz = hn::NegMulAdd(half, dZ, rz);
             VF t = hn::Sub(r2, hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx))));
             t = hn::Max(t, zero);
             const VF t2 = hn::Mul(t, t);
-            const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wa[0])), kx);
-            const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wa[1])), ky);
-            const VU hz = hn::Mul(int_bits(df, shift_wrapped(df, WZ, dZ, wa[2])), kz);
-            const VU h = finalize(du, hn::Add(hn::Add(key, hx), hn::Add(hy, hz)));
-            const VI g = hn::BitCast(di, hn::ShiftRight<28>(h));
-            return hn::Mul(hn::Mul(t2, t2), grad(df, g, dx, dy, dz));
+            g = grad(df, hn::BitCast(di, hn::ShiftRight<28>(finalize(du, h))), dx, dy, dz);
+            return hn::Mul(t2, t2);
         };
-        VF sum = corner(zero, zero, zero);
-        sum = hn::Add(sum, corner(dX1, dY1, dZ1));
-        sum = hn::Add(sum, corner(dX2, dY2, dZ2));
-        sum = hn::Add(sum, corner(one, one, one));
+        VU h0, h1, h2, h3;
+        const VU tx = hn::Mul(int_bits(df, WX), kx), ty = hn::Mul(int_bits(df, WY), ky),
+                 tz = hn::Mul(int_bits(df, WZ), kz);
+        if (term_exact(df, X0) && term_exact(df, Y0) && term_exact(df, Z0)) {
+            // The first step goes along exactly one of u, v, w: doubled xyz steps of -1 on
+            // that axis and 1 on the others; the second step skips exactly one: 2 on that
+            // axis, 0 on the others.
+            const auto mu1 = hn::RebindMask(du, hn::And(a, c)), mv1 = hn::RebindMask(du, hn::And(na, b)),
+                       mw1 = hn::RebindMask(du, hn::And(nc, nb));
+            const auto mu2 = hn::RebindMask(du, hn::Or(a, c)), mv2 = hn::RebindMask(du, hn::Or(na, b)),
+                       mw2 = hn::RebindMask(du, hn::Or(nc, nb));
+            const VU dkx1 = hn::IfThenElse(mu1, kx_neg, kx), dky1 = hn::IfThenElse(mv1, ky_neg, ky),
+                     dkz1 = hn::IfThenElse(mw1, kz_neg, kz);
+            const VU dkx2 = hn::IfThenZeroElse(mu2, kx2), dky2 = hn::IfThenZeroElse(mv2, ky2),
+                     dkz2 = hn::IfThenZeroElse(mw2, kz2);
+            h0 = hn::Add(hn::Add(key, tx), hn::Add(ty, tz));
+            h1 = hn::Add(hn::Add(key, shifted_term(df, WX, dX1, tx, dkx1, wa[0], ta[0])),
+                         hn::Add(shifted_term(df, WY, dY1, ty, dky1, wa[1], ta[1]),
+                                 shifted_term(df, WZ, dZ1, tz, dkz1, wa[2], ta[2])));
+            h2 = hn::Add(hn::Add(key, shifted_term(df, WX, dX2, tx, dkx2, wa[0], ta[0])),
+                         hn::Add(shifted_term(df, WY, dY2, ty, dky2, wa[1], ta[1]),
+                                 shifted_term(df, WZ, dZ2, tz, dkz2, wa[2], ta[2])));
+            h3 = hn::Add(hn::Add(key, shifted_term(df, WX, one, tx, kx, wa[0], ta[0])),
+                         hn::Add(shifted_term(df, WY, one, ty, ky, wa[1], ta[1]),
+                                 shifted_term(df, WZ, one, tz, kz, wa[2], ta[2])));
+        } else {
+            auto term = [&](VF dX, VF dY, VF dZ) {
+                const VU hx = hn::Mul(int_bits(df, shift_wrapped(df, WX, dX, wa[0])), kx);
+                const VU hy = hn::Mul(int_bits(df, shift_wrapped(df, WY, dY, wa[1])), ky);
+                const VU hz = hn::Mul(int_bits(df, shift_wrapped(df, WZ, dZ, wa[2])), kz);
+                return hn::Add(hn::Add(key, hx), hn::Add(hy, hz));
+            };
+            h0 = term(zero, zero, zero);
+            h1 = term(dX1, dY1, dZ1);
+            h2 = term(dX2, dY2, dZ2);
+            h3 = term(one, one, one);
+        }
+        VF g0, g1, g2, g3;
+        const VF w0 = corner(zero, zero, zero, h0, g0), w1 = corner(dX1, dY1, dZ1, h1, g1),
+                 w2 = corner(dX2, dY2, dZ2, h2, g2), w3 = corner(one, one, one, h3, g3);
+        // As in Simplex2: the multiply-adds GCC's contraction formed from the plain sum.
+        const VF sum = hn::MulAdd(w3, g3, hn::MulAdd(w2, g2, hn::MulAdd(w1, g1, hn::Mul(w0, g0))));
         hn::StoreU(hn::Mul(sum, hn::Set(df, static_cast<float>(kSimplexScale))), df, out + i);
     }
 }
@@ -237,7 +283,7 @@ void Simplex2(const LatticeParams& prm, const float* HWY_RESTRICT xs, const floa
         const VU tx = hn::Mul(int_bits(df, WX), kx), ty = hn::Mul(int_bits(df, WY), ky);
         const auto lower_u = hn::RebindMask(du, lower);
         VU h0, h1, h2;
-        if (term_exact(df, WX) && term_exact(df, WY)) {
+        if (term_exact(df, X0) && term_exact(df, iv)) {
             const VU dkx1 = hn::IfThenElse(lower_u, kx2, kx_neg), dky1 = hn::IfThenZeroElse(lower_u, ky);
             h0 = hn::Add(key, hn::Add(tx, ty));
             h1 = hn::Add(key, hn::Add(shifted_term(df, WX, dX1, tx, dkx1, wx, tx_axis),
