@@ -431,6 +431,28 @@ HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, float span, VF& bas
     return true;
 }
 
+// A row kernel's N points at i: their lattice coordinates (lz 0 without zs), x's cell and
+// fraction, and y's and z's bits (a row is uniform in them).
+struct RowPoints {
+    VF lx, ly, lz, fl, xf;
+    VI yb, zb;
+};
+
+template <bool kHasZ>
+HWY_INLINE RowPoints row_points(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
+                                const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i) {
+    RowPoints r;
+    r.lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
+    r.ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
+    r.lz = hn::Zero(df);
+    if constexpr (kHasZ) r.lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
+    r.fl = hn::Floor(r.lx);
+    r.xf = hn::Sub(r.lx, r.fl);
+    r.yb = hn::BitCast(di, r.ly);
+    r.zb = hn::BitCast(di, r.lz);
+    return r;
+}
+
 // The row path's loop (16-lane targets), shared by the 3D and the planar 2D kernel.
 // coefs(x cells, lattice y, lattice z) gives the per-lane coefficients; without zs every
 // lattice z is 0.
@@ -444,12 +466,9 @@ HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTR
     t.base = hn::Zero(df);
     t.k = {t.base, t.base, t.base, t.base};
     for (size_t i = 0; i < n; i += N) {
-        const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
-        const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
-        VF lz = hn::Zero(df);
-        if constexpr (kHasZ) lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
-        const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
-        const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
+        const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
+        const VF ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
+        const VI yb = r.yb, zb = r.zb;
         Along k;
         if (row_covers(df, t, yb, zb, fl)) {
             k = row_lookup(df, di, t, fl);
@@ -564,12 +583,9 @@ HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_
     t.base = t.v = t.w = hn::Zero(df);
     for (int k = 0; k < kCorners; ++k) t.g[k] = t.c[k] = t.base;
     for (size_t i = 0; i < n; i += N) {
-        const VF lx = hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox);
-        const VF ly = hn::MulAdd(hn::LoadU(df, ys + i), c.fy, c.oy);
-        VF lz = hn::Zero(df);
-        if constexpr (kHasZ) lz = hn::MulAdd(hn::LoadU(df, zs + i), c.fz, c.oz);
-        const VF fl = hn::Floor(lx), xf = hn::Sub(lx, fl);
-        const VI yb = hn::BitCast(di, ly), zb = hn::BitCast(di, lz);
+        const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
+        const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
+        const VI yb = r.yb, zb = r.zb;
         if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
             VF base, floors;
             if (row_cells(df, di, yb, zb, fl, kLaneRowSpan, base, floors)) {

@@ -30,6 +30,22 @@ std::vector<BakedImage> bake(const Program& p, int w, int h, int threads = 0, in
     return bake_2d(p, o);
 }
 
+/// A 3D bake of `o`'s grid on two threads in blocks of `block` against one on one thread,
+/// bit for bit; returns the outputs' count.
+size_t expect_volume_bits_across_threads(const Program& p, VolumeBakeOptions o, size_t block) {
+    o.threads = 1;
+    std::vector<BakedVolume> a, b;
+    bake_3d(p, o, a);
+    o.threads = 2;
+    o.block_size = block;
+    bake_3d(p, o, b);
+    EXPECT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size() && k < b.size(); ++k)
+        EXPECT_EQ(std::memcmp(a[k].volume.data(), b[k].volume.data(), a[k].volume.size() * sizeof(float)), 0)
+            << "3D output " << k;
+    return a.size();
+}
+
 TEST(Bake, EvaluatesAtPixelCentresWithRowZeroAtTheTop) {
     auto p = test::compile_ok(R"({"texgraph": 1, "tileable": false, "nodes": {"p": {"type": "position"}},
                                   "outputs": {"p": "p"}})");
@@ -78,17 +94,7 @@ TEST(Bake, BitIdenticalForAnyTileAndBlockSizeOnEveryTarget) {
         o.width = 37;
         o.height = 5;
         o.depth = 3;
-        o.threads = 1;
-        std::vector<BakedVolume> va, vb;
-        bake_3d(*p, o, va);
-        o.threads = 2;
-        o.block_size = 16;
-        bake_3d(*p, o, vb);
-        ASSERT_EQ(va.size(), vb.size());
-        for (size_t k = 0; k < va.size(); ++k)
-            EXPECT_EQ(
-                std::memcmp(va[k].volume.data(), vb[k].volume.data(), va[k].volume.size() * sizeof(float)), 0)
-                << "3D output " << k;
+        expect_volume_bits_across_threads(*p, o, 16);
     });
 }
 
@@ -253,15 +259,7 @@ TEST(Bake3D, BitIdenticalForAnyThreadCountAndBlockSize) {
     o.width = 37;
     o.height = 21;
     o.depth = 9;
-    o.threads = 1;
-    std::vector<BakedVolume> a, b;
-    bake_3d(*p, o, a);
-    o.threads = 2;
-    o.block_size = 48;
-    bake_3d(*p, o, b);
-    ASSERT_EQ(a.size(), 2u);
-    for (size_t k = 0; k < a.size(); ++k)
-        EXPECT_EQ(std::memcmp(a[k].volume.data(), b[k].volume.data(), a[k].volume.size() * sizeof(float)), 0);
+    EXPECT_EQ(expect_volume_bits_across_threads(*p, o, 48), 2u);
 }
 
 TEST(Bake3D, TheZeroSliceOfTheUnitBoxIsThe2DBakeOfThatSlice) {
