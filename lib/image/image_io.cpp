@@ -144,6 +144,19 @@ std::string file_date_time() {
     return buf;
 }
 
+/// The writer OpenImageIO has for path's format; null with `error` set if none.
+std::unique_ptr<OIIO::ImageOutput> create_writer(const std::string& path, std::string& error) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) error = path + ": cannot create a writer: " + OIIO::geterror();
+    return out;
+}
+
+/// A mip pyramid's attributes, as maketx writes them: a plain texture and its wrap modes.
+void mark_texture(OIIO::ImageSpec& spec, const WriteOptions& options) {
+    spec.attribute("textureformat", "Plain Texture");
+    spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
+}
+
 OIIO::ImageSpec file_spec(const ImageView& img, const FormatInfo& format, const WriteOptions& options) {
     const bool integer = options.depth == BitDepth::U8 || options.depth == BitDepth::U16;
     OIIO::ImageSpec spec(img.width, img.height, img.channels, type_for(options.depth));
@@ -283,15 +296,9 @@ bool write_file(const std::vector<ImageView>& levels, const std::string& path, O
     const bool tiled = mipmapped || (options.tiled && mipmapped_format(path));
     OIIO::ImageSpec spec = file_spec(levels[0], *format, options);
     if (tiled) spec.tile_width = spec.tile_height = options.tile;
-    if (mipmapped) {
-        spec.attribute("textureformat", "Plain Texture");
-        spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
-    }
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        error = path + ": cannot create a writer: " + OIIO::geterror();
-        return false;
-    }
+    if (mipmapped) mark_texture(spec, options);
+    auto out = create_writer(path, error);
+    if (!out) return false;
     // OpenImageIO's TIFF writer has no "mipmap": like maketx, append each level as a
     // subimage; tiled TIFF textures list their subimages as MIP levels when read back.
     const bool as_subimages = mipmapped && !out->supports("mipmap") && out->supports("multiimage");
@@ -333,11 +340,8 @@ bool write_rows_file(const std::string& path, OutputFile& file, int width, int h
     const bool tiled = options.tiled && mipmapped_format(path);
     OIIO::ImageSpec spec = file_spec(ImageView{nullptr, width, height, channels}, *format, options);
     if (tiled) spec.tile_width = spec.tile_height = options.tile;
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        error = path + ": cannot create a writer: " + OIIO::geterror();
-        return false;
-    }
+    auto out = create_writer(path, error);
+    if (!out) return false;
     OutputFileProxy proxy(file);
     by_path = format->name == "TIFF" || !out->supports("ioproxy") || !out->set_ioproxy(&proxy);
     bool ok = out->open(file.path(), spec, OIIO::ImageOutput::Create);
@@ -370,13 +374,9 @@ bool write_mipmapped_rows_file(const std::string& path, OutputFile& file, int wi
     init_io_threads();
     OIIO::ImageSpec spec = file_spec(ImageView{nullptr, width, height, channels}, *format, options);
     spec.tile_width = spec.tile_height = options.tile;
-    spec.attribute("textureformat", "Plain Texture");
-    spec.attribute("wrapmodes", options.wrap + "," + options.wrap);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        error = path + ": cannot create a writer: " + OIIO::geterror();
-        return false;
-    }
+    mark_texture(spec, options);
+    auto out = create_writer(path, error);
+    if (!out) return false;
     // As write_file: TIFF levels are subimages, and TIFF is written by path.
     const bool as_subimages = !out->supports("mipmap") && out->supports("multiimage");
     if (!out->supports("mipmap") && !as_subimages) {
