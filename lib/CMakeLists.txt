@@ -137,7 +137,12 @@ add_library(texgraph_raster STATIC
   raster/pbr.cpp
   raster/shadow.cpp
   raster/render.cpp
+  raster/fragment_simd.cpp
   raster/scene_file.cpp
 )
 target_link_libraries(texgraph_raster PUBLIC texgraph_mesh texgraph_mip texgraph_graph glm::glm TBB::tbb
-                      PRIVATE texgraph_file)
+                      PRIVATE texgraph_file hwy::hwy)
+# The vector fragment stage gives the same bits on every instruction set: no fused
+# multiply-adds. AVX3_DL is opt-in in Highway, as for the noise kernels.
+set_source_files_properties(raster/fragment_simd.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+target_compile_definitions(texgraph_raster PRIVATE HWY_WANT_AVX3_DL)

@@ -39,6 +39,7 @@ add_executable(texgraph_tests
   parallel/parallel_test.cpp
   mesh/mesh_test.cpp
   raster/raster_test.cpp
+  raster/fragment_test.cpp
   raster/pbr_test.cpp
   raster/preview_cli_test.cpp
   raster/golden_test.cpp

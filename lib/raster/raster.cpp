@@ -61,31 +61,29 @@ int64_t edge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t px, int64_t
     return (px - ax) * (by - ay) - (py - ay) * (bx - ax);
 }
 
-void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_t source, int width,
-          int height, int cull, std::vector<RasterTriangle>& out) {
-    RasterTriangle t;
-    const ClipVertex* v[3] = {&a, &b, &c};
-    double iw[3];
-    for (int k = 0; k < 3; ++k) {
-        const double w = v[k]->p.w;
-        if (!(w > 0.0)) return;
-        iw[k] = 1.0 / w;
-        const double sx = (v[k]->p.x * iw[k] * 0.5 + 0.5) * width;
-        const double sy = (0.5 - v[k]->p.y * iw[k] * 0.5) * height;
-        t.x[k] = round_half_away(sx * kSubpixel);
-        t.y[k] = round_half_away(sy * kSubpixel);
-    }
-    int64_t area = edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
-    if (area == 0) return;
+// The snapped screen position of clip-space point p in a width x height target: x to the
+// right, y downward, in 1/256 pixel units.
+void snap(const glm::dvec4& p, double iw, int width, int height, int64_t& x, int64_t& y) {
+    const double sx = (p.x * iw * 0.5 + 0.5) * width;
+    const double sy = (0.5 - p.y * iw * 0.5) * height;
+    x = round_half_away(sx * kSubpixel);
+    y = round_half_away(sy * kSubpixel);
+}
+
+// The signed area of t's snapped corners, or 0 where the triangle is degenerate or culled:
+// with `cull` +1 it is dropped where the viewer sees its clockwise side, with -1 its
+// counter-clockwise side.
+int64_t visible_area(const RasterTriangle& t, int cull) {
+    const int64_t area = edge(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
     // A positive area is counter-clockwise in NDC (y up): the side the viewer sees.
-    if (cull != 0 && (area > 0) != (cull > 0)) return;
-    for (int k = 0; k < 3; ++k) {
-        t.z[k] = static_cast<float>(v[k]->p.z * iw[k]);
-        t.inv_w[k] = static_cast<float>(iw[k]);
-        t.weights[k] = glm::vec3(v[k]->weights);
-    }
+    if (cull != 0 && (area > 0) != (cull > 0)) return 0;
+    return area;
+}
+
+// One winding for all: swaps two corners (with everything they carry) where the area is
+// negative; then sets the area and the source.
+void orient(RasterTriangle& t, int64_t area, uint32_t source) {
     if (area < 0) {
-        // One winding for all: swap two corners (with everything they carry).
         std::swap(t.x[1], t.x[2]);
         std::swap(t.y[1], t.y[2]);
         std::swap(t.z[1], t.z[2]);
@@ -95,6 +93,44 @@ void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_
     }
     t.area2 = area;
     t.source = source;
+}
+
+void emit(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c, uint32_t source, int width,
+          int height, int cull, std::vector<RasterTriangle>& out) {
+    RasterTriangle t;
+    const ClipVertex* v[3] = {&a, &b, &c};
+    double iw[3];
+    for (int k = 0; k < 3; ++k) {
+        const double w = v[k]->p.w;
+        if (!(w > 0.0)) return;
+        iw[k] = 1.0 / w;
+        snap(v[k]->p, iw[k], width, height, t.x[k], t.y[k]);
+    }
+    const int64_t area = visible_area(t, cull);
+    if (area == 0) return;
+    for (int k = 0; k < 3; ++k) {
+        t.z[k] = static_cast<float>(v[k]->p.z * iw[k]);
+        t.inv_w[k] = static_cast<float>(iw[k]);
+        t.weights[k] = glm::vec3(v[k]->weights);
+    }
+    orient(t, area, source);
+    out.push_back(t);
+}
+
+// emit() of a triangle inside the view volume from its projected vertices: the same bits.
+void emit_snapped(const SnappedVertex& a, const SnappedVertex& b, const SnappedVertex& c, uint32_t source,
+                  int cull, std::vector<RasterTriangle>& out) {
+    RasterTriangle t;
+    const SnappedVertex* v[3] = {&a, &b, &c};
+    for (int k = 0; k < 3; ++k) t.x[k] = v[k]->x, t.y[k] = v[k]->y;
+    const int64_t area = visible_area(t, cull);
+    if (area == 0) return;
+    for (int k = 0; k < 3; ++k) {
+        t.z[k] = v[k]->z, t.inv_w[k] = v[k]->inv_w;
+        t.weights[k] = glm::vec3(0.0f);
+        t.weights[k][k] = 1.0f;
+    }
+    orient(t, area, source);
     out.push_back(t);
 }
 
@@ -220,25 +256,53 @@ std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
                                             int threads, const int8_t* cull) {
     std::vector<RasterTriangle> out;
-    std::vector<std::vector<RasterTriangle>> parts;
-    setup_triangles(clip, indices, width, height, out, parts, threads, cull);
+    SetupScratch scratch;
+    setup_triangles(clip, indices, width, height, out, scratch, threads, cull);
     return out;
 }
 
 void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
-                     int height, std::vector<RasterTriangle>& out,
-                     std::vector<std::vector<RasterTriangle>>& parts, int threads, const int8_t* cull) {
+                     int height, std::vector<RasterTriangle>& out, SetupScratch& scratch, int threads,
+                     const int8_t* cull) {
+    // Each vertex projected once, as emit() projects a corner.
+    std::vector<SnappedVertex>& snapped = scratch.vertices;
+    snapped.resize(clip.size());
+    parallel_chunks(clip.size(), 16384, threads, [&](size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i) {
+            const glm::dvec4 p(clip[i]);
+            SnappedVertex& s = snapped[i];
+            s.usable = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w) &&
+                       p.w > 0.0;
+            s.outside = 0;
+            for (int k = 0; k < 6; ++k)
+                if (plane_distance(p, k) < 0.0) s.outside |= static_cast<uint8_t>(1u << k);
+            if (!s.usable) continue;
+            const double iw = 1.0 / p.w;
+            snap(p, iw, width, height, s.x, s.y);
+            s.z = static_cast<float>(p.z * iw);
+            s.inv_w = static_cast<float>(iw);
+        }
+    });
     const size_t ntri = indices.size() / 3;
     constexpr size_t kGrain = 8192;
     const size_t chunks = (ntri + kGrain - 1) / kGrain;
+    std::vector<std::vector<RasterTriangle>>& parts = scratch.parts;
     parts.resize(chunks);
     parallel_chunks(ntri, kGrain, threads, [&](size_t first, size_t last) {
         auto& part = parts[first / kGrain];
         part.clear();
         part.reserve(last - first);
-        for (size_t t = first; t < last; ++t)
-            clip_and_setup(clip[indices[3 * t]], clip[indices[3 * t + 1]], clip[indices[3 * t + 2]],
-                           static_cast<uint32_t>(t), width, height, part, cull ? cull[t] : 0);
+        for (size_t t = first; t < last; ++t) {
+            const uint32_t* v = &indices[3 * t];
+            const SnappedVertex &a = snapped[v[0]], &b = snapped[v[1]], &c = snapped[v[2]];
+            const int side = cull ? cull[t] : 0;
+            // Inside every plane (so w > 0 unless the corner is the eye, which emit drops).
+            if ((a.outside | b.outside | c.outside) == 0 && a.usable && b.usable && c.usable)
+                emit_snapped(a, b, c, static_cast<uint32_t>(t), side, part);
+            else
+                clip_and_setup(clip[v[0]], clip[v[1]], clip[v[2]], static_cast<uint32_t>(t), width, height,
+                               part, side);
+        }
     });
     // The pieces in chunk order (so in source order), copied in parallel.
     std::vector<size_t> offset(chunks + 1, 0);

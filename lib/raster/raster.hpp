@@ -66,11 +66,24 @@ void transform_vertices(const std::vector<glm::vec3>& positions, const glm::dmat
 std::vector<RasterTriangle> setup_triangles(const std::vector<glm::vec4>& clip,
                                             const std::vector<uint32_t>& indices, int width, int height,
                                             int threads = 0, const int8_t* cull = nullptr);
-/// The same into `out`, reusing its memory and that of `parts` (one list per chunk of
-/// triangles, kept between frames by the caller).
+/// A vertex projected once for all the triangles that share it: its snapped screen position,
+/// depth and 1/w as clip_and_setup computes them for a triangle inside the view volume.
+struct SnappedVertex {
+    int64_t x = 0, y = 0;
+    float z = 0.0f, inv_w = 0.0f;
+    uint8_t outside = 0;  // bit k: outside clip plane k
+    bool usable = false;  // finite, and w > 0
+};
+/// setup_triangles' working memory, kept between frames by the caller.
+struct SetupScratch {
+    std::vector<std::vector<RasterTriangle>> parts;  // one list per chunk of triangles
+    std::vector<SnappedVertex> vertices;
+};
+/// The same into `out`, reusing its memory and that of `scratch`. The vertices are projected
+/// once each; a triangle inside the view volume is set up from them (the same bits as
+/// clip_and_setup), any other goes through clip_and_setup.
 void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint32_t>& indices, int width,
-                     int height, std::vector<RasterTriangle>& out,
-                     std::vector<std::vector<RasterTriangle>>& parts, int threads = 0,
+                     int height, std::vector<RasterTriangle>& out, SetupScratch& scratch, int threads = 0,
                      const int8_t* cull = nullptr);
 
 /// What a raster pass leaves: per pixel the NDC depth (+inf where nothing was drawn) and

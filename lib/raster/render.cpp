@@ -8,6 +8,7 @@
 #include "graph/eval.hpp"
 #include "noise/simd.hpp"
 #include "parallel/parallel.hpp"
+#include "raster/fragment_simd.hpp"
 #include "raster/raster.hpp"
 
 namespace texgraph {
@@ -24,6 +25,53 @@ struct Fragment {
     glm::vec2 uv, duv_dx, duv_dy;
     glm::vec3 solid{1.0f};
     uint32_t source = 0;  // the mesh triangle
+};
+
+// What the fragment stage of a tile works in, one per thread and kept from tile to tile and
+// frame to frame (so nothing is allocated, or faulted in, per tile).
+struct TileScratch {
+    fragment::Fragments frags{static_cast<size_t>(kTile) * kTile};
+    std::vector<float> records;         // fragment::kRecordFloats per slot
+    std::vector<uint32_t> slot_source;  // the mesh triangle of each slot
+    // The records of the triangles met last in the tile, by a hash of the triangle index: a
+    // row of the tile meets a few dozen, and the next row mostly the same.
+    struct CachedSlot {
+        uint32_t id = kNoTriangle;
+        int32_t slot = 0;
+    };
+    static constexpr int kCacheBits = 9;
+    std::vector<CachedSlot> slot_cache = std::vector<CachedSlot>(size_t{1} << kCacheBits);
+    static size_t cache_index(uint32_t id) { return (id * 2654435761u) >> (32 - kCacheBits); }
+};
+
+// The thread's TileScratch while `in_use` holds it; a fresh one where the thread already
+// holds its own (a task of the same frame stolen while the solid texture waits on its own
+// parallel work).
+class TileScratchLease {
+public:
+    TileScratchLease() {
+        static thread_local TileScratch scratch;
+        static thread_local bool busy = false;
+        if (busy) {
+            m_own = std::make_unique<TileScratch>();
+            m_scratch = m_own.get();
+        } else {
+            busy = true;
+            m_busy = &busy;
+            m_scratch = &scratch;
+        }
+    }
+    ~TileScratchLease() {
+        if (m_busy) *m_busy = false;
+    }
+    TileScratchLease(const TileScratchLease&) = delete;
+    TileScratchLease& operator=(const TileScratchLease&) = delete;
+    TileScratch& get() { return *m_scratch; }
+
+private:
+    std::unique_ptr<TileScratch> m_own;
+    TileScratch* m_scratch = nullptr;
+    bool* m_busy = nullptr;
 };
 
 glm::vec3 normalize_or(glm::vec3 v, glm::vec3 fallback) {
@@ -69,7 +117,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
         if (eye_distance > (static_cast<double>(scene.closed->radius) + near_reach) * (1.0 + 1e-6))
             cull = scene.closed->side.data();
     }
-    setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.parts, o.threads, cull);
+    setup_triangles(clip, mesh.indices, W, H, scr.triangles, scr.setup, o.threads, cull);
     // The shadow lookup compares against the plane the depth pass drew: each triangle's
     // geometric normal (its first vertex's normal where it has no area).
     std::vector<glm::vec3>& face_normals = scr.face_normals;
@@ -98,99 +146,166 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
     // The tangent frame is only built for a normal or bump map (on the mesh, not the ground).
     const bool needs_tangent = scene.normal_map || (scene.height_map && o.bump != 0.0f);
 
+    // Scenes without per-fragment extras are shaded by the vector kernels (fragment_simd.hpp).
+    const bool vector_shading = o.vector_shading && !needs_tangent && o.shading != Shading::Pbr &&
+                                !scene.shadows && !(has_environment && o.reflect > 0.0f) &&
+                                (o.max_anisotropy <= 1 || o.filter == TextureFilter::Nearest);
+    // The per-fragment way needs positions for the shadow lookups; the solid texture is
+    // evaluated at them.
+    const bool needs_position = solid || !vector_shading;
+    fragment::ShadeParams shade_params;
+    if (vector_shading) {
+        fragment::ShadeParams& sp = shade_params;
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) sp.eye_to_world[3 * c + r] = eye_to_world[c][r];
+        // ray_eye = (((x + 1/2) / W * 2 - 1) tan_half aspect, (1 - (y + 1/2) / H * 2) tan_half, -1).
+        const double rdx = 2.0 * tan_half * aspect / W, rdy = -2.0 * tan_half / H;
+        sp.ray_dx = static_cast<float>(rdx);
+        sp.ray_x0 = static_cast<float>(0.5 * rdx - tan_half * aspect);
+        sp.ray_dy = static_cast<float>(rdy);
+        sp.ray_y0 = static_cast<float>(tan_half + 0.5 * rdy);
+        sp.to_light = to_light;
+        sp.ka = o.material.ka, sp.kd = o.material.kd, sp.ks = o.material.ks,
+        sp.shininess = o.material.shininess;
+        sp.phong = o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong;
+        sp.solid = solid;
+        sp.texture = solid ? nullptr : scene.texture;
+        sp.filter = o.filter;
+        sp.ground_albedo = kGroundAlbedo;
+    }
+
     // Every pixel is written below, by the thread that shades its tile.
     if (out.width() != W || out.height() != H || out.channels() != 4) out = Image::uninitialized(W, H, 4);
     const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
     parallel_chunks(static_cast<size_t>(tiles_x) * tiles_y, 1, o.threads, [&](size_t first, size_t last) {
-        std::vector<Fragment> frags;
-        std::vector<int> pixel_of;  // fragment -> pixel index in the tile
+        TileScratchLease lease;
+        TileScratch& ts = lease.get();
+        fragment::Fragments& frags = ts.frags;
+        std::vector<float>& records = ts.records;
+        std::vector<uint32_t>& slot_source = ts.slot_source;
+        std::vector<TileScratch::CachedSlot>& slot_cache = ts.slot_cache;
         std::unique_ptr<EvalContext> ctx;
         if (solid) ctx = std::make_unique<EvalContext>(*scene.solid.program);
         std::vector<float> bx, by, bz;
-        // The uv derivatives of each 2 x 2 quad of the tile for the last triangle seen in it:
-        // they depend on the quad and the triangle only, so the quad's other pixels on the
-        // same triangle reuse them (the same bits as computing them again).
-        struct QuadDerivatives {
-            uint32_t id = kNoTriangle;
-            glm::vec2 dx, dy;
-        };
-        std::vector<QuadDerivatives> quads(static_cast<size_t>(kTile / 2) * (kTile / 2));
-        // The interpolation planes of the triangles met last (a pixel's neighbours mostly
-        // show the same few), by triangle index.
-        struct CachedPlanes {
-            uint32_t id = kNoTriangle;
-            SourcePlanes planes;
-        };
-        std::array<CachedPlanes, 8> plane_cache;
         for (size_t tile = first; tile < last; ++tile) {
             const int x0 = static_cast<int>(tile % tiles_x) * kTile,
                       y0 = static_cast<int>(tile / tiles_x) * kTile;
             const int x1 = std::min(x0 + kTile, W), y1 = std::min(y0 + kTile, H);
-            frags.clear();
-            pixel_of.clear();
-            for (auto& q : quads) q.id = kNoTriangle;
-            // Attributes of every covered pixel.
-            for (int y = y0; y < y1; ++y)
+            size_t n = 0;
+            records.clear();
+            slot_source.clear();
+            for (auto& c : slot_cache) c.id = kNoTriangle;
+            // The covered pixels (their triangle first held in `slot`), then a record for each
+            // triangle seen. The triangles and their vertices are fetched ahead of their use:
+            // the tile meets them out of memory order.
+            for (int y = y0; y < y1; ++y) {
+                const uint32_t* ids = buf.triangle.data() + static_cast<size_t>(y) * W;
                 for (int x = x0; x < x1; ++x) {
-                    const uint32_t id = buf.triangle[static_cast<size_t>(y) * W + x];
+                    const uint32_t id = ids[x];
                     if (id == kNoTriangle) continue;
+                    frags.x[n] = x;
+                    frags.y[n] = y;
+                    frags.slot[n] = static_cast<int32_t>(id);
+                    ++n;
+                }
+            }
+            constexpr size_t kAheadTriangle = 16, kAheadVertices = 8;
+            for (size_t k = 0; k < n; ++k) {
+                if (k + kAheadTriangle < n)
+                    __builtin_prefetch(&tris[static_cast<uint32_t>(frags.slot[k + kAheadTriangle])]);
+                if (k + kAheadVertices < n) {
+                    const uint32_t* v =
+                        &mesh.indices[3 * static_cast<size_t>(
+                                              tris[static_cast<uint32_t>(frags.slot[k + kAheadVertices])]
+                                                  .source)];
+                    __builtin_prefetch(v);
+                }
+                const auto id = static_cast<uint32_t>(frags.slot[k]);
+                TileScratch::CachedSlot& cached = slot_cache[TileScratch::cache_index(id)];
+                if (cached.id != id) {
                     const RasterTriangle& t = tris[id];
                     const uint32_t* v = &mesh.indices[3 * static_cast<size_t>(t.source)];
-                    CachedPlanes& cached = plane_cache[id & (plane_cache.size() - 1)];
-                    if (cached.id != id) cached = {id, SourcePlanes(t, o.perspective_correct)};
-                    const SourcePlanes& planes = cached.planes;
-                    auto uv_at = [&](double px, double py) {
-                        const glm::vec3 b = planes.at(px, py);
-                        return b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
-                    };
-                    const glm::vec3 b = planes.at(x + 0.5, y + 0.5);
-                    Fragment f;
-                    f.p =
-                        b.x * mesh.positions[v[0]] + b.y * mesh.positions[v[1]] + b.z * mesh.positions[v[2]];
-                    f.n = b.x * mesh.normals[v[0]] + b.y * mesh.normals[v[1]] + b.z * mesh.normals[v[2]];
-                    if (needs_tangent)
-                        f.tangent =
-                            b.x * mesh.tangents[v[0]] + b.y * mesh.tangents[v[1]] + b.z * mesh.tangents[v[2]];
-                    f.uv = b.x * mesh.uvs[v[0]] + b.y * mesh.uvs[v[1]] + b.z * mesh.uvs[v[2]];
-                    QuadDerivatives& quad =
-                        quads[static_cast<size_t>((y - y0) >> 1) * (kTile / 2) + ((x - x0) >> 1)];
-                    if (quad.id != id) {
-                        const double qx = (x & ~1) + 0.5, qy = (y & ~1) + 0.5;
-                        const glm::vec2 q00 = uv_at(qx, qy);
-                        quad = {id, uv_at(qx + 1.0, qy) - q00, uv_at(qx, qy + 1.0) - q00};
+                    glm::vec3 p[3], nv[3];
+                    glm::vec2 uv[3];
+                    glm::vec4 tv[3];
+                    for (int c = 0; c < 3; ++c) {
+                        if (needs_position) p[c] = mesh.positions[v[c]];
+                        nv[c] = mesh.normals[v[c]];
+                        uv[c] = mesh.uvs[v[c]];
+                        if (needs_tangent) tv[c] = mesh.tangents[v[c]];
                     }
-                    f.duv_dx = quad.dx;
-                    f.duv_dy = quad.dy;
-                    f.source = t.source;
-                    frags.push_back(f);
-                    pixel_of.push_back((y - y0) * kTile + (x - x0));
+                    cached = {id, static_cast<int32_t>(slot_source.size())};
+                    records.resize(records.size() + fragment::kRecordFloats);
+                    fragment::make_record(SourcePlanes(t, o.perspective_correct),
+                                          needs_position ? p : nullptr, nv, uv, needs_tangent ? tv : nullptr,
+                                          t.source >= scene.ground_first_triangle,
+                                          records.data() + records.size() - fragment::kRecordFloats);
+                    slot_source.push_back(t.source);
                 }
+                frags.slot[k] = cached.slot;
+            }
+            frags.n = n;
+            fragment::interpolate(records.data(), frags, needs_position, needs_tangent);
             // The solid texture, in blocks of the tile's fragments (padded to the SIMD
             // granule by repeating the last point, as the bake does).
-            if (solid && !frags.empty()) {
-                for (size_t s = 0; s < frags.size(); s += kMaxBlock) {
-                    const size_t n = std::min(kMaxBlock, frags.size() - s);
-                    const size_t padded = noise::pad_to_granule(n);
+            if (solid && n > 0) {
+                for (size_t s = 0; s < n; s += kMaxBlock) {
+                    const size_t m = std::min(kMaxBlock, n - s);
+                    const size_t padded = noise::pad_to_granule(m);
                     bx.resize(padded);
                     by.resize(padded);
                     bz.resize(padded);
                     for (size_t i = 0; i < padded; ++i) {
-                        const glm::vec3& p = frags[s + std::min(i, n - 1)].p;
-                        bx[i] = p.x, by[i] = p.y, bz[i] = p.z;
+                        const size_t k = s + std::min(i, m - 1);
+                        bx[i] = frags.attr[fragment::kPx][k], by[i] = frags.attr[fragment::kPy][k],
+                        bz[i] = frags.attr[fragment::kPz][k];
                     }
                     const Block blk = ctx->block(bx.data(), by.data(), bz.data(), padded);
                     const Value val = ctx->input(scene.solid.output->source, blk);
-                    for (size_t i = 0; i < n; ++i)
-                        frags[s + i].solid = glm::vec3(val.plane(0)[i], val.plane(1)[i], val.plane(2)[i]);
+                    std::copy_n(val.plane(0), m, frags.solid_r + s);
+                    std::copy_n(val.plane(1), m, frags.solid_g + s);
+                    std::copy_n(val.plane(2), m, frags.solid_b + s);
                 }
             }
+            if (vector_shading) {
+                fragment::shade(shade_params, frags);
+                if (!has_environment) {
+                    // Transparent black, then the fragments' colours.
+                    for (int y = y0; y < y1; ++y) std::fill_n(out.pixel(x0, y), 4 * (x1 - x0), 0.0f);
+                    float* const pixels = out.data();
+                    for (size_t k = 0; k < n; ++k) {
+                        float* px = pixels + (static_cast<size_t>(frags.y[k]) * W + frags.x[k]) * 4;
+                        px[0] = frags.r[k], px[1] = frags.g[k], px[2] = frags.b[k], px[3] = 1.0f;
+                    }
+                    continue;
+                }
+            }
+            // The fragments in the order of the tile's pixels.
+            auto fragment_at = [&](size_t k) {
+                using namespace fragment;
+                Fragment f;
+                const auto a = [&](int attribute) { return frags.attr[attribute][k]; };
+                f.p = {a(kPx), a(kPy), a(kPz)};
+                f.n = {a(kNx), a(kNy), a(kNz)};
+                if (needs_tangent) f.tangent = {a(kTx), a(kTy), a(kTz), a(kTw)};
+                f.uv = {a(kU), a(kV)};
+                f.duv_dx = {frags.dudx[k], frags.dvdx[k]};
+                f.duv_dy = {frags.dudy[k], frags.dvdy[k]};
+                if (solid) f.solid = {frags.solid_r[k], frags.solid_g[k], frags.solid_b[k]};
+                f.source = slot_source[static_cast<size_t>(frags.slot[k])];
+                return f;
+            };
             // Shading.
             size_t next = 0;
             for (int y = y0; y < y1; ++y)
                 for (int x = x0; x < x1; ++x) {
                     float* px = out.pixel(x, y);
-                    const int local = (y - y0) * kTile + (x - x0);
-                    const bool covered = next < frags.size() && pixel_of[next] == local;
+                    const bool covered = next < n && frags.y[next] == y && frags.x[next] == x;
+                    if (covered && vector_shading) {
+                        px[0] = frags.r[next], px[1] = frags.g[next], px[2] = frags.b[next], px[3] = 1.0f;
+                        ++next;
+                        continue;
+                    }
                     if (!covered && !has_environment) {  // transparent black
                         px[0] = px[1] = px[2] = px[3] = 0.0f;
                         continue;
@@ -204,7 +319,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                         px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
                         continue;
                     }
-                    const Fragment& f = frags[next++];
+                    const Fragment f = fragment_at(next++);
                     const glm::vec3 view_dir = -ray;
                     glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
                     const bool ground = f.source >= scene.ground_first_triangle;

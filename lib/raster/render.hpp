@@ -67,6 +67,10 @@ struct RenderOptions {
     // Shading::Pbr: the values used where the scene has no map for them.
     float roughness = 0.5f, metallic = 0.0f;
     float light_intensity = 1.0f;  // what a white Lambert surface facing the light reflects
+    /// Shade the scenes without a normal or bump map, shadows, reflections, anisotropy or PBR
+    /// with the vector kernels (fragment_simd.hpp); off, every fragment goes the per-fragment
+    /// way (the tests compare the two).
+    bool vector_shading = true;
 };
 
 /// A 3D graph output evaluated live at each fragment's position, in blocks.
@@ -107,7 +111,7 @@ inline constexpr float kGroundAlbedo = 0.8f;
 struct RenderScratch {
     std::vector<glm::vec4> clip;
     std::vector<RasterTriangle> triangles;
-    std::vector<std::vector<RasterTriangle>> parts;
+    SetupScratch setup;
     RasterBuffer raster;
     std::vector<glm::vec3> face_normals;  // per mesh triangle, for the shadow lookup
 };

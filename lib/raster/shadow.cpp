@@ -53,7 +53,7 @@ void ShadowMap::update(const Mesh& mesh, glm::vec3 light_dir, RenderScratch* scr
     // faces are behind its front faces from there, so the depth is the same without them.
     const int8_t* cull =
         m_closed && m_closed->side.size() == mesh.triangle_count() ? m_closed->side.data() : nullptr;
-    setup_triangles(clip, mesh.indices, m_res, m_res, scr.triangles, scr.parts, m_threads, cull);
+    setup_triangles(clip, mesh.indices, m_res, m_res, scr.triangles, scr.setup, m_threads, cull);
     // The depth is drawn into this map's own memory, lent to the raster buffer meanwhile.
     std::swap(scr.raster.depth, m_depth);
     rasterize(scr.triangles, m_res, m_res, scr.raster, m_threads, /*depth_only=*/true);

@@ -33,3 +33,15 @@ if(TEXGRAPH_FASTNOISE2_DIR)
   target_sources(texgraph_bench PRIVATE fastnoise2_bench.cpp)
   target_link_libraries(texgraph_bench PRIVATE FastNoise2)
 endif()
+
+# Mesa's llvmpipe as a peer of the preview rasterizer (BM_llvmpipe_*, llvmpipe_bench.cpp):
+# OpenGL through surfaceless EGL where Debian's libegl-dev, libgl-dev, libegl-mesa0 and
+# libgl1-mesa-dri are installed (setup.sh installs them), the way libnoise is optional.
+find_package(OpenGL COMPONENTS OpenGL EGL)
+if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+  message(STATUS "OpenGL/EGL found: the benchmarks include Mesa's llvmpipe as a peer")
+  target_sources(texgraph_bench PRIVATE llvmpipe_bench.cpp)
+  target_link_libraries(texgraph_bench PRIVATE OpenGL::OpenGL OpenGL::EGL)
+else()
+  message(STATUS "OpenGL/EGL not found: the llvmpipe benchmarks are skipped")
+endif()

@@ -11,41 +11,23 @@
 
 #include <memory>
 
-#include "mesh/mesh.hpp"
 #include "raster/raster.hpp"
-#include "raster/render.hpp"
+#include "raster_scene.hpp"
 
 namespace texgraph {
 namespace {
 
-const Mesh& bench_sphere() {
-    static const Mesh m = make_sphere(512, 257);  // 2 * 512 * 256 = 262144 triangles
-    return m;
-}
-
-const Texture& bench_texture() {
-    static const Texture t = [] {
-        Image img(1024, 1024, 3);
-        for (int y = 0; y < 1024; ++y)
-            for (int x = 0; x < 1024; ++x) {
-                float* p = img.pixel(x, y);
-                const bool c = ((x >> 5) + (y >> 5)) & 1;
-                p[0] = c ? 0.9f : 0.2f, p[1] = 0.5f, p[2] = (x ^ y) / 1023.0f;
-            }
-        return Texture(img, WrapMode::Repeat);
-    }();
-    return t;
-}
+using bench::bench_closed;
+using bench::bench_sphere;
+using bench::bench_texture;
 
 void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     (void)bench_texture();  // built before the timing
     Scene scene;
     scene.mesh = &bench_sphere();
     scene.texture = &bench_texture();
-    // Closed parts are found once per mesh, as `texgraph preview` does: the sphere's back
-    // faces are not drawn in either pass.
-    static const ClosedParts closed = find_closed_parts(bench_sphere());
-    scene.closed = &closed;
+    // The sphere's back faces are not drawn in either pass.
+    scene.closed = &bench_closed();
     RenderOptions o;
     o.width = o.height = 1024;
     const Camera cam;
@@ -53,7 +35,7 @@ void BM_Raster_Sphere262k_Trilinear_1024(benchmark::State& state) {
     RenderScratch shadow_scratch;
     ShadowOptions so;
     so.resolution = 2048;
-    so.closed = &closed;
+    so.closed = &bench_closed();
     std::unique_ptr<ShadowMap> sm;
     Image img;  // the framebuffer, drawn over each frame
     for (auto _ : state) {
@@ -83,8 +65,7 @@ void BM_Raster_Sphere262k_ShadowPass_2048(benchmark::State& state) {
     const RenderOptions o;
     ShadowOptions so;
     so.resolution = 2048;
-    static const ClosedParts closed = find_closed_parts(bench_sphere());
-    so.closed = &closed;
+    so.closed = &bench_closed();
     RenderScratch scratch;
     ShadowMap sm(bench_sphere(), o.light_dir, so, &scratch);
     for (auto _ : state) {
@@ -104,10 +85,10 @@ void BM_Raster_Sphere262k_ScanOnly_1024(benchmark::State& state) {
     std::vector<glm::vec4> clip;
     for (const auto& p : m.positions) clip.emplace_back(vp * glm::dvec4(glm::dvec3(p), 1.0));
     std::vector<RasterTriangle> tris;
-    std::vector<std::vector<RasterTriangle>> parts;
+    SetupScratch setup;
     RasterBuffer b;
     for (auto _ : state) {
-        setup_triangles(clip, m.indices, 1024, 1024, tris, parts);
+        setup_triangles(clip, m.indices, 1024, 1024, tris, setup);
         rasterize(tris, 1024, 1024, b);
         benchmark::DoNotOptimize(b.depth.data());
     }

@@ -12,8 +12,6 @@
 // The DDS header is parsed here from Microsoft's DDS reference, on its own, so that the file
 // texgraph wrote is read by code that shares nothing with the writer.
 
-#include <EGL/egl.h>
-#include <EGL/eglext.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
@@ -25,6 +23,8 @@
 #include <iterator>
 #include <string>
 #include <vector>
+
+#include "egl_context.hpp"
 
 namespace {
 
@@ -108,22 +108,8 @@ int main(int argc, char** argv) {
         return fail("unsupported format (DXGI " + std::to_string(dxgi) + ", " + fourcc + ")");
 
     // Mesa's software rasterizer, without a window system.
-    setenv("LIBGL_ALWAYS_SOFTWARE", "1", 1);
-    auto get_display =
-        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    if (!get_display) return std::fprintf(stderr, "texgraph_gl_decode: no eglGetPlatformDisplayEXT\n"), 77;
-    EGLDisplay display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    EGLint major = 0, minor = 0;
-    if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor))
-        return std::fprintf(stderr, "texgraph_gl_decode: no surfaceless EGL display\n"), 77;
-    eglBindAPI(EGL_OPENGL_API);
-    const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
-    EGLConfig config = nullptr;
-    EGLint configs = 0;
-    eglChooseConfig(display, config_attribs, &config, 1, &configs);
-    EGLContext context = eglCreateContext(display, configs ? config : nullptr, EGL_NO_CONTEXT, nullptr);
-    if (context == EGL_NO_CONTEXT || !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
-        return std::fprintf(stderr, "texgraph_gl_decode: no OpenGL context\n"), 77;
+    const texgraph::gl::EglContext context;
+    if (!context.ok()) return std::fprintf(stderr, "texgraph_gl_decode: %s\n", context.error().c_str()), 77;
 
     std::vector<float> texels;
     std::ofstream out(argv[2], std::ios::binary);
@@ -154,9 +140,6 @@ int main(int argc, char** argv) {
     }
     if (at != b.size()) return fail("trailing bytes after the last level");
     glDeleteTextures(1, &texture);
-    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    eglDestroyContext(display, context);
-    eglTerminate(display);
     out.close();
     return out ? 0 : fail(std::string(argv[2]) + ": could not write");
 }
