@@ -17,7 +17,7 @@ namespace {
 
 constexpr int kSubpixelBits = 8;
 constexpr int64_t kSubpixel = int64_t{1} << kSubpixelBits;
-constexpr int kTile = 64;
+constexpr int kTile = kRasterTile;
 constexpr size_t kMaxBinEntries = size_t{1} << 28;
 
 struct ClipVertex {
@@ -321,7 +321,7 @@ RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int h
 }
 
 void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, RasterBuffer& buf, int threads,
-               bool depth_only) {
+               bool depth_only, const TileDone* on_tile) {
     buf.width = width;
     buf.height = height;
     const size_t npix = static_cast<size_t>(width) * height;
@@ -423,6 +423,7 @@ void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, R
                 scan_tile<true>(tris, ranges, first, last, tx0, ty0, tx1, ty1, width, buf);
             else
                 scan_tile<false>(tris, ranges, first, last, tx0, ty0, tx1, ty1, width, buf);
+            if (on_tile) (*on_tile)(tx0, ty0, tx1 + 1, ty1 + 1);
         }
     });
 }

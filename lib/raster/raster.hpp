@@ -34,6 +34,8 @@ namespace texgraph {
 /// a frame fits in memory: each side at most kMaxRasterSide pixels.
 inline constexpr int kMaxRasterSide = 16384;
 inline constexpr uint32_t kNoTriangle = 0xffffffffu;
+/// The side of the square tiles the scan conversion draws in parallel (and hands to TileDone).
+inline constexpr int kRasterTile = 64;
 
 /// A triangle after clipping and setup, ready to scan. `weights[k]` are the barycentric
 /// coordinates of corner k in the source triangle (the identity for an unclipped one), so
@@ -106,11 +108,17 @@ struct RasterBuffer {
 /// Scan-converts `tris` into a new buffer, parallel over 64 x 64 tiles (the binning of
 /// triangles to tiles too).
 RasterBuffer rasterize(const std::vector<RasterTriangle>& tris, int width, int height, int threads = 0);
+/// Called by rasterize() for each tile as soon as its pixels are final, on the thread that drew
+/// it, with the tile's pixel bounds [x0, x1) x [y0, y1) (tiles are kRasterTile pixels square
+/// from the top-left corner, the last ones in a row or column cut at the target's edge).
+using TileDone = std::function<void(int x0, int y0, int x1, int y1)>;
 /// The same into `buf`, reusing its memory (a frame after a frame of the same size
 /// allocates nothing for the buffers). With `depth_only` only the depth is written and
-/// buf.triangle is left empty (a shadow map's depth pass).
+/// buf.triangle is left empty (a shadow map's depth pass). `on_tile` (optional) is called
+/// for each tile once it is drawn: a caller shading the tile there finds its buffers and
+/// triangles still in cache.
 void rasterize(const std::vector<RasterTriangle>& tris, int width, int height, RasterBuffer& buf,
-               int threads = 0, bool depth_only = false);
+               int threads = 0, bool depth_only = false, const TileDone* on_tile = nullptr);
 
 /// The barycentric coordinates (alpha, beta, gamma) of screen point (px, py) (in pixels)
 /// in triangle t's screen-space corners: linear in screen space, summing to 1. They are

@@ -8,6 +8,7 @@
 #include "graph/eval.hpp"
 #include "noise/simd.hpp"
 #include "parallel/parallel.hpp"
+#include "parallel/uninit.hpp"
 #include "raster/fragment_simd.hpp"
 #include "raster/raster.hpp"
 
@@ -17,7 +18,7 @@ using parallel::parallel_chunks;
 
 namespace {
 
-constexpr int kTile = 64;
+constexpr int kTile = kRasterTile;
 
 struct Fragment {
     glm::vec3 p, n;
@@ -31,8 +32,9 @@ struct Fragment {
 // frame to frame (so nothing is allocated, or faulted in, per tile).
 struct TileScratch {
     fragment::Fragments frags{static_cast<size_t>(kTile) * kTile};
-    std::vector<float> records;         // fragment::kRecordFloats per slot
+    UninitVector<float> records;        // fragment::kRecordFloats per slot (each written whole)
     std::vector<uint32_t> slot_source;  // the mesh triangle of each slot
+    std::vector<float> bx, by, bz;      // the solid texture's points
     // The records of the triangles met last in the tile, by a hash of the triangle index: a
     // row of the tile meets a few dozen, and the next row mostly the same.
     struct CachedSlot {
@@ -133,7 +135,6 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
         });
     }
     const std::vector<RasterTriangle>& tris = scr.triangles;
-    rasterize(tris, W, H, scr.raster, o.threads);
     const RasterBuffer& buf = scr.raster;
 
     // Camera frame for the background rays: pixel centre -> world direction.
@@ -174,23 +175,22 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
         sp.ground_albedo = kGroundAlbedo;
     }
 
-    // Every pixel is written below, by the thread that shades its tile.
+    // Every pixel is written by the thread that draws its tile, right after the scan
+    // conversion of the tile, while its depth and triangle ids and its triangles are in cache.
     if (out.width() != W || out.height() != H || out.channels() != 4) out = Image::uninitialized(W, H, 4);
-    const int tiles_x = (W + kTile - 1) / kTile, tiles_y = (H + kTile - 1) / kTile;
-    parallel_chunks(static_cast<size_t>(tiles_x) * tiles_y, 1, o.threads, [&](size_t first, size_t last) {
+    const TileDone shade_tile = [&](int x0, int y0, int x1, int y1) {
         TileScratchLease lease;
         TileScratch& ts = lease.get();
         fragment::Fragments& frags = ts.frags;
-        std::vector<float>& records = ts.records;
+        UninitVector<float>& records = ts.records;
         std::vector<uint32_t>& slot_source = ts.slot_source;
         std::vector<TileScratch::CachedSlot>& slot_cache = ts.slot_cache;
         std::unique_ptr<EvalContext> ctx;
         if (solid) ctx = std::make_unique<EvalContext>(*scene.solid.program);
-        std::vector<float> bx, by, bz;
-        for (size_t tile = first; tile < last; ++tile) {
-            const int x0 = static_cast<int>(tile % tiles_x) * kTile,
-                      y0 = static_cast<int>(tile / tiles_x) * kTile;
-            const int x1 = std::min(x0 + kTile, W), y1 = std::min(y0 + kTile, H);
+        std::vector<float>& bx = ts.bx;
+        std::vector<float>& by = ts.by;
+        std::vector<float>& bz = ts.bz;
+        {
             size_t n = 0;
             records.clear();
             slot_source.clear();
@@ -277,7 +277,7 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                         float* px = pixels + (static_cast<size_t>(frags.y[k]) * W + frags.x[k]) * 4;
                         px[0] = frags.r[k], px[1] = frags.g[k], px[2] = frags.b[k], px[3] = 1.0f;
                     }
-                    continue;
+                    return;
                 }
             }
             // The fragments in the order of the tile's pixels.
@@ -410,7 +410,8 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
                     px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
                 }
         }
-    });
+    };
+    rasterize(tris, W, H, scr.raster, o.threads, false, &shade_tile);
 }
 
 }  // namespace texgraph
