@@ -144,6 +144,7 @@ struct Rgb {
     VF r, g, b;
 };
 
+// The RGB of the texels whose red is at float index `at` (a multiple of 4).
 HWY_INLINE Rgb texel_at(const Levels& t, VI at) {
     const DF df;
     const DI di;

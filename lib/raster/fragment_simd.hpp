@@ -13,10 +13,12 @@
 //   mode, or the base colour alone (unlit, replace), for the scenes without a normal or bump
 //   map, shadows, reflections, anisotropy or PBR, which render() shades per fragment.
 //
-// The arithmetic is single precision, the same operations on every instruction set (this file
-// is compiled with -ffp-contract=off; the exponential and logarithms of the specular power and
-// the level of detail are Highway's, within 1 to 4 ulp of libm's). Each fragment's result
-// depends on its own inputs only, so frames stay bit-identical for any thread count.
+// The arithmetic is single precision and the same operations on every instruction set (this
+// file is compiled with -ffp-contract=off), except Highway's logarithms and exponential (the
+// level of detail, a specular power that is not a whole number), which use fused
+// multiply-adds where the target has them and are within 1 to 4 ulp of libm's. Each
+// fragment's result depends on its own inputs only, so frames stay bit-identical for any
+// thread count.
 
 #include <cstddef>
 #include <cstdint>
