@@ -23,18 +23,72 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 
+// The four floats at base + index of each lane, as four vectors (component k of every lane
+// in v[k]). One 128-bit load a lane, transposed four lanes at a time: fewer loads than a
+// gather per component.
+struct Four {
+    VF v[4];
+};
+
+#if HWY_TARGET == HWY_SCALAR
+HWY_INLINE Four load4(const float* HWY_RESTRICT base, VI index) {
+    const DF df;
+    const DI di;
+    return {{hn::GatherIndex(df, base, index), hn::GatherIndex(df, base, hn::Add(index, hn::Set(di, 1))),
+             hn::GatherIndex(df, base, hn::Add(index, hn::Set(di, 2))),
+             hn::GatherIndex(df, base, hn::Add(index, hn::Set(di, 3)))}};
+}
+#else
+// The vector whose 128-bit block b is lane 4b + k's four floats.
+template <class Load>
+HWY_INLINE VF blocks_of(const Load& load, size_t k) {
+    const DF df;
+    constexpr size_t kLanes = hn::MaxLanes(DF());
+    if constexpr (kLanes == 4) {
+        return load(k);
+    } else if constexpr (kLanes == 8) {
+        return hn::Combine(df, load(4 + k), load(k));
+    } else {  // 16 lanes
+        const hn::Half<DF> d8;
+        return hn::Combine(df, hn::Combine(d8, load(12 + k), load(8 + k)),
+                           hn::Combine(d8, load(4 + k), load(k)));
+    }
+}
+
+HWY_INLINE Four load4(const float* HWY_RESTRICT base, VI index) {
+    const DF df;
+    const DI di;
+    HWY_ALIGN int32_t at[hn::MaxLanes(DI())];
+    hn::Store(index, di, at);
+    const hn::Full128<float> d4;
+    const auto load = [&](size_t lane) { return hn::LoadU(d4, base + at[lane]); };
+    const VF v0 = blocks_of(load, 0), v1 = blocks_of(load, 1), v2 = blocks_of(load, 2),
+             v3 = blocks_of(load, 3);
+    // Per 128-bit block: [x0 y0 z0 w0], [x1 ...], [x2 ...], [x3 ...] -> [x0 x1 x2 x3], [y...], [z...],
+    // [w...].
+    const hn::Repartition<double, DF> dd;
+    const auto xy01 = hn::BitCast(dd, hn::InterleaveLower(df, v0, v1));  // x0 x1 y0 y1
+    const auto xy23 = hn::BitCast(dd, hn::InterleaveLower(df, v2, v3));  // x2 x3 y2 y3
+    const auto zw01 = hn::BitCast(dd, hn::InterleaveUpper(df, v0, v1));  // z0 z1 w0 w1
+    const auto zw23 = hn::BitCast(dd, hn::InterleaveUpper(df, v2, v3));  // z2 z3 w2 w3
+    return {{hn::BitCast(df, hn::InterleaveLower(dd, xy01, xy23)),
+             hn::BitCast(df, hn::InterleaveUpper(dd, xy01, xy23)),
+             hn::BitCast(df, hn::InterleaveLower(dd, zw01, zw23)),
+             hn::BitCast(df, hn::InterleaveUpper(dd, zw01, zw23))}};
+}
+#endif
+
 // A plane of each lane's record: c0 + cx dx + cy dy.
 struct Plane {
     VF c0, cx, cy;
     HWY_INLINE VF at(VF dx, VF dy) const { return hn::Add(hn::Add(c0, hn::Mul(cx, dx)), hn::Mul(cy, dy)); }
 };
 
+HWY_INLINE Plane plane(const Four& c) { return {c.v[0], c.v[1], c.v[2]}; }
+
 HWY_INLINE Plane plane(const float* HWY_RESTRICT rec, VI base, int at) {
-    const DF df;
     const DI di;
-    const VI k = hn::Add(base, hn::Set(di, at));
-    return {hn::GatherIndex(df, rec, k), hn::GatherIndex(df, rec, hn::Add(k, hn::Set(di, 1))),
-            hn::GatherIndex(df, rec, hn::Add(k, hn::Set(di, 2)))};
+    return plane(load4(rec, hn::Add(base, hn::Set(di, at))));
 }
 
 void Interpolate(const float* HWY_RESTRICT rec, Fragments& f, bool with_position, bool with_tangent) {
@@ -49,16 +103,18 @@ void Interpolate(const float* HWY_RESTRICT rec, Fragments& f, bool with_position
         const VI base =
             hn::Mul(hn::IfThenElseZero(live, hn::LoadU(di, f.slot + i)), hn::Set(di, kRecordFloats));
         const VI xi = hn::LoadU(di, f.x + i), yi = hn::LoadU(di, f.y + i);
-        const VF rx = hn::GatherIndex(df, rec, hn::Add(base, hn::Set(di, kRecordRx)));
-        const VF ry = hn::GatherIndex(df, rec, hn::Add(base, hn::Set(di, kRecordRy)));
-        hn::StoreU(hn::GatherIndex(df, rec, hn::Add(base, hn::Set(di, kRecordGround))), df, f.ground + i);
+        // D's plane and corner 0 (rx) in one load, ry and the ground flag in another.
+        const Four d_rx = load4(rec, hn::Add(base, hn::Set(di, kRecordD)));
+        const Four ry_ground = load4(rec, hn::Add(base, hn::Set(di, kRecordRy)));
+        const VF rx = d_rx.v[3], ry = ry_ground.v[0];
+        hn::StoreU(ry_ground.v[1], df, f.ground + i);
         // The pixel centre relative to corner 0 (exact: both are multiples of 1/256 below 2^15).
         const VF dx = hn::Sub(hn::Add(hn::ConvertTo(df, xi), half), rx);
         const VF dy = hn::Sub(hn::Add(hn::ConvertTo(df, yi), half), ry);
-        const Plane d = plane(rec, base, kRecordD);
+        const Plane d = plane(d_rx);
         const VF inv_d = hn::Div(one, d.at(dx, dy));
         auto put = [&](int a) {
-            const Plane p = plane(rec, base, 3 * a);
+            const Plane p = plane(rec, base, 4 * a);
             hn::StoreU(hn::Mul(p.at(dx, dy), inv_d), df, f.attr[a] + i);
             return p;
         };
@@ -146,10 +202,8 @@ struct Rgb {
 
 // The RGB of the texels whose red is at float index `at` (a multiple of 4).
 HWY_INLINE Rgb texel_at(const Levels& t, VI at) {
-    const DF df;
-    const DI di;
-    return {hn::GatherIndex(df, t.data, at), hn::GatherIndex(df, t.data, hn::Add(at, hn::Set(di, 1))),
-            hn::GatherIndex(df, t.data, hn::Add(at, hn::Set(di, 2)))};
+    const Four c = load4(t.data, at);
+    return {c.v[0], c.v[1], c.v[2]};
 }
 
 // Texture::texel's address of (i, j) wrapped in level l: offset + (j w + i) * 4.
@@ -374,10 +428,11 @@ void make_record(const SourcePlanes& planes, const glm::vec3* positions, const g
                  const glm::vec2* uvs, const glm::vec4* tangents, bool ground, float* record) {
     const glm::vec3 n0(planes.n0), nx(planes.nx), ny(planes.ny);
     auto put = [&](int attribute, const glm::vec3& corners) {
-        float* r = record + 3 * attribute;
+        float* r = record + 4 * attribute;
         r[0] = glm::dot(n0, corners);
         r[1] = glm::dot(nx, corners);
         r[2] = glm::dot(ny, corners);
+        r[3] = 0.0f;
     };
     for (int c = 0; c < 3; ++c) {
         if (positions) put(kPx + c, {positions[0][c], positions[1][c], positions[2][c]});
@@ -392,6 +447,7 @@ void make_record(const SourcePlanes& planes, const glm::vec3* positions, const g
     record[kRecordRx] = static_cast<float>(planes.rx);
     record[kRecordRy] = static_cast<float>(planes.ry);
     record[kRecordGround] = ground ? 1.0f : 0.0f;
+    record[kRecordGround + 1] = record[kRecordGround + 2] = 0.0f;
 }
 
 void interpolate(const float* records, Fragments& f, bool with_position, bool with_tangent) {

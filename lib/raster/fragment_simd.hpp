@@ -33,10 +33,11 @@ namespace texgraph::fragment {
 
 /// Interpolated attributes, in this order: position, normal, uv, tangent (xyz and the sign w).
 enum Attribute { kPx, kPy, kPz, kNx, kNy, kNz, kU, kV, kTx, kTy, kTz, kTw, kAttributes };
-/// Floats of a triangle's record: 3 per attribute (N_A at corner 0 and its slopes per pixel
-/// in x and y), then D's three, corner 0's pixel position (rx, ry) and the ground flag.
-inline constexpr int kRecordFloats = 48;
-inline constexpr int kRecordD = 3 * kAttributes, kRecordRx = kRecordD + 3, kRecordRy = kRecordD + 4,
+/// Floats of a triangle's record: 4 per attribute (N_A at corner 0 and its slopes per pixel
+/// in x and y, then a 0), then D's three and corner 0's x (rx), corner 0's y (ry), the ground
+/// flag (1 on the ground) and two 0s: groups of four floats that a lane loads at once.
+inline constexpr int kRecordFloats = 4 * kAttributes + 8;
+inline constexpr int kRecordD = 4 * kAttributes, kRecordRx = kRecordD + 3, kRecordRy = kRecordD + 4,
                      kRecordGround = kRecordD + 5;
 
 /// Fills `record` (kRecordFloats floats) for the triangle whose planes are `planes` and whose
