@@ -7,6 +7,9 @@
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <iterator>
 
 #include "hwy/highway.h"
 #include "noise/perlin.hpp"
@@ -345,46 +348,54 @@ HWY_INLINE VF along_value(DF df, const Along& k, VF xf) {
     return hn::MulAdd(fade(df, xf), hn::Sub(d1, d0), d0);
 }
 
-// From the eight corners' gradient numbers and the y and z fractions.
-HWY_INLINE Along along_3d(DF df, const VI (&h)[8], VF y, VF z) {
+// One x side of a cell: the y-z blends of its four corners' x gradients (a) and of the
+// rest of their dot products (e). Side k0 = 0 is the x0 corners (k = 0, 2, 4, 6 of h), k0 = 1
+// the x1 corners; the x1 side of cell X is the x0 side of cell X + 1 (the same gradient
+// numbers, the same operations).
+struct Side {
+    VF a, e;
+};
+
+HWY_INLINE Side side_3d(DF df, const VI (&h)[8], int k0, VF y, VF z) {
     const VF one = hn::Set(df, 1.0f);
     const VF y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
     const VF v = fade(df, y), w = fade(df, z);
     const VF tx = hn::Load(df, kGX), ty = hn::Load(df, kGY), tz = hn::Load(df, kGZ);
-    VF gx[8], e[8];  // corner k: gradient x, and the gradient's dot product with (0, y-j, z-l)
-    for (int k = 0; k < 8; ++k) {
+    VF gx[4], e[4];  // corner k0 + 2j: gradient x, and the dot product with (0, y-j, z-l)
+    for (int j = 0; j < 4; ++j) {
+        const int k = k0 + 2 * j;
         const auto idx = hn::IndicesFromVec(df, h[k]);
-        gx[k] = hn::TableLookupLanes(tx, idx);
-        e[k] = hn::MulAdd(hn::TableLookupLanes(tz, idx), (k & 4) ? z1 : z,
+        gx[j] = hn::TableLookupLanes(tx, idx);
+        e[j] = hn::MulAdd(hn::TableLookupLanes(tz, idx), (k & 4) ? z1 : z,
                           hn::Mul(hn::TableLookupLanes(ty, idx), (k & 2) ? y1 : y));
     }
-    // The y-z blend of corners k, k+2, k+4, k+6.
-    auto blend = [&](const VF* q) { return lerp(w, lerp(v, q[0], q[2]), lerp(v, q[4], q[6])); };
-    Along r;
-    r.a0 = blend(gx);
-    r.b0 = blend(e);
-    r.a1 = blend(gx + 1);
-    r.b1 = hn::Sub(blend(e + 1), r.a1);  // D1 is a1 (xf - 1) + blend(e of the x1 corners)
-    return r;
+    auto blend = [&](const VF* q) { return lerp(w, lerp(v, q[0], q[1]), lerp(v, q[2], q[3])); };
+    return {blend(gx), blend(e)};
+}
+
+// The same for a face's corners (k0 and k0 + 2 of h, z = 0).
+HWY_INLINE Side side_2d(DF df, const VI (&h)[4], int k0, VF y) {
+    const VF y1 = hn::Sub(y, hn::Set(df, 1.0f));
+    const VF v = fade(df, y);
+    const VF tx = hn::Load(df, kGX), ty = hn::Load(df, kGY);
+    const auto i0 = hn::IndicesFromVec(df, h[k0]), i1 = hn::IndicesFromVec(df, h[k0 + 2]);
+    return {lerp(v, hn::TableLookupLanes(tx, i0), hn::TableLookupLanes(tx, i1)),
+            lerp(v, hn::Mul(hn::TableLookupLanes(ty, i0), y), hn::Mul(hn::TableLookupLanes(ty, i1), y1))};
+}
+
+// A cell's coefficients from its two sides: D1 is a1 (xf - 1) + e1.
+HWY_INLINE Along along_of_sides(const Side& x0, const Side& x1) {
+    return {x0.a, x0.e, x1.a, hn::Sub(x1.e, x1.a)};
+}
+
+// From the eight corners' gradient numbers and the y and z fractions.
+HWY_INLINE Along along_3d(DF df, const VI (&h)[8], VF y, VF z) {
+    return along_of_sides(side_3d(df, h, 0, y, z), side_3d(df, h, 1, y, z));
 }
 
 // From a face's four corners' gradient numbers and the y fraction (z = 0).
 HWY_INLINE Along along_2d(DF df, const VI (&h)[4], VF y) {
-    const VF y1 = hn::Sub(y, hn::Set(df, 1.0f));
-    const VF v = fade(df, y);
-    const VF tx = hn::Load(df, kGX), ty = hn::Load(df, kGY);
-    VF gx[4], e[4];
-    for (int k = 0; k < 4; ++k) {
-        const auto idx = hn::IndicesFromVec(df, h[k]);
-        gx[k] = hn::TableLookupLanes(tx, idx);
-        e[k] = hn::Mul(hn::TableLookupLanes(ty, idx), (k & 2) ? y1 : y);
-    }
-    Along r;
-    r.a0 = lerp(v, gx[0], gx[2]);
-    r.b0 = lerp(v, e[0], e[2]);
-    r.a1 = lerp(v, gx[1], gx[3]);
-    r.b1 = hn::Sub(lerp(v, e[1], e[3]), r.a1);
-    return r;
+    return along_of_sides(side_2d(df, h, 0, y), side_2d(df, h, 1, y));
 }
 
 // Whether every lane of v has the same bits.
@@ -419,18 +430,6 @@ HWY_INLINE Along row_lookup(DF df, DI di, const RowTable& t, VF fl) {
             hn::TableLookupLanes(t.k.a1, idx), hn::TableLookupLanes(t.k.b1, idx)};
 }
 
-// If the vector's samples share their lattice y and z and span fewer than `span` cells,
-// the floors of the table's cells from its first one (else false: compute per lane).
-// (base: the first floor, in every lane; floors: base + lane).
-HWY_INLINE bool row_cells(DF df, DI di, VI yb, VI zb, VF fl, float span, VF& base, VF& floors) {
-    if (!uniform(di, yb) || !uniform(di, zb)) return false;
-    const float lo = hn::GetLane(hn::MinOfLanes(df, fl)), hi = hn::GetLane(hn::MaxOfLanes(df, fl));
-    if (!(hi - lo < span)) return false;  // NaN and infinity too
-    base = hn::Set(df, lo);
-    floors = hn::Add(base, hn::Iota(df, 0.0f));
-    return true;
-}
-
 // A row kernel's N points at i: their lattice coordinates (lz 0 without zs), x's cell and
 // fraction, and y's and z's bits (a row is uniform in them).
 struct RowPoints {
@@ -453,18 +452,129 @@ HWY_INLINE RowPoints row_points(DF df, DI di, const Consts& c, const float* HWY_
     return r;
 }
 
+// ---------------------------------------------------------------------------------------
+// Rows at high frequencies. A register table is rebuilt only for a vector spanning at most
+// half its cells (it costs about one per-lane evaluation), so vectors spanning more go
+// without one. For those a row keeps its lattice points' terms in memory: the terms of
+// each lattice x point of the row (the x0 side of the cell that starts there, which is the
+// x1 side of the cell before it) are computed once, a vector of consecutive points at a
+// time with the per-lane path's operations, and a vector of samples loads the window of
+// points from its first cell (and from the next point, for the x1 sides) and picks its
+// lanes' cells by a lane permute. A point is computed once per row, whatever the
+// frequency, instead of twice per cell per vector.
+
+// Floors within this many cells of 0 only: there fl + 1 is exact and the next point's
+// wrapped cell is the next cell of fl's (the x1 corner the per-lane hash takes).
+constexpr float kPointRange = 2097152.0f;
+
+template <int kTerms>
+struct PointTable {
+    static constexpr size_t kCapacity = 4096 / kTerms;  // points from `lo`
+    static constexpr size_t kStride = kCapacity + 2 * hn::MaxLanes(DF());
+    // Per term, the points lo, lo + 1, ..., lo + filled - 1.
+    alignas(64) float terms[kTerms][kStride];
+    int32_t ykey = 0, zkey = 0;  // the row's lattice y and z bits
+    float lo = 0.0f;             // the floor of the first point
+    size_t filled = 0;
+    VF v, w;  // fades of the row's y and z fractions (4- and 8-lane targets)
+    bool valid = false;
+};
+
+// How a vector that the current register table does not cover goes.
+enum class Way {
+    kPerLane,
+    kNarrow,  // one row, spanning fewer than `span` cells from its first lane's
+    kPoints,  // one row, spanning fewer cells than there are lanes from its first lane's
+};
+
+// lo: the first lane's floor (the vector's lowest, unless kPerLane).
+HWY_INLINE Way way_of(DF df, DI di, const RowPoints& r, float span, float& lo) {
+    if (!uniform(di, r.yb) || !uniform(di, r.zb)) return Way::kPerLane;
+    lo = hn::GetLane(r.fl);
+    const VF base = hn::Set(df, lo);
+    const VF end = hn::Add(base, hn::Set(df, static_cast<float>(hn::Lanes(df))));
+    if (!hn::AllTrue(df, hn::And(hn::Ge(r.fl, base), hn::Lt(r.fl, end)))) return Way::kPerLane;  // NaN too
+    if (hn::AllTrue(df, hn::Lt(r.fl, hn::Add(base, hn::Set(df, span))))) return Way::kNarrow;
+    return Way::kPoints;
+}
+
+// Does the table already hold the points of a vector of one row (kNarrow or kPoints,
+// lowest floor lo)? off: the offset of its first cell's point.
+template <int kTerms>
+HWY_INLINE bool point_ready(const PointTable<kTerms>& t, const RowPoints& r, float lo, size_t& off) {
+    if (!t.valid || !(lo >= t.lo) || hn::GetLane(r.yb) != t.ykey || hn::GetLane(r.zb) != t.zkey) return false;
+    off = static_cast<size_t>(lo - t.lo);
+    return off + hn::Lanes(DF()) + 1 <= t.filled;
+}
+
+// For a vector of Way::kPoints (lowest floor lo, within kPointRange), makes sure the table holds the points
+// of its cells and of the cells after them, and gives the offset of the first cell's point and every lane's
+// cell from it. build(x cells, lattice y, lattice z, terms) computes a vector of consecutive points' terms;
+// first(lattice y, lattice z, table) sets up a new row; goes_on() says whether the next vector is likely of
+// the same row.
+template <int kTerms, class Build, class First, class GoesOn>
+HWY_INLINE void point_window(DF df, DI di, PointTable<kTerms>& t, const RowPoints& r, const Consts& c,
+                             float lo, const Build& build, const First& first, const GoesOn& goes_on,
+                             size_t& off, VI& idx) {
+    const size_t N = hn::Lanes(df);
+    const int32_t yk = hn::GetLane(r.yb), zk = hn::GetLane(r.zb);
+    // The lanes' floors are below lo + N: the vector loads the points lo .. lo + N. Where
+    // the row goes on, the table runs a vector of points further, so that the next vector's
+    // loads do not wait for the stores of points just computed (stores to loads that
+    // straddle them cannot forward).
+    const size_t window = N + 1, ahead = 2 * N + 1;
+    if (!t.valid || yk != t.ykey || zk != t.zkey || lo < t.lo || lo - t.lo > static_cast<float>(t.filled) ||
+        lo - t.lo + static_cast<float>(ahead) > static_cast<float>(PointTable<kTerms>::kCapacity)) {
+        t.ykey = yk;
+        t.zkey = zk;
+        t.lo = lo;
+        t.filled = 0;
+        t.valid = true;
+        first(r.ly, r.lz, t);
+    }
+    off = static_cast<size_t>(lo - t.lo);
+    if (t.filled < off + window || (t.filled < off + ahead && goes_on())) {
+        const size_t need = off + (goes_on() ? ahead : window);
+        while (t.filled < need) {
+            const VF floors = hn::Add(hn::Set(df, t.lo + static_cast<float>(t.filled)), hn::Iota(df, 0.0f));
+            VF out[kTerms];
+            build(wrap_cell(df, floors, c.px, c.ipx), r.ly, r.lz, out);
+            for (int k = 0; k < kTerms; ++k) hn::Store(out[k], df, t.terms[k] + t.filled);
+            t.filled += N;
+        }
+    }
+    idx = to_index(df, di, hn::Sub(r.fl, hn::Set(df, lo)));
+}
+
+// Whether the vector after the one at i starts with the same y and z (without zs: y).
+template <bool kHasZ>
+HWY_INLINE bool next_in_row(const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i, size_t N,
+                            size_t n) {
+    if (i + N >= n) return false;
+    if (std::bit_cast<uint32_t>(ys[i + N]) != std::bit_cast<uint32_t>(ys[i])) return false;
+    if constexpr (kHasZ) return std::bit_cast<uint32_t>(zs[i + N]) == std::bit_cast<uint32_t>(zs[i]);
+    return true;
+}
+
 // The row path's loop (16-lane targets), shared by the 3D and the planar 2D kernel.
-// coefs(x cells, lattice y, lattice z) gives the per-lane coefficients; without zs every
-// lattice z is 0.
-template <bool kHasZ, class Coefs>
+// coefs(x cells, lattice y, lattice z) gives the per-lane coefficients, side(x cells,
+// lattice y, lattice z) the x0 sides of those cells; without zs every lattice z is 0.
+template <bool kHasZ, class Coefs, class SideOf>
 HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
                            const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
-                           float* HWY_RESTRICT out, const Coefs& coefs) {
+                           float* HWY_RESTRICT out, const Coefs& coefs, const SideOf& side) {
     const size_t N = hn::Lanes(df);
     RowTable t;
     t.ykey = t.zkey = hn::Zero(di);
     t.base = hn::Zero(df);
     t.k = {t.base, t.base, t.base, t.base};
+    PointTable<2> points;  // the x0 sides' a and e
+    const auto build = [&](VF xcell, VF ly, VF lz, VF(&o)[2]) HWY_ATTR {
+        const Side s = side(xcell, ly, lz);
+        o[0] = s.a;
+        o[1] = s.e;
+    };
+    const auto first = [](VF, VF, PointTable<2>&) HWY_ATTR {};
     for (size_t i = 0; i < n; i += N) {
         const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
         const VF ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
@@ -473,11 +583,36 @@ HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTR
         if (row_covers(df, t, yb, zb, fl)) {
             k = row_lookup(df, di, t, fl);
         } else {
-            VF base, floors;
-            if (row_cells(df, di, yb, zb, fl, kRowSpan, base, floors))
-                t = {yb, zb, base, coefs(wrap_cell(df, floors, c.px, c.ipx), ly, lz), true};
-            k = row_covers(df, t, yb, zb, fl) ? row_lookup(df, di, t, fl)
-                                              : coefs(wrap_cell(df, fl, c.px, c.ipx), ly, lz);
+            float lo;
+            size_t off;
+            VI cell;
+            const Way way = way_of(df, di, r, kRowSpan, lo);
+            const auto from_points = [&] {
+                const auto idx = hn::IndicesFromVec(df, cell);
+                const float* pa = points.terms[0] + off;
+                const float* pe = points.terms[1] + off;
+                const Side x0 = {hn::TableLookupLanes(hn::LoadU(df, pa), idx),
+                                 hn::TableLookupLanes(hn::LoadU(df, pe), idx)};
+                const Side x1 = {hn::TableLookupLanes(hn::LoadU(df, pa + 1), idx),
+                                 hn::TableLookupLanes(hn::LoadU(df, pe + 1), idx)};
+                return along_of_sides(x0, x1);
+            };
+            if (way != Way::kPerLane && point_ready(points, r, lo, off)) {
+                cell = to_index(df, di, hn::Sub(fl, hn::Set(df, lo)));
+                k = from_points();
+            } else if (way == Way::kNarrow) {
+                const VF base = hn::Set(df, lo);
+                t = {yb, zb, base,
+                     coefs(wrap_cell(df, hn::Add(base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz), true};
+                k = row_lookup(df, di, t, fl);
+            } else if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange) {
+                point_window(
+                    df, di, points, r, c, lo, build, first,
+                    [&] { return next_in_row<kHasZ>(ys, zs, i, N, n); }, off, cell);
+                k = from_points();
+            } else {
+                k = coefs(wrap_cell(df, fl, c.px, c.ipx), ly, lz);
+            }
         }
         hn::StoreU(along_value(df, k, xf), df, out + i);
     }
@@ -501,7 +636,7 @@ constexpr bool kLaneRows = !kRows && hn::MaxLanes(DF()) >= 4;
 // A table is rebuilt for a vector whose samples span fewer than half its cells, so that it
 // serves at least two vectors: a table serving one vector costs more than the per-lane path
 // (measured on AVX2 with 6-octave fBm, against spans of 3 and 8 cells).
-constexpr float kLaneRowSpan = static_cast<float>(hn::MaxLanes(DF()) / 2);
+constexpr float kLaneRowSpan = 2.0f;
 
 template <int kCorners>
 struct LaneRowTable {
@@ -541,6 +676,16 @@ HWY_INLINE void lane_row_terms(DF df, DI di, const VI (&h)[kCorners], VF y, VF z
     t.w = fade(df, z);
 }
 
+// The x0 corners' g and c (o[2j], o[2j + 1] for corner k = 2j), as lane_row_terms computes
+// them.
+template <int kCorners>
+HWY_INLINE void x0_corner_terms(DF df, DI di, const VI (&h)[kCorners], VF y, VF z, VF (&o)[kCorners]) {
+    const VF one = hn::Set(df, 1.0f);
+    const VF y1 = hn::Sub(y, one), z1 = hn::Sub(z, one);
+    for (int k = 0; k < kCorners; k += 2)
+        corner_terms(df, di, h[k], (k & 2) ? y1 : y, (k & 4) ? z1 : z, false, o[k], o[k + 1]);
+}
+
 // Does the table hold every lane's cell, and is every x fraction below 1?
 template <int kCorners>
 HWY_INLINE bool lane_row_covers(DF df, const LaneRowTable<kCorners>& t, VI yb, VI zb, VF fl, VF xf) {
@@ -570,13 +715,78 @@ HWY_INLINE VF lane_row_value(DF df, DI di, const LaneRowTable<kCorners>& t, VF f
     }
 }
 
+// Perlin's blend of the samples' corners from a point table (point_window is true): the x0
+// corners' terms at the lanes' cells, the x1 corners' at the next points (where a gradient
+// without x has g = -0, which + 0 makes the x1 side's +0).
+template <int kCorners>
+HWY_INLINE VF point_row_value(DF df, const PointTable<kCorners>& t, size_t off, VI cell, VF xf) {
+    const auto idx = hn::IndicesFromVec(df, cell);
+    const VF x1 = hn::Sub(xf, hn::Set(df, 1.0f));
+    const VF u = fade(df, xf);
+    VF d[kCorners];
+    for (int k = 0; k < kCorners; ++k) {
+        const size_t at = off + static_cast<size_t>(k & 1);
+        const int j = k & ~1;  // terms 2j' and 2j' + 1 of yz corner j' = k / 2
+        VF g = hn::TableLookupLanes(hn::LoadU(df, t.terms[j] + at), idx);
+        if (k & 1) g = hn::Add(g, hn::Zero(df));
+        d[k] =
+            hn::MulAdd(g, (k & 1) ? x1 : xf, hn::TableLookupLanes(hn::LoadU(df, t.terms[j + 1] + at), idx));
+    }
+    if constexpr (kCorners == 4) {
+        return lerp(t.v, lerp(u, d[0], d[1]), lerp(u, d[2], d[3]));
+    } else {
+        const VF a0 = lerp(u, d[0], d[1]), b0 = lerp(u, d[2], d[3]);
+        const VF a1 = lerp(u, d[4], d[5]), b1 = lerp(u, d[6], d[7]);
+        return lerp(t.w, lerp(t.v, a0, b0), lerp(t.v, a1, b1));
+    }
+}
+
+// The point path's loop on 4- and 8-lane targets, from the vector at i (which it takes)
+// while the vectors are rows that a point table serves; returns where it stopped. Out of
+// line, with its own table, so that the register table's loop stays as small as it was.
+template <bool kHasZ, int kCorners, class Points, class Fades>
+HWY_NOINLINE size_t point_run(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
+                              const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i, size_t n,
+                              float* HWY_RESTRICT out, const Points& points, const Fades& fades) {
+    const size_t N = hn::Lanes(df);
+    PointTable<kCorners> pt;
+    pt.v = pt.w = hn::Zero(df);
+    const auto first = [&](VF ly, VF lz, PointTable<kCorners>& p) HWY_ATTR { fades(ly, lz, p.v, p.w); };
+    const size_t start = i;
+    for (; i < n; i += N) {
+        const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
+        float lo = 0.0f;
+        const Way way = way_of(df, di, r, kLaneRowSpan, lo);
+        if (way == Way::kPerLane || !(lo >= -kPointRange && lo <= kPointRange) ||
+            !hn::AllTrue(df, hn::Lt(r.xf, hn::Set(df, 1.0f))))
+            return i;
+        size_t off;
+        VI cell;
+        if (point_ready(pt, r, lo, off)) {
+            cell = to_index(df, di, hn::Sub(r.fl, hn::Set(df, lo)));
+        } else if (way == Way::kNarrow && i > start) {
+            return i;  // a register table serves it (and the next ones) for less
+        } else {
+            point_window(
+                df, di, pt, r, c, lo, points, first, [&] { return next_in_row<kHasZ>(ys, zs, i, N, n); }, off,
+                cell);
+        }
+        hn::StoreU(point_row_value(df, pt, off, cell, r.xf), df, out + i);
+    }
+    return i;
+}
+
 // The row path's loop on 4- and 8-lane targets. build(x cells, lattice y, lattice z, table)
-// fills a table's terms; per_lane(lattice x, y, z) is Perlin's formula per lane. Without
-// zs every lattice z is 0.
-template <bool kHasZ, int kCorners, class Build, class PerLane>
+// fills a table's terms; points(x cells, lattice y, lattice z, terms) gives the x0 corners'
+// g and c (kCorners terms: g, c of yz corner 0, then 1, ...); fades(lattice y, lattice z, v,
+// w) the row's y and z fades; per_lane(lattice x, y, z) is Perlin's formula per lane.
+// Without zs every lattice z is 0. A vector of a row spanning kLaneRowSpan cells or more
+// goes to the point path, and the vectors after it while they can.
+template <bool kHasZ, int kCorners, class Build, class Points, class Fades, class PerLane>
 HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
                                 const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
-                                float* HWY_RESTRICT out, const Build& build, const PerLane& per_lane) {
+                                float* HWY_RESTRICT out, const Build& build, const Points& points,
+                                const Fades& fades, const PerLane& per_lane) {
     const size_t N = hn::Lanes(df);
     LaneRowTable<kCorners> t;
     t.ykey = t.zkey = hn::Zero(di);
@@ -587,16 +797,22 @@ HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_
         const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
         const VI yb = r.yb, zb = r.zb;
         if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-            VF base, floors;
-            if (row_cells(df, di, yb, zb, fl, kLaneRowSpan, base, floors)) {
+            float lo = 0.0f;
+            const Way way = way_of(df, di, r, kLaneRowSpan, lo);
+            if (way == Way::kNarrow) {
                 t.ykey = yb;
                 t.zkey = zb;
-                t.base = base;
-                build(wrap_cell(df, floors, c.px, c.ipx), ly, lz, t);
+                t.base = hn::Set(df, lo);
+                build(wrap_cell(df, hn::Add(t.base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz, t);
                 t.valid = true;
             }
             if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-                hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange &&
+                    hn::AllTrue(df, hn::Lt(xf, hn::Set(df, 1.0f)))) {
+                    i = point_run<kHasZ, kCorners>(df, di, c, xs, ys, zs, i, n, out, points, fades) - N;
+                } else {
+                    hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                }
                 continue;
             }
         }
@@ -612,12 +828,20 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const Consts c = make_consts(df, lat, scale);
     const Hash3 hash(lat);
     if constexpr (kRows) {
-        row_kernel<true>(df, di, c, xs, ys, zs, n, out, [&](VF xcell, VF ly, VF lz) HWY_ATTR {
-            const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
-            VI h[8];
-            hash(df, di, xcell, ay.cell, az.cell, h);
-            return along_3d(df, h, ay.frac, az.frac);
-        });
+        row_kernel<true>(
+            df, di, c, xs, ys, zs, n, out,
+            [&](VF xcell, VF ly, VF lz) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
+                VI h[8];
+                hash(df, di, xcell, ay.cell, az.cell, h);
+                return along_3d(df, h, ay.frac, az.frac);
+            },
+            [&](VF xcell, VF ly, VF lz) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
+                VI h[8];
+                hash(df, di, xcell, ay.cell, az.cell, h);
+                return side_3d(df, h, 0, ay.frac, az.frac);
+            });
         return;
     }
     // Perlin's formula per lane, from the lattice coordinates.
@@ -637,6 +861,16 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
                 hash(df, di, xcell, ay.cell, az.cell, h);
                 lane_row_terms(df, di, h, ay.frac, az.frac, t);
             },
+            [&](VF xcell, VF ly, VF lz, VF(&o)[8]) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
+                VI h[8];
+                hash(df, di, xcell, ay.cell, az.cell, h);
+                x0_corner_terms(df, di, h, ay.frac, az.frac, o);
+            },
+            [&](VF ly, VF lz, VF& v, VF& w) HWY_ATTR {
+                v = fade(df, split_axis(df, ly, c.py, c.ipy).frac);
+                w = fade(df, split_axis(df, lz, c.pz, c.ipz).frac);
+            },
             per_lane);
     } else {
         for (size_t i = 0; i < n; i += N)
@@ -655,12 +889,20 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     const Consts c = make_consts(df, lat, scale);
     const Hash2 hash(lat);
     if constexpr (kRows) {
-        row_kernel<false>(df, di, c, xs, ys, nullptr, n, out, [&](VF xcell, VF ly, VF) HWY_ATTR {
-            const Axis ay = split_axis(df, ly, c.py, c.ipy);
-            VI h[4];
-            hash(df, di, xcell, ay.cell, h);
-            return along_2d(df, h, ay.frac);
-        });
+        row_kernel<false>(
+            df, di, c, xs, ys, nullptr, n, out,
+            [&](VF xcell, VF ly, VF) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                VI h[4];
+                hash(df, di, xcell, ay.cell, h);
+                return along_2d(df, h, ay.frac);
+            },
+            [&](VF xcell, VF ly, VF) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                VI h[4];
+                hash(df, di, xcell, ay.cell, h);
+                return side_2d(df, h, 0, ay.frac);
+            });
         return;
     }
     const auto per_lane = [&](VF lx, VF ly, VF) HWY_ATTR {
@@ -677,6 +919,16 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
                 VI h[4];
                 hash(df, di, xcell, ay.cell, h);
                 lane_row_terms(df, di, h, ay.frac, hn::Zero(df), t);
+            },
+            [&](VF xcell, VF ly, VF, VF(&o)[4]) HWY_ATTR {
+                const Axis ay = split_axis(df, ly, c.py, c.ipy);
+                VI h[4];
+                hash(df, di, xcell, ay.cell, h);
+                x0_corner_terms(df, di, h, ay.frac, hn::Zero(df), o);
+            },
+            [&](VF ly, VF, VF& v, VF& w) HWY_ATTR {
+                v = fade(df, split_axis(df, ly, c.py, c.ipy).frac);
+                w = fade(df, hn::Zero(df));
             },
             per_lane);
     } else {
