@@ -10,6 +10,9 @@
 #include <cstring>
 #include <random>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "test_util.hpp"
 
@@ -300,19 +303,151 @@ TEST(PerlinBlock, RowsKeepThePerLaneBitsOnLatticePlanesAndCellEdges) {
     }
 }
 
+// The points x of one row (y, z) give, in 3D and on the planar 2D path, the bits of the
+// same points taken per lane (interleaved with another row, so that no vector is a row),
+// and, where x is finite and not huge, the reference's values.
+void expect_row_matches_per_lane(const PerlinLattice& lat, const std::vector<float>& x, float y, float z,
+                                 const std::string& what) {
+    const size_t n = x.size();
+    const PerlinParams& prm = lat.params();
+    std::vector<float> ys(n, y), zs(n, z), rows(n), planar(n);
+    perlin_block(lat, x.data(), ys.data(), zs.data(), n, rows.data());
+    perlin_block_planar(lat, x.data(), ys.data(), 0.0f, n, planar.data());
+    std::vector<float> xm(2 * n), ym(2 * n), zm(2 * n, z), mixed(2 * n), mixed2d(2 * n);
+    for (size_t i = 0; i < n; ++i) {
+        xm[2 * i] = xm[2 * i + 1] = x[i];
+        ym[2 * i] = y;
+        ym[2 * i + 1] = y + 0.5f;
+    }
+    perlin_block(lat, xm.data(), ym.data(), zm.data(), 2 * n, mixed.data());
+    perlin_block_planar(lat, xm.data(), ym.data(), 0.0f, 2 * n, mixed2d.data());
+    for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(std::memcmp(&rows[i], &mixed[2 * i], sizeof(float)), 0)
+            << "3D, " << what << ", x " << x[i] << " (point " << i << ")";
+        ASSERT_EQ(std::memcmp(&planar[i], &mixed2d[2 * i], sizeof(float)), 0)
+            << "2D, " << what << ", x " << x[i] << " (point " << i << ")";
+        const double lx = double(prm.frequency[0] * x[i] + prm.offset[0]);
+        if (!(std::abs(lx) < 1e5)) continue;
+        const double ly = double(prm.frequency[1] * y + prm.offset[1]);
+        const double lz = double(prm.frequency[2] * z + prm.offset[2]);
+        ASSERT_NEAR(rows[i], improved_noise(lat.permutation(), lx, ly, lz, prm.period), 1e-5)
+            << what << ", " << i;
+        ASSERT_NEAR(planar[i], improved_noise(lat.permutation(), lx, ly, 0.0, prm.period), 1e-5)
+            << what << ", " << i;
+    }
+}
+
+// Rows at high frequencies (vectors spanning from a third of their lanes' cells to almost
+// one cell per sample: the octaves that a register table does not serve) give the per-lane
+// path's bits on every target: long rows (more cells than a point table holds), periods
+// shorter than a vector's span, rows on lattice planes (signed zeros), and rows running
+// backwards.
+TEST(PerlinBlock, RowsAtHighFrequenciesKeepThePerLaneBits) {
+    const size_t n = 3008;  // a multiple of kBlockGranule, as every block's length
+    for (const float step : {0.33f, 0.64f, 0.9f, 0.999f}) {
+        for (const int period : {256, 3, 5, 17}) {
+            PerlinParams prm;
+            prm.period = {period, period, period};
+            prm.offset = {-7.25f, 0.0f, 0.0f};
+            const PerlinLattice lat(5, prm);
+            std::vector<float> x(n), back(n);
+            for (size_t i = 0; i < n; ++i) {
+                x[i] = -900.0f + step * static_cast<float>(i);
+                back[n - 1 - i] = x[i];
+            }
+            for_each_simd_target([&] {
+                for (const auto& [y, z] : {std::pair{0.37f, 11.3f}, std::pair{0.0f, 0.0f},
+                                           std::pair{-0.0f, 5.0f}, std::pair{2.5f, -3.75f}}) {
+                    const std::string what = "step " + std::to_string(step) + ", period " +
+                                             std::to_string(period) + ", y " + std::to_string(y);
+                    expect_row_matches_per_lane(lat, x, y, z, what);
+                    if (step == 0.64f) expect_row_matches_per_lane(lat, back, y, z, what + ", backwards");
+                }
+            });
+        }
+    }
+}
+
+// The edge cases of rows at high frequencies, on every target: x on cell edges and just
+// below them (where the fraction rounds to 1), NaN and infinities among a row's points,
+// rows around +-2^21 cells (where the point path stops) and beyond, where wrapping is no
+// longer exact (6 million cells, fractions 0 and 0.5) or fractions are 0 (huge inputs), rows
+// that change their y in the middle of a vector, and short rows of a few vectors.
+TEST(PerlinBlock, RowsAtHighFrequenciesKeepThePerLaneBitsAtEdges) {
+    const size_t n = 400;
+    std::vector<float> edges(n);
+    for (size_t i = 0; i < n; ++i)
+        edges[i] = -100.0f + 0.5f * static_cast<float>(i);  // every other one an edge
+    for (const size_t i : {size_t{33}, size_t{90}, size_t{201}})
+        edges[i] = std::nextafter(edges[i], -INFINITY);  // just below an edge
+    edges[40] = -1e-9f;                                  // fraction 1 after rounding
+    edges[41] = -0.0f;
+    edges[120] = std::nanf("");
+    edges[250] = INFINITY;
+    edges[251] = -INFINITY;
+    auto around = [&](float centre) {
+        std::vector<float> x(n);
+        for (size_t i = 0; i < n; ++i) x[i] = centre + 0.7f * (static_cast<float>(i) - 200.0f);
+        return x;
+    };
+    const std::vector<std::vector<float>> rows = {edges,          around(2097152.0f), around(-2097152.0f),
+                                                  around(6.0e6f), around(-6.0e6f),    around(2.5e7f),
+                                                  around(1e30f)};
+    for (const int period : {256, 4, 3}) {
+        PerlinParams prm;
+        prm.period = {period, period, period};
+        const PerlinLattice lat(9, prm);
+        for_each_simd_target([&] {
+            for (size_t r = 0; r < rows.size(); ++r)
+                expect_row_matches_per_lane(lat, rows[r], 1.5f, 2.25f, "row " + std::to_string(r));
+            // On lattice planes, where the points on cell edges are lattice points (noise
+            // +-0) and the gradients without x have signed zero dot products.
+            for (const auto& [y, z] : {std::pair{0.0f, 0.0f}, std::pair{-0.0f, 0.0f}, std::pair{0.0f, -0.0f},
+                                       std::pair{-3.0f, 1.0f}})
+                expect_row_matches_per_lane(lat, edges, y, z, "edges, y " + std::to_string(y));
+            for (const size_t len : {size_t{16}, size_t{32}, size_t{48}})
+                expect_row_matches_per_lane(lat, std::vector<float>(edges.begin(), edges.begin() + len), 3.0f,
+                                            -2.0f, "short row " + std::to_string(len));
+            // A block of rows of 24 points (not a multiple of a vector): vectors straddle
+            // two rows. Each row alone (padded to 32 points by repeating its last one) gives
+            // the same bits.
+            const size_t m = 384;
+            std::vector<float> x(m), y(m), z(m, 0.75f), out(m);
+            for (size_t i = 0; i < m; ++i) {
+                x[i] = 0.6f * static_cast<float>(i % 24);
+                y[i] = 0.25f + static_cast<float>(i / 24);
+            }
+            perlin_block(lat, x.data(), y.data(), z.data(), m, out.data());
+            for (size_t row = 0; row < m; row += 24) {
+                std::vector<float> rx(32, x[row + 23]), ry(32, y[row]), rz(32, 0.75f), one(32);
+                std::copy_n(x.begin() + static_cast<std::ptrdiff_t>(row), 24, rx.begin());
+                perlin_block(lat, rx.data(), ry.data(), rz.data(), 32, one.data());
+                ASSERT_EQ(std::memcmp(one.data(), out.data() + row, 24 * sizeof(float)), 0) << row;
+            }
+        });
+    }
+}
+
 // A row's values do not depend on where the block starts or on what came before it.
 TEST(PerlinBlock, ARowsBitsDoNotDependOnWhereTheBlockStarts) {
-    PerlinParams prm;
-    prm.frequency = {0.05f, 0.05f, 0.05f};
-    const PerlinLattice lat(8, prm);
-    const size_t n = 512;
-    std::vector<float> x(n), y(n, 3.7f), z(n, 1.25f), whole(n);
-    for (size_t i = 0; i < n; ++i) x[i] = 0.5f * static_cast<float>(i);
-    perlin_block(lat, x.data(), y.data(), z.data(), n, whole.data());
-    for (const size_t start : {size_t{16}, size_t{48}, size_t{256}}) {
-        std::vector<float> part(n - start);
-        perlin_block(lat, x.data() + start, y.data() + start, z.data() + start, n - start, part.data());
-        EXPECT_EQ(std::memcmp(part.data(), whole.data() + start, part.size() * sizeof(float)), 0) << start;
+    // 0.025 and 0.32 cells per sample: register tables, and point tables.
+    for (const float freq : {0.05f, 0.64f}) {
+        PerlinParams prm;
+        prm.frequency = {freq, freq, freq};
+        const PerlinLattice lat(8, prm);
+        const size_t n = 512;
+        std::vector<float> x(n), y(n, 3.7f), z(n, 1.25f), whole(n);
+        for (size_t i = 0; i < n; ++i) x[i] = 0.5f * static_cast<float>(i);
+        for_each_simd_target([&] {
+            perlin_block(lat, x.data(), y.data(), z.data(), n, whole.data());
+            for (const size_t start : {size_t{16}, size_t{48}, size_t{80}, size_t{256}}) {
+                std::vector<float> part(n - start);
+                perlin_block(lat, x.data() + start, y.data() + start, z.data() + start, n - start,
+                             part.data());
+                EXPECT_EQ(std::memcmp(part.data(), whole.data() + start, part.size() * sizeof(float)), 0)
+                    << "frequency " << freq << ", start " << start;
+            }
+        });
     }
 }
 
