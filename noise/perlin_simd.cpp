@@ -10,6 +10,7 @@
 #include <bit>
 #include <cstdint>
 #include <iterator>
+#include <type_traits>
 
 #include "hwy/highway.h"
 #include "noise/perlin.hpp"
@@ -741,17 +742,40 @@ HWY_INLINE VF point_row_value(DF df, const PointTable<kCorners>& t, size_t off, 
     }
 }
 
-// The point path's loop on 4- and 8-lane targets, from the vector at i (which it takes)
-// while the vectors are rows that a point table serves; returns where it stopped. Out of
-// line, with its own table, so that the register table's loop stays as small as it was.
-template <bool kHasZ, int kCorners, class Points, class Fades>
-HWY_NOINLINE size_t point_run(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
+// The point path's loop on 4- and 8-lane targets (kHasZ: 3D, else the planar 2D kernel),
+// from the vector at i (which it takes) while the vectors are rows that a point table
+// serves; returns where it stopped. Out of line, with its own table and constants, so that
+// nothing of the register tables' loop escapes into a call (that loop keeps its constants
+// and table in registers).
+template <bool kHasZ>
+HWY_NOINLINE size_t point_run(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
                               const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i, size_t n,
-                              float* HWY_RESTRICT out, const Points& points, const Fades& fades) {
+                              float* HWY_RESTRICT out) {
+    constexpr int kCorners = kHasZ ? 8 : 4;
+    const DF df;
+    const DI di;
     const size_t N = hn::Lanes(df);
+    const Consts c = make_consts(df, lat, scale);
+    const std::conditional_t<kHasZ, Hash3, Hash2> hash(lat);
+    // The x0 corners' g and c at a vector of points (x cells) of the row (ly, lz).
+    const auto points = [&](VF xcell, VF ly, VF lz, VF(&o)[kCorners]) HWY_ATTR {
+        const Axis ay = split_axis(df, ly, c.py, c.ipy);
+        VI h[kCorners];
+        if constexpr (kHasZ) {
+            const Axis az = split_axis(df, lz, c.pz, c.ipz);
+            hash(df, di, xcell, ay.cell, az.cell, h);
+            x0_corner_terms(df, di, h, ay.frac, az.frac, o);
+        } else {
+            hash(df, di, xcell, ay.cell, h);
+            x0_corner_terms(df, di, h, ay.frac, hn::Zero(df), o);
+        }
+    };
     PointTable<kCorners> pt;
     pt.v = pt.w = hn::Zero(df);
-    const auto first = [&](VF ly, VF lz, PointTable<kCorners>& p) HWY_ATTR { fades(ly, lz, p.v, p.w); };
+    const auto first = [&](VF ly, VF lz, PointTable<kCorners>& p) HWY_ATTR {
+        p.v = fade(df, split_axis(df, ly, c.py, c.ipy).frac);
+        p.w = kHasZ ? fade(df, split_axis(df, lz, c.pz, c.ipz).frac) : hn::Zero(df);
+    };
     const size_t start = i;
     for (; i < n; i += N) {
         const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
@@ -782,41 +806,46 @@ HWY_NOINLINE size_t point_run(DF df, DI di, const Consts& c, const float* HWY_RE
 // w) the row's y and z fades; per_lane(lattice x, y, z) is Perlin's formula per lane.
 // Without zs every lattice z is 0. A vector of a row spanning kLaneRowSpan cells or more
 // goes to the point path, and the vectors after it while they can.
-template <bool kHasZ, int kCorners, class Build, class Points, class Fades, class PerLane>
-HWY_INLINE void lane_row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTRICT xs,
-                                const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
-                                float* HWY_RESTRICT out, const Build& build, const Points& points,
-                                const Fades& fades, const PerLane& per_lane) {
+template <bool kHasZ, int kCorners, class Build, class PerLane>
+HWY_INLINE void lane_row_kernel(DF df, DI di, const PerlinLattice& lat, float scale, const Consts& c,
+                                const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
+                                const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out,
+                                const Build& build, const PerLane& per_lane) {
     const size_t N = hn::Lanes(df);
     LaneRowTable<kCorners> t;
     t.ykey = t.zkey = hn::Zero(di);
     t.base = t.v = t.w = hn::Zero(df);
     for (int k = 0; k < kCorners; ++k) t.g[k] = t.c[k] = t.base;
-    for (size_t i = 0; i < n; i += N) {
-        const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
-        const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
-        const VI yb = r.yb, zb = r.zb;
-        if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-            float lo = 0.0f;
-            const Way way = way_of(df, di, r, kLaneRowSpan, lo);
-            if (way == Way::kNarrow) {
-                t.ykey = yb;
-                t.zkey = zb;
-                t.base = hn::Set(df, lo);
-                build(wrap_cell(df, hn::Add(t.base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz, t);
-                t.valid = true;
-            }
+    // The register tables' loop stops at a vector for the point path: no call inside it
+    // (a call clobbers every vector register, and the loop would keep its constants and
+    // table in memory).
+    size_t i = 0;
+    while (i < n) {
+        for (; i < n; i += N) {
+            const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
+            const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
+            const VI yb = r.yb, zb = r.zb;
             if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-                if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange &&
-                    hn::AllTrue(df, hn::Lt(xf, hn::Set(df, 1.0f)))) {
-                    i = point_run<kHasZ, kCorners>(df, di, c, xs, ys, zs, i, n, out, points, fades) - N;
-                } else {
-                    hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                float lo = 0.0f;
+                const Way way = way_of(df, di, r, kLaneRowSpan, lo);
+                if (way == Way::kNarrow) {
+                    t.ykey = yb;
+                    t.zkey = zb;
+                    t.base = hn::Set(df, lo);
+                    build(wrap_cell(df, hn::Add(t.base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz, t);
+                    t.valid = true;
                 }
-                continue;
+                if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
+                    if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange &&
+                        hn::AllTrue(df, hn::Lt(xf, hn::Set(df, 1.0f))))
+                        break;
+                    hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                    continue;
+                }
             }
+            hn::StoreU(lane_row_value(df, di, t, fl, xf), df, out + i);
         }
-        hn::StoreU(lane_row_value(df, di, t, fl, xf), df, out + i);
+        if (i < n) i = point_run<kHasZ>(lat, scale, xs, ys, zs, i, n, out);
     }
 }
 
@@ -854,22 +883,12 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     };
     if constexpr (kLaneRows) {
         lane_row_kernel<true, 8>(
-            df, di, c, xs, ys, zs, n, out,
+            df, di, lat, scale, c, xs, ys, zs, n, out,
             [&](VF xcell, VF ly, VF lz, LaneRowTable<8>& t) HWY_ATTR {
                 const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
                 VI h[8];
                 hash(df, di, xcell, ay.cell, az.cell, h);
                 lane_row_terms(df, di, h, ay.frac, az.frac, t);
-            },
-            [&](VF xcell, VF ly, VF lz, VF(&o)[8]) HWY_ATTR {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
-                VI h[8];
-                hash(df, di, xcell, ay.cell, az.cell, h);
-                x0_corner_terms(df, di, h, ay.frac, az.frac, o);
-            },
-            [&](VF ly, VF lz, VF& v, VF& w) HWY_ATTR {
-                v = fade(df, split_axis(df, ly, c.py, c.ipy).frac);
-                w = fade(df, split_axis(df, lz, c.pz, c.ipz).frac);
             },
             per_lane);
     } else {
@@ -913,22 +932,12 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
     };
     if constexpr (kLaneRows) {
         lane_row_kernel<false, 4>(
-            df, di, c, xs, ys, nullptr, n, out,
+            df, di, lat, scale, c, xs, ys, nullptr, n, out,
             [&](VF xcell, VF ly, VF, LaneRowTable<4>& t) HWY_ATTR {
                 const Axis ay = split_axis(df, ly, c.py, c.ipy);
                 VI h[4];
                 hash(df, di, xcell, ay.cell, h);
                 lane_row_terms(df, di, h, ay.frac, hn::Zero(df), t);
-            },
-            [&](VF xcell, VF ly, VF, VF(&o)[4]) HWY_ATTR {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy);
-                VI h[4];
-                hash(df, di, xcell, ay.cell, h);
-                x0_corner_terms(df, di, h, ay.frac, hn::Zero(df), o);
-            },
-            [&](VF ly, VF, VF& v, VF& w) HWY_ATTR {
-                v = fade(df, split_axis(df, ly, c.py, c.ipy).frac);
-                w = fade(df, hn::Zero(df));
             },
             per_lane);
     } else {
