@@ -800,51 +800,91 @@ HWY_NOINLINE size_t point_run(const PerlinLattice& lat, float scale, const float
     return i;
 }
 
-// The row path's loop on 4- and 8-lane targets. build(x cells, lattice y, lattice z, table)
-// fills a table's terms; points(x cells, lattice y, lattice z, terms) gives the x0 corners'
-// g and c (kCorners terms: g, c of yz corner 0, then 1, ...); fades(lattice y, lattice z, v,
-// w) the row's y and z fades; per_lane(lattice x, y, z) is Perlin's formula per lane.
-// Without zs every lattice z is 0. A vector of a row spanning kLaneRowSpan cells or more
-// goes to the point path, and the vectors after it while they can.
-template <bool kHasZ, int kCorners, class Build, class PerLane>
-HWY_INLINE void lane_row_kernel(DF df, DI di, const PerlinLattice& lat, float scale, const Consts& c,
-                                const float* HWY_RESTRICT xs, const float* HWY_RESTRICT ys,
-                                const float* HWY_RESTRICT zs, size_t n, float* HWY_RESTRICT out,
-                                const Build& build, const PerLane& per_lane) {
+// The register tables' loop on 4- and 8-lane targets (kHasZ: 3D, else the planar 2D
+// kernel), from the vector at i with the table t, until a vector for the point path (or
+// the end); returns where it stopped. Out of line and without calls, as point_run, so that
+// neither loop's registers depend on the other's.
+template <bool kHasZ>
+HWY_NOINLINE size_t register_run(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
+                                 const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i,
+                                 size_t n, float* HWY_RESTRICT out, LaneRowTable<kHasZ ? 8 : 4>& table) {
+    const DF df;
+    const DI di;
     const size_t N = hn::Lanes(df);
-    LaneRowTable<kCorners> t;
+    const Consts c = make_consts(df, lat, scale);
+    const std::conditional_t<kHasZ, Hash3, Hash2> hash(lat);
+    // A table's terms at x cells of the row (ly, lz).
+    const auto build = [&](VF xcell, VF ly, VF lz, LaneRowTable<kHasZ ? 8 : 4>& t) HWY_ATTR {
+        const Axis ay = split_axis(df, ly, c.py, c.ipy);
+        if constexpr (kHasZ) {
+            const Axis az = split_axis(df, lz, c.pz, c.ipz);
+            VI h[8];
+            hash(df, di, xcell, ay.cell, az.cell, h);
+            lane_row_terms(df, di, h, ay.frac, az.frac, t);
+        } else {
+            VI h[4];
+            hash(df, di, xcell, ay.cell, h);
+            lane_row_terms(df, di, h, ay.frac, hn::Zero(df), t);
+        }
+    };
+    // Perlin's formula per lane, from the lattice coordinates.
+    const auto per_lane = [&](VF lx, VF ly, VF lz) HWY_ATTR {
+        const Axis ax = split_axis(df, lx, c.px, c.ipx), ay = split_axis(df, ly, c.py, c.ipy);
+        if constexpr (kHasZ) {
+            const Axis az = split_axis(df, lz, c.pz, c.ipz);
+            VI h[8];
+            hash(df, di, ax.cell, ay.cell, az.cell, h);
+            return cell_blend(df, di, h, ax.frac, ay.frac, az.frac);
+        } else {
+            VI h[4];
+            hash(df, di, ax.cell, ay.cell, h);
+            return face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac);
+        }
+    };
+    LaneRowTable<kHasZ ? 8 : 4> t = table;
+    for (; i < n; i += N) {
+        const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
+        const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
+        const VI yb = r.yb, zb = r.zb;
+        if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
+            float lo = 0.0f;
+            const Way way = way_of(df, di, r, kLaneRowSpan, lo);
+            if (way == Way::kNarrow) {
+                t.ykey = yb;
+                t.zkey = zb;
+                t.base = hn::Set(df, lo);
+                build(wrap_cell(df, hn::Add(t.base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz, t);
+                t.valid = true;
+            }
+            if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
+                if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange &&
+                    hn::AllTrue(df, hn::Lt(xf, hn::Set(df, 1.0f))))
+                    break;
+                hn::StoreU(per_lane(lx, ly, lz), df, out + i);
+                continue;
+            }
+        }
+        hn::StoreU(lane_row_value(df, di, t, fl, xf), df, out + i);
+    }
+    table = t;
+    return i;
+}
+
+// The row path on 4- and 8-lane targets: register tables, and point tables for the vectors
+// that span kLaneRowSpan cells or more (and the vectors after them while they can).
+template <bool kHasZ>
+HWY_INLINE void lane_row_kernel(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
+                                const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
+                                float* HWY_RESTRICT out) {
+    const DF df;
+    const DI di;
+    LaneRowTable<kHasZ ? 8 : 4> t;
     t.ykey = t.zkey = hn::Zero(di);
     t.base = t.v = t.w = hn::Zero(df);
-    for (int k = 0; k < kCorners; ++k) t.g[k] = t.c[k] = t.base;
-    // The register tables' loop stops at a vector for the point path: no call inside it
-    // (a call clobbers every vector register, and the loop would keep its constants and
-    // table in memory).
-    size_t i = 0;
-    while (i < n) {
-        for (; i < n; i += N) {
-            const RowPoints r = row_points<kHasZ>(df, di, c, xs, ys, zs, i);
-            const VF lx = r.lx, ly = r.ly, lz = r.lz, fl = r.fl, xf = r.xf;
-            const VI yb = r.yb, zb = r.zb;
-            if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-                float lo = 0.0f;
-                const Way way = way_of(df, di, r, kLaneRowSpan, lo);
-                if (way == Way::kNarrow) {
-                    t.ykey = yb;
-                    t.zkey = zb;
-                    t.base = hn::Set(df, lo);
-                    build(wrap_cell(df, hn::Add(t.base, hn::Iota(df, 0.0f)), c.px, c.ipx), ly, lz, t);
-                    t.valid = true;
-                }
-                if (!lane_row_covers(df, t, yb, zb, fl, xf)) {
-                    if (way == Way::kPoints && lo >= -kPointRange && lo <= kPointRange &&
-                        hn::AllTrue(df, hn::Lt(xf, hn::Set(df, 1.0f))))
-                        break;
-                    hn::StoreU(per_lane(lx, ly, lz), df, out + i);
-                    continue;
-                }
-            }
-            hn::StoreU(lane_row_value(df, di, t, fl, xf), df, out + i);
-        }
+    for (auto& g : t.g) g = t.base;
+    for (auto& k : t.c) k = t.base;
+    for (size_t i = 0; i < n;) {
+        i = register_run<kHasZ>(lat, scale, xs, ys, zs, i, n, out, t);
         if (i < n) i = point_run<kHasZ>(lat, scale, xs, ys, zs, i, n, out);
     }
 }
@@ -882,15 +922,7 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         return cell_blend(df, di, h, ax.frac, ay.frac, az.frac);
     };
     if constexpr (kLaneRows) {
-        lane_row_kernel<true, 8>(
-            df, di, lat, scale, c, xs, ys, zs, n, out,
-            [&](VF xcell, VF ly, VF lz, LaneRowTable<8>& t) HWY_ATTR {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy), az = split_axis(df, lz, c.pz, c.ipz);
-                VI h[8];
-                hash(df, di, xcell, ay.cell, az.cell, h);
-                lane_row_terms(df, di, h, ay.frac, az.frac, t);
-            },
-            per_lane);
+        lane_row_kernel<true>(lat, scale, xs, ys, zs, n, out);
     } else {
         for (size_t i = 0; i < n; i += N)
             hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
@@ -931,15 +963,7 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         return face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac);
     };
     if constexpr (kLaneRows) {
-        lane_row_kernel<false, 4>(
-            df, di, lat, scale, c, xs, ys, nullptr, n, out,
-            [&](VF xcell, VF ly, VF, LaneRowTable<4>& t) HWY_ATTR {
-                const Axis ay = split_axis(df, ly, c.py, c.ipy);
-                VI h[4];
-                hash(df, di, xcell, ay.cell, h);
-                lane_row_terms(df, di, h, ay.frac, hn::Zero(df), t);
-            },
-            per_lane);
+        lane_row_kernel<false>(lat, scale, xs, ys, nullptr, n, out);
     } else {
         for (size_t i = 0; i < n; i += N)
             hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
