@@ -744,19 +744,15 @@ HWY_INLINE VF point_row_value(DF df, const PointTable<kCorners>& t, size_t off, 
 
 // The point path's loop on 4- and 8-lane targets (kHasZ: 3D, else the planar 2D kernel),
 // from the vector at i (which it takes) while the vectors are rows that a point table
-// serves; returns where it stopped. Out of line, with its own table and constants, so that
-// nothing of the register tables' loop escapes into a call (that loop keeps its constants
-// and table in registers).
-template <bool kHasZ>
-HWY_NOINLINE size_t point_run(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
+// serves; returns where it stopped. Out of line, with its own table (see register_run).
+template <bool kHasZ, class Hash>
+HWY_NOINLINE size_t point_run(const Consts& c, const Hash& hash, const float* HWY_RESTRICT xs,
                               const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i, size_t n,
                               float* HWY_RESTRICT out) {
     constexpr int kCorners = kHasZ ? 8 : 4;
     const DF df;
     const DI di;
     const size_t N = hn::Lanes(df);
-    const Consts c = make_consts(df, lat, scale);
-    const std::conditional_t<kHasZ, Hash3, Hash2> hash(lat);
     // The x0 corners' g and c at a vector of points (x cells) of the row (ly, lz).
     const auto points = [&](VF xcell, VF ly, VF lz, VF(&o)[kCorners]) HWY_ATTR {
         const Axis ay = split_axis(df, ly, c.py, c.ipy);
@@ -802,17 +798,17 @@ HWY_NOINLINE size_t point_run(const PerlinLattice& lat, float scale, const float
 
 // The register tables' loop on 4- and 8-lane targets (kHasZ: 3D, else the planar 2D
 // kernel), from the vector at i with the table t, until a vector for the point path (or
-// the end); returns where it stopped. Out of line and without calls, as point_run, so that
-// neither loop's registers depend on the other's.
-template <bool kHasZ>
-HWY_NOINLINE size_t register_run(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
+// the end); returns where it stopped. Out of line and without calls inside, as point_run,
+// so that neither loop's registers depend on the other's (a call in a loop clobbers every
+// vector register: single octaves, all register tables, were 4-8% slower on AVX2 and SSE4
+// with the point path inline, or called from inside this loop).
+template <bool kHasZ, class Hash>
+HWY_NOINLINE size_t register_run(const Consts& c, const Hash& hash, const float* HWY_RESTRICT xs,
                                  const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t i,
                                  size_t n, float* HWY_RESTRICT out, LaneRowTable<kHasZ ? 8 : 4>& table) {
     const DF df;
     const DI di;
     const size_t N = hn::Lanes(df);
-    const Consts c = make_consts(df, lat, scale);
-    const std::conditional_t<kHasZ, Hash3, Hash2> hash(lat);
     // A table's terms at x cells of the row (ly, lz).
     const auto build = [&](VF xcell, VF ly, VF lz, LaneRowTable<kHasZ ? 8 : 4>& t) HWY_ATTR {
         const Axis ay = split_axis(df, ly, c.py, c.ipy);
@@ -872,8 +868,8 @@ HWY_NOINLINE size_t register_run(const PerlinLattice& lat, float scale, const fl
 
 // The row path on 4- and 8-lane targets: register tables, and point tables for the vectors
 // that span kLaneRowSpan cells or more (and the vectors after them while they can).
-template <bool kHasZ>
-HWY_INLINE void lane_row_kernel(const PerlinLattice& lat, float scale, const float* HWY_RESTRICT xs,
+template <bool kHasZ, class Hash>
+HWY_INLINE void lane_row_kernel(const Consts& c, const Hash& hash, const float* HWY_RESTRICT xs,
                                 const float* HWY_RESTRICT ys, const float* HWY_RESTRICT zs, size_t n,
                                 float* HWY_RESTRICT out) {
     const DF df;
@@ -884,8 +880,8 @@ HWY_INLINE void lane_row_kernel(const PerlinLattice& lat, float scale, const flo
     for (auto& g : t.g) g = t.base;
     for (auto& k : t.c) k = t.base;
     for (size_t i = 0; i < n;) {
-        i = register_run<kHasZ>(lat, scale, xs, ys, zs, i, n, out, t);
-        if (i < n) i = point_run<kHasZ>(lat, scale, xs, ys, zs, i, n, out);
+        i = register_run<kHasZ>(c, hash, xs, ys, zs, i, n, out, t);
+        if (i < n) i = point_run<kHasZ>(c, hash, xs, ys, zs, i, n, out);
     }
 }
 
@@ -922,7 +918,7 @@ void Perlin3(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         return cell_blend(df, di, h, ax.frac, ay.frac, az.frac);
     };
     if constexpr (kLaneRows) {
-        lane_row_kernel<true>(lat, scale, xs, ys, zs, n, out);
+        lane_row_kernel<true>(c, hash, xs, ys, zs, n, out);
     } else {
         for (size_t i = 0; i < n; i += N)
             hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
@@ -963,7 +959,7 @@ void Perlin2(const PerlinLattice& lat, const float* HWY_RESTRICT xs, const float
         return face_blend(df, di, h[0], h[1], h[2], h[3], ax.frac, ay.frac);
     };
     if constexpr (kLaneRows) {
-        lane_row_kernel<false>(lat, scale, xs, ys, nullptr, n, out);
+        lane_row_kernel<false>(c, hash, xs, ys, nullptr, n, out);
     } else {
         for (size_t i = 0; i < n; i += N)
             hn::StoreU(per_lane(hn::MulAdd(hn::LoadU(df, xs + i), c.fx, c.ox),
