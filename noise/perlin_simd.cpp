@@ -413,7 +413,8 @@ struct RowTable {
     bool valid = false;
 };
 
-// A 16-cell table is rebuilt for a vector whose samples span at most this many cells.
+// A 16-cell table is rebuilt for a vector whose samples span fewer than this many cells
+// (vectors spanning more take point tables: at 5 cells they measured no faster).
 constexpr float kRowSpan = 8.0f;
 
 // Does the table hold the coefficients of every lane (lattice y, z bits, x floors fl)?
@@ -454,15 +455,14 @@ HWY_INLINE RowPoints row_points(DF df, DI di, const Consts& c, const float* HWY_
 }
 
 // ---------------------------------------------------------------------------------------
-// Rows at high frequencies. A register table is rebuilt only for a vector spanning at most
-// half its cells (it costs about one per-lane evaluation), so vectors spanning more go
-// without one. For those a row keeps its lattice points' terms in memory: the terms of
-// each lattice x point of the row (the x0 side of the cell that starts there, which is the
-// x1 side of the cell before it) are computed once, a vector of consecutive points at a
-// time with the per-lane path's operations, and a vector of samples loads the window of
-// points from its first cell (and from the next point, for the x1 sides) and picks its
-// lanes' cells by a lane permute. A point is computed once per row, whatever the
-// frequency, instead of twice per cell per vector.
+// Rows at high frequencies. A register table is rebuilt only for a vector spanning a few
+// of its cells (kRowSpan, kLaneRowSpan: a rebuild costs about one per-lane evaluation), so
+// vectors spanning more go without one. For those a row keeps its lattice points' terms in memory: the terms
+// of each lattice x point of the row (the x0 side of the cell that starts there, which is the x1 side of the
+// cell before it) are computed once, a vector of consecutive points at a time with the per-lane path's
+// operations, and a vector of samples loads the window of points from its first cell (and from the next
+// point, for the x1 sides) and picks its lanes' cells by a lane permute. A point is computed once per row,
+// whatever the frequency, instead of both sides of a cell for every vector that has a sample in it.
 
 // Floors within this many cells of 0 only: there fl + 1 is exact and the next point's
 // wrapped cell is the next cell of fl's (the x1 corner the per-lane hash takes).
@@ -634,9 +634,10 @@ HWY_INLINE void row_kernel(DF df, DI di, const Consts& c, const float* HWY_RESTR
 // lanes (one register each, looked up by a lane permute); the y and z fades are the row's.
 
 constexpr bool kLaneRows = !kRows && hn::MaxLanes(DF()) >= 4;
-// A table is rebuilt for a vector whose samples span fewer than half its cells, so that it
-// serves at least two vectors: a table serving one vector costs more than the per-lane path
-// (measured on AVX2 with 6-octave fBm, against spans of 3 and 8 cells).
+// A table is rebuilt for a vector whose samples span fewer than 2 cells, so that it serves
+// several vectors: a table serving one vector costs more than the per-lane path, and from
+// 2 cells on (the 5th fBm octave at 0.02) a point table costs less (measured on AVX2 with
+// a throwaway loop at each octave's frequency, against 4 cells).
 constexpr float kLaneRowSpan = 2.0f;
 
 template <int kCorners>
