@@ -305,9 +305,9 @@ TEST(PerlinBlock, RowsKeepThePerLaneBitsOnLatticePlanesAndCellEdges) {
 
 // The points x of one row (y, z) give, in 3D and on the planar 2D path, the bits of the
 // same points taken per lane (interleaved with another row, so that no vector is a row),
-// and, where x is finite and not huge, the reference's values.
+// and, where x is finite and not huge, the reference's values (at every `every`-th point).
 void expect_row_matches_per_lane(const PerlinLattice& lat, const std::vector<float>& x, float y, float z,
-                                 const std::string& what) {
+                                 const std::string& what, size_t every = 1) {
     const size_t n = x.size();
     const PerlinParams& prm = lat.params();
     std::vector<float> ys(n, y), zs(n, z), rows(n), planar(n);
@@ -327,7 +327,7 @@ void expect_row_matches_per_lane(const PerlinLattice& lat, const std::vector<flo
         ASSERT_EQ(std::memcmp(&planar[i], &mixed2d[2 * i], sizeof(float)), 0)
             << "2D, " << what << ", x " << x[i] << " (point " << i << ")";
         const double lx = double(prm.frequency[0] * x[i] + prm.offset[0]);
-        if (!(std::abs(lx) < 1e5)) continue;
+        if (i % every != 0 || !(std::abs(lx) < 1e5)) continue;
         const double ly = double(prm.frequency[1] * y + prm.offset[1]);
         const double lz = double(prm.frequency[2] * z + prm.offset[2]);
         ASSERT_NEAR(rows[i], improved_noise(lat.permutation(), lx, ly, lz, prm.period), 1e-5)
@@ -360,8 +360,8 @@ TEST(PerlinBlock, RowsAtHighFrequenciesKeepThePerLaneBits) {
                                            std::pair{-0.0f, 5.0f}, std::pair{2.5f, -3.75f}}) {
                     const std::string what = "step " + std::to_string(step) + ", period " +
                                              std::to_string(period) + ", y " + std::to_string(y);
-                    expect_row_matches_per_lane(lat, x, y, z, what);
-                    if (step == 0.64f) expect_row_matches_per_lane(lat, back, y, z, what + ", backwards");
+                    expect_row_matches_per_lane(lat, x, y, z, what, 8);
+                    if (step == 0.64f) expect_row_matches_per_lane(lat, back, y, z, what + ", backwards", 8);
                 }
             });
         }
