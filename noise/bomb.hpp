@@ -54,4 +54,42 @@ void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, 
 void bomb_alpha_reference(const BombShapeParams& shape, const float* lx, const float* ly, const float* lz,
                           size_t n, float* alpha);
 
+/// The most fragments a point keeps in a topmost stack (bomb_topmost).
+inline constexpr int kBombMaxFragments = 8;
+
+/// One bomb of a topmost stack: where it is, the colour it paints (per channel) and what a
+/// point whose front bomb it is reads (its random value and id).
+struct BombLayer {
+    BombFrame frame;
+    float colour[3] = {1, 1, 1};
+    float value = 0, id = 0;
+    bool front = true;  // false: never a point's front bomb (its value and id are not read)
+};
+
+/// The layers' shape, and a factor on every layer's coverage (applied when `scaled`).
+struct BombStackParams {
+    BombShapeParams shape;
+    bool scaled = false;
+    float scale = 1.0f;
+};
+
+/// Topmost compositing of bombs at the points (fx[i], fy[i], fz[i]), i < n. layers[0, count)
+/// are in stacking order, front first. Per point, a layer's fragment is its coverage a: that
+/// of `shape` at the point's local coordinates in the layer's frame (exactly as bomb_cover and
+/// bomb_alpha compute them), times `scale` when `scaled`, where the point is inside the
+/// layer's unit box; the layer paints the point when a > 0. The point keeps its first
+/// fragments in stacking order, at most kBombMaxFragments and none behind the first opaque
+/// one (a >= 1), and composites them back to front over zero:
+///   acc = acc * (1 - a) + colour[c] * a
+/// into out[c][i] for each c < channels (0 to 3). front_value[i] and front_id[i] (when not
+/// null) get the value and id of the point's first fragment's layer when that layer has
+/// `front`, and 0 otherwise. Outputs are written for i < n only; the inputs must be readable
+/// kBombSlack elements past n (fz is read only for layers in a volume).
+void bomb_topmost(const BombStackParams& params, const BombLayer* layers, size_t count, const float* fx,
+                  const float* fy, const float* fz, size_t n, int channels, float* const* out,
+                  float* front_value, float* front_id);
+void bomb_topmost_reference(const BombStackParams& params, const BombLayer* layers, size_t count,
+                            const float* fx, const float* fy, const float* fz, size_t n, int channels,
+                            float* const* out, float* front_value, float* front_id);
+
 }  // namespace texgraph::noise

@@ -57,37 +57,122 @@ size_t Cover(const BombFrame& b, const float* HWY_RESTRICT fx, const float* HWY_
     return m;
 }
 
+// The coverage of the shape at local coordinates (x, y, z); z is read only in a volume.
+HWY_INLINE VF ShapeAlpha(const BombShapeParams& s, VF x, VF y, VF z) {
+    const DF df;
+    const VF one = hn::Set(df, 1.0f), two = hn::Set(df, 2.0f), three = hn::Set(df, 3.0f);
+    const VF zero = hn::Zero(df);
+    const VF ux = hn::Sub(hn::Mul(two, x), one);
+    const VF uy = hn::Sub(hn::Mul(two, y), one);
+    const VF uz = s.volume ? hn::Sub(hn::Mul(two, z), one) : zero;
+    VF d;
+    switch (s.shape) {
+        case BombShape::Disc:
+            d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(uy, uy)), hn::Mul(uz, uz)));
+            break;
+        case BombShape::Ellipse: {
+            const VF ey = hn::Div(uy, hn::Set(df, s.aspect));
+            d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(ey, ey)), hn::Mul(uz, uz)));
+            break;
+        }
+        default:
+            d = hn::Max(hn::Max(hn::Abs(ux), hn::Abs(uy)), hn::Abs(uz));
+            break;
+    }
+    VF a = one;
+    if (s.softness > 0.0f) {
+        const VF t = hn::Min(hn::Max(hn::Div(hn::Sub(one, d), hn::Set(df, s.softness)), zero), one);
+        a = hn::Mul(hn::Mul(t, t), hn::Sub(three, hn::Mul(two, t)));
+    }
+    return hn::IfThenZeroElse(hn::Gt(d, one), a);
+}
+
 void Alpha(const BombShapeParams& s, const float* HWY_RESTRICT lx, const float* HWY_RESTRICT ly,
            const float* HWY_RESTRICT lz, size_t n, float* HWY_RESTRICT alpha) {
     const DF df;
     const size_t N = hn::Lanes(df);
-    const VF one = hn::Set(df, 1.0f), two = hn::Set(df, 2.0f), three = hn::Set(df, 3.0f);
-    const VF zero = hn::Zero(df), aspect = hn::Set(df, s.aspect), soft = hn::Set(df, s.softness);
+    const VF zero = hn::Zero(df);
     for (size_t i = 0; i < n; i += N) {
-        const VF ux = hn::Sub(hn::Mul(two, hn::LoadU(df, lx + i)), one);
-        const VF uy = hn::Sub(hn::Mul(two, hn::LoadU(df, ly + i)), one);
-        const VF uz = s.volume ? hn::Sub(hn::Mul(two, hn::LoadU(df, lz + i)), one) : zero;
-        VF d;
-        switch (s.shape) {
-            case BombShape::Disc:
-                d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(uy, uy)), hn::Mul(uz, uz)));
-                break;
-            case BombShape::Ellipse: {
-                const VF ey = hn::Div(uy, aspect);
-                d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(ey, ey)), hn::Mul(uz, uz)));
-                break;
+        const VF z = s.volume ? hn::LoadU(df, lz + i) : zero;
+        hn::StoreU(ShapeAlpha(s, hn::LoadU(df, lx + i), hn::LoadU(df, ly + i), z), df, alpha + i);
+    }
+}
+
+// Stores the first `count` lanes of v (all of them when count >= N).
+HWY_INLINE void StoreFirst(VF v, float* HWY_RESTRICT p, size_t count) {
+    const DF df;
+    if (count >= hn::Lanes(df))
+        hn::StoreU(v, df, p);
+    else
+        hn::BlendedStore(v, hn::FirstN(df, count), df, p);
+}
+
+// Per vector of points: one pass front to back finds each lane's kept fragments (lanes that
+// are full, or behind an opaque fragment, are closed), keeping the coverage of each layer
+// that some lane keeps (0 in the other lanes); a second pass composites those back to front.
+// A lane keeps at most kBombMaxFragments fragments, so at most that many layers per lane
+// are kept.
+void Topmost(const BombStackParams& p, const BombLayer* HWY_RESTRICT layers, size_t count,
+             const float* HWY_RESTRICT fx, const float* HWY_RESTRICT fy, const float* HWY_RESTRICT fz,
+             size_t n, int channels, float* const* HWY_RESTRICT out, float* HWY_RESTRICT front_value,
+             float* HWY_RESTRICT front_id) {
+    const DF df;
+    const size_t N = hn::Lanes(df);
+    constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+    HWY_ALIGN float kept[kBombMaxFragments * kMaxLanes * kMaxLanes];
+    uint32_t kept_layer[kBombMaxFragments * kMaxLanes];
+    const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f),
+             full = hn::Set(df, static_cast<float>(kBombMaxFragments));
+    for (size_t i = 0; i < n; i += N) {
+        const VF px = hn::LoadU(df, fx + i), py = hn::LoadU(df, fy + i);
+        auto closed = hn::Not(hn::FirstN(df, n - i));
+        VF kept_count = zero, value = zero, id = zero;
+        size_t k = 0;
+        for (size_t j = 0; j < count && !hn::AllTrue(df, closed); ++j) {
+            const BombLayer& layer = layers[j];
+            const BombFrame& b = layer.frame;
+            const VF ox = hn::Sub(px, hn::Set(df, b.bx));
+            const VF oy = hn::Sub(py, hn::Set(df, b.by));
+            const VF x =
+                hn::Add(hn::Add(hn::Mul(hn::Set(df, b.m00), ox), hn::Mul(hn::Set(df, b.m01), oy)), half);
+            const VF y =
+                hn::Add(hn::Add(hn::Mul(hn::Set(df, b.m10), ox), hn::Mul(hn::Set(df, b.m11), oy)), half);
+            auto inside = hn::AndNot(closed, hn::And(hn::And(hn::Ge(x, zero), hn::Le(x, one)),
+                                                     hn::And(hn::Ge(y, zero), hn::Le(y, one))));
+            VF z = half;
+            if (b.volume) {
+                z = hn::Add(
+                    hn::Mul(hn::Sub(hn::LoadU(df, fz + i), hn::Set(df, b.bz)), hn::Set(df, b.inv_scale)),
+                    half);
+                inside = hn::And(inside, hn::And(hn::Ge(z, zero), hn::Le(z, one)));
             }
-            default:
-                d = hn::Max(hn::Max(hn::Abs(ux), hn::Abs(uy)), hn::Abs(uz));
-                break;
+            if (hn::AllFalse(df, inside)) continue;
+            VF a = ShapeAlpha(p.shape, x, y, z);
+            if (p.scaled) a = hn::Mul(a, hn::Set(df, p.scale));
+            const auto keep = hn::And(inside, hn::Gt(a, zero));
+            if (hn::AllFalse(df, keep)) continue;
+            if (layer.front) {
+                const auto first = hn::And(keep, hn::Eq(kept_count, zero));
+                value = hn::IfThenElse(first, hn::Set(df, layer.value), value);
+                id = hn::IfThenElse(first, hn::Set(df, layer.id), id);
+            }
+            kept_count = hn::Add(kept_count, hn::IfThenElseZero(keep, one));
+            closed = hn::Or(closed, hn::And(keep, hn::Or(hn::Ge(a, one), hn::Ge(kept_count, full))));
+            hn::Store(hn::IfThenElseZero(keep, a), df, kept + k * N);
+            kept_layer[k++] = static_cast<uint32_t>(j);
         }
-        VF a = one;
-        if (s.softness > 0.0f) {
-            const VF t = hn::Min(hn::Max(hn::Div(hn::Sub(one, d), soft), zero), one);
-            a = hn::Mul(hn::Mul(t, t), hn::Sub(three, hn::Mul(two, t)));
+        for (int c = 0; c < channels; ++c) {
+            VF acc = zero;
+            for (size_t t = k; t-- > 0;) {
+                const VF a = hn::Load(df, kept + t * N);
+                const VF v = hn::Set(df, layers[kept_layer[t]].colour[c]);
+                acc = hn::IfThenElse(hn::Gt(a, zero), hn::Add(hn::Mul(acc, hn::Sub(one, a)), hn::Mul(v, a)),
+                                     acc);
+            }
+            StoreFirst(acc, out[c] + i, n - i);
         }
-        a = hn::IfThenZeroElse(hn::Gt(d, one), a);
-        hn::StoreU(a, df, alpha + i);
+        if (front_value) StoreFirst(value, front_value + i, n - i);
+        if (front_id) StoreFirst(id, front_id + i, n - i);
     }
 }
 
@@ -100,6 +185,7 @@ namespace texgraph::noise {
 
 HWY_EXPORT(Cover);
 HWY_EXPORT(Alpha);
+HWY_EXPORT(Topmost);
 
 size_t bomb_cover(const BombFrame& bomb, const float* fx, const float* fy, const float* fz, size_t n,
                   int32_t first, float* lx, float* ly, float* lz, int32_t* sel) {
@@ -111,15 +197,91 @@ void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, 
     HWY_DYNAMIC_DISPATCH(Alpha)(shape, lx, ly, lz, n, alpha);
 }
 
+void bomb_topmost(const BombStackParams& params, const BombLayer* layers, size_t count, const float* fx,
+                  const float* fy, const float* fz, size_t n, int channels, float* const* out,
+                  float* front_value, float* front_id) {
+    HWY_DYNAMIC_DISPATCH(Topmost)(params, layers, count, fx, fy, fz, n, channels, out, front_value, front_id);
+}
+
+namespace {
+
+// Local coordinates of one point in a bomb's frame (bomb_cover); false outside its unit box.
+bool local_point(const BombFrame& b, float fx, float fy, float fz, float& x, float& y, float& z) {
+    const float ox = fx - b.bx, oy = fy - b.by;
+    x = b.m00 * ox + b.m01 * oy + 0.5f;
+    y = b.m10 * ox + b.m11 * oy + 0.5f;
+    z = b.volume ? (fz - b.bz) * b.inv_scale + 0.5f : 0.5f;
+    return x >= 0.0f && x <= 1.0f && y >= 0.0f && y <= 1.0f && z >= 0.0f && z <= 1.0f;
+}
+
+// The coverage of the shape at one point's local coordinates (bomb_alpha).
+float shape_alpha(const BombShapeParams& s, float lx, float ly, float lz) {
+    const float ux = 2.0f * lx - 1.0f, uy = 2.0f * ly - 1.0f;
+    const float uz = s.volume ? 2.0f * lz - 1.0f : 0.0f;
+    float d;
+    switch (s.shape) {
+        case BombShape::Disc:
+            d = std::sqrt(ux * ux + uy * uy + uz * uz);
+            break;
+        case BombShape::Ellipse: {
+            const float ey = uy / s.aspect;
+            d = std::sqrt(ux * ux + ey * ey + uz * uz);
+            break;
+        }
+        default:
+            d = std::max({std::fabs(ux), std::fabs(uy), std::fabs(uz)});
+            break;
+    }
+    float a = 1.0f;
+    if (s.softness > 0.0f) {
+        const float t = std::min(std::max((1.0f - d) / s.softness, 0.0f), 1.0f);
+        a = t * t * (3.0f - 2.0f * t);
+    }
+    return d > 1.0f ? 0.0f : a;
+}
+
+}  // namespace
+
+void bomb_topmost_reference(const BombStackParams& p, const BombLayer* layers, size_t count, const float* fx,
+                            const float* fy, const float* fz, size_t n, int channels, float* const* out,
+                            float* front_value, float* front_id) {
+    for (size_t i = 0; i < n; ++i) {
+        float as[kBombMaxFragments];
+        size_t js[kBombMaxFragments];
+        int kept = 0;
+        float value = 0.0f, id = 0.0f;
+        for (size_t j = 0; j < count; ++j) {
+            float x, y, z;
+            if (!local_point(layers[j].frame, fx[i], fy[i], layers[j].frame.volume ? fz[i] : 0.0f, x, y, z))
+                continue;
+            float a = shape_alpha(p.shape, x, y, z);
+            if (p.scaled) a *= p.scale;
+            if (!(a > 0.0f)) continue;
+            if (kept == 0 && layers[j].front) {
+                value = layers[j].value;
+                id = layers[j].id;
+            }
+            as[kept] = a;
+            js[kept] = j;
+            ++kept;
+            if (a >= 1.0f || kept == kBombMaxFragments) break;
+        }
+        for (int c = 0; c < channels; ++c) {
+            float acc = 0.0f;
+            for (int k = kept - 1; k >= 0; --k) acc = acc * (1.0f - as[k]) + layers[js[k]].colour[c] * as[k];
+            out[c][i] = acc;
+        }
+        if (front_value) front_value[i] = value;
+        if (front_id) front_id[i] = id;
+    }
+}
+
 size_t bomb_cover_reference(const BombFrame& b, const float* fx, const float* fy, const float* fz, size_t n,
                             int32_t first, float* lx, float* ly, float* lz, int32_t* sel) {
     size_t m = 0;
     for (size_t i = 0; i < n; ++i) {
-        const float ox = fx[i] - b.bx, oy = fy[i] - b.by;
-        const float x = b.m00 * ox + b.m01 * oy + 0.5f;
-        const float y = b.m10 * ox + b.m11 * oy + 0.5f;
-        const float z = b.volume ? (fz[i] - b.bz) * b.inv_scale + 0.5f : 0.5f;
-        if (x >= 0.0f && x <= 1.0f && y >= 0.0f && y <= 1.0f && z >= 0.0f && z <= 1.0f) {
+        float x, y, z;
+        if (local_point(b, fx[i], fy[i], b.volume ? fz[i] : 0.0f, x, y, z)) {
             lx[m] = x;
             ly[m] = y;
             if (b.volume) lz[m] = z;
@@ -132,30 +294,7 @@ size_t bomb_cover_reference(const BombFrame& b, const float* fx, const float* fy
 
 void bomb_alpha_reference(const BombShapeParams& s, const float* lx, const float* ly, const float* lz,
                           size_t n, float* alpha) {
-    for (size_t i = 0; i < n; ++i) {
-        const float ux = 2.0f * lx[i] - 1.0f, uy = 2.0f * ly[i] - 1.0f;
-        const float uz = s.volume ? 2.0f * lz[i] - 1.0f : 0.0f;
-        float d;
-        switch (s.shape) {
-            case BombShape::Disc:
-                d = std::sqrt(ux * ux + uy * uy + uz * uz);
-                break;
-            case BombShape::Ellipse: {
-                const float ey = uy / s.aspect;
-                d = std::sqrt(ux * ux + ey * ey + uz * uz);
-                break;
-            }
-            default:
-                d = std::max({std::fabs(ux), std::fabs(uy), std::fabs(uz)});
-                break;
-        }
-        float a = 1.0f;
-        if (s.softness > 0.0f) {
-            const float t = std::min(std::max((1.0f - d) / s.softness, 0.0f), 1.0f);
-            a = t * t * (3.0f - 2.0f * t);
-        }
-        alpha[i] = d > 1.0f ? 0.0f : a;
-    }
+    for (size_t i = 0; i < n; ++i) alpha[i] = shape_alpha(s, lx[i], ly[i], s.volume ? lz[i] : 0.0f);
 }
 
 }  // namespace texgraph::noise

@@ -14,6 +14,7 @@
 // once for them, and their fragments are composited.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -46,7 +47,7 @@ constexpr double kStampPeriod = 16.0;
 constexpr int64_t kUntiledCells = 4096;
 /// Fragments kept per point for `topmost`: the highest-priority ones (down to the first
 /// opaque one). Deeper layers of semi-transparent bombs are dropped.
-constexpr int kMaxFragments = 8;
+constexpr int kMaxFragments = noise::kBombMaxFragments;
 /// The most bombs a block's table holds (a compact block of a bake needs a few dozen).
 constexpr int64_t kMaxTable = 4096;
 
@@ -156,7 +157,10 @@ struct Bomb {
 class BombNode final : public NodeImpl {
 public:
     explicit BombNode(const BombParams& p) : m_p(p), m_reach(neighbour_reach(p)) {
+        static std::atomic<uint64_t> next_uid{1};
+        m_uid = next_uid++;
         m_needs_stamp = !p.stamp.is_constant() && (p.output == Output::Value || p.shape == Shape::Input);
+        m_stack = p.blend == Blend::Topmost && !m_needs_stamp;
         m_stamp_stretch = static_cast<float>(p.cells / p.scale_min);
         m_shape.shape = p.shape == Shape::Disc      ? noise::BombShape::Disc
                         : p.shape == Shape::Ellipse ? noise::BombShape::Ellipse
@@ -199,14 +203,6 @@ public:
                 s.ck[i] = 0;
             }
         }
-        std::fill_n(s.best.begin(), n, uint64_t{0});
-        std::fill_n(s.front_value.begin(), n, 0.0f);
-        std::fill_n(s.front_id.begin(), n, 0.0f);
-        std::fill_n(s.count.begin(), n, 0);
-        std::fill_n(s.mask.begin(), n, 0.0f);
-        const int channels = out.channels();
-        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
-
         // Runs of consecutive points in one cell (a bake's rows hold many): a run meets one
         // bomb per slot, and skips the slot when that bomb's box misses the run's box.
         s.runs.clear();
@@ -235,8 +231,14 @@ public:
             *std::max_element(s.ck.begin(), s.ck.begin() + n) - lo[2] + 1 + 2 * dz_max};
         const bool dense = span[0] <= kMaxTable && span[1] <= kMaxTable && span[2] <= kMaxTable &&
                            span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
-        if (dense) {
+        // Consecutive blocks of a bake mostly see the same cells: the table is kept while
+        // they do.
+        const int64_t table_key[9] = {lo[0],   lo[1],   lo[2],   span[0], span[1],
+                                      span[2], wrap[0], wrap[1], wrap[2]};
+        if (dense && (s.table_node != m_uid || !std::equal(table_key, table_key + 9, s.table_key))) {
             s.table.clear();
+            s.table_node = m_uid;
+            std::copy_n(table_key, 9, s.table_key);
             for (int64_t c = 0; c < span[2]; ++c)
                 for (int64_t bb = 0; bb < span[1]; ++bb)
                     for (int64_t a = 0; a < span[0]; ++a)
@@ -245,12 +247,25 @@ public:
                                                         wrapped(lo[1] - m_reach.xy + bb, wrap[1]),
                                                         volume ? wrapped(lo[2] - dz_max + c, wrap[2]) : 0,
                                                         wrap, inst));
+        }
+        if (dense)
             for (Run& r : s.runs) {
                 const size_t i = r.begin;
                 r.base = (((s.ck[i] - lo[2]) * span[1] + (s.cj[i] - lo[1])) * span[0] + (s.ci[i] - lo[0])) *
                          m_p.instances;
             }
+        if (m_stack) {
+            eval_stack(ctx, b, s, wrap, dense ? span : nullptr, out);
+            return;
         }
+
+        std::fill_n(s.best.begin(), n, uint64_t{0});
+        std::fill_n(s.front_value.begin(), n, 0.0f);
+        std::fill_n(s.front_id.begin(), n, 0.0f);
+        std::fill_n(s.count.begin(), n, 0);
+        std::fill_n(s.mask.begin(), n, 0.0f);
+        const int channels = out.channels();
+        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
         for (int dz = -dz_max; dz <= dz_max; ++dz)
             for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
                 for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
@@ -288,6 +303,16 @@ private:
         std::vector<float> alpha;
         std::vector<Segment> segments;
         std::vector<Bomb> bombs, table;
+        uint64_t table_node = 0;  // the node whose bombs `table` holds (0: none), and for which cells
+        int64_t table_key[9] = {};
+        // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
+        struct StackEntry {
+            uint64_t key;
+            int64_t slot;
+            size_t layer;
+        };
+        std::vector<StackEntry> stack;
+        std::vector<noise::BombLayer> layers, sorted;
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
         std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
@@ -323,6 +348,9 @@ private:
         s.runs.reserve(kMaxBlock);
         s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
         s.table.reserve(kMaxTable);
+        s.stack.reserve(kMaxTable);
+        s.layers.reserve(kMaxTable);
+        s.sorted.reserve(kMaxTable);
         s.frag_key.resize(kMaxBlock * kMaxFragments);
         s.frag_a.resize(kMaxBlock * kMaxFragments);
         s.frag_c.resize(3 * kMaxBlock * kMaxFragments);
@@ -378,6 +406,108 @@ private:
             bomb.oz = m_p.volume ? whole() : 0.0f;
         }
         return bomb;
+    }
+
+    /// The topmost blend when no stamp is evaluated: per run, the bombs of every slot that
+    /// can cover it (the slots' box test), in stacking order, are composited by one kernel
+    /// (noise::bomb_topmost). The order is the one insert_fragment builds: key first, then
+    /// the later slot in front (equal keys are one bomb met through several wrapped slots).
+    /// `span` is the dense table's, or null to make bombs as they come.
+    void eval_stack(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, const int64_t* span,
+                    const Value& out) const {
+        const bool volume = m_p.volume;
+        const int dz_max = volume ? m_reach.z : 0;
+        // A constant stamp: its value paints (and for `input` shapes scales the coverage).
+        const Value stamp = m_p.stamp.is_constant() ? ctx.input(m_p.stamp, b) : Value{};
+        const bool has_stamp = stamp.valid();
+        noise::BombStackParams params;
+        params.shape = m_shape;
+        if (m_p.shape == Shape::Input && has_stamp) {
+            const float lum = stamp.channels() == 3
+                                  ? luminance(stamp.plane(0)[0], stamp.plane(1)[0], stamp.plane(2)[0])
+                                  : stamp.plane(0)[0];
+            params.scaled = true;
+            params.scale = std::clamp(lum, 0.0f, 1.0f);
+        }
+        int channels = 0;
+        float* planes[3] = {nullptr, nullptr, nullptr};
+        float* front_value = nullptr;
+        float* front_id = nullptr;
+        switch (m_p.output) {
+            case Output::Value:
+                channels = out.channels();
+                break;
+            case Output::Mask:
+                channels = 1;
+                break;
+            case Output::Random:
+                front_value = out.mutable_plane(0);
+                break;
+            case Output::Id:
+                front_id = out.mutable_plane(0);
+                break;
+        }
+        for (int c = 0; c < channels; ++c) planes[c] = out.mutable_plane(c);
+        for (const Run& r : s.runs) {
+            s.stack.clear();
+            s.layers.clear();
+            int64_t slot = 0;
+            for (int dz = -dz_max; dz <= dz_max; ++dz)
+                for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                    for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                        for (int inst = 0; inst < m_p.instances; ++inst, ++slot) {
+                            Bomb made;
+                            const Bomb* bomb = &made;
+                            if (span) {
+                                const int64_t offset =
+                                    (((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] +
+                                     (dx + m_reach.xy)) *
+                                        m_p.instances +
+                                    inst;
+                                bomb = &s.table[static_cast<size_t>(r.base + offset)];
+                            } else {
+                                const size_t i = r.begin;
+                                made =
+                                    make_bomb(wrapped(s.ci[i] + dx, wrap[0]), wrapped(s.cj[i] + dy, wrap[1]),
+                                              volume ? wrapped(s.ck[i] + dz, wrap[2]) : 0, wrap, inst);
+                            }
+                            // The bomb's box, in the run's cell units, against the run's box (as
+                            // visit_slot).
+                            const float bx = bomb->cx + static_cast<float>(dx),
+                                        by = bomb->cy + static_cast<float>(dy),
+                                        bz = bomb->cz + static_cast<float>(dz);
+                            if (!bomb->present || r.x1 < bx - bomb->ex || r.x0 > bx + bomb->ex ||
+                                r.y1 < by - bomb->ey || r.y0 > by + bomb->ey ||
+                                (volume && (r.z1 < bz - bomb->ez || r.z0 > bz + bomb->ez)))
+                                continue;
+                            noise::BombLayer layer;
+                            layer.frame = {bx,        by,        bz,        bomb->m00,
+                                           bomb->m01, bomb->m10, bomb->m11, bomb->inv_scale,
+                                           volume};
+                            for (int c = 0; c < channels; ++c)
+                                layer.colour[c] =
+                                    m_p.output == Output::Mask
+                                        ? 1.0f
+                                        : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb->gain[c];
+                            layer.value = bomb->value;
+                            layer.id = bomb->id;
+                            layer.front = bomb->key > 0;
+                            s.stack.push_back({bomb->key, slot, s.layers.size()});
+                            s.layers.push_back(layer);
+                        }
+            std::sort(s.stack.begin(), s.stack.end(),
+                      [](const Scratch::StackEntry& a, const Scratch::StackEntry& e) {
+                          return a.key != e.key ? a.key > e.key : a.slot > e.slot;
+                      });
+            s.sorted.clear();
+            for (const Scratch::StackEntry& e : s.stack) s.sorted.push_back(s.layers[e.layer]);
+            float* run_planes[3];
+            for (int c = 0; c < channels; ++c) run_planes[c] = planes[c] + r.begin;
+            noise::bomb_topmost(params, s.sorted.data(), s.sorted.size(), &s.fx[r.begin], &s.fy[r.begin],
+                                &s.fz[r.begin], r.end - r.begin, channels, run_planes,
+                                front_value ? front_value + r.begin : nullptr,
+                                front_id ? front_id + r.begin : nullptr);
+        }
     }
 
     /// One slot (neighbour offset and instance) for every point of the block. `offset` is
@@ -556,7 +686,9 @@ private:
 
     BombParams m_p;
     Reach m_reach;
+    uint64_t m_uid = 0;  // tells this node's table from other nodes' in the shared scratch
     bool m_needs_stamp = false;
+    bool m_stack = false;  // topmost without a stamp to evaluate: eval_stack
     float m_stamp_stretch = 1.0f;
     noise::BombShapeParams m_shape;
 };
