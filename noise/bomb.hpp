@@ -17,6 +17,18 @@ namespace texgraph::noise {
 /// read) and past the counts of their outputs (which vector stores may write).
 inline constexpr size_t kBombSlack = 64;
 
+/// The cell grid at `cells` per unit along one axis: g = v[i] * cells, pinned to 0 where
+/// |g| >= 2^40 or g is NaN (such points can meet no bomb, and their cell index stays
+/// defined); cell[i] = floor(g), a whole number, and frac[i] = g - cell[i], in [0, 1). n must
+/// be a multiple of kBlockGranule (noise/simd.hpp).
+void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell);
+void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell);
+
+/// The smallest and largest of v[0, n), n >= 1, for finite v without negative zeros (as
+/// bomb_grid's frac); v readable kBombSlack elements past n.
+void bomb_range(const float* v, size_t n, float& lo, float& hi);
+void bomb_range_reference(const float* v, size_t n, float& lo, float& hi);
+
 /// One bomb as the points of a run see it: its centre in the run's cell units, and the
 /// matrix taking an offset from the centre to the bomb's local coordinates.
 struct BombFrame {

@@ -22,6 +22,35 @@ using DF = hn::ScalableTag<float>;
 using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 
+void Grid(float cells, const float* HWY_RESTRICT v, size_t n, float* HWY_RESTRICT frac,
+          float* HWY_RESTRICT cell) {
+    const DF df;
+    const size_t N = hn::Lanes(df);
+    const VF c = hn::Set(df, cells), limit = hn::Set(df, 1099511627776.0f);
+    for (size_t i = 0; i < n; i += N) {
+        VF g = hn::Mul(hn::LoadU(df, v + i), c);
+        g = hn::IfThenElseZero(hn::Lt(hn::Abs(g), limit), g);
+        const VF f = hn::Floor(g);
+        hn::StoreU(hn::Sub(g, f), df, frac + i);
+        hn::StoreU(f, df, cell + i);
+    }
+}
+
+void Range(const float* HWY_RESTRICT v, size_t n, float& lo, float& hi) {
+    const DF df;
+    const size_t N = hn::Lanes(df);
+    const VF first = hn::Set(df, v[0]);
+    VF vlo = first, vhi = first;
+    for (size_t i = 0; i < n; i += N) {
+        VF x = hn::LoadU(df, v + i);
+        if (i + N > n) x = hn::IfThenElse(hn::FirstN(df, n - i), x, first);
+        vlo = hn::Min(vlo, x);
+        vhi = hn::Max(vhi, x);
+    }
+    lo = hn::GetLane(hn::MinOfLanes(df, vlo));
+    hi = hn::GetLane(hn::MaxOfLanes(df, vhi));
+}
+
 size_t Cover(const BombFrame& b, const float* HWY_RESTRICT fx, const float* HWY_RESTRICT fy,
              const float* HWY_RESTRICT fz, size_t n, int32_t first, float* HWY_RESTRICT lx,
              float* HWY_RESTRICT ly, float* HWY_RESTRICT lz, int32_t* HWY_RESTRICT sel) {
@@ -183,6 +212,8 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace texgraph::noise {
 
+HWY_EXPORT(Grid);
+HWY_EXPORT(Range);
 HWY_EXPORT(Cover);
 HWY_EXPORT(Alpha);
 HWY_EXPORT(Topmost);
@@ -195,6 +226,29 @@ size_t bomb_cover(const BombFrame& bomb, const float* fx, const float* fy, const
 void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, const float* lz, size_t n,
                 float* alpha) {
     HWY_DYNAMIC_DISPATCH(Alpha)(shape, lx, ly, lz, n, alpha);
+}
+
+void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell) {
+    HWY_DYNAMIC_DISPATCH(Grid)(cells, v, n, frac, cell);
+}
+
+void bomb_range(const float* v, size_t n, float& lo, float& hi) { HWY_DYNAMIC_DISPATCH(Range)(v, n, lo, hi); }
+
+void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell) {
+    for (size_t i = 0; i < n; ++i) {
+        float g = v[i] * cells;
+        g = std::fabs(g) < 1099511627776.0f ? g : 0.0f;
+        cell[i] = std::floor(g);
+        frac[i] = g - cell[i];
+    }
+}
+
+void bomb_range_reference(const float* v, size_t n, float& lo, float& hi) {
+    lo = hi = v[0];
+    for (size_t i = 1; i < n; ++i) {
+        lo = std::min(lo, v[i]);
+        hi = std::max(hi, v[i]);
+    }
 }
 
 void bomb_topmost(const BombStackParams& params, const BombLayer* layers, size_t count, const float* fx,

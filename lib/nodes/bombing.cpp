@@ -180,55 +180,52 @@ public:
         for (int k = 0; k < 3; ++k)
             wrap[k] =
                 m_p.tileable ? std::max<int64_t>(1, std::llround(m_p.cells * b.period[k])) : kUntiledCells;
+        // Each point's cell (whole numbers, as floats) and its place in it.
         const float cells = static_cast<float>(m_p.cells);
-        // Cell coordinates beyond 2^40 cannot place a bomb anyway (nor can NaN): they are
-        // pinned, so the integer cell indices stay defined.
-        const auto grid = [cells](float v) {
-            const float g = v * cells;
-            return std::fabs(g) < 1099511627776.0f ? g : 0.0f;
-        };
-        for (size_t i = 0; i < n; ++i) {
-            const float gx = grid(b.x[i]), gy = grid(b.y[i]);
-            const float fx = std::floor(gx), fy = std::floor(gy);
-            s.fx[i] = gx - fx;
-            s.fy[i] = gy - fy;
-            s.ci[i] = static_cast<int64_t>(fx);
-            s.cj[i] = static_cast<int64_t>(fy);
-            if (volume) {
-                const float gz = grid(b.z_const ? b.z_value : b.z[i]), fz = std::floor(gz);
-                s.fz[i] = gz - fz;
-                s.ck[i] = static_cast<int64_t>(fz);
-            } else {
-                s.fz[i] = 0.5f;
-                s.ck[i] = 0;
-            }
+        noise::bomb_grid(cells, b.x, n, s.fx.data(), s.gx.data());
+        noise::bomb_grid(cells, b.y, n, s.fy.data(), s.gy.data());
+        if (volume && b.z_const) {
+            noise::bomb_grid_reference(cells, &b.z_value, 1, &s.fz[0], &s.gz[0]);
+            std::fill_n(s.fz.begin() + 1, n - 1, s.fz[0]);
+            std::fill_n(s.gz.begin() + 1, n - 1, s.gz[0]);
+        } else if (volume) {
+            noise::bomb_grid(cells, b.z, n, s.fz.data(), s.gz.data());
+        } else {
+            std::fill_n(s.fz.begin(), n, 0.5f);
+            std::fill_n(s.gz.begin(), n, 0.0f);
         }
         // Runs of consecutive points in one cell (a bake's rows hold many): a run meets one
         // bomb per slot, and skips the slot when that bomb's box misses the run's box.
         s.runs.clear();
-        for (size_t i = 0; i < n; ++i) {
-            if (s.runs.empty() || s.ci[i] != s.ci[i - 1] || s.cj[i] != s.cj[i - 1] || s.ck[i] != s.ck[i - 1])
-                s.runs.push_back({i, i, 0, s.fx[i], s.fx[i], s.fy[i], s.fy[i], s.fz[i], s.fz[i]});
-            Run& r = s.runs.back();
-            r.end = i + 1;
-            r.x0 = std::min(r.x0, s.fx[i]);
-            r.x1 = std::max(r.x1, s.fx[i]);
-            r.y0 = std::min(r.y0, s.fy[i]);
-            r.y1 = std::max(r.y1, s.fy[i]);
-            r.z0 = std::min(r.z0, s.fz[i]);
-            r.z1 = std::max(r.z1, s.fz[i]);
+        for (size_t i = 0; i < n; ++i)
+            if (i == 0 || s.gx[i] != s.gx[i - 1] || s.gy[i] != s.gy[i - 1] || s.gz[i] != s.gz[i - 1]) {
+                if (i > 0) s.runs.back().end = i;
+                Run r{};
+                r.begin = i;
+                r.ci = static_cast<int64_t>(s.gx[i]);
+                r.cj = static_cast<int64_t>(s.gy[i]);
+                r.ck = static_cast<int64_t>(s.gz[i]);
+                s.runs.push_back(r);
+            }
+        s.runs.back().end = n;
+        int64_t lo[3] = {s.runs[0].ci, s.runs[0].cj, s.runs[0].ck}, hi[3] = {lo[0], lo[1], lo[2]};
+        for (Run& r : s.runs) {
+            const size_t m = r.end - r.begin;
+            noise::bomb_range(&s.fx[r.begin], m, r.x0, r.x1);
+            noise::bomb_range(&s.fy[r.begin], m, r.y0, r.y1);
+            noise::bomb_range(&s.fz[r.begin], m, r.z0, r.z1);
+            const int64_t c[3] = {r.ci, r.cj, r.ck};
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = std::min(lo[k], c[k]);
+                hi[k] = std::max(hi[k], c[k]);
+            }
         }
         // The bombs of every cell the block's points can see, in one table, when the block is
         // compact (as bakes make them): a slot finds a run's bomb at a fixed offset from the
         // run's own entry. Scattered blocks make each bomb when they meet it.
         const int dz_max = volume ? m_reach.z : 0;
-        const int64_t lo[3] = {*std::min_element(s.ci.begin(), s.ci.begin() + n),
-                               *std::min_element(s.cj.begin(), s.cj.begin() + n),
-                               *std::min_element(s.ck.begin(), s.ck.begin() + n)};
-        const int64_t span[3] = {
-            *std::max_element(s.ci.begin(), s.ci.begin() + n) - lo[0] + 1 + 2 * m_reach.xy,
-            *std::max_element(s.cj.begin(), s.cj.begin() + n) - lo[1] + 1 + 2 * m_reach.xy,
-            *std::max_element(s.ck.begin(), s.ck.begin() + n) - lo[2] + 1 + 2 * dz_max};
+        const int64_t span[3] = {hi[0] - lo[0] + 1 + 2 * m_reach.xy, hi[1] - lo[1] + 1 + 2 * m_reach.xy,
+                                 hi[2] - lo[2] + 1 + 2 * dz_max};
         const bool dense = span[0] <= kMaxTable && span[1] <= kMaxTable && span[2] <= kMaxTable &&
                            span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
         // Consecutive blocks of a bake mostly see the same cells: the table is kept while
@@ -249,11 +246,9 @@ public:
                                                         wrap, inst));
         }
         if (dense)
-            for (Run& r : s.runs) {
-                const size_t i = r.begin;
-                r.base = (((s.ck[i] - lo[2]) * span[1] + (s.cj[i] - lo[1])) * span[0] + (s.ci[i] - lo[0])) *
-                         m_p.instances;
-            }
+            for (Run& r : s.runs)
+                r.base =
+                    (((r.ck - lo[2]) * span[1] + (r.cj - lo[1])) * span[0] + (r.ci - lo[0])) * m_p.instances;
         if (m_stack) {
             eval_stack(ctx, b, s, wrap, dense ? span : nullptr, out);
             return;
@@ -283,6 +278,7 @@ public:
 private:
     struct Run {
         size_t begin, end;
+        int64_t ci, cj, ck;            // the run's cell
         int64_t base;                  // the run's cell's first entry in the table
         float x0, x1, y0, y1, z0, z1;  // bounds of the points in the cell, in cell units
     };
@@ -296,7 +292,7 @@ private:
     struct Scratch {
         std::vector<Run> runs;
         std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
-        std::vector<int64_t> ci, cj, ck;
+        std::vector<float> gx, gy, gz;  // each point's cell
         std::vector<uint64_t> best;
         std::vector<int> count;
         std::vector<int32_t> sel;
@@ -337,10 +333,9 @@ private:
         pool.back()->in_use = true;
         auto& s = *pool.back();
         // The kernels' inputs and outputs (noise/bomb.hpp) need slack past the block.
-        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.alpha})
+        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.gx, &s.gy, &s.gz, &s.lx, &s.ly, &s.lz, &s.alpha})
             v->resize(kMaxBlock + noise::kBombSlack);
         for (auto* v : {&s.mask, &s.front_value, &s.front_id}) v->resize(kMaxBlock);
-        for (auto* v : {&s.ci, &s.cj, &s.ck}) v->resize(kMaxBlock);
         s.best.resize(kMaxBlock);
         s.count.resize(kMaxBlock);
         s.sel.resize(kMaxBlock + noise::kBombSlack);
@@ -466,10 +461,8 @@ private:
                                     inst;
                                 bomb = &s.table[static_cast<size_t>(r.base + offset)];
                             } else {
-                                const size_t i = r.begin;
-                                made =
-                                    make_bomb(wrapped(s.ci[i] + dx, wrap[0]), wrapped(s.cj[i] + dy, wrap[1]),
-                                              volume ? wrapped(s.ck[i] + dz, wrap[2]) : 0, wrap, inst);
+                                made = make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
+                                                 volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst);
                             }
                             // The bomb's box, in the run's cell units, against the run's box (as
                             // visit_slot).
@@ -524,9 +517,8 @@ private:
             if (offset >= 0) {
                 bomb = &s.table[static_cast<size_t>(r.base + offset)];
             } else {
-                const size_t i = r.begin;
-                s.bombs.push_back(make_bomb(wrapped(s.ci[i] + dx, wrap[0]), wrapped(s.cj[i] + dy, wrap[1]),
-                                            volume ? wrapped(s.ck[i] + dz, wrap[2]) : 0, wrap, inst));
+                s.bombs.push_back(make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
+                                            volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst));
                 bomb = &s.bombs.back();
             }
             // The bomb's box, in the run's cell units, against the run's box.
