@@ -17,6 +17,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -244,6 +245,12 @@ public:
                                                         wrapped(lo[1] - m_reach.xy + bb, wrap[1]),
                                                         volume ? wrapped(lo[2] - dz_max + c, wrap[2]) : 0,
                                                         wrap, inst));
+            s.boxes.clear();
+            const float none = -std::numeric_limits<float>::infinity();
+            for (const Bomb& bomb : s.table)
+                s.boxes.push_back(bomb.present
+                                      ? Scratch::Box{bomb.cx, bomb.cy, bomb.cz, bomb.ex, bomb.ey, bomb.ez}
+                                      : Scratch::Box{0, 0, 0, none, none, none});
         }
         if (dense)
             for (Run& r : s.runs)
@@ -302,13 +309,19 @@ private:
         uint64_t table_node = 0;  // the node whose bombs `table` holds (0: none), and for which cells
         int64_t table_key[9] = {};
         // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
+        // The box test's part of each bomb of `table` (an absent bomb's box is empty).
+        struct Box {
+            float cx, cy, cz, ex, ey, ez;
+        };
+        std::vector<Box> boxes;
         struct StackEntry {
             uint64_t key;
             int64_t slot;
-            size_t layer;
+            size_t bomb;       // in `table`, or in `bombs` for scattered blocks
+            float bx, by, bz;  // its centre in the run's cell units
         };
         std::vector<StackEntry> stack;
-        std::vector<noise::BombLayer> layers, sorted;
+        std::vector<noise::BombLayer> sorted;
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
         std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
@@ -344,7 +357,6 @@ private:
         s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
         s.table.reserve(kMaxTable);
         s.stack.reserve(kMaxTable);
-        s.layers.reserve(kMaxTable);
         s.sorted.reserve(kMaxTable);
         s.frag_key.resize(kMaxBlock * kMaxFragments);
         s.frag_a.resize(kMaxBlock * kMaxFragments);
@@ -443,57 +455,76 @@ private:
                 break;
         }
         for (int c = 0; c < channels; ++c) planes[c] = out.mutable_plane(c);
+        const int64_t row = (2 * m_reach.xy + 1) * m_p.instances;  // slots of one (dz, dy)
         for (const Run& r : s.runs) {
             s.stack.clear();
-            s.layers.clear();
-            int64_t slot = 0;
-            for (int dz = -dz_max; dz <= dz_max; ++dz)
-                for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
-                    for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
-                        for (int inst = 0; inst < m_p.instances; ++inst, ++slot) {
-                            Bomb made;
-                            const Bomb* bomb = &made;
-                            if (span) {
-                                const int64_t offset =
-                                    (((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] +
-                                     (dx + m_reach.xy)) *
-                                        m_p.instances +
-                                    inst;
-                                bomb = &s.table[static_cast<size_t>(r.base + offset)];
-                            } else {
-                                made = make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
-                                                 volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst);
-                            }
-                            // The bomb's box, in the run's cell units, against the run's box (as
-                            // visit_slot).
-                            const float bx = bomb->cx + static_cast<float>(dx),
-                                        by = bomb->cy + static_cast<float>(dy),
-                                        bz = bomb->cz + static_cast<float>(dz);
-                            if (!bomb->present || r.x1 < bx - bomb->ex || r.x0 > bx + bomb->ex ||
-                                r.y1 < by - bomb->ey || r.y0 > by + bomb->ey ||
-                                (volume && (r.z1 < bz - bomb->ez || r.z0 > bz + bomb->ez)))
-                                continue;
-                            noise::BombLayer layer;
-                            layer.frame = {bx,        by,        bz,        bomb->m00,
-                                           bomb->m01, bomb->m10, bomb->m11, bomb->inv_scale,
-                                           volume};
-                            for (int c = 0; c < channels; ++c)
-                                layer.colour[c] =
-                                    m_p.output == Output::Mask
-                                        ? 1.0f
-                                        : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb->gain[c];
-                            layer.value = bomb->value;
-                            layer.id = bomb->id;
-                            layer.front = bomb->key > 0;
-                            s.stack.push_back({bomb->key, slot, s.layers.size()});
-                            s.layers.push_back(layer);
+            if (span) {
+                // The table holds a (dz, dy) row of slots contiguously.
+                int64_t slot = 0;
+                for (int dz = -dz_max; dz <= dz_max; ++dz)
+                    for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy, slot += row) {
+                        const int64_t first =
+                            r.base + ((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] * m_p.instances;
+                        const Scratch::Box* boxes = &s.boxes[static_cast<size_t>(first)];
+                        const float fdy = static_cast<float>(dy), fdz = static_cast<float>(dz);
+                        for (int64_t t = 0; t < row; ++t) {
+                            const Scratch::Box& x = boxes[t];
+                            const float fdx = static_cast<float>(t / m_p.instances - m_reach.xy);
+                            const float bx = x.cx + fdx, by = x.cy + fdy, bz = x.cz + fdz;
+                            if (!(r.x1 < bx - x.ex || r.x0 > bx + x.ex || r.y1 < by - x.ey ||
+                                  r.y0 > by + x.ey || (volume && (r.z1 < bz - x.ez || r.z0 > bz + x.ez))))
+                                s.stack.push_back({s.table[static_cast<size_t>(first + t)].key, slot + t,
+                                                   static_cast<size_t>(first + t), bx, by, bz});
                         }
-            std::sort(s.stack.begin(), s.stack.end(),
-                      [](const Scratch::StackEntry& a, const Scratch::StackEntry& e) {
-                          return a.key != e.key ? a.key > e.key : a.slot > e.slot;
-                      });
-            s.sorted.clear();
-            for (const Scratch::StackEntry& e : s.stack) s.sorted.push_back(s.layers[e.layer]);
+                    }
+            } else {
+                s.bombs.resize(static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1)));
+                int64_t slot = 0;
+                for (int dz = -dz_max; dz <= dz_max; ++dz)
+                    for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                        for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                            for (int inst = 0; inst < m_p.instances; ++inst, ++slot) {
+                                Bomb& bomb = s.bombs[static_cast<size_t>(slot)];
+                                bomb = make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
+                                                 volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst);
+                                // The bomb's box, in the run's cell units, against the run's box
+                                // (as visit_slot).
+                                const float bx = bomb.cx + static_cast<float>(dx),
+                                            by = bomb.cy + static_cast<float>(dy),
+                                            bz = bomb.cz + static_cast<float>(dz);
+                                if (!bomb.present || r.x1 < bx - bomb.ex || r.x0 > bx + bomb.ex ||
+                                    r.y1 < by - bomb.ey || r.y0 > by + bomb.ey ||
+                                    (volume && (r.z1 < bz - bomb.ez || r.z0 > bz + bomb.ez)))
+                                    continue;
+                                s.stack.push_back({bomb.key, slot, static_cast<size_t>(slot), bx, by, bz});
+                            }
+            }
+            const std::vector<Bomb>& bombs = span ? s.table : s.bombs;
+            // Stacking order (a handful of bombs: insertion sort).
+            for (size_t k = 1; k < s.stack.size(); ++k) {
+                const Scratch::StackEntry e = s.stack[k];
+                size_t j = k;
+                for (; j > 0 && (s.stack[j - 1].key < e.key ||
+                                 (s.stack[j - 1].key == e.key && s.stack[j - 1].slot < e.slot));
+                     --j)
+                    s.stack[j] = s.stack[j - 1];
+                s.stack[j] = e;
+            }
+            s.sorted.resize(s.stack.size());
+            for (size_t k = 0; k < s.stack.size(); ++k) {
+                const Scratch::StackEntry& e = s.stack[k];
+                const Bomb& bomb = bombs[e.bomb];
+                noise::BombLayer& layer = s.sorted[k];
+                layer.frame = {e.bx,     e.by,     e.bz,           bomb.m00, bomb.m01,
+                               bomb.m10, bomb.m11, bomb.inv_scale, volume};
+                for (int c = 0; c < channels; ++c)
+                    layer.colour[c] = m_p.output == Output::Mask
+                                          ? 1.0f
+                                          : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb.gain[c];
+                layer.value = bomb.value;
+                layer.id = bomb.id;
+                layer.front = bomb.key > 0;
+            }
             float* run_planes[3];
             for (int c = 0; c < channels; ++c) run_planes[c] = planes[c] + r.begin;
             noise::bomb_topmost(params, s.sorted.data(), s.sorted.size(), &s.fx[r.begin], &s.fy[r.begin],
