@@ -24,6 +24,12 @@ inline constexpr size_t kBombSlack = 64;
 void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell);
 void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell);
 
+/// Where runs of points in one cell begin: the indices i < n, in order, with i = 0 or
+/// (gx, gy, gz)[i] != (gx, gy, gz)[i - 1], are written to starts; returns how many (1 or
+/// more for n >= 1). Inputs readable, and starts writable, kBombSlack elements past n.
+size_t bomb_runs(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts);
+size_t bomb_runs_reference(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts);
+
 /// The smallest and largest of v[0, n), n >= 1, for finite v without negative zeros (as
 /// bomb_grid's frac); v readable kBombSlack elements past n.
 void bomb_range(const float* v, size_t n, float& lo, float& hi);

@@ -36,6 +36,29 @@ void Grid(float cells, const float* HWY_RESTRICT v, size_t n, float* HWY_RESTRIC
     }
 }
 
+size_t Runs(const float* HWY_RESTRICT gx, const float* HWY_RESTRICT gy, const float* HWY_RESTRICT gz,
+            size_t n, uint32_t* HWY_RESTRICT starts) {
+    if (n == 0) return 0;
+    const DF df;
+    const hn::RebindToUnsigned<DF> du;
+    const size_t N = hn::Lanes(df);
+    starts[0] = 0;
+    size_t m = 1;
+    // Lane k of the vector at i compares point i + k + 1 with point i + k.
+    auto index = hn::Iota(du, 1);
+    const auto step = hn::Set(du, static_cast<uint32_t>(N));
+    for (size_t i = 0; i + 1 < n; i += N) {
+        auto change = hn::Or(hn::Ne(hn::LoadU(df, gx + i + 1), hn::LoadU(df, gx + i)),
+                             hn::Or(hn::Ne(hn::LoadU(df, gy + i + 1), hn::LoadU(df, gy + i)),
+                                    hn::Ne(hn::LoadU(df, gz + i + 1), hn::LoadU(df, gz + i))));
+        if (i + 1 + N > n) change = hn::And(change, hn::FirstN(df, n - 1 - i));
+        if (!hn::AllFalse(df, change))
+            m += hn::CompressStore(index, hn::RebindMask(du, change), du, starts + m);
+        index = hn::Add(index, step);
+    }
+    return m;
+}
+
 void Range(const float* HWY_RESTRICT v, size_t n, float& lo, float& hi) {
     const DF df;
     const size_t N = hn::Lanes(df);
@@ -213,6 +236,7 @@ HWY_AFTER_NAMESPACE();
 namespace texgraph::noise {
 
 HWY_EXPORT(Grid);
+HWY_EXPORT(Runs);
 HWY_EXPORT(Range);
 HWY_EXPORT(Cover);
 HWY_EXPORT(Alpha);
@@ -230,6 +254,18 @@ void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, 
 
 void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell) {
     HWY_DYNAMIC_DISPATCH(Grid)(cells, v, n, frac, cell);
+}
+
+size_t bomb_runs(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts) {
+    return HWY_DYNAMIC_DISPATCH(Runs)(gx, gy, gz, n, starts);
+}
+
+size_t bomb_runs_reference(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts) {
+    size_t m = 0;
+    for (size_t i = 0; i < n; ++i)
+        if (i == 0 || gx[i] != gx[i - 1] || gy[i] != gy[i - 1] || gz[i] != gz[i - 1])
+            starts[m++] = static_cast<uint32_t>(i);
+    return m;
 }
 
 void bomb_range(const float* v, size_t n, float& lo, float& hi) { HWY_DYNAMIC_DISPATCH(Range)(v, n, lo, hi); }

@@ -197,18 +197,17 @@ public:
         }
         // Runs of consecutive points in one cell (a bake's rows hold many): a run meets one
         // bomb per slot, and skips the slot when that bomb's box misses the run's box.
-        s.runs.clear();
-        for (size_t i = 0; i < n; ++i)
-            if (i == 0 || s.gx[i] != s.gx[i - 1] || s.gy[i] != s.gy[i - 1] || s.gz[i] != s.gz[i - 1]) {
-                if (i > 0) s.runs.back().end = i;
-                Run r{};
-                r.begin = i;
-                r.ci = static_cast<int64_t>(s.gx[i]);
-                r.cj = static_cast<int64_t>(s.gy[i]);
-                r.ck = static_cast<int64_t>(s.gz[i]);
-                s.runs.push_back(r);
-            }
-        s.runs.back().end = n;
+        const size_t run_count = noise::bomb_runs(s.gx.data(), s.gy.data(), s.gz.data(), n, s.starts.data());
+        s.runs.resize(run_count);
+        for (size_t k = 0; k < run_count; ++k) {
+            Run& r = s.runs[k];
+            const size_t i = s.starts[k];
+            r.begin = i;
+            r.end = k + 1 < run_count ? s.starts[k + 1] : n;
+            r.ci = static_cast<int64_t>(s.gx[i]);
+            r.cj = static_cast<int64_t>(s.gy[i]);
+            r.ck = static_cast<int64_t>(s.gz[i]);
+        }
         int64_t lo[3] = {s.runs[0].ci, s.runs[0].cj, s.runs[0].ck}, hi[3] = {lo[0], lo[1], lo[2]};
         for (Run& r : s.runs) {
             const size_t m = r.end - r.begin;
@@ -300,6 +299,7 @@ private:
         std::vector<Run> runs;
         std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
         std::vector<float> gx, gy, gz;  // each point's cell
+        std::vector<uint32_t> starts;   // of the runs
         std::vector<uint64_t> best;
         std::vector<int> count;
         std::vector<int32_t> sel;
@@ -352,6 +352,7 @@ private:
         s.best.resize(kMaxBlock);
         s.count.resize(kMaxBlock);
         s.sel.resize(kMaxBlock + noise::kBombSlack);
+        s.starts.resize(kMaxBlock + noise::kBombSlack);
         s.segments.reserve(kMaxBlock);
         s.runs.reserve(kMaxBlock);
         s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
@@ -467,14 +468,17 @@ private:
                             r.base + ((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] * m_p.instances;
                         const Scratch::Box* boxes = &s.boxes[static_cast<size_t>(first)];
                         const float fdy = static_cast<float>(dy), fdz = static_cast<float>(dz);
-                        for (int64_t t = 0; t < row; ++t) {
-                            const Scratch::Box& x = boxes[t];
-                            const float fdx = static_cast<float>(t / m_p.instances - m_reach.xy);
-                            const float bx = x.cx + fdx, by = x.cy + fdy, bz = x.cz + fdz;
-                            if (!(r.x1 < bx - x.ex || r.x0 > bx + x.ex || r.y1 < by - x.ey ||
-                                  r.y0 > by + x.ey || (volume && (r.z1 < bz - x.ez || r.z0 > bz + x.ez))))
-                                s.stack.push_back({s.table[static_cast<size_t>(first + t)].key, slot + t,
-                                                   static_cast<size_t>(first + t), bx, by, bz});
+                        int64_t t = 0;
+                        for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx) {
+                            const float fdx = static_cast<float>(dx);
+                            for (int inst = 0; inst < m_p.instances; ++inst, ++t) {
+                                const Scratch::Box& x = boxes[t];
+                                const float bx = x.cx + fdx, by = x.cy + fdy, bz = x.cz + fdz;
+                                if (!(r.x1 < bx - x.ex || r.x0 > bx + x.ex || r.y1 < by - x.ey ||
+                                      r.y0 > by + x.ey || (volume && (r.z1 < bz - x.ez || r.z0 > bz + x.ez))))
+                                    s.stack.push_back({s.table[static_cast<size_t>(first + t)].key, slot + t,
+                                                       static_cast<size_t>(first + t), bx, by, bz});
+                            }
                         }
                     }
             } else {
