@@ -17,10 +17,11 @@ namespace texgraph::noise {
 /// read) and past the counts of their outputs (which vector stores may write).
 inline constexpr size_t kBombSlack = 64;
 
-/// The cell grid at `cells` per unit along one axis: g = v[i] * cells, pinned to 0 where
-/// |g| >= 2^40 or g is NaN (such points can meet no bomb, and their cell index stays
-/// defined); cell[i] = floor(g), a whole number, and frac[i] = g - cell[i], in [0, 1). n must
-/// be a multiple of kBlockGranule (noise/simd.hpp).
+/// The cell grid at `cells` per unit along one axis: g = v[i] * cells + 0 (no negative
+/// zero), pinned to 0 where |g| >= 2^40 or g is NaN (such points can meet no bomb, and their
+/// cell index stays defined); cell[i] = floor(g), a whole number, and frac[i] = g - cell[i],
+/// in [0, 1] (1 where a tiny negative g rounds up). n must be a multiple of kBlockGranule
+/// (noise/simd.hpp).
 void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell);
 void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell);
 

@@ -26,10 +26,10 @@ void Grid(float cells, const float* HWY_RESTRICT v, size_t n, float* HWY_RESTRIC
           float* HWY_RESTRICT cell) {
     const DF df;
     const size_t N = hn::Lanes(df);
-    const VF c = hn::Set(df, cells), limit = hn::Set(df, 1099511627776.0f);
+    const VF c = hn::Set(df, cells), limit = hn::Set(df, 1099511627776.0f), zero = hn::Zero(df);
     for (size_t i = 0; i < n; i += N) {
         VF g = hn::Mul(hn::LoadU(df, v + i), c);
-        g = hn::IfThenElseZero(hn::Lt(hn::Abs(g), limit), g);
+        g = hn::IfThenElseZero(hn::Lt(hn::Abs(g), limit), hn::Add(g, zero));
         const VF f = hn::Floor(g);
         hn::StoreU(hn::Sub(g, f), df, frac + i);
         hn::StoreU(f, df, cell + i);
@@ -273,7 +273,7 @@ void bomb_range(const float* v, size_t n, float& lo, float& hi) { HWY_DYNAMIC_DI
 void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell) {
     for (size_t i = 0; i < n; ++i) {
         float g = v[i] * cells;
-        g = std::fabs(g) < 1099511627776.0f ? g : 0.0f;
+        g = std::fabs(g) < 1099511627776.0f ? g + 0.0f : 0.0f;  // + 0: no negative zero
         cell[i] = std::floor(g);
         frac[i] = g - cell[i];
     }

@@ -319,6 +319,94 @@ TEST(Bomb, ValuesDependOnThePointAlone) {
     EXPECT_GT(nonzero, reference.size() / 2);
 }
 
+// Topmost without a stamp to evaluate goes through the per-run stack kernel
+// (noise::bomb_topmost); with a stamp through per-point fragment lists. A stamp node that is
+// exactly the constant (clamp(perlin, v, v)) must give the same bits as the constant, over
+// many overlapping soft bombs (more than kBombMaxFragments per point), hard ones (the cut
+// after the first opaque fragment), equal keys (one cell per tile: the same bomb through
+// several wrapped slots), every output, colours, and in bakes (the dense table, across
+// tiles and blocks) as at scattered points (bombs made as they come) and in volumes.
+TEST(Bomb, TopmostWithoutStampGivesTheStampedPathsBits) {
+    struct Case {
+        const char* fields;
+        bool colour;  // the stamp is [0.3, -0.5, 2] rather than 1
+        bool volume;  // also in a volume (not for the widest bombs: 7^3 cells of slots)
+    };
+    const Case cases[] = {
+        {R"(, "cells": 3, "instances": 16, "scale_min": 2, "scale_max": 4, "softness": 0.7)", false, false},
+        {R"(, "cells": 3, "instances": 16, "scale_min": 2, "scale_max": 4, "softness": 0)", false, false},
+        {R"(, "cells": 1, "instances": 7, "scale_max": 2, "softness": 0.5)", false, true},
+        {R"(, "cells": 2, "instances": 9, "scale_max": 3, "softness": 0.4, "shape": "ellipse", "aspect": 0.3)",
+         false, true},
+        {R"(, "cells": 5, "instances": 6, "scale_max": 2, "softness": 0.2, "color_variation": 0.6,
+            "value_variation": 0.5, "priority": "value")",
+         false, false},
+        {R"(, "cells": 4, "instances": 8, "scale_max": 2, "softness": 0.3)", true, true},
+        {R"(, "cells": 4, "instances": 8, "scale_max": 2, "softness": 0.3, "color_variation": 0.4)", true,
+         false},
+    };
+    const std::string one =
+        R"("p": {"type": "perlin", "frequency": 3}, "s": {"type": "clamp", "input": "p", "min": 1, "max": 1}, )";
+    const std::string rgb =
+        R"("p": {"type": "perlin", "frequency": 3},
+           "r": {"type": "clamp", "input": "p", "min": 0.3, "max": 0.3},
+           "g": {"type": "clamp", "input": "p", "min": -0.5, "max": -0.5},
+           "bl": {"type": "clamp", "input": "p", "min": 2, "max": 2},
+           "s": {"type": "combine", "r": "r", "g": "g", "b": "bl"}, )";
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), wide(-40.0f, 40.0f);
+    test::Points near, far;
+    for (size_t i = 0; i < 256; ++i) {
+        near.add(u(rng), u(rng), u(rng));
+        if (i % 2) far.add(wide(rng), wide(rng), wide(rng));
+    }
+    size_t painted = 0;
+    for (const Case& c : cases)
+        for (const char* output : {"value", "mask", "random", "id"})
+            for (const char* shape : {"", "input"})
+                for (const char* domain : {"plane", "volume"}) {
+                    // Only `input` shapes read the stamp for the mask, random and id outputs.
+                    if (std::string(output) != "value" && !*shape) continue;
+                    if (*shape && std::strstr(c.fields, "\"shape\"")) continue;
+                    if (std::string(domain) == "volume" && !c.volume) continue;
+                    std::string fields = std::string(c.fields) + R"(, "output": ")" + output +
+                                         R"(", "domain": ")" + domain + "\"";
+                    if (*shape) fields += R"(, "shape": ")" + std::string(shape) + "\"";
+                    const std::string constant = c.colour ? "[0.3, -0.5, 2]" : "1";
+                    SCOPED_TRACE(fields);
+                    auto fast = test::compile_ok(bomb_graph(fields + R"(, "stamp": )" + constant));
+                    auto lists = test::compile_ok(
+                        bomb_graph(fields + R"(, "stamp": "s")", true, c.colour ? rgb : one));
+                    ASSERT_TRUE(fast && lists);
+                    for (const test::Points* pts : {&near, &far})
+                        for (bool planar : {true, false}) {
+                            if (!planar && std::string(domain) == "plane") continue;
+                            const auto a = test::eval_channels(*fast, *pts, planar);
+                            const auto b = test::eval_channels(*lists, *pts, planar);
+                            ASSERT_EQ(a.size(), b.size());
+                            for (size_t ch = 0; ch < a.size(); ++ch) {
+                                ASSERT_EQ(a[ch].size(), b[ch].size());
+                                ASSERT_EQ(
+                                    std::memcmp(a[ch].data(), b[ch].data(), a[ch].size() * sizeof(float)), 0)
+                                    << ch << " planar " << planar;
+                                for (float v : a[ch]) painted += v != 0.0f;
+                            }
+                        }
+                    if (std::string(domain) == "plane") {
+                        BakeOptions o;
+                        o.width = o.height = 64;
+                        o.threads = 2;
+                        const Image a = std::move(bake_2d(*fast, o).at(0).image);
+                        o.tile_size = 13;
+                        o.block_size = 48;
+                        const Image b = std::move(bake_2d(*lists, o).at(0).image);
+                        ASSERT_EQ(a.size(), b.size());
+                        ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+                    }
+                }
+    EXPECT_GT(painted, 10000u);
+}
+
 // In a volume, discs are spheres: centred, separate spheres 0.8 cells wide fill
 // pi / 6 * 0.8^3 of it. The 3D bake evaluates slices (planar blocks at each z), as
 // `texgraph bake --depth` does.

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <vector>
@@ -149,6 +152,296 @@ TEST(BombKernel, AlphaOfTheShapesAtKnownPoints) {
     // Soft edge: d = 0.75 with softness 0.5 gives t = 0.5 and smoothstep 0.5.
     EXPECT_FLOAT_EQ(alpha(BombShape::Disc, 0.5f, 0.875f, 0.5f), 0.5f);
     EXPECT_FLOAT_EQ(alpha(BombShape::Disc, 0.5f, 0.75f, 0.5f), 1.0f);  // d = 0.5: inside the soft band's end
+}
+
+TEST(BombKernel, GridMatchesTheReferenceExactlyOnEveryTarget) {
+    const size_t n = 256;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+    std::vector<float> v(n + kBombSlack, 0.25f);
+    for (size_t i = 0; i < n; ++i) v[i] = u(rng);
+    // Whole and half cells, signed zeros, and the pinned values: huge, infinite, NaN.
+    const float special[] = {0.0f,
+                             -0.0f,
+                             1.0f,
+                             -1.0f,
+                             0.5f,
+                             -0.5f,
+                             1e-30f,
+                             -1e-30f,
+                             3e12f,
+                             -3e12f,
+                             1.1e12f,
+                             1e11f,
+                             -1e11f,
+                             16777217.0f,
+                             std::numeric_limits<float>::infinity(),
+                             -std::numeric_limits<float>::infinity(),
+                             std::numeric_limits<float>::quiet_NaN()};
+    for (size_t k = 0; k < std::size(special); ++k) v[7 * k] = special[k];
+    test::for_each_simd_target([&] {
+        for (float cells : {1.0f, 7.0f, 16.0f, 0.37f})
+            for (size_t m : {size_t{16}, size_t{48}, n}) {
+                std::vector<float> wf(m + kBombSlack), wc(m + kBombSlack), gf(m + kBombSlack),
+                    gc(m + kBombSlack);
+                bomb_grid_reference(cells, v.data(), m, wf.data(), wc.data());
+                bomb_grid(cells, v.data(), m, gf.data(), gc.data());
+                for (size_t i = 0; i < m; ++i) {
+                    ASSERT_EQ(std::memcmp(&gf[i], &wf[i], sizeof(float)), 0) << cells << " " << v[i];
+                    ASSERT_EQ(std::memcmp(&gc[i], &wc[i], sizeof(float)), 0) << cells << " " << v[i];
+                    ASSERT_TRUE(wf[i] >= 0.0f && wf[i] <= 1.0f) << v[i];
+                    ASSERT_EQ(wc[i], std::floor(wc[i]));
+                }
+            }
+    });
+    // The references' own promises at known points.
+    float f, c;
+    const float huge = 2e12f;
+    bomb_grid_reference(4.0f, &huge, 1, &f, &c);
+    EXPECT_EQ(c, 0.0f);
+    const float x = -0.3f;
+    bomb_grid_reference(10.0f, &x, 1, &f, &c);
+    EXPECT_EQ(c, -3.0f);
+    EXPECT_NEAR(f, 0.0f, 1e-6f);
+}
+
+TEST(BombKernel, RunsAndRangesMatchTheReferencesOnEveryTarget) {
+    const size_t n = 320;
+    std::mt19937 rng(8);
+    std::uniform_int_distribution<int> length(1, 40), cell(-2, 2);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<float> gx(n + kBombSlack, 0.0f), gy(n + kBombSlack, 0.0f), gz(n + kBombSlack, 0.0f),
+        f(n + kBombSlack, 0.5f);
+    // Runs of random lengths; each new run changes one axis (or none: then it continues).
+    for (size_t i = 0; i < n;) {
+        const size_t len = static_cast<size_t>(length(rng));
+        const float x = static_cast<float>(cell(rng)), y = static_cast<float>(cell(rng)),
+                    z = static_cast<float>(cell(rng));
+        const int axis = static_cast<int>(rng() % 3);
+        for (size_t k = 0; k < len && i < n; ++k, ++i) {
+            gx[i] = axis == 0 ? x : (i > 0 ? gx[i - 1] : 0.0f);
+            gy[i] = axis == 1 ? y : (i > 0 ? gy[i - 1] : 0.0f);
+            gz[i] = axis == 2 ? z : (i > 0 ? gz[i - 1] : 0.0f);
+            f[i] = u(rng);
+        }
+    }
+    test::for_each_simd_target([&] {
+        size_t runs = 0;
+        for (size_t begin : {size_t{0}, size_t{5}})
+            for (size_t m : {size_t{0}, size_t{1}, size_t{2}, size_t{16}, size_t{17}, size_t{100}, n - 5}) {
+                std::vector<uint32_t> want(m + kBombSlack), got(m + kBombSlack);
+                const size_t w = bomb_runs_reference(&gx[begin], &gy[begin], &gz[begin], m, want.data());
+                const size_t g = bomb_runs(&gx[begin], &gy[begin], &gz[begin], m, got.data());
+                ASSERT_EQ(g, w) << m;
+                for (size_t k = 0; k < w; ++k) ASSERT_EQ(got[k], want[k]);
+                runs += w;
+                if (m == 0) continue;
+                float lo, hi, wlo, whi;
+                bomb_range(&f[begin], m, lo, hi);
+                bomb_range_reference(&f[begin], m, wlo, whi);
+                ASSERT_EQ(lo, wlo);
+                ASSERT_EQ(hi, whi);
+            }
+        EXPECT_GT(runs, 40u);
+    });
+    // The reference at known points: runs start at 0 and where any axis changes.
+    const float x[] = {0, 0, 1, 1, 1, 1}, y[] = {0, 0, 0, 2, 2, 2}, z[] = {5, 5, 5, 5, 5, 4};
+    std::vector<uint32_t> starts(6 + kBombSlack);
+    ASSERT_EQ(bomb_runs_reference(x, y, z, 6, starts.data()), 4u);
+    EXPECT_EQ(starts[0], 0u);
+    EXPECT_EQ(starts[1], 2u);
+    EXPECT_EQ(starts[2], 3u);
+    EXPECT_EQ(starts[3], 5u);
+}
+
+// Random stacks of overlapping bombs: soft and hard shapes (kBombMaxFragments overflows,
+// opaque cut-offs), layers that may not be the front, planes and volumes, 0 to 3 channels.
+struct Stack {
+    BombStackParams params;
+    std::vector<BombLayer> layers;
+};
+
+Stack random_stack(std::mt19937& rng, size_t count, bool volume) {
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    Stack s;
+    const BombShape shapes[] = {BombShape::Disc, BombShape::Square, BombShape::Ellipse};
+    s.params.shape = {shapes[rng() % 3], 0.3f + 0.7f * u(rng), rng() % 3 == 0 ? 0.0f : u(rng), volume};
+    s.params.scaled = rng() % 2 == 0;
+    s.params.scale = rng() % 2 ? 1.0f : u(rng);
+    for (size_t j = 0; j < count; ++j) {
+        BombLayer l;
+        l.frame = random_frame(rng, volume);
+        l.frame.bx = 0.3f + 0.4f * u(rng);  // centred on the points: deep stacks
+        l.frame.by = 0.3f + 0.4f * u(rng);
+        l.frame.bz = 0.3f + 0.4f * u(rng);
+        for (float& c : l.colour) c = 2.0f * u(rng) - 0.5f;
+        l.value = u(rng);
+        l.id = static_cast<float>(j + 1);
+        l.front = rng() % 8 != 0;
+        s.layers.push_back(l);
+    }
+    return s;
+}
+
+// One layer's coverage of one point, by the reference (a mask of that layer alone).
+float coverage(const BombStackParams& params, const BombLayer& layer, float x, float y, float z) {
+    BombLayer solid = layer;
+    solid.colour[0] = 1.0f;
+    float xs[1 + kBombSlack] = {x}, ys[1 + kBombSlack] = {y}, zs[1 + kBombSlack] = {z};
+    float a = 0.0f;
+    float* out = &a;
+    bomb_topmost_reference(params, &solid, 1, xs, ys, zs, 1, 1, &out, nullptr, nullptr);
+    return a;
+}
+
+TEST(BombKernel, TopmostMatchesTheReferenceExactlyOnEveryTarget) {
+    const size_t kPoints = 200;
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
+    std::vector<float> fx(kPoints + kBombSlack, 0.5f), fy(kPoints + kBombSlack, 0.5f),
+        fz(kPoints + kBombSlack, 0.5f);
+    for (size_t i = 0; i < kPoints; ++i) {
+        fx[i] = u(rng);
+        fy[i] = u(rng);
+        fz[i] = u(rng);
+    }
+    fx[3] = std::numeric_limits<float>::quiet_NaN();
+    std::vector<Stack> stacks;
+    for (int k = 0; k < 24; ++k) stacks.push_back(random_stack(rng, static_cast<size_t>(k * 2), k % 3 == 2));
+    test::for_each_simd_target([&] {
+        size_t deep = 0, cut = 0;
+        for (const Stack& s : stacks)
+            for (int channels = 0; channels <= 3; ++channels)
+                for (size_t n : {size_t{1}, size_t{15}, size_t{16}, size_t{37}, kPoints}) {
+                    std::vector<std::vector<float>> want(5, std::vector<float>(n + kBombSlack, -7.0f));
+                    std::vector<std::vector<float>> got(want);
+                    float* wp[3] = {want[0].data(), want[1].data(), want[2].data()};
+                    float* gp[3] = {got[0].data(), got[1].data(), got[2].data()};
+                    bomb_topmost_reference(s.params, s.layers.data(), s.layers.size(), fx.data(), fy.data(),
+                                           fz.data(), n, channels, wp, want[3].data(), want[4].data());
+                    bomb_topmost(s.params, s.layers.data(), s.layers.size(), fx.data(), fy.data(), fz.data(),
+                                 n, channels, gp, got[3].data(), got[4].data());
+                    for (size_t c = 0; c < 5; ++c)
+                        for (size_t i = 0; i < n + kBombSlack; ++i) {
+                            // Channels past `channels`, and everything past n, stay untouched.
+                            if ((c < 3 && static_cast<int>(c) >= channels) || i >= n) {
+                                ASSERT_EQ(got[c][i], -7.0f) << c << " " << i;
+                                continue;
+                            }
+                            ASSERT_EQ(std::memcmp(&got[c][i], &want[c][i], sizeof(float)), 0)
+                                << "output " << c << " point " << i << " layers " << s.layers.size();
+                        }
+                    if (channels != 1 || n != kPoints) continue;
+                    for (size_t i = 0; i < n; ++i) {
+                        int fragments = 0;
+                        for (const BombLayer& l : s.layers) {
+                            const float a = coverage(s.params, l, fx[i], fy[i], fz[i]);
+                            fragments += a > 0.0f;
+                            cut += a >= 1.0f;
+                        }
+                        deep += fragments > kBombMaxFragments;
+                    }
+                }
+        EXPECT_GT(deep, 100u);
+        EXPECT_GT(cut, 100u);
+    });
+}
+
+// The stack is what the bomb node's per-point fragment lists make (lib/nodes/bombing.cpp,
+// before the stack kernel): fragments arrive in slot order; each is inserted into a list
+// sorted by key, in front of equal keys, dropped behind an opaque fragment or past
+// kBombMaxFragments; the list is composited back to front, and the front bomb is the first
+// fragment with the largest key above 0. Sorted by key, then the later slot first, the
+// layers give those bits. Equal keys are one bomb met through several slots (same value,
+// id and colour, another frame); key 0 is never the front.
+TEST(BombKernel, TopmostIsThePerPointFragmentListsInStackingOrder) {
+    std::mt19937 rng(33);
+    std::uniform_real_distribution<float> u(-0.1f, 1.1f);
+    const size_t kPoints = 160;
+    std::vector<float> fx(kPoints + kBombSlack, 0.5f), fy(kPoints + kBombSlack, 0.5f),
+        fz(kPoints + kBombSlack, 0.5f);
+    for (size_t i = 0; i < kPoints; ++i) {
+        fx[i] = u(rng);
+        fy[i] = u(rng);
+        fz[i] = u(rng);
+    }
+    size_t ties = 0, overflows = 0;
+    for (int trial = 0; trial < 30; ++trial) {
+        const bool volume = trial % 4 == 3;
+        Stack s = random_stack(rng, static_cast<size_t>(4 + trial), volume);
+        // Keys from a few values, so that many are equal; slots are the arrival order.
+        std::vector<uint64_t> keys;
+        for (size_t j = 0; j < s.layers.size(); ++j) {
+            const uint64_t key = rng() % 6;
+            for (size_t e = 0; e < j; ++e)
+                if (keys[e] == key) {  // the same bomb
+                    std::copy_n(s.layers[e].colour, 3, s.layers[j].colour);
+                    s.layers[j].value = s.layers[e].value;
+                    s.layers[j].id = s.layers[e].id;
+                }
+            s.layers[j].front = key > 0;
+            keys.push_back(key);
+        }
+        const int channels = 3;
+        std::vector<float> want(channels * kPoints), want_value(kPoints), want_id(kPoints);
+        for (size_t i = 0; i < kPoints; ++i) {
+            uint64_t list_key[kBombMaxFragments];
+            float list_a[kBombMaxFragments];
+            size_t list_layer[kBombMaxFragments];
+            int count = 0, fragments = 0;
+            uint64_t best = 0;
+            for (size_t j = 0; j < s.layers.size(); ++j) {
+                const float a = coverage(s.params, s.layers[j], fx[i], fy[i], fz[i]);
+                if (!(a > 0.0f)) continue;
+                ++fragments;
+                if (keys[j] > best) {
+                    best = keys[j];
+                    want_value[i] = s.layers[j].value;
+                    want_id[i] = s.layers[j].id;
+                }
+                int pos = 0;
+                while (pos < count && list_key[pos] > keys[j]) ++pos;
+                ties += pos < count && list_key[pos] == keys[j];
+                if (pos > 0 && list_a[pos - 1] >= 1.0f) continue;
+                if (pos >= kBombMaxFragments) continue;
+                const int last = std::min(count, kBombMaxFragments - 1);
+                for (int k = last; k > pos; --k) {
+                    list_key[k] = list_key[k - 1];
+                    list_a[k] = list_a[k - 1];
+                    list_layer[k] = list_layer[k - 1];
+                }
+                list_key[pos] = keys[j];
+                list_a[pos] = a;
+                list_layer[pos] = j;
+                count = a >= 1.0f ? pos + 1 : last + 1;
+            }
+            overflows += fragments > kBombMaxFragments;
+            for (int c = 0; c < channels; ++c) {
+                float acc = 0.0f;
+                for (int k = count - 1; k >= 0; --k)
+                    acc = acc * (1.0f - list_a[k]) + s.layers[list_layer[k]].colour[c] * list_a[k];
+                want[static_cast<size_t>(c) * kPoints + i] = acc;
+            }
+        }
+        // Stacking order: key, then the later slot in front.
+        std::vector<size_t> order(s.layers.size());
+        for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+        std::sort(order.begin(), order.end(),
+                  [&](size_t a, size_t b) { return keys[a] != keys[b] ? keys[a] > keys[b] : a > b; });
+        std::vector<BombLayer> sorted;
+        for (size_t j : order) sorted.push_back(s.layers[j]);
+        test::for_each_simd_target([&] {
+            std::vector<float> got(channels * kPoints), value(kPoints), id(kPoints);
+            float* planes[3] = {&got[0], &got[kPoints], &got[2 * kPoints]};
+            bomb_topmost(s.params, sorted.data(), sorted.size(), fx.data(), fy.data(), fz.data(), kPoints,
+                         channels, planes, value.data(), id.data());
+            ASSERT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)), 0) << trial;
+            ASSERT_EQ(std::memcmp(value.data(), want_value.data(), kPoints * sizeof(float)), 0) << trial;
+            ASSERT_EQ(std::memcmp(id.data(), want_id.data(), kPoints * sizeof(float)), 0) << trial;
+        });
+    }
+    EXPECT_GT(ties, 100u);
+    EXPECT_GT(overflows, 100u);
 }
 
 }  // namespace
