@@ -457,10 +457,13 @@ private:
         }
         for (int c = 0; c < channels; ++c) planes[c] = out.mutable_plane(c);
         const int64_t row = (2 * m_reach.xy + 1) * m_p.instances;  // slots of one (dz, dy)
+        const size_t slots = static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1));
+        if (s.stack.size() < slots) s.stack.resize(slots);
         for (const Run& r : s.runs) {
-            s.stack.clear();
+            size_t count = 0;
             if (span) {
-                // The table holds a (dz, dy) row of slots contiguously.
+                // The table holds a (dz, dy) row of slots contiguously. Every slot's entry is
+                // written, and kept when its box meets the run's (no branch to mispredict).
                 int64_t slot = 0;
                 for (int dz = -dz_max; dz <= dz_max; ++dz)
                     for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy, slot += row) {
@@ -474,10 +477,12 @@ private:
                             for (int inst = 0; inst < m_p.instances; ++inst, ++t) {
                                 const Scratch::Box& x = boxes[t];
                                 const float bx = x.cx + fdx, by = x.cy + fdy, bz = x.cz + fdz;
-                                if (!(r.x1 < bx - x.ex || r.x0 > bx + x.ex || r.y1 < by - x.ey ||
-                                      r.y0 > by + x.ey || (volume && (r.z1 < bz - x.ez || r.z0 > bz + x.ez))))
-                                    s.stack.push_back({s.table[static_cast<size_t>(first + t)].key, slot + t,
-                                                       static_cast<size_t>(first + t), bx, by, bz});
+                                const int miss =
+                                    int{r.x1 < bx - x.ex} | int{r.x0 > bx + x.ex} | int{r.y1 < by - x.ey} |
+                                    int{r.y0 > by + x.ey} |
+                                    (int{volume} & (int{r.z1 < bz - x.ez} | int{r.z0 > bz + x.ez}));
+                                s.stack[count] = {0, slot + t, static_cast<size_t>(first + t), bx, by, bz};
+                                count += static_cast<size_t>(1 - miss);
                             }
                         }
                     }
@@ -500,12 +505,14 @@ private:
                                     r.y1 < by - bomb.ey || r.y0 > by + bomb.ey ||
                                     (volume && (r.z1 < bz - bomb.ez || r.z0 > bz + bomb.ez)))
                                     continue;
-                                s.stack.push_back({bomb.key, slot, static_cast<size_t>(slot), bx, by, bz});
+                                s.stack[count++] = {bomb.key, slot, static_cast<size_t>(slot), bx, by, bz};
                             }
             }
             const std::vector<Bomb>& bombs = span ? s.table : s.bombs;
+            if (span)
+                for (size_t k = 0; k < count; ++k) s.stack[k].key = bombs[s.stack[k].bomb].key;
             // Stacking order (a handful of bombs: insertion sort).
-            for (size_t k = 1; k < s.stack.size(); ++k) {
+            for (size_t k = 1; k < count; ++k) {
                 const Scratch::StackEntry e = s.stack[k];
                 size_t j = k;
                 for (; j > 0 && (s.stack[j - 1].key < e.key ||
@@ -514,8 +521,8 @@ private:
                     s.stack[j] = s.stack[j - 1];
                 s.stack[j] = e;
             }
-            s.sorted.resize(s.stack.size());
-            for (size_t k = 0; k < s.stack.size(); ++k) {
+            s.sorted.resize(count);
+            for (size_t k = 0; k < count; ++k) {
                 const Scratch::StackEntry& e = s.stack[k];
                 const Bomb& bomb = bombs[e.bomb];
                 noise::BombLayer& layer = s.sorted[k];
