@@ -118,13 +118,17 @@ HWY_INLINE VF ShapeAlpha(const BombShapeParams& s, VF x, VF y, VF z) {
     const VF uy = hn::Sub(hn::Mul(two, y), one);
     const VF uz = s.volume ? hn::Sub(hn::Mul(two, z), one) : zero;
     VF d;
+    // In a plane uz * uz is +0, and adding it to a sum of squares changes no bit: it is left out.
     switch (s.shape) {
-        case BombShape::Disc:
-            d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(uy, uy)), hn::Mul(uz, uz)));
+        case BombShape::Disc: {
+            const VF r2 = hn::Add(hn::Mul(ux, ux), hn::Mul(uy, uy));
+            d = hn::Sqrt(s.volume ? hn::Add(r2, hn::Mul(uz, uz)) : r2);
             break;
+        }
         case BombShape::Ellipse: {
             const VF ey = hn::Div(uy, hn::Set(df, s.aspect));
-            d = hn::Sqrt(hn::Add(hn::Add(hn::Mul(ux, ux), hn::Mul(ey, ey)), hn::Mul(uz, uz)));
+            const VF r2 = hn::Add(hn::Mul(ux, ux), hn::Mul(ey, ey));
+            d = hn::Sqrt(s.volume ? hn::Add(r2, hn::Mul(uz, uz)) : r2);
             break;
         }
         default:
@@ -203,7 +207,7 @@ void Topmost(const BombStackParams& p, const BombLayer* HWY_RESTRICT layers, siz
             if (p.scaled) a = hn::Mul(a, hn::Set(df, p.scale));
             const auto keep = hn::And(inside, hn::Gt(a, zero));
             if (hn::AllFalse(df, keep)) continue;
-            if (layer.front) {
+            if (layer.front && (front_value || front_id)) {
                 const auto first = hn::And(keep, hn::Eq(kept_count, zero));
                 value = hn::IfThenElse(first, hn::Set(df, layer.value), value);
                 id = hn::IfThenElse(first, hn::Set(df, layer.id), id);

@@ -250,6 +250,7 @@ public:
                 s.boxes.push_back(bomb.present
                                       ? Scratch::Box{bomb.cx, bomb.cy, bomb.cz, bomb.ex, bomb.ey, bomb.ez}
                                       : Scratch::Box{0, 0, 0, none, none, none});
+            s.templates.clear();  // eval_stack makes them when it needs them
         }
         if (dense)
             for (Run& r : s.runs)
@@ -322,6 +323,7 @@ private:
         };
         std::vector<StackEntry> stack;
         std::vector<noise::BombLayer> sorted;
+        std::vector<noise::BombLayer> templates;  // per bomb of `table`: its layer, centre aside
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
         std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
@@ -456,6 +458,20 @@ private:
                 break;
         }
         for (int c = 0; c < channels; ++c) planes[c] = out.mutable_plane(c);
+        // A bomb's layer, but for its centre (which depends on the slot that meets it).
+        const auto make_layer = [&](const Bomb& bomb) {
+            noise::BombLayer layer;
+            layer.frame = {0, 0, 0, bomb.m00, bomb.m01, bomb.m10, bomb.m11, bomb.inv_scale, volume};
+            for (int c = 0; c < channels; ++c)
+                layer.colour[c] =
+                    m_p.output == Output::Mask ? 1.0f : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb.gain[c];
+            layer.value = bomb.value;
+            layer.id = bomb.id;
+            layer.front = bomb.key > 0;
+            return layer;
+        };
+        if (span && s.templates.empty())
+            for (const Bomb& bomb : s.table) s.templates.push_back(make_layer(bomb));
         const int64_t row = (2 * m_reach.xy + 1) * m_p.instances;  // slots of one (dz, dy)
         const size_t slots = static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1));
         if (s.stack.size() < slots) s.stack.resize(slots);
@@ -524,17 +540,11 @@ private:
             s.sorted.resize(count);
             for (size_t k = 0; k < count; ++k) {
                 const Scratch::StackEntry& e = s.stack[k];
-                const Bomb& bomb = bombs[e.bomb];
                 noise::BombLayer& layer = s.sorted[k];
-                layer.frame = {e.bx,     e.by,     e.bz,           bomb.m00, bomb.m01,
-                               bomb.m10, bomb.m11, bomb.inv_scale, volume};
-                for (int c = 0; c < channels; ++c)
-                    layer.colour[c] = m_p.output == Output::Mask
-                                          ? 1.0f
-                                          : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb.gain[c];
-                layer.value = bomb.value;
-                layer.id = bomb.id;
-                layer.front = bomb.key > 0;
+                layer = span ? s.templates[e.bomb] : make_layer(bombs[e.bomb]);
+                layer.frame.bx = e.bx;
+                layer.frame.by = e.by;
+                layer.frame.bz = e.bz;
             }
             float* run_planes[3];
             for (int c = 0; c < channels; ++c) run_planes[c] = planes[c] + r.begin;
