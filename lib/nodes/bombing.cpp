@@ -8,10 +8,14 @@
 // function of the point. A bomb covers the unit square of its local coordinates: local
 // (0.5, 0.5) is its centre and a local unit is `scale` cells.
 //
-// Evaluation works on blocks, slot by slot: for a neighbour-cell offset and an instance,
-// every point computes its local coordinates in that neighbour's bomb, the points inside
-// the bomb's unit square are compacted into one derived block, the stamp input is evaluated
-// once for them, and their fragments are composited.
+// Evaluation works on blocks cut into runs of points in one cell. With a stamp to evaluate,
+// or a `max` or `add` blend, it goes slot by slot: for a neighbour-cell offset and an
+// instance, every point computes its local coordinates in that neighbour's bomb, the points
+// inside the bomb's unit square are compacted into one derived block, the stamp input is
+// evaluated once for them, and their fragments are composited (for `topmost`, into per-point
+// fragment lists). A `topmost` blend without a stamp to evaluate goes run by run instead:
+// the bombs of every slot that can cover the run, in stacking order, are composited by one
+// vector kernel (noise::bomb_topmost), with the same bits.
 
 #include <algorithm>
 #include <atomic>
