@@ -10,7 +10,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 
 namespace texgraph::noise {
 
@@ -81,10 +80,6 @@ inline constexpr int kBombMaxFragments = 8;
 /// point whose front bomb it is reads (its random value and id).
 struct BombLayer {
     BombFrame frame;
-    /// Half extents of a box about the centre (bx, by, bz), in the points' units, outside
-    /// which the layer covers no point (its unit box's bound with room for rounding); the
-    /// kernel may skip points outside it. Infinite: no bound.
-    float rx = std::numeric_limits<float>::infinity(), ry = rx, rz = rx;
     float colour[3] = {1, 1, 1};
     float value = 0, id = 0;
     bool front = true;  // false: never a point's front bomb (its value and id are not read)
@@ -108,8 +103,7 @@ struct BombStackParams {
 /// into out[c][i] for each c < channels (0 to 3). front_value[i] and front_id[i] (when not
 /// null) get the value and id of the point's first fragment's layer when that layer has
 /// `front`, and 0 otherwise. Outputs are written for i < n only; the inputs must be readable
-/// kBombSlack elements past n (fz is read only for layers in a volume). The results are the
-/// reference's, which ignores the layers' bounds (rx, ry, rz), where those bounds hold.
+/// kBombSlack elements past n (fz is read only for layers in a volume).
 void bomb_topmost(const BombStackParams& params, const BombLayer* layers, size_t count, const float* fx,
                   const float* fy, const float* fz, size_t n, int channels, float* const* out,
                   float* front_value, float* front_id);

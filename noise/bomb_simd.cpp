@@ -179,33 +179,14 @@ void Topmost(const BombStackParams& p, const BombLayer* HWY_RESTRICT layers, siz
     uint32_t kept_layer[kBombMaxFragments * kMaxLanes];
     const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f),
              full = hn::Set(df, static_cast<float>(kBombMaxFragments));
-    bool volume = false;
-    for (size_t j = 0; j < count; ++j) volume |= layers[j].frame.volume;
     for (size_t i = 0; i < n; i += N) {
         const VF px = hn::LoadU(df, fx + i), py = hn::LoadU(df, fy + i);
-        const VF pz = volume ? hn::LoadU(df, fz + i) : zero;
         auto closed = hn::Not(hn::FirstN(df, n - i));
-        // The points' box, for the layers' bounds: lanes past n and NaN lanes (never inside)
-        // count as 0, which can only widen it.
-        const auto real =
-            hn::AndNot(closed, hn::And(hn::Eq(px, px), hn::And(hn::Eq(py, py), hn::Eq(pz, pz))));
-        const VF bxs = hn::IfThenElseZero(real, px), bys = hn::IfThenElseZero(real, py),
-                 bzs = hn::IfThenElseZero(real, pz);
-        const float x0 = hn::GetLane(hn::MinOfLanes(df, bxs)), x1 = hn::GetLane(hn::MaxOfLanes(df, bxs));
-        const float y0 = hn::GetLane(hn::MinOfLanes(df, bys)), y1 = hn::GetLane(hn::MaxOfLanes(df, bys));
-        float z0 = 0.0f, z1 = 0.0f;
-        if (volume) {
-            z0 = hn::GetLane(hn::MinOfLanes(df, bzs));
-            z1 = hn::GetLane(hn::MaxOfLanes(df, bzs));
-        }
         VF kept_count = zero, value = zero, id = zero;
         size_t k = 0;
         for (size_t j = 0; j < count && !hn::AllTrue(df, closed); ++j) {
             const BombLayer& layer = layers[j];
             const BombFrame& b = layer.frame;
-            if (x1 < b.bx - layer.rx || x0 > b.bx + layer.rx || y1 < b.by - layer.ry ||
-                y0 > b.by + layer.ry || (b.volume && (z1 < b.bz - layer.rz || z0 > b.bz + layer.rz)))
-                continue;
             const VF ox = hn::Sub(px, hn::Set(df, b.bx));
             const VF oy = hn::Sub(py, hn::Set(df, b.by));
             const VF x =
@@ -216,7 +197,9 @@ void Topmost(const BombStackParams& p, const BombLayer* HWY_RESTRICT layers, siz
                                                      hn::And(hn::Ge(y, zero), hn::Le(y, one))));
             VF z = half;
             if (b.volume) {
-                z = hn::Add(hn::Mul(hn::Sub(pz, hn::Set(df, b.bz)), hn::Set(df, b.inv_scale)), half);
+                z = hn::Add(
+                    hn::Mul(hn::Sub(hn::LoadU(df, fz + i), hn::Set(df, b.bz)), hn::Set(df, b.inv_scale)),
+                    half);
                 inside = hn::And(inside, hn::And(hn::Ge(z, zero), hn::Le(z, one)));
             }
             if (hn::AllFalse(df, inside)) continue;

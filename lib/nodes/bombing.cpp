@@ -466,10 +466,6 @@ private:
         const auto make_layer = [&](const Bomb& bomb) {
             noise::BombLayer layer;
             layer.frame = {0, 0, 0, bomb.m00, bomb.m01, bomb.m10, bomb.m11, bomb.inv_scale, volume};
-            // The box test's extents, already a little over the exact box, with more room.
-            layer.rx = bomb.ex * 1.001f + 1e-4f;
-            layer.ry = bomb.ey * 1.001f + 1e-4f;
-            layer.rz = bomb.ez * 1.001f + 1e-4f;
             for (int c = 0; c < channels; ++c)
                 layer.colour[c] =
                     m_p.output == Output::Mask ? 1.0f : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb.gain[c];

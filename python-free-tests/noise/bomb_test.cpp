@@ -278,15 +278,6 @@ Stack random_stack(std::mt19937& rng, size_t count, bool volume) {
         l.value = u(rng);
         l.id = static_cast<float>(j + 1);
         l.front = rng() % 8 != 0;
-        if (rng() % 4 != 0) {
-            // The unit box's bound, a little widened (the points are offsets M^-1 (l - 0.5)).
-            const double det = double{l.frame.m00} * l.frame.m11 - double{l.frame.m01} * l.frame.m10;
-            const double wx = 0.5 * (std::fabs(l.frame.m11) + std::fabs(l.frame.m01)) / std::fabs(det);
-            const double wy = 0.5 * (std::fabs(l.frame.m10) + std::fabs(l.frame.m00)) / std::fabs(det);
-            l.rx = static_cast<float>(wx * 1.001 + 1e-4);
-            l.ry = static_cast<float>(wy * 1.001 + 1e-4);
-            l.rz = static_cast<float>(0.5 / l.frame.inv_scale * 1.001 + 1e-4);
-        }
         s.layers.push_back(l);
     }
     return s;
