@@ -152,6 +152,7 @@ struct Bomb {
     float cx = 0, cy = 0, cz = 0;                             // centre, in cell units from the cell's corner
     float m00 = 1, m01 = 0, m10 = 0, m11 = 1, inv_scale = 1;  // offset (cells) -> local
     float ex = 0, ey = 0, ez = 0;  // half extents of its axis-aligned box, in cells
+    float rx = 0, ry = 0;          // those of its shape's box (<= ex, ey), with room for rounding
     float ox = 0, oy = 0, oz = 0;  // stamp offset
     float value = 0;               // per-bomb random, [0, 1)
     float gain[3] = {1, 1, 1};     // value and colour variation
@@ -252,7 +253,7 @@ public:
             const float none = -std::numeric_limits<float>::infinity();
             for (const Bomb& bomb : s.table)
                 s.boxes.push_back(bomb.present
-                                      ? Scratch::Box{bomb.cx, bomb.cy, bomb.cz, bomb.ex, bomb.ey, bomb.ez}
+                                      ? Scratch::Box{bomb.cx, bomb.cy, bomb.cz, bomb.rx, bomb.ry, bomb.ez}
                                       : Scratch::Box{0, 0, 0, none, none, none});
             s.templates.clear();  // eval_stack makes them when it needs them
         }
@@ -314,7 +315,8 @@ private:
         uint64_t table_node = 0;  // the node whose bombs `table` holds (0: none), and for which cells
         int64_t table_key[9] = {};
         // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
-        // The box test's part of each bomb of `table` (an absent bomb's box is empty).
+        // The box test's part of each bomb of `table`, with its shape's box (an absent bomb's
+        // box is empty).
         struct Box {
             float cx, cy, cz, ex, ey, ez;
         };
@@ -406,6 +408,18 @@ private:
         bomb.ex = bomb.ey =
             static_cast<float>(0.5 * scale * (std::fabs(c) + std::fabs(sn)) * (1 + 1e-5) + 1e-6);
         bomb.ez = static_cast<float>(0.5 * scale * (1 + 1e-5) + 1e-6);
+        // A disc or an ellipse covers no point of its square outside its own box: u = R(theta)
+        // (cos phi, aspect sin phi) in the offset's units of scale / 2. Rounding moves local
+        // coordinates by about 1e-6 of the bomb; the room left is a thousand times that.
+        bomb.rx = bomb.ex;
+        bomb.ry = bomb.ey;
+        if (m_p.shape == Shape::Disc || m_p.shape == Shape::Ellipse) {
+            const double a = m_p.shape == Shape::Disc ? 1.0 : static_cast<double>(m_p.aspect);
+            const double hx = 0.5 * scale * std::sqrt(c * c + a * a * sn * sn);
+            const double hy = 0.5 * scale * std::sqrt(sn * sn + a * a * c * c);
+            bomb.rx = std::min(bomb.ex, static_cast<float>(hx * (1 + 1e-3) + 1e-4));
+            bomb.ry = std::min(bomb.ey, static_cast<float>(hy * (1 + 1e-3) + 1e-4));
+        }
         const uint64_t vbits = rng.next();
         bomb.value = unit24(vbits);
         const float v = 1.0f - m_p.value_variation * (1.0f - bomb.value);
@@ -423,8 +437,8 @@ private:
     }
 
     /// The topmost blend when no stamp is evaluated: per run, the bombs of every slot that
-    /// can cover it (the slots' box test), in stacking order, are composited by one kernel
-    /// (noise::bomb_topmost). The order is the one insert_fragment builds: key first, then
+    /// can cover it (a box test with each shape's own box), in stacking order, are composited
+    /// by one kernel (noise::bomb_topmost). The order is the one insert_fragment builds: key first, then
     /// the later slot in front (equal keys are one bomb met through several wrapped slots).
     /// `span` is the dense table's, or null to make bombs as they come.
     void eval_stack(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, const int64_t* span,
@@ -516,13 +530,14 @@ private:
                                 Bomb& bomb = s.bombs[static_cast<size_t>(slot)];
                                 bomb = make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
                                                  volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst);
-                                // The bomb's box, in the run's cell units, against the run's box
-                                // (as visit_slot).
+                                // The bomb's shape's box, in the run's cell units, against the
+                                // run's box (visit_slot tests the square's: the bombs it adds
+                                // cover none of the run's points).
                                 const float bx = bomb.cx + static_cast<float>(dx),
                                             by = bomb.cy + static_cast<float>(dy),
                                             bz = bomb.cz + static_cast<float>(dz);
-                                if (!bomb.present || r.x1 < bx - bomb.ex || r.x0 > bx + bomb.ex ||
-                                    r.y1 < by - bomb.ey || r.y0 > by + bomb.ey ||
+                                if (!bomb.present || r.x1 < bx - bomb.rx || r.x0 > bx + bomb.rx ||
+                                    r.y1 < by - bomb.ry || r.y0 > by + bomb.ry ||
                                     (volume && (r.z1 < bz - bomb.ez || r.z0 > bz + bomb.ez)))
                                     continue;
                                 s.stack[count++] = {bomb.key, slot, static_cast<size_t>(slot), bx, by, bz};
