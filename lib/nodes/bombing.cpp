@@ -18,6 +18,7 @@
 // vector kernel (noise::bomb_topmost), with the same bits.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -167,6 +168,13 @@ public:
         m_uid = next_uid++;
         m_needs_stamp = !p.stamp.is_constant() && (p.output == Output::Value || p.shape == Shape::Input);
         m_stack = p.blend == Blend::Topmost && !m_needs_stamp;
+        const int dz_max = p.volume ? m_reach.z : 0;
+        for (int dz = -dz_max; dz <= dz_max; ++dz)
+            for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                    for (int inst = 0; inst < p.instances; ++inst)
+                        m_slot_offsets.push_back(
+                            {static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(dz)});
         m_stamp_stretch = static_cast<float>(p.cells / p.scale_min);
         m_shape.shape = p.shape == Shape::Disc      ? noise::BombShape::Disc
                         : p.shape == Shape::Ellipse ? noise::BombShape::Ellipse
@@ -328,6 +336,10 @@ private:
             float bx, by, bz;  // its centre in the run's cell units
         };
         std::vector<StackEntry> stack;
+        struct Hit {
+            uint32_t slot, bomb;
+        };
+        std::vector<Hit> hits;  // the slots whose box meets the run's, and their bombs in `table`
         std::vector<noise::BombLayer> sorted;
         std::vector<noise::BombLayer> templates;  // per bomb of `table`: its layer, centre aside
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
@@ -493,6 +505,7 @@ private:
         const int64_t row = (2 * m_reach.xy + 1) * m_p.instances;  // slots of one (dz, dy)
         const size_t slots = static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1));
         if (s.stack.size() < slots) s.stack.resize(slots);
+        if (s.hits.size() < slots) s.hits.resize(slots);
         for (const Run& r : s.runs) {
             size_t count = 0;
             if (span) {
@@ -515,7 +528,8 @@ private:
                                     int{r.x1 < bx - x.ex} | int{r.x0 > bx + x.ex} | int{r.y1 < by - x.ey} |
                                     int{r.y0 > by + x.ey} |
                                     (int{volume} & (int{r.z1 < bz - x.ez} | int{r.z0 > bz + x.ez}));
-                                s.stack[count] = {0, slot + t, static_cast<size_t>(first + t), bx, by, bz};
+                                s.hits[count] = {static_cast<uint32_t>(slot + t),
+                                                 static_cast<uint32_t>(first + t)};
                                 count += static_cast<size_t>(1 - miss);
                             }
                         }
@@ -545,7 +559,12 @@ private:
             }
             const std::vector<Bomb>& bombs = span ? s.table : s.bombs;
             if (span)
-                for (size_t k = 0; k < count; ++k) s.stack[k].key = bombs[s.stack[k].bomb].key;
+                for (size_t k = 0; k < count; ++k) {
+                    const Scratch::Hit h = s.hits[k];
+                    const Scratch::Box& x = s.boxes[h.bomb];
+                    const float* d = m_slot_offsets[h.slot].data();
+                    s.stack[k] = {s.table[h.bomb].key, h.slot, h.bomb, x.cx + d[0], x.cy + d[1], x.cz + d[2]};
+                }
             // Stacking order (a handful of bombs: insertion sort).
             for (size_t k = 1; k < count; ++k) {
                 const Scratch::StackEntry e = s.stack[k];
@@ -751,7 +770,8 @@ private:
     Reach m_reach;
     uint64_t m_uid = 0;  // tells this node's table from other nodes' in the shared scratch
     bool m_needs_stamp = false;
-    bool m_stack = false;  // topmost without a stamp to evaluate: eval_stack
+    bool m_stack = false;                              // topmost without a stamp to evaluate: eval_stack
+    std::vector<std::array<float, 3>> m_slot_offsets;  // per slot: its neighbour cell's offset
     float m_stamp_stretch = 1.0f;
     noise::BombShapeParams m_shape;
 };
