@@ -322,13 +322,13 @@ private:
         std::vector<Bomb> bombs, table;
         uint64_t table_node = 0;  // the node whose bombs `table` holds (0: none), and for which cells
         int64_t table_key[9] = {};
-        // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
         // The box test's part of each bomb of `table`, with its shape's box (an absent bomb's
         // box is empty).
         struct Box {
             float cx, cy, cz, ex, ey, ez;
         };
         std::vector<Box> boxes;
+        // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
         struct StackEntry {
             uint64_t key;
             int64_t slot;
@@ -450,9 +450,9 @@ private:
 
     /// The topmost blend when no stamp is evaluated: per run, the bombs of every slot that
     /// can cover it (a box test with each shape's own box), in stacking order, are composited
-    /// by one kernel (noise::bomb_topmost). The order is the one insert_fragment builds: key first, then
-    /// the later slot in front (equal keys are one bomb met through several wrapped slots).
-    /// `span` is the dense table's, or null to make bombs as they come.
+    /// by one kernel (noise::bomb_topmost). The order is the one insert_fragment builds: key
+    /// first, then the later slot in front (equal keys are one bomb met through several
+    /// wrapped slots). `span` is the dense table's, or null to make bombs as they come.
     void eval_stack(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, const int64_t* span,
                     const Value& out) const {
         const bool volume = m_p.volume;
@@ -535,7 +535,7 @@ private:
                         }
                     }
             } else {
-                s.bombs.resize(static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1)));
+                s.bombs.resize(slots);
                 int64_t slot = 0;
                 for (int dz = -dz_max; dz <= dz_max; ++dz)
                     for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
