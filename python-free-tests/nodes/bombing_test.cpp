@@ -407,6 +407,37 @@ TEST(Bomb, TopmostWithoutStampGivesTheStampedPathsBits) {
     EXPECT_GT(painted, 10000u);
 }
 
+// Bomb nodes share their per-thread scratch and keep their bomb tables across blocks: nodes
+// that see the same cells (a and c) but not the same bombs, and one (b) evaluated as another's
+// stamp while that one is live, give the bits each gives alone.
+TEST(Bomb, NodesSharingTheScratchKeepTheirOwnBombs) {
+    const std::string a = R"("type": "bomb", "cells": 6, "instances": 3, "seed": 1, "softness": 0.3)";
+    const std::string b = R"("type": "bomb", "cells": 9, "instances": 2, "seed": 2, "shape": "square")";
+    const std::string c =
+        R"("type": "bomb", "cells": 6, "instances": 3, "seed": 3, "softness": 0.3, "stamp": "b")";
+    auto both =
+        test::compile_ok(R"({"texgraph": 1, "nodes": {"a": {)" + a + R"(}, "b": {)" + b + R"(}, "c": {)" + c +
+                         R"(}, "s": {"type": "add", "a": "a", "b": "c"}}, "outputs": {"out": "s"}})");
+    auto only_a =
+        test::compile_ok(R"({"texgraph": 1, "nodes": {"a": {)" + a + R"(}}, "outputs": {"out": "a"}})");
+    auto only_c = test::compile_ok(R"({"texgraph": 1, "nodes": {"b": {)" + b + R"(}, "c": {)" + c +
+                                   R"(}}, "outputs": {"out": "c"}})");
+    ASSERT_TRUE(both && only_a && only_c);
+    BakeOptions o;
+    o.width = o.height = 96;
+    o.threads = 2;
+    const Image s = std::move(bake_2d(*both, o).at(0).image);
+    const Image ia = std::move(bake_2d(*only_a, o).at(0).image);
+    const Image ic = std::move(bake_2d(*only_c, o).at(0).image);
+    ASSERT_EQ(s.size(), ia.size());
+    size_t both_painted = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+        ASSERT_EQ(s.data()[i], ia.data()[i] + ic.data()[i]) << i;
+        both_painted += ia.data()[i] > 0.0f && ic.data()[i] > 0.0f;
+    }
+    EXPECT_GT(both_painted, s.size() / 10);
+}
+
 // In a volume, discs are spheres: centred, separate spheres 0.8 cells wide fill
 // pi / 6 * 0.8^3 of it. The 3D bake evaluates slices (planar blocks at each z), as
 // `texgraph bake --depth` does.
