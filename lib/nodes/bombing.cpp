@@ -186,6 +186,7 @@ public:
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         const size_t n = b.n;
+        if (n == 0) return;  // no runs, no cells to span
         const ScratchLease lease{acquire()};
         Scratch& s = *lease.s;
         const bool volume = m_p.volume;
