@@ -17,6 +17,25 @@ namespace texgraph::noise {
 /// read) and past the counts of their outputs (which vector stores may write).
 inline constexpr size_t kBombSlack = 64;
 
+/// The cell grid at `cells` per unit along one axis: g = v[i] * cells + 0 (no negative
+/// zero), pinned to 0 where |g| >= 2^40 or g is NaN (such points can meet no bomb, and their
+/// cell index stays defined); cell[i] = floor(g), a whole number, and frac[i] = g - cell[i],
+/// in [0, 1] (1 where a tiny negative g rounds up). n must be a multiple of kBlockGranule
+/// (noise/simd.hpp).
+void bomb_grid(float cells, const float* v, size_t n, float* frac, float* cell);
+void bomb_grid_reference(float cells, const float* v, size_t n, float* frac, float* cell);
+
+/// Where runs of points in one cell begin: the indices i < n, in order, with i = 0 or
+/// (gx, gy, gz)[i] != (gx, gy, gz)[i - 1], are written to starts; returns how many (1 or
+/// more for n >= 1). Inputs readable, and starts writable, kBombSlack elements past n.
+size_t bomb_runs(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts);
+size_t bomb_runs_reference(const float* gx, const float* gy, const float* gz, size_t n, uint32_t* starts);
+
+/// The smallest and largest of v[0, n), n >= 1, for finite v without negative zeros (as
+/// bomb_grid's frac); v readable kBombSlack elements past n.
+void bomb_range(const float* v, size_t n, float& lo, float& hi);
+void bomb_range_reference(const float* v, size_t n, float& lo, float& hi);
+
 /// One bomb as the points of a run see it: its centre in the run's cell units, and the
 /// matrix taking an offset from the centre to the bomb's local coordinates.
 struct BombFrame {
@@ -53,5 +72,43 @@ void bomb_alpha(const BombShapeParams& shape, const float* lx, const float* ly, 
                 float* alpha);
 void bomb_alpha_reference(const BombShapeParams& shape, const float* lx, const float* ly, const float* lz,
                           size_t n, float* alpha);
+
+/// The most fragments a point keeps in a topmost stack (bomb_topmost).
+inline constexpr int kBombMaxFragments = 8;
+
+/// One bomb of a topmost stack: where it is, the colour it paints (per channel) and what a
+/// point whose front bomb it is reads (its random value and id).
+struct BombLayer {
+    BombFrame frame;
+    float colour[3] = {1, 1, 1};
+    float value = 0, id = 0;
+    bool front = true;  // false: never a point's front bomb (its value and id are not read)
+};
+
+/// The layers' shape, and a factor on every layer's coverage (applied when `scaled`).
+struct BombStackParams {
+    BombShapeParams shape;
+    bool scaled = false;
+    float scale = 1.0f;
+};
+
+/// Topmost compositing of bombs at the points (fx[i], fy[i], fz[i]), i < n. layers[0, count)
+/// are in stacking order, front first. Per point, a layer's fragment is its coverage a: that
+/// of `shape` at the point's local coordinates in the layer's frame (exactly as bomb_cover and
+/// bomb_alpha compute them), times `scale` when `scaled`, where the point is inside the
+/// layer's unit box; the layer paints the point when a > 0. The point keeps its first
+/// fragments in stacking order, at most kBombMaxFragments and none behind the first opaque
+/// one (a >= 1), and composites them back to front over zero:
+///   acc = acc * (1 - a) + colour[c] * a
+/// into out[c][i] for each c < channels (0 to 3). front_value[i] and front_id[i] (when not
+/// null) get the value and id of the point's first fragment's layer when that layer has
+/// `front`, and 0 otherwise. Outputs are written for i < n only; the inputs must be readable
+/// kBombSlack elements past n (fz is read only for layers in a volume).
+void bomb_topmost(const BombStackParams& params, const BombLayer* layers, size_t count, const float* fx,
+                  const float* fy, const float* fz, size_t n, int channels, float* const* out,
+                  float* front_value, float* front_id);
+void bomb_topmost_reference(const BombStackParams& params, const BombLayer* layers, size_t count,
+                            const float* fx, const float* fy, const float* fz, size_t n, int channels,
+                            float* const* out, float* front_value, float* front_id);
 
 }  // namespace texgraph::noise

@@ -8,14 +8,21 @@
 // function of the point. A bomb covers the unit square of its local coordinates: local
 // (0.5, 0.5) is its centre and a local unit is `scale` cells.
 //
-// Evaluation works on blocks, slot by slot: for a neighbour-cell offset and an instance,
-// every point computes its local coordinates in that neighbour's bomb, the points inside
-// the bomb's unit square are compacted into one derived block, the stamp input is evaluated
-// once for them, and their fragments are composited.
+// Evaluation works on blocks cut into runs of points in one cell. With a stamp to evaluate,
+// or a `max` or `add` blend, it goes slot by slot: for a neighbour-cell offset and an
+// instance, every point computes its local coordinates in that neighbour's bomb, the points
+// inside the bomb's unit square are compacted into one derived block, the stamp input is
+// evaluated once for them, and their fragments are composited (for `topmost`, into per-point
+// fragment lists). A `topmost` blend without a stamp to evaluate goes run by run instead:
+// the bombs of every slot that can cover the run, in stacking order, are composited by one
+// vector kernel (noise::bomb_topmost), with the same bits.
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -46,7 +53,7 @@ constexpr double kStampPeriod = 16.0;
 constexpr int64_t kUntiledCells = 4096;
 /// Fragments kept per point for `topmost`: the highest-priority ones (down to the first
 /// opaque one). Deeper layers of semi-transparent bombs are dropped.
-constexpr int kMaxFragments = 8;
+constexpr int kMaxFragments = noise::kBombMaxFragments;
 /// The most bombs a block's table holds (a compact block of a bake needs a few dozen).
 constexpr int64_t kMaxTable = 4096;
 
@@ -146,6 +153,7 @@ struct Bomb {
     float cx = 0, cy = 0, cz = 0;                             // centre, in cell units from the cell's corner
     float m00 = 1, m01 = 0, m10 = 0, m11 = 1, inv_scale = 1;  // offset (cells) -> local
     float ex = 0, ey = 0, ez = 0;  // half extents of its axis-aligned box, in cells
+    float rx = 0, ry = 0;          // those of its shape's box (<= ex, ey), with room for rounding
     float ox = 0, oy = 0, oz = 0;  // stamp offset
     float value = 0;               // per-bomb random, [0, 1)
     float gain[3] = {1, 1, 1};     // value and colour variation
@@ -156,7 +164,17 @@ struct Bomb {
 class BombNode final : public NodeImpl {
 public:
     explicit BombNode(const BombParams& p) : m_p(p), m_reach(neighbour_reach(p)) {
+        static std::atomic<uint64_t> next_uid{1};
+        m_uid = next_uid++;
         m_needs_stamp = !p.stamp.is_constant() && (p.output == Output::Value || p.shape == Shape::Input);
+        m_stack = p.blend == Blend::Topmost && !m_needs_stamp;
+        const int dz_max = p.volume ? m_reach.z : 0;
+        for (int dz = -dz_max; dz <= dz_max; ++dz)
+            for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                    for (int inst = 0; inst < p.instances; ++inst)
+                        m_slot_offsets.push_back(
+                            {static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(dz)});
         m_stamp_stretch = static_cast<float>(p.cells / p.scale_min);
         m_shape.shape = p.shape == Shape::Disc      ? noise::BombShape::Disc
                         : p.shape == Shape::Ellipse ? noise::BombShape::Ellipse
@@ -168,6 +186,7 @@ public:
 
     void eval(EvalContext& ctx, const Block& b, const Value& out) const override {
         const size_t n = b.n;
+        if (n == 0) return;  // no runs, no cells to span
         const ScratchLease lease{acquire()};
         Scratch& s = *lease.s;
         const bool volume = m_p.volume;
@@ -176,67 +195,61 @@ public:
         for (int k = 0; k < 3; ++k)
             wrap[k] =
                 m_p.tileable ? std::max<int64_t>(1, std::llround(m_p.cells * b.period[k])) : kUntiledCells;
+        // Each point's cell (whole numbers, as floats) and its place in it.
         const float cells = static_cast<float>(m_p.cells);
-        // Cell coordinates beyond 2^40 cannot place a bomb anyway (nor can NaN): they are
-        // pinned, so the integer cell indices stay defined.
-        const auto grid = [cells](float v) {
-            const float g = v * cells;
-            return std::fabs(g) < 1099511627776.0f ? g : 0.0f;
-        };
-        for (size_t i = 0; i < n; ++i) {
-            const float gx = grid(b.x[i]), gy = grid(b.y[i]);
-            const float fx = std::floor(gx), fy = std::floor(gy);
-            s.fx[i] = gx - fx;
-            s.fy[i] = gy - fy;
-            s.ci[i] = static_cast<int64_t>(fx);
-            s.cj[i] = static_cast<int64_t>(fy);
-            if (volume) {
-                const float gz = grid(b.z_const ? b.z_value : b.z[i]), fz = std::floor(gz);
-                s.fz[i] = gz - fz;
-                s.ck[i] = static_cast<int64_t>(fz);
-            } else {
-                s.fz[i] = 0.5f;
-                s.ck[i] = 0;
-            }
+        noise::bomb_grid(cells, b.x, n, s.fx.data(), s.gx.data());
+        noise::bomb_grid(cells, b.y, n, s.fy.data(), s.gy.data());
+        if (volume && b.z_const) {
+            noise::bomb_grid_reference(cells, &b.z_value, 1, &s.fz[0], &s.gz[0]);
+            std::fill_n(s.fz.begin() + 1, n - 1, s.fz[0]);
+            std::fill_n(s.gz.begin() + 1, n - 1, s.gz[0]);
+        } else if (volume) {
+            noise::bomb_grid(cells, b.z, n, s.fz.data(), s.gz.data());
+        } else {
+            std::fill_n(s.fz.begin(), n, 0.5f);
+            std::fill_n(s.gz.begin(), n, 0.0f);
         }
-        std::fill_n(s.best.begin(), n, uint64_t{0});
-        std::fill_n(s.front_value.begin(), n, 0.0f);
-        std::fill_n(s.front_id.begin(), n, 0.0f);
-        std::fill_n(s.count.begin(), n, 0);
-        std::fill_n(s.mask.begin(), n, 0.0f);
-        const int channels = out.channels();
-        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
-
         // Runs of consecutive points in one cell (a bake's rows hold many): a run meets one
         // bomb per slot, and skips the slot when that bomb's box misses the run's box.
-        s.runs.clear();
-        for (size_t i = 0; i < n; ++i) {
-            if (s.runs.empty() || s.ci[i] != s.ci[i - 1] || s.cj[i] != s.cj[i - 1] || s.ck[i] != s.ck[i - 1])
-                s.runs.push_back({i, i, 0, s.fx[i], s.fx[i], s.fy[i], s.fy[i], s.fz[i], s.fz[i]});
-            Run& r = s.runs.back();
-            r.end = i + 1;
-            r.x0 = std::min(r.x0, s.fx[i]);
-            r.x1 = std::max(r.x1, s.fx[i]);
-            r.y0 = std::min(r.y0, s.fy[i]);
-            r.y1 = std::max(r.y1, s.fy[i]);
-            r.z0 = std::min(r.z0, s.fz[i]);
-            r.z1 = std::max(r.z1, s.fz[i]);
+        const size_t run_count = noise::bomb_runs(s.gx.data(), s.gy.data(), s.gz.data(), n, s.starts.data());
+        s.runs.resize(run_count);
+        for (size_t k = 0; k < run_count; ++k) {
+            Run& r = s.runs[k];
+            const size_t i = s.starts[k];
+            r.begin = i;
+            r.end = k + 1 < run_count ? s.starts[k + 1] : n;
+            r.ci = static_cast<int64_t>(s.gx[i]);
+            r.cj = static_cast<int64_t>(s.gy[i]);
+            r.ck = static_cast<int64_t>(s.gz[i]);
+        }
+        int64_t lo[3] = {s.runs[0].ci, s.runs[0].cj, s.runs[0].ck}, hi[3] = {lo[0], lo[1], lo[2]};
+        for (Run& r : s.runs) {
+            const size_t m = r.end - r.begin;
+            noise::bomb_range(&s.fx[r.begin], m, r.x0, r.x1);
+            noise::bomb_range(&s.fy[r.begin], m, r.y0, r.y1);
+            noise::bomb_range(&s.fz[r.begin], m, r.z0, r.z1);
+            const int64_t c[3] = {r.ci, r.cj, r.ck};
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = std::min(lo[k], c[k]);
+                hi[k] = std::max(hi[k], c[k]);
+            }
         }
         // The bombs of every cell the block's points can see, in one table, when the block is
         // compact (as bakes make them): a slot finds a run's bomb at a fixed offset from the
         // run's own entry. Scattered blocks make each bomb when they meet it.
         const int dz_max = volume ? m_reach.z : 0;
-        const int64_t lo[3] = {*std::min_element(s.ci.begin(), s.ci.begin() + n),
-                               *std::min_element(s.cj.begin(), s.cj.begin() + n),
-                               *std::min_element(s.ck.begin(), s.ck.begin() + n)};
-        const int64_t span[3] = {
-            *std::max_element(s.ci.begin(), s.ci.begin() + n) - lo[0] + 1 + 2 * m_reach.xy,
-            *std::max_element(s.cj.begin(), s.cj.begin() + n) - lo[1] + 1 + 2 * m_reach.xy,
-            *std::max_element(s.ck.begin(), s.ck.begin() + n) - lo[2] + 1 + 2 * dz_max};
+        const int64_t span[3] = {hi[0] - lo[0] + 1 + 2 * m_reach.xy, hi[1] - lo[1] + 1 + 2 * m_reach.xy,
+                                 hi[2] - lo[2] + 1 + 2 * dz_max};
         const bool dense = span[0] <= kMaxTable && span[1] <= kMaxTable && span[2] <= kMaxTable &&
                            span[0] * span[1] * span[2] * m_p.instances <= kMaxTable;
-        if (dense) {
+        // Consecutive blocks of a bake mostly see the same cells: the table is kept while
+        // they do.
+        const int64_t table_key[9] = {lo[0],   lo[1],   lo[2],   span[0], span[1],
+                                      span[2], wrap[0], wrap[1], wrap[2]};
+        if (dense && (s.table_node != m_uid || !std::equal(table_key, table_key + 9, s.table_key))) {
             s.table.clear();
+            s.table_node = m_uid;
+            std::copy_n(table_key, 9, s.table_key);
             for (int64_t c = 0; c < span[2]; ++c)
                 for (int64_t bb = 0; bb < span[1]; ++bb)
                     for (int64_t a = 0; a < span[0]; ++a)
@@ -245,12 +258,30 @@ public:
                                                         wrapped(lo[1] - m_reach.xy + bb, wrap[1]),
                                                         volume ? wrapped(lo[2] - dz_max + c, wrap[2]) : 0,
                                                         wrap, inst));
-            for (Run& r : s.runs) {
-                const size_t i = r.begin;
-                r.base = (((s.ck[i] - lo[2]) * span[1] + (s.cj[i] - lo[1])) * span[0] + (s.ci[i] - lo[0])) *
-                         m_p.instances;
-            }
+            s.boxes.clear();
+            const float none = -std::numeric_limits<float>::infinity();
+            for (const Bomb& bomb : s.table)
+                s.boxes.push_back(bomb.present
+                                      ? Scratch::Box{bomb.cx, bomb.cy, bomb.cz, bomb.rx, bomb.ry, bomb.ez}
+                                      : Scratch::Box{0, 0, 0, none, none, none});
+            s.templates.clear();  // eval_stack makes them when it needs them
         }
+        if (dense)
+            for (Run& r : s.runs)
+                r.base =
+                    (((r.ck - lo[2]) * span[1] + (r.cj - lo[1])) * span[0] + (r.ci - lo[0])) * m_p.instances;
+        if (m_stack) {
+            eval_stack(ctx, b, s, wrap, dense ? span : nullptr, out);
+            return;
+        }
+
+        std::fill_n(s.best.begin(), n, uint64_t{0});
+        std::fill_n(s.front_value.begin(), n, 0.0f);
+        std::fill_n(s.front_id.begin(), n, 0.0f);
+        std::fill_n(s.count.begin(), n, 0);
+        std::fill_n(s.mask.begin(), n, 0.0f);
+        const int channels = out.channels();
+        for (int c = 0; c < channels; ++c) std::fill_n(out.mutable_plane(c), n, 0.0f);
         for (int dz = -dz_max; dz <= dz_max; ++dz)
             for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
                 for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
@@ -268,6 +299,7 @@ public:
 private:
     struct Run {
         size_t begin, end;
+        int64_t ci, cj, ck;            // the run's cell
         int64_t base;                  // the run's cell's first entry in the table
         float x0, x1, y0, y1, z0, z1;  // bounds of the points in the cell, in cell units
     };
@@ -281,13 +313,36 @@ private:
     struct Scratch {
         std::vector<Run> runs;
         std::vector<float> fx, fy, fz, lx, ly, lz, mask, front_value, front_id;
-        std::vector<int64_t> ci, cj, ck;
+        std::vector<float> gx, gy, gz;  // each point's cell
+        std::vector<uint32_t> starts;   // of the runs
         std::vector<uint64_t> best;
         std::vector<int> count;
         std::vector<int32_t> sel;
         std::vector<float> alpha;
         std::vector<Segment> segments;
         std::vector<Bomb> bombs, table;
+        uint64_t table_node = 0;  // the node whose bombs `table` holds (0: none), and for which cells
+        int64_t table_key[9] = {};
+        // The box test's part of each bomb of `table`, with its shape's box (an absent bomb's
+        // box is empty).
+        struct Box {
+            float cx, cy, cz, ex, ey, ez;
+        };
+        std::vector<Box> boxes;
+        // One run's stack (eval_stack): the bombs that may cover it, then in stacking order.
+        struct StackEntry {
+            uint64_t key;
+            int64_t slot;
+            size_t bomb;       // in `table`, or in `bombs` for scattered blocks
+            float bx, by, bz;  // its centre in the run's cell units
+        };
+        std::vector<StackEntry> stack;
+        struct Hit {
+            uint32_t slot, bomb;
+        };
+        std::vector<Hit> hits;  // the slots whose box meets the run's, and their bombs in `table`
+        std::vector<noise::BombLayer> sorted;
+        std::vector<noise::BombLayer> templates;  // per bomb of `table`: its layer, centre aside
         // Topmost fragments, kMaxFragments per point, sorted by key (front first).
         std::vector<uint64_t> frag_key;
         std::vector<float> frag_a, frag_c;  // frag_c: 3 per fragment
@@ -312,17 +367,19 @@ private:
         pool.back()->in_use = true;
         auto& s = *pool.back();
         // The kernels' inputs and outputs (noise/bomb.hpp) need slack past the block.
-        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.alpha})
+        for (auto* v : {&s.fx, &s.fy, &s.fz, &s.gx, &s.gy, &s.gz, &s.lx, &s.ly, &s.lz, &s.alpha})
             v->resize(kMaxBlock + noise::kBombSlack);
         for (auto* v : {&s.mask, &s.front_value, &s.front_id}) v->resize(kMaxBlock);
-        for (auto* v : {&s.ci, &s.cj, &s.ck}) v->resize(kMaxBlock);
         s.best.resize(kMaxBlock);
         s.count.resize(kMaxBlock);
         s.sel.resize(kMaxBlock + noise::kBombSlack);
+        s.starts.resize(kMaxBlock + noise::kBombSlack);
         s.segments.reserve(kMaxBlock);
         s.runs.reserve(kMaxBlock);
         s.bombs.reserve(kMaxBlock);  // at most one per point: pointers into it stay valid
         s.table.reserve(kMaxTable);
+        s.stack.reserve(kMaxTable);
+        s.sorted.reserve(kMaxTable);
         s.frag_key.resize(kMaxBlock * kMaxFragments);
         s.frag_a.resize(kMaxBlock * kMaxFragments);
         s.frag_c.resize(3 * kMaxBlock * kMaxFragments);
@@ -364,6 +421,18 @@ private:
         bomb.ex = bomb.ey =
             static_cast<float>(0.5 * scale * (std::fabs(c) + std::fabs(sn)) * (1 + 1e-5) + 1e-6);
         bomb.ez = static_cast<float>(0.5 * scale * (1 + 1e-5) + 1e-6);
+        // A disc or an ellipse covers no point of its square outside its own box: u = R(theta)
+        // (cos phi, aspect sin phi) in the offset's units of scale / 2. Rounding moves local
+        // coordinates by about 1e-6 of the bomb; the room left is a thousand times that.
+        bomb.rx = bomb.ex;
+        bomb.ry = bomb.ey;
+        if (m_p.shape == Shape::Disc || m_p.shape == Shape::Ellipse) {
+            const double a = m_p.shape == Shape::Disc ? 1.0 : static_cast<double>(m_p.aspect);
+            const double hx = 0.5 * scale * std::sqrt(c * c + a * a * sn * sn);
+            const double hy = 0.5 * scale * std::sqrt(sn * sn + a * a * c * c);
+            bomb.rx = std::min(bomb.ex, static_cast<float>(hx * (1 + 1e-3) + 1e-4));
+            bomb.ry = std::min(bomb.ey, static_cast<float>(hy * (1 + 1e-3) + 1e-4));
+        }
         const uint64_t vbits = rng.next();
         bomb.value = unit24(vbits);
         const float v = 1.0f - m_p.value_variation * (1.0f - bomb.value);
@@ -380,6 +449,151 @@ private:
         return bomb;
     }
 
+    /// The topmost blend when no stamp is evaluated: per run, the bombs of every slot that
+    /// can cover it (a box test with each shape's own box), in stacking order, are composited
+    /// by one kernel (noise::bomb_topmost). The order is the one insert_fragment builds: key
+    /// first, then the later slot in front (equal keys are one bomb met through several
+    /// wrapped slots). `span` is the dense table's, or null to make bombs as they come.
+    void eval_stack(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, const int64_t* span,
+                    const Value& out) const {
+        const bool volume = m_p.volume;
+        const int dz_max = volume ? m_reach.z : 0;
+        // A constant stamp: its value paints (and for `input` shapes scales the coverage).
+        const Value stamp = m_p.stamp.is_constant() ? ctx.input(m_p.stamp, b) : Value{};
+        const bool has_stamp = stamp.valid();
+        noise::BombStackParams params;
+        params.shape = m_shape;
+        if (m_p.shape == Shape::Input && has_stamp) {
+            const float lum = stamp.channels() == 3
+                                  ? luminance(stamp.plane(0)[0], stamp.plane(1)[0], stamp.plane(2)[0])
+                                  : stamp.plane(0)[0];
+            params.scaled = true;
+            params.scale = std::clamp(lum, 0.0f, 1.0f);
+        }
+        int channels = 0;
+        float* planes[3] = {nullptr, nullptr, nullptr};
+        float* front_value = nullptr;
+        float* front_id = nullptr;
+        switch (m_p.output) {
+            case Output::Value:
+                channels = out.channels();
+                break;
+            case Output::Mask:
+                channels = 1;
+                break;
+            case Output::Random:
+                front_value = out.mutable_plane(0);
+                break;
+            case Output::Id:
+                front_id = out.mutable_plane(0);
+                break;
+        }
+        for (int c = 0; c < channels; ++c) planes[c] = out.mutable_plane(c);
+        // A bomb's layer, but for its centre (which depends on the slot that meets it).
+        const auto make_layer = [&](const Bomb& bomb) {
+            noise::BombLayer layer;
+            layer.frame = {0, 0, 0, bomb.m00, bomb.m01, bomb.m10, bomb.m11, bomb.inv_scale, volume};
+            for (int c = 0; c < channels; ++c)
+                layer.colour[c] =
+                    m_p.output == Output::Mask ? 1.0f : (has_stamp ? stamp.plane(c)[0] : 1.0f) * bomb.gain[c];
+            layer.value = bomb.value;
+            layer.id = bomb.id;
+            layer.front = bomb.key > 0;
+            return layer;
+        };
+        if (span && s.templates.empty())
+            for (const Bomb& bomb : s.table) s.templates.push_back(make_layer(bomb));
+        const int64_t row = (2 * m_reach.xy + 1) * m_p.instances;  // slots of one (dz, dy)
+        const size_t slots = static_cast<size_t>(row * (2 * m_reach.xy + 1) * (2 * dz_max + 1));
+        if (s.stack.size() < slots) s.stack.resize(slots);
+        if (s.hits.size() < slots) s.hits.resize(slots);
+        for (const Run& r : s.runs) {
+            size_t count = 0;
+            if (span) {
+                // The table holds a (dz, dy) row of slots contiguously. Every slot's entry is
+                // written, and kept when its box meets the run's (no branch to mispredict).
+                int64_t slot = 0;
+                for (int dz = -dz_max; dz <= dz_max; ++dz)
+                    for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy, slot += row) {
+                        const int64_t first =
+                            r.base + ((dz + dz_max) * span[1] + (dy + m_reach.xy)) * span[0] * m_p.instances;
+                        const Scratch::Box* boxes = &s.boxes[static_cast<size_t>(first)];
+                        const float fdy = static_cast<float>(dy), fdz = static_cast<float>(dz);
+                        int64_t t = 0;
+                        for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx) {
+                            const float fdx = static_cast<float>(dx);
+                            for (int inst = 0; inst < m_p.instances; ++inst, ++t) {
+                                const Scratch::Box& x = boxes[t];
+                                const float bx = x.cx + fdx, by = x.cy + fdy, bz = x.cz + fdz;
+                                const int miss =
+                                    int{r.x1 < bx - x.ex} | int{r.x0 > bx + x.ex} | int{r.y1 < by - x.ey} |
+                                    int{r.y0 > by + x.ey} |
+                                    (int{volume} & (int{r.z1 < bz - x.ez} | int{r.z0 > bz + x.ez}));
+                                s.hits[count] = {static_cast<uint32_t>(slot + t),
+                                                 static_cast<uint32_t>(first + t)};
+                                count += static_cast<size_t>(1 - miss);
+                            }
+                        }
+                    }
+            } else {
+                s.bombs.resize(slots);
+                int64_t slot = 0;
+                for (int dz = -dz_max; dz <= dz_max; ++dz)
+                    for (int dy = -m_reach.xy; dy <= m_reach.xy; ++dy)
+                        for (int dx = -m_reach.xy; dx <= m_reach.xy; ++dx)
+                            for (int inst = 0; inst < m_p.instances; ++inst, ++slot) {
+                                Bomb& bomb = s.bombs[static_cast<size_t>(slot)];
+                                bomb = make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
+                                                 volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst);
+                                // The bomb's shape's box, in the run's cell units, against the
+                                // run's box (visit_slot tests the square's: the bombs it adds
+                                // cover none of the run's points).
+                                const float bx = bomb.cx + static_cast<float>(dx),
+                                            by = bomb.cy + static_cast<float>(dy),
+                                            bz = bomb.cz + static_cast<float>(dz);
+                                if (!bomb.present || r.x1 < bx - bomb.rx || r.x0 > bx + bomb.rx ||
+                                    r.y1 < by - bomb.ry || r.y0 > by + bomb.ry ||
+                                    (volume && (r.z1 < bz - bomb.ez || r.z0 > bz + bomb.ez)))
+                                    continue;
+                                s.stack[count++] = {bomb.key, slot, static_cast<size_t>(slot), bx, by, bz};
+                            }
+            }
+            const std::vector<Bomb>& bombs = span ? s.table : s.bombs;
+            if (span)
+                for (size_t k = 0; k < count; ++k) {
+                    const Scratch::Hit h = s.hits[k];
+                    const Scratch::Box& x = s.boxes[h.bomb];
+                    const float* d = m_slot_offsets[h.slot].data();
+                    s.stack[k] = {s.table[h.bomb].key, h.slot, h.bomb, x.cx + d[0], x.cy + d[1], x.cz + d[2]};
+                }
+            // Stacking order (a handful of bombs: insertion sort).
+            for (size_t k = 1; k < count; ++k) {
+                const Scratch::StackEntry e = s.stack[k];
+                size_t j = k;
+                for (; j > 0 && (s.stack[j - 1].key < e.key ||
+                                 (s.stack[j - 1].key == e.key && s.stack[j - 1].slot < e.slot));
+                     --j)
+                    s.stack[j] = s.stack[j - 1];
+                s.stack[j] = e;
+            }
+            s.sorted.resize(count);
+            for (size_t k = 0; k < count; ++k) {
+                const Scratch::StackEntry& e = s.stack[k];
+                noise::BombLayer& layer = s.sorted[k];
+                layer = span ? s.templates[e.bomb] : make_layer(bombs[e.bomb]);
+                layer.frame.bx = e.bx;
+                layer.frame.by = e.by;
+                layer.frame.bz = e.bz;
+            }
+            float* run_planes[3];
+            for (int c = 0; c < channels; ++c) run_planes[c] = planes[c] + r.begin;
+            noise::bomb_topmost(params, s.sorted.data(), s.sorted.size(), &s.fx[r.begin], &s.fy[r.begin],
+                                &s.fz[r.begin], r.end - r.begin, channels, run_planes,
+                                front_value ? front_value + r.begin : nullptr,
+                                front_id ? front_id + r.begin : nullptr);
+        }
+    }
+
     /// One slot (neighbour offset and instance) for every point of the block. `offset` is
     /// the slot's place in the dense table, or -1 to make bombs as they come.
     void visit_slot(EvalContext& ctx, const Block& b, Scratch& s, const int64_t* wrap, int dx, int dy, int dz,
@@ -394,9 +608,8 @@ private:
             if (offset >= 0) {
                 bomb = &s.table[static_cast<size_t>(r.base + offset)];
             } else {
-                const size_t i = r.begin;
-                s.bombs.push_back(make_bomb(wrapped(s.ci[i] + dx, wrap[0]), wrapped(s.cj[i] + dy, wrap[1]),
-                                            volume ? wrapped(s.ck[i] + dz, wrap[2]) : 0, wrap, inst));
+                s.bombs.push_back(make_bomb(wrapped(r.ci + dx, wrap[0]), wrapped(r.cj + dy, wrap[1]),
+                                            volume ? wrapped(r.ck + dz, wrap[2]) : 0, wrap, inst));
                 bomb = &s.bombs.back();
             }
             // The bomb's box, in the run's cell units, against the run's box.
@@ -556,7 +769,10 @@ private:
 
     BombParams m_p;
     Reach m_reach;
+    uint64_t m_uid = 0;  // tells this node's table from other nodes' in the shared scratch
     bool m_needs_stamp = false;
+    bool m_stack = false;                              // topmost without a stamp to evaluate: eval_stack
+    std::vector<std::array<float, 3>> m_slot_offsets;  // per slot: its neighbour cell's offset
     float m_stamp_stretch = 1.0f;
     noise::BombShapeParams m_shape;
 };
