@@ -162,7 +162,7 @@ struct Tmpfs {
 }  // namespace
 
 // ulimit -f counts 1024-byte blocks: 0 fails the first write (the header), half the largest
-// file fails in its middle, and (size - 1025) / 1024 blocks in its last two kilobytes.
+// file fails in its middle, and seven eighths of it in its last eighth.
 TEST(WriteFaults, EveryWriterUnderAFileSizeLimitFailsCleanly) {
     for (const Writer& w : writers()) {
         SCOPED_TRACE(w.name);
@@ -171,10 +171,10 @@ TEST(WriteFaults, EveryWriterUnderAFileSizeLimitFailsCleanly) {
         ASSERT_FALSE(ref.empty()) << w.name << " wrote nothing";
         size_t largest = 0;
         for (const auto& [name, bytes] : ref) largest = std::max(largest, bytes.size());
-        // The last limit stops the file 1-2 KiB short of its end: a mipmapped TIFF's size varies
-        // by some tens of bytes from run to run (OpenImageIO's TIFF writer), so one byte short
-        // of the reference run's size would not always be short.
-        const size_t near_end = largest > 1025 ? (largest - 1025) / 1024 : 0;
+        // The last limit stops the file in its last eighth: a mipmapped TIFF's size varies from
+        // run to run (OpenImageIO's TIFF writer; by more than 2 KiB of 70 KiB under load), so a
+        // limit just short of the reference run's size is not always short.
+        const size_t near_end = largest * 7 / 8 / 1024;
         for (const size_t blocks : {size_t{0}, largest / 2048, near_end}) {
             SCOPED_TRACE("ulimit -f " + std::to_string(blocks) + " (largest file " + std::to_string(largest) +
                          " bytes)");
