@@ -698,6 +698,20 @@ HWY_INLINE bool lane_row_covers(DF df, const LaneRowTable<kCorners>& t, VI yb, V
     return hn::AllTrue(df, hn::And(hn::RebindMask(df, same), inside));  // NaN is never inside
 }
 
+// Perlin's lerps of a row's corner terms d (x0 and x1 of each yz corner) by the x fade u and
+// the row's y and z fades v and w (w unused in 2D).
+template <int kCorners>
+HWY_INLINE VF blend_corners(VF u, VF v, VF w, const VF* d) {
+    if constexpr (kCorners == 4) {
+        (void)w;
+        return lerp(v, lerp(u, d[0], d[1]), lerp(u, d[2], d[3]));
+    } else {
+        const VF a0 = lerp(u, d[0], d[1]), b0 = lerp(u, d[2], d[3]);
+        const VF a1 = lerp(u, d[4], d[5]), b1 = lerp(u, d[6], d[7]);
+        return lerp(w, lerp(v, a0, b0), lerp(v, a1, b1));
+    }
+}
+
 // Perlin's blend of the samples' corners, from the table (lane_row_covers is true).
 template <int kCorners>
 HWY_INLINE VF lane_row_value(DF df, DI di, const LaneRowTable<kCorners>& t, VF fl, VF xf) {
@@ -708,13 +722,7 @@ HWY_INLINE VF lane_row_value(DF df, DI di, const LaneRowTable<kCorners>& t, VF f
     for (int k = 0; k < kCorners; ++k)
         d[k] = hn::MulAdd(hn::TableLookupLanes(t.g[k], idx), (k & 1) ? x1 : xf,
                           hn::TableLookupLanes(t.c[k], idx));
-    if constexpr (kCorners == 4) {
-        return lerp(t.v, lerp(u, d[0], d[1]), lerp(u, d[2], d[3]));
-    } else {
-        const VF a0 = lerp(u, d[0], d[1]), b0 = lerp(u, d[2], d[3]);
-        const VF a1 = lerp(u, d[4], d[5]), b1 = lerp(u, d[6], d[7]);
-        return lerp(t.w, lerp(t.v, a0, b0), lerp(t.v, a1, b1));
-    }
+    return blend_corners<kCorners>(u, t.v, t.w, d);
 }
 
 // Perlin's blend of the samples' corners from a point table (point_window is true): the x0
@@ -734,13 +742,7 @@ HWY_INLINE VF point_row_value(DF df, const PointTable<kCorners>& t, size_t off, 
         d[k] =
             hn::MulAdd(g, (k & 1) ? x1 : xf, hn::TableLookupLanes(hn::LoadU(df, t.terms[j + 1] + at), idx));
     }
-    if constexpr (kCorners == 4) {
-        return lerp(t.v, lerp(u, d[0], d[1]), lerp(u, d[2], d[3]));
-    } else {
-        const VF a0 = lerp(u, d[0], d[1]), b0 = lerp(u, d[2], d[3]);
-        const VF a1 = lerp(u, d[4], d[5]), b1 = lerp(u, d[6], d[7]);
-        return lerp(t.w, lerp(t.v, a0, b0), lerp(t.v, a1, b1));
-    }
+    return blend_corners<kCorners>(u, t.v, t.w, d);
 }
 
 // The point path's loop on 4- and 8-lane targets (kHasZ: 3D, else the planar 2D kernel),

@@ -294,17 +294,19 @@ float coverage(const BombStackParams& params, const BombLayer& layer, float x, f
     return a;
 }
 
+// test::random_points, padded with 0.5 for the kernels' slack.
+void padded_points(size_t n, float lo, float hi, uint32_t seed, std::vector<float>& fx,
+                   std::vector<float>& fy, std::vector<float>& fz) {
+    const test::Points p = test::random_points(n, lo, hi, seed);
+    fx = p.x, fy = p.y, fz = p.z;
+    for (auto* v : {&fx, &fy, &fz}) v->resize(n + kBombSlack, 0.5f);
+}
+
 TEST(BombKernel, TopmostMatchesTheReferenceExactlyOnEveryTarget) {
     const size_t kPoints = 200;
     std::mt19937 rng(21);
-    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
-    std::vector<float> fx(kPoints + kBombSlack, 0.5f), fy(kPoints + kBombSlack, 0.5f),
-        fz(kPoints + kBombSlack, 0.5f);
-    for (size_t i = 0; i < kPoints; ++i) {
-        fx[i] = u(rng);
-        fy[i] = u(rng);
-        fz[i] = u(rng);
-    }
+    std::vector<float> fx, fy, fz;
+    padded_points(kPoints, -0.2f, 1.2f, 21, fx, fy, fz);
     fx[3] = std::numeric_limits<float>::quiet_NaN();
     std::vector<Stack> stacks;
     for (int k = 0; k < 24; ++k) stacks.push_back(random_stack(rng, static_cast<size_t>(k * 2), k % 3 == 2));
@@ -356,15 +358,9 @@ TEST(BombKernel, TopmostMatchesTheReferenceExactlyOnEveryTarget) {
 // id and colour, another frame); key 0 is never the front.
 TEST(BombKernel, TopmostIsThePerPointFragmentListsInStackingOrder) {
     std::mt19937 rng(33);
-    std::uniform_real_distribution<float> u(-0.1f, 1.1f);
     const size_t kPoints = 160;
-    std::vector<float> fx(kPoints + kBombSlack, 0.5f), fy(kPoints + kBombSlack, 0.5f),
-        fz(kPoints + kBombSlack, 0.5f);
-    for (size_t i = 0; i < kPoints; ++i) {
-        fx[i] = u(rng);
-        fy[i] = u(rng);
-        fz[i] = u(rng);
-    }
+    std::vector<float> fx, fy, fz;
+    padded_points(kPoints, -0.1f, 1.1f, 33, fx, fy, fz);
     size_t ties = 0, overflows = 0;
     for (int trial = 0; trial < 30; ++trial) {
         const bool volume = trial % 4 == 3;
