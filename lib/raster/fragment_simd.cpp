@@ -1,6 +1,7 @@
 // The vector fragment stage (raster/fragment_simd.hpp), compiled once per instruction set by
-// Google Highway and dispatched at run time. Compiled with -ffp-contract=off: no target
-// fuses a multiply and an add, so every target gives the same bits.
+// Google Highway and dispatched at run time. Compiled with -ffp-contract=off: no target fuses
+// a multiply and an add of this file's own arithmetic (Highway's logarithms and exponential
+// keep theirs; see the header).
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "raster/fragment_simd.cpp"
@@ -138,10 +139,11 @@ void Interpolate(const float* HWY_RESTRICT rec, Fragments& f, bool with_position
     }
 }
 
-// A texture's levels as the lanes look them up.
+// A texture's levels as the lanes look them up: level l is max(1, width >> l) x
+// max(1, height >> l) (MipPyramid's layout) and starts at float offset[l].
 struct Levels {
-    int32_t width[32], height[32], offset[32];
-    float fwidth[32], fheight[32];
+    int32_t width = 0, height = 0, offset[32];
+    float fwidth = 0, fheight = 0;
     int count = 0;
     const float* data = nullptr;
     WrapMode wrap = WrapMode::Repeat;
@@ -173,14 +175,7 @@ HWY_INLINE VI wrap(VI i, VI n, WrapMode mode, bool pow2) {
     const DI di;
     const VI one = hn::Set(di, 1);
     if (mode == WrapMode::Clamp) return hn::Min(hn::Max(i, hn::Zero(di)), hn::Sub(n, one));
-    if (pow2) {
-        // Two's complement: i & (m - 1) is i mod m in [0, m) for any i and m a power of two.
-        if (mode == WrapMode::Repeat) return hn::And(i, hn::Sub(n, one));
-        const VI n2 = hn::Add(n, n);
-        const VI r = hn::And(i, hn::Sub(n2, one));
-        return hn::IfThenElse(hn::Lt(r, n), r, hn::Sub(hn::Sub(n2, one), r));
-    }
-    if (!hn::AllTrue(di, hn::Lt(hn::Abs(i), hn::Set(di, 1 << 22)))) {
+    if (!pow2 && !hn::AllTrue(di, hn::Lt(hn::Abs(i), hn::Set(di, 1 << 22)))) {
         // A uv far outside [0, 1]: each lane on its own.
         HWY_ALIGN int32_t is[hn::MaxLanes(di)], ns[hn::MaxLanes(di)];
         hn::Store(i, di, is);
@@ -188,10 +183,12 @@ HWY_INLINE VI wrap(VI i, VI n, WrapMode mode, bool pow2) {
         for (size_t k = 0; k < hn::Lanes(di); ++k) is[k] = wrap_index(is[k], ns[k], mode);
         return hn::Load(di, is);
     }
-    if (mode == WrapMode::Repeat) return modulo(i, n);
-    const VI n2 = hn::Add(n, n);
-    const VI r = modulo(i, n2);
-    return hn::IfThenElse(hn::Lt(r, n), r, hn::Sub(hn::Sub(n2, one), r));
+    // i mod the period (n, or 2n for a mirror), then the mirror's second half reflected. With a
+    // power of two, i & (period - 1) is the modulo for any i (two's complement).
+    const VI period = mode == WrapMode::Repeat ? n : hn::Add(n, n);
+    const VI r = pow2 ? hn::And(i, hn::Sub(period, one)) : modulo(i, period);
+    if (mode == WrapMode::Repeat) return r;
+    return hn::IfThenElse(hn::Lt(r, n), r, hn::Sub(hn::Sub(period, one), r));
 }
 
 HWY_INLINE VF lerp(VF a, VF b, VF t) { return hn::Add(a, hn::Mul(hn::Sub(b, a), t)); }
@@ -215,9 +212,9 @@ HWY_INLINE VI address(VI offset, VI w, VI i, VI j) {
 HWY_INLINE Rgb nearest(const Levels& t, VF u, VF v) {
     const DF df;
     const DI di;
-    const VI w = hn::Set(di, t.width[0]), h = hn::Set(di, t.height[0]);
-    const VI i = wrap(floor_index(hn::Mul(u, hn::Set(df, t.fwidth[0]))), w, t.wrap, t.pow2);
-    const VI j = wrap(floor_index(hn::Mul(v, hn::Set(df, t.fheight[0]))), h, t.wrap, t.pow2);
+    const VI w = hn::Set(di, t.width), h = hn::Set(di, t.height);
+    const VI i = wrap(floor_index(hn::Mul(u, hn::Set(df, t.fwidth))), w, t.wrap, t.pow2);
+    const VI j = wrap(floor_index(hn::Mul(v, hn::Set(df, t.fheight))), h, t.wrap, t.pow2);
     return texel_at(t, address(hn::Zero(di), w, i, j));
 }
 
@@ -225,10 +222,9 @@ HWY_INLINE Rgb nearest(const Levels& t, VF u, VF v) {
 HWY_INLINE Rgb bilinear(const Levels& t, VI level, VF u, VF v) {
     const DF df;
     const DI di;
-    // Level l is max(1, W >> l) x max(1, H >> l) (MipPyramid's layout).
     const VI one = hn::Set(di, 1);
-    const VI w = hn::Max(hn::Shr(hn::Set(di, t.width[0]), level), one);
-    const VI h = hn::Max(hn::Shr(hn::Set(di, t.height[0]), level), one);
+    const VI w = hn::Max(hn::Shr(hn::Set(di, t.width), level), one);
+    const VI h = hn::Max(hn::Shr(hn::Set(di, t.height), level), one);
     const VI offset = hn::GatherIndex(di, t.offset, level);
     const VF half = hn::Set(df, 0.5f);
     const VF x = hn::Sub(hn::Mul(u, hn::ConvertTo(df, w)), half);
@@ -251,7 +247,7 @@ HWY_INLINE Rgb sample(const Levels& t, TextureFilter filter, VF u, VF v, VF dudx
     const DI di;
     if (filter == TextureFilter::Nearest) return nearest(t, u, v);
     // Texture::lod: log2 of the longer derivative in texels of level 0.
-    const VF sw = hn::Set(df, t.fwidth[0]), sh = hn::Set(df, t.fheight[0]);
+    const VF sw = hn::Set(df, t.fwidth), sh = hn::Set(df, t.fheight);
     const VF ax = hn::Mul(dudx, sw), ay = hn::Mul(dvdx, sh), bx = hn::Mul(dudy, sw), by = hn::Mul(dvdy, sh);
     const VF rho = hn::Max(hn::Sqrt(hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay))),
                            hn::Sqrt(hn::Add(hn::Mul(bx, bx), hn::Mul(by, by))));
@@ -330,15 +326,13 @@ void Shade(const ShadeParams& p, Fragments& f) {
         t.count = std::min(pyr.levels(), 32);
         t.data = pyr.data(0);
         t.wrap = p.texture->wrap();
+        t.width = pyr.level(0).width;
+        t.height = pyr.level(0).height;
+        t.fwidth = static_cast<float>(t.width);
+        t.fheight = static_cast<float>(t.height);
         auto is_pow2 = [](int v) { return (v & (v - 1)) == 0; };
-        t.pow2 = is_pow2(pyr.level(0).width) && is_pow2(pyr.level(0).height);
-        for (int l = 0; l < t.count; ++l) {
-            t.width[l] = pyr.level(l).width;
-            t.height[l] = pyr.level(l).height;
-            t.fwidth[l] = static_cast<float>(t.width[l]);
-            t.fheight[l] = static_cast<float>(t.height[l]);
-            t.offset[l] = static_cast<int32_t>(pyr.data(l) - t.data);
-        }
+        t.pow2 = is_pow2(t.width) && is_pow2(t.height);
+        for (int l = 0; l < t.count; ++l) t.offset[l] = static_cast<int32_t>(pyr.data(l) - t.data);
     }
     const float* e = p.eye_to_world;
     const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f);

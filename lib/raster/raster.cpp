@@ -32,6 +32,18 @@ double plane_distance(const glm::dvec4& v, int k) {
     return (k & 1) ? v.w - c : v.w + c;
 }
 
+bool all_finite(const glm::dvec4& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w);
+}
+
+// Bit k set: p is outside clip plane k.
+unsigned outside_planes(const glm::dvec4& p) {
+    unsigned mask = 0;
+    for (int k = 0; k < 6; ++k)
+        if (plane_distance(p, k) < 0.0) mask |= 1u << k;
+    return mask;
+}
+
 bool less_lex(const glm::dvec4& a, const glm::dvec4& b) {
     for (int i = 0; i < 4; ++i)
         if (a[i] != b[i]) return a[i] < b[i];
@@ -217,11 +229,8 @@ void clip_and_setup(const glm::vec4& p0, const glm::vec4& p1, const glm::vec4& p
                                      ClipVertex{glm::dvec4(p2), {0, 0, 1}}};
     unsigned outside_any = 0, outside_all = 0x3f;
     for (const auto& v : tri) {
-        if (!std::isfinite(v.p.x) || !std::isfinite(v.p.y) || !std::isfinite(v.p.z) || !std::isfinite(v.p.w))
-            return;
-        unsigned mask = 0;
-        for (int k = 0; k < 6; ++k)
-            if (plane_distance(v.p, k) < 0.0) mask |= 1u << k;
+        if (!all_finite(v.p)) return;
+        const unsigned mask = outside_planes(v.p);
         outside_any |= mask;
         outside_all &= mask;
     }
@@ -271,11 +280,8 @@ void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint3
         for (size_t i = first; i < last; ++i) {
             const glm::dvec4 p(clip[i]);
             SnappedVertex& s = snapped[i];
-            s.usable = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.w) &&
-                       p.w > 0.0;
-            s.outside = 0;
-            for (int k = 0; k < 6; ++k)
-                if (plane_distance(p, k) < 0.0) s.outside |= static_cast<uint8_t>(1u << k);
+            s.usable = all_finite(p) && p.w > 0.0;
+            s.outside = static_cast<uint8_t>(outside_planes(p));
             if (!s.usable) continue;
             const double iw = 1.0 / p.w;
             snap(p, iw, width, height, s.x, s.y);
@@ -296,7 +302,7 @@ void setup_triangles(const std::vector<glm::vec4>& clip, const std::vector<uint3
             const uint32_t* v = &indices[3 * t];
             const SnappedVertex &a = snapped[v[0]], &b = snapped[v[1]], &c = snapped[v[2]];
             const int side = cull ? cull[t] : 0;
-            // Inside every plane (so w > 0 unless the corner is the eye, which emit drops).
+            // Finite, w > 0 and inside every plane: clip_and_setup would emit it unclipped.
             if ((a.outside | b.outside | c.outside) == 0 && a.usable && b.usable && c.usable)
                 emit_snapped(a, b, c, static_cast<uint32_t>(t), side, part);
             else

@@ -32,7 +32,7 @@ struct Fragment {
 // frame to frame (so nothing is allocated, or faulted in, per tile).
 struct TileScratch {
     fragment::Fragments frags{static_cast<size_t>(kTile) * kTile};
-    UninitVector<float> records;        // fragment::kRecordFloats per slot (each written whole)
+    UninitVector<float> records;        // fragment::kRecordFloats per slot (make_record fills them)
     std::vector<uint32_t> slot_source;  // the mesh triangle of each slot
     std::vector<float> bx, by, bz;      // the solid texture's points
     // The records of the triangles met last in the tile, by a hash of the triangle index: a
@@ -190,226 +190,222 @@ void render(const Scene& scene, const Camera& camera, const RenderOptions& o, Im
         std::vector<float>& bx = ts.bx;
         std::vector<float>& by = ts.by;
         std::vector<float>& bz = ts.bz;
-        {
-            size_t n = 0;
-            records.clear();
-            slot_source.clear();
-            for (auto& c : slot_cache) c.id = kNoTriangle;
-            // The covered pixels (their triangle first held in `slot`), then a record for each
-            // triangle seen. The triangles and their vertices are fetched ahead of their use:
-            // the tile meets them out of memory order.
-            for (int y = y0; y < y1; ++y) {
-                const uint32_t* ids = buf.triangle.data() + static_cast<size_t>(y) * W;
-                for (int x = x0; x < x1; ++x) {
-                    const uint32_t id = ids[x];
-                    if (id == kNoTriangle) continue;
-                    frags.x[n] = x;
-                    frags.y[n] = y;
-                    frags.slot[n] = static_cast<int32_t>(id);
-                    ++n;
-                }
+        size_t n = 0;
+        records.clear();
+        slot_source.clear();
+        for (auto& c : slot_cache) c.id = kNoTriangle;
+        // The covered pixels (their triangle first held in `slot`), then a record for each
+        // triangle seen. The triangles and their vertices are fetched ahead of their use:
+        // the tile meets them out of memory order.
+        for (int y = y0; y < y1; ++y) {
+            const uint32_t* ids = buf.triangle.data() + static_cast<size_t>(y) * W;
+            for (int x = x0; x < x1; ++x) {
+                const uint32_t id = ids[x];
+                if (id == kNoTriangle) continue;
+                frags.x[n] = x;
+                frags.y[n] = y;
+                frags.slot[n] = static_cast<int32_t>(id);
+                ++n;
             }
-            constexpr size_t kAheadTriangle = 16, kAheadVertices = 8;
-            for (size_t k = 0; k < n; ++k) {
-                if (k + kAheadTriangle < n)
-                    __builtin_prefetch(&tris[static_cast<uint32_t>(frags.slot[k + kAheadTriangle])]);
-                if (k + kAheadVertices < n) {
-                    const uint32_t* v =
-                        &mesh.indices[3 * static_cast<size_t>(
-                                              tris[static_cast<uint32_t>(frags.slot[k + kAheadVertices])]
-                                                  .source)];
-                    __builtin_prefetch(v);
-                }
-                const auto id = static_cast<uint32_t>(frags.slot[k]);
-                TileScratch::CachedSlot& cached = slot_cache[TileScratch::cache_index(id)];
-                if (cached.id != id) {
-                    const RasterTriangle& t = tris[id];
-                    const uint32_t* v = &mesh.indices[3 * static_cast<size_t>(t.source)];
-                    glm::vec3 p[3], nv[3];
-                    glm::vec2 uv[3];
-                    glm::vec4 tv[3];
-                    for (int c = 0; c < 3; ++c) {
-                        if (needs_position) p[c] = mesh.positions[v[c]];
-                        nv[c] = mesh.normals[v[c]];
-                        uv[c] = mesh.uvs[v[c]];
-                        if (needs_tangent) tv[c] = mesh.tangents[v[c]];
-                    }
-                    cached = {id, static_cast<int32_t>(slot_source.size())};
-                    records.resize(records.size() + fragment::kRecordFloats);
-                    fragment::make_record(SourcePlanes(t, o.perspective_correct),
-                                          needs_position ? p : nullptr, nv, uv, needs_tangent ? tv : nullptr,
-                                          t.source >= scene.ground_first_triangle,
-                                          records.data() + records.size() - fragment::kRecordFloats);
-                    slot_source.push_back(t.source);
-                }
-                frags.slot[k] = cached.slot;
-            }
-            frags.n = n;
-            fragment::interpolate(records.data(), frags, needs_position, needs_tangent);
-            // The solid texture, in blocks of the tile's fragments (padded to the SIMD
-            // granule by repeating the last point, as the bake does).
-            if (solid && n > 0) {
-                for (size_t s = 0; s < n; s += kMaxBlock) {
-                    const size_t m = std::min(kMaxBlock, n - s);
-                    const size_t padded = noise::pad_to_granule(m);
-                    bx.resize(padded);
-                    by.resize(padded);
-                    bz.resize(padded);
-                    for (size_t i = 0; i < padded; ++i) {
-                        const size_t k = s + std::min(i, m - 1);
-                        bx[i] = frags.attr[fragment::kPx][k], by[i] = frags.attr[fragment::kPy][k],
-                        bz[i] = frags.attr[fragment::kPz][k];
-                    }
-                    const Block blk = ctx->block(bx.data(), by.data(), bz.data(), padded);
-                    const Value val = ctx->input(scene.solid.output->source, blk);
-                    std::copy_n(val.plane(0), m, frags.solid_r + s);
-                    std::copy_n(val.plane(1), m, frags.solid_g + s);
-                    std::copy_n(val.plane(2), m, frags.solid_b + s);
-                }
-            }
-            if (vector_shading) {
-                fragment::shade(shade_params, frags);
-                if (!has_environment) {
-                    // Transparent black, then the fragments' colours.
-                    for (int y = y0; y < y1; ++y) std::fill_n(out.pixel(x0, y), 4 * (x1 - x0), 0.0f);
-                    float* const pixels = out.data();
-                    for (size_t k = 0; k < n; ++k) {
-                        float* px = pixels + (static_cast<size_t>(frags.y[k]) * W + frags.x[k]) * 4;
-                        px[0] = frags.r[k], px[1] = frags.g[k], px[2] = frags.b[k], px[3] = 1.0f;
-                    }
-                    return;
-                }
-            }
-            // The fragments in the order of the tile's pixels.
-            auto fragment_at = [&](size_t k) {
-                using namespace fragment;
-                Fragment f;
-                const auto a = [&](int attribute) { return frags.attr[attribute][k]; };
-                f.p = {a(kPx), a(kPy), a(kPz)};
-                f.n = {a(kNx), a(kNy), a(kNz)};
-                if (needs_tangent) f.tangent = {a(kTx), a(kTy), a(kTz), a(kTw)};
-                f.uv = {a(kU), a(kV)};
-                f.duv_dx = {frags.dudx[k], frags.dvdx[k]};
-                f.duv_dy = {frags.dudy[k], frags.dvdy[k]};
-                if (solid) f.solid = {frags.solid_r[k], frags.solid_g[k], frags.solid_b[k]};
-                f.source = slot_source[static_cast<size_t>(frags.slot[k])];
-                return f;
-            };
-            // Shading.
-            size_t next = 0;
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    float* px = out.pixel(x, y);
-                    const bool covered = next < n && frags.y[next] == y && frags.x[next] == x;
-                    if (covered && vector_shading) {
-                        px[0] = frags.r[next], px[1] = frags.g[next], px[2] = frags.b[next], px[3] = 1.0f;
-                        ++next;
-                        continue;
-                    }
-                    if (!covered && !has_environment) {  // transparent black
-                        px[0] = px[1] = px[2] = px[3] = 0.0f;
-                        continue;
-                    }
-                    const glm::vec3 ray_eye(
-                        static_cast<float>(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect),
-                        static_cast<float>((1.0 - (y + 0.5) / H * 2.0) * tan_half), -1.0f);
-                    const glm::vec3 ray = glm::normalize(eye_to_world * ray_eye);
-                    if (!covered) {  // the environment as the background
-                        const glm::vec3 c = scene.environment->lookup(ray);
-                        px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
-                        continue;
-                    }
-                    const Fragment f = fragment_at(next++);
-                    const glm::vec3 view_dir = -ray;
-                    glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
-                    const bool ground = f.source >= scene.ground_first_triangle;
-                    const bool back = glm::dot(n, view_dir) < 0.0f;
-                    if (back) n = -n;
-                    if (!ground && needs_tangent) {
-                        // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
-                        glm::vec3 t = glm::vec3(f.tangent);
-                        t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
-                        const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
-                        const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
-                        glm::vec3 ts;
-                        if (scene.normal_map) {
-                            const glm::vec4 s = scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter,
-                                                                         o.max_anisotropy);
-                            ts = glm::vec3(s) * 2.0f - 1.0f;
-                        } else {
-                            // Central differences of the height over one texel of level 0;
-                            // image v runs down, so the slope along image-up v is -dh/dv.
-                            const Texture& hm = *scene.height_map;
-                            const float du = 1.0f / hm.width(), dv = 1.0f / hm.height();
-                            const float dhdu = (hm.bilinear(0, f.uv + glm::vec2(du, 0)).r -
-                                                hm.bilinear(0, f.uv - glm::vec2(du, 0)).r) /
-                                               (2 * du);
-                            const float dhdv = (hm.bilinear(0, f.uv + glm::vec2(0, dv)).r -
-                                                hm.bilinear(0, f.uv - glm::vec2(0, dv)).r) /
-                                               (2 * dv);
-                            ts = glm::normalize(glm::vec3(-o.bump * dhdu, o.bump * dhdv, 1.0f));
-                        }
-                        n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
-                    }
-                    glm::vec3 base(1.0f);
-                    if (ground)
-                        base = glm::vec3(kGroundAlbedo);
-                    else if (solid)
-                        base = f.solid;
-                    else if (scene.texture)
-                        base = glm::vec3(
-                            scene.texture->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy));
-                    glm::vec3 c = base;
-                    if (o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong) {
-                        const Material& m = o.material;
-                        const float ndl = std::max(0.0f, glm::dot(n, to_light));
-                        // Where n.l is 0 the light's terms are 0 whatever the shadow: no lookup.
-                        const float lit = scene.shadows && ndl > 0.0f
-                                              ? scene.shadows->lit(f.p, face_normals[f.source])
-                                              : 1.0f;
-                        const glm::vec3 h = normalize_or(to_light + view_dir, n);
-                        const float spec =
-                            ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;
-                        c = m.ka * base + lit * (m.kd * ndl * base + glm::vec3(m.ks * spec));
-                    }
-                    if (o.shading == Shading::Pbr) {
-                        PbrSurface surf;
-                        surf.base_color = base;
-                        surf.roughness = o.roughness;
-                        surf.metallic = o.metallic;
-                        float ao = 1.0f;
-                        glm::vec3 emissive(0.0f);
-                        if (ground) {
-                            surf.roughness = 1.0f;
-                            surf.metallic = 0.0f;
-                        } else {
-                            auto sample = [&](const Texture* t) {
-                                return t->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
-                            };
-                            if (scene.roughness_map) surf.roughness = sample(scene.roughness_map).r;
-                            if (scene.metallic_map)
-                                surf.metallic = std::clamp(sample(scene.metallic_map).r, 0.0f, 1.0f);
-                            if (scene.ao_map) ao = std::clamp(sample(scene.ao_map).r, 0.0f, 1.0f);
-                            if (scene.emissive_map) emissive = glm::vec3(sample(scene.emissive_map));
-                        }
-                        c = emissive;
-                        if (o.light_intensity != 0.0f) {
-                            const glm::vec3 direct = pbr_direct(surf, n, view_dir, to_light);
-                            if (direct != glm::vec3(0.0f)) {
-                                const float lit =
-                                    scene.shadows ? scene.shadows->lit(f.p, face_normals[f.source]) : 1.0f;
-                                c += (kPbrPi * o.light_intensity * lit) * direct;
-                            }
-                        }
-                        if (scene.ibl) c += pbr_ambient(surf, n, view_dir, *scene.ibl, ao);
-                    }
-                    if (has_environment && o.reflect > 0.0f) {
-                        const glm::vec3 r = glm::reflect(ray, n);
-                        c = glm::mix(c, scene.environment->lookup(r), o.reflect);
-                    }
-                    px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
-                }
         }
+        constexpr size_t kAheadTriangle = 16, kAheadVertices = 8;
+        for (size_t k = 0; k < n; ++k) {
+            if (k + kAheadTriangle < n)
+                __builtin_prefetch(&tris[static_cast<uint32_t>(frags.slot[k + kAheadTriangle])]);
+            if (k + kAheadVertices < n) {
+                const uint32_t* v =
+                    &mesh.indices[3 *
+                                  static_cast<size_t>(
+                                      tris[static_cast<uint32_t>(frags.slot[k + kAheadVertices])].source)];
+                __builtin_prefetch(v);
+            }
+            const auto id = static_cast<uint32_t>(frags.slot[k]);
+            TileScratch::CachedSlot& cached = slot_cache[TileScratch::cache_index(id)];
+            if (cached.id != id) {
+                const RasterTriangle& t = tris[id];
+                const uint32_t* v = &mesh.indices[3 * static_cast<size_t>(t.source)];
+                glm::vec3 p[3], nv[3];
+                glm::vec2 uv[3];
+                glm::vec4 tv[3];
+                for (int c = 0; c < 3; ++c) {
+                    if (needs_position) p[c] = mesh.positions[v[c]];
+                    nv[c] = mesh.normals[v[c]];
+                    uv[c] = mesh.uvs[v[c]];
+                    if (needs_tangent) tv[c] = mesh.tangents[v[c]];
+                }
+                cached = {id, static_cast<int32_t>(slot_source.size())};
+                records.resize(records.size() + fragment::kRecordFloats);
+                fragment::make_record(SourcePlanes(t, o.perspective_correct), needs_position ? p : nullptr,
+                                      nv, uv, needs_tangent ? tv : nullptr,
+                                      t.source >= scene.ground_first_triangle,
+                                      records.data() + records.size() - fragment::kRecordFloats);
+                slot_source.push_back(t.source);
+            }
+            frags.slot[k] = cached.slot;
+        }
+        frags.n = n;
+        fragment::interpolate(records.data(), frags, needs_position, needs_tangent);
+        // The solid texture, in blocks of the tile's fragments (padded to the SIMD
+        // granule by repeating the last point, as the bake does).
+        if (solid && n > 0) {
+            for (size_t s = 0; s < n; s += kMaxBlock) {
+                const size_t m = std::min(kMaxBlock, n - s);
+                const size_t padded = noise::pad_to_granule(m);
+                bx.resize(padded);
+                by.resize(padded);
+                bz.resize(padded);
+                for (size_t i = 0; i < padded; ++i) {
+                    const size_t k = s + std::min(i, m - 1);
+                    bx[i] = frags.attr[fragment::kPx][k], by[i] = frags.attr[fragment::kPy][k],
+                    bz[i] = frags.attr[fragment::kPz][k];
+                }
+                const Block blk = ctx->block(bx.data(), by.data(), bz.data(), padded);
+                const Value val = ctx->input(scene.solid.output->source, blk);
+                std::copy_n(val.plane(0), m, frags.solid_r + s);
+                std::copy_n(val.plane(1), m, frags.solid_g + s);
+                std::copy_n(val.plane(2), m, frags.solid_b + s);
+            }
+        }
+        if (vector_shading) {
+            fragment::shade(shade_params, frags);
+            if (!has_environment) {
+                // Transparent black, then the fragments' colours.
+                for (int y = y0; y < y1; ++y) std::fill_n(out.pixel(x0, y), 4 * (x1 - x0), 0.0f);
+                float* const pixels = out.data();
+                for (size_t k = 0; k < n; ++k) {
+                    float* px = pixels + (static_cast<size_t>(frags.y[k]) * W + frags.x[k]) * 4;
+                    px[0] = frags.r[k], px[1] = frags.g[k], px[2] = frags.b[k], px[3] = 1.0f;
+                }
+                return;
+            }
+        }
+        // The fragments in the order of the tile's pixels.
+        auto fragment_at = [&](size_t k) {
+            using namespace fragment;
+            Fragment f;
+            const auto a = [&](int attribute) { return frags.attr[attribute][k]; };
+            f.p = {a(kPx), a(kPy), a(kPz)};
+            f.n = {a(kNx), a(kNy), a(kNz)};
+            if (needs_tangent) f.tangent = {a(kTx), a(kTy), a(kTz), a(kTw)};
+            f.uv = {a(kU), a(kV)};
+            f.duv_dx = {frags.dudx[k], frags.dvdx[k]};
+            f.duv_dy = {frags.dudy[k], frags.dvdy[k]};
+            if (solid) f.solid = {frags.solid_r[k], frags.solid_g[k], frags.solid_b[k]};
+            f.source = slot_source[static_cast<size_t>(frags.slot[k])];
+            return f;
+        };
+        // Shading.
+        size_t next = 0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                float* px = out.pixel(x, y);
+                const bool covered = next < n && frags.y[next] == y && frags.x[next] == x;
+                if (covered && vector_shading) {
+                    px[0] = frags.r[next], px[1] = frags.g[next], px[2] = frags.b[next], px[3] = 1.0f;
+                    ++next;
+                    continue;
+                }
+                if (!covered && !has_environment) {  // transparent black
+                    px[0] = px[1] = px[2] = px[3] = 0.0f;
+                    continue;
+                }
+                const glm::vec3 ray_eye(static_cast<float>(((x + 0.5) / W * 2.0 - 1.0) * tan_half * aspect),
+                                        static_cast<float>((1.0 - (y + 0.5) / H * 2.0) * tan_half), -1.0f);
+                const glm::vec3 ray = glm::normalize(eye_to_world * ray_eye);
+                if (!covered) {  // the environment as the background
+                    const glm::vec3 c = scene.environment->lookup(ray);
+                    px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
+                    continue;
+                }
+                const Fragment f = fragment_at(next++);
+                const glm::vec3 view_dir = -ray;
+                glm::vec3 n = normalize_or(f.n, glm::vec3(0, 1, 0));
+                const bool ground = f.source >= scene.ground_first_triangle;
+                const bool back = glm::dot(n, view_dir) < 0.0f;
+                if (back) n = -n;
+                if (!ground && needs_tangent) {
+                    // Tangent frame (t, b, n); b is image-up v, the normal map's +Y.
+                    glm::vec3 t = glm::vec3(f.tangent);
+                    t = normalize_or(t - n * glm::dot(n, t), glm::vec3(1, 0, 0));
+                    const float sign = f.tangent.w < 0.0f ? -1.0f : 1.0f;
+                    const glm::vec3 bt = glm::cross(n, t) * (back ? -sign : sign);
+                    glm::vec3 ts;
+                    if (scene.normal_map) {
+                        const glm::vec4 s =
+                            scene.normal_map->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
+                        ts = glm::vec3(s) * 2.0f - 1.0f;
+                    } else {
+                        // Central differences of the height over one texel of level 0;
+                        // image v runs down, so the slope along image-up v is -dh/dv.
+                        const Texture& hm = *scene.height_map;
+                        const float du = 1.0f / hm.width(), dv = 1.0f / hm.height();
+                        const float dhdu = (hm.bilinear(0, f.uv + glm::vec2(du, 0)).r -
+                                            hm.bilinear(0, f.uv - glm::vec2(du, 0)).r) /
+                                           (2 * du);
+                        const float dhdv = (hm.bilinear(0, f.uv + glm::vec2(0, dv)).r -
+                                            hm.bilinear(0, f.uv - glm::vec2(0, dv)).r) /
+                                           (2 * dv);
+                        ts = glm::normalize(glm::vec3(-o.bump * dhdu, o.bump * dhdv, 1.0f));
+                    }
+                    n = normalize_or(t * ts.x + bt * ts.y + n * ts.z, n);
+                }
+                glm::vec3 base(1.0f);
+                if (ground)
+                    base = glm::vec3(kGroundAlbedo);
+                else if (solid)
+                    base = f.solid;
+                else if (scene.texture)
+                    base = glm::vec3(
+                        scene.texture->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy));
+                glm::vec3 c = base;
+                if (o.texture_mode == TextureMode::Modulate && o.shading == Shading::Phong) {
+                    const Material& m = o.material;
+                    const float ndl = std::max(0.0f, glm::dot(n, to_light));
+                    // Where n.l is 0 the light's terms are 0 whatever the shadow: no lookup.
+                    const float lit =
+                        scene.shadows && ndl > 0.0f ? scene.shadows->lit(f.p, face_normals[f.source]) : 1.0f;
+                    const glm::vec3 h = normalize_or(to_light + view_dir, n);
+                    const float spec =
+                        ndl > 0.0f ? std::pow(std::max(0.0f, glm::dot(n, h)), m.shininess) : 0.0f;
+                    c = m.ka * base + lit * (m.kd * ndl * base + glm::vec3(m.ks * spec));
+                }
+                if (o.shading == Shading::Pbr) {
+                    PbrSurface surf;
+                    surf.base_color = base;
+                    surf.roughness = o.roughness;
+                    surf.metallic = o.metallic;
+                    float ao = 1.0f;
+                    glm::vec3 emissive(0.0f);
+                    if (ground) {
+                        surf.roughness = 1.0f;
+                        surf.metallic = 0.0f;
+                    } else {
+                        auto sample = [&](const Texture* t) {
+                            return t->sample(f.uv, f.duv_dx, f.duv_dy, o.filter, o.max_anisotropy);
+                        };
+                        if (scene.roughness_map) surf.roughness = sample(scene.roughness_map).r;
+                        if (scene.metallic_map)
+                            surf.metallic = std::clamp(sample(scene.metallic_map).r, 0.0f, 1.0f);
+                        if (scene.ao_map) ao = std::clamp(sample(scene.ao_map).r, 0.0f, 1.0f);
+                        if (scene.emissive_map) emissive = glm::vec3(sample(scene.emissive_map));
+                    }
+                    c = emissive;
+                    if (o.light_intensity != 0.0f) {
+                        const glm::vec3 direct = pbr_direct(surf, n, view_dir, to_light);
+                        if (direct != glm::vec3(0.0f)) {
+                            const float lit =
+                                scene.shadows ? scene.shadows->lit(f.p, face_normals[f.source]) : 1.0f;
+                            c += (kPbrPi * o.light_intensity * lit) * direct;
+                        }
+                    }
+                    if (scene.ibl) c += pbr_ambient(surf, n, view_dir, *scene.ibl, ao);
+                }
+                if (has_environment && o.reflect > 0.0f) {
+                    const glm::vec3 r = glm::reflect(ray, n);
+                    c = glm::mix(c, scene.environment->lookup(r), o.reflect);
+                }
+                px[0] = c.r, px[1] = c.g, px[2] = c.b, px[3] = 1.0f;
+            }
     };
     rasterize(tris, W, H, scr.raster, o.threads, false, &shade_tile);
 }
